@@ -1,0 +1,1 @@
+"""DC motors, gearheads, H-bridges, encoders and joint controllers (not implemented yet)."""

@@ -1,0 +1,72 @@
+"""Entry point of the ``biped`` command: the Typer app, its groups, and one-line errors."""
+
+from __future__ import annotations
+
+import sys
+
+import typer
+
+from biped import __version__
+from biped.errors import BipedError
+
+__all__ = ["app", "main"]
+
+app = typer.Typer(
+    name="biped",
+    help="Plan, control and simulate two-legged walking robots (planar6, spatial10).",
+    no_args_is_help=True,
+    add_completion=False,
+    pretty_exceptions_enable=False,
+)
+gait_app = typer.Typer(help="Plan a walking pattern and its joint trajectories.", no_args_is_help=True)
+app.add_typer(gait_app, name="gait")
+
+
+def _version(value: bool) -> None:
+    if value:
+        print(f"biped {__version__}")
+        raise typer.Exit()
+
+
+@app.callback()
+def _root(
+    version: bool = typer.Option(
+        False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
+    ),
+) -> None:
+    """Plan, control and simulate two-legged walking robots."""
+
+
+def _register() -> None:
+    # Commands live in modules of their own; each registers here.
+    from biped.cli.gait_planar6 import planar6_command
+
+    gait_app.command("planar6")(planar6_command)
+    # (further commands are registered below this line)
+
+
+_register()
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the command line; print bad input as one line and return a non-zero status."""
+    try:
+        result = app(args=argv, standalone_mode=False, prog_name="biped")
+    except typer.Exit as stop:
+        return int(stop.exit_code)
+    except typer.Abort:
+        print("biped: aborted", file=sys.stderr)
+        return 130
+    except typer.TyperException as error:
+        # Usage errors: unknown option, bad value, missing argument.
+        message = error.format_message() if hasattr(error, "format_message") else str(error)
+        print(f"biped: error: {message}", file=sys.stderr)
+        return 2
+    except BipedError as error:
+        print(f"biped: error: {error}", file=sys.stderr)
+        return 2
+    return int(result) if isinstance(result, int) else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,149 @@
+"""``biped gait planar6``: plan the planar6 walk and write its trajectories, plots and GIF."""
+
+from __future__ import annotations
+
+import json
+import math
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from biped.errors import ValidationError
+from biped.gait.planar6_pattern import Planar6GaitParams
+from biped.gait.planar6_walk import Planar6Walk, plan_walk
+from biped.params import load_toml
+from biped.report.files import write_csv, write_json
+from biped.robots.planar6 import JOINTS, Planar6Params
+
+__all__ = ["planar6_command", "write_walk"]
+
+
+def _options(**given: Any) -> dict[str, Any]:
+    return {key: value for key, value in given.items() if value is not None}
+
+
+def planar6_command(
+    steps: int = typer.Option(10, "--steps", help="Number of steps K (>= 2)."),
+    step_length: float | None = typer.Option(None, "--step-length", help="Step size D_s [m] (Table 4.1: 0.4)."),
+    period: float | None = typer.Option(None, "--period", help="Step period T_c [s] (Table 4.1: 1.0)."),
+    rate: float = typer.Option(100.0, "--rate", help="Sampling rate [Hz]."),
+    double_support_ratio: float | None = typer.Option(None, help="T_d / T_c (Table 4.1: 0.2)."),
+    apex_time_ratio: float | None = typer.Option(None, help="T_m / T_c (Table 4.1: 0.55)."),
+    apex_forward_ratio: float | None = typer.Option(None, help="l_ao / D_s (Table 4.1: 0.95)."),
+    apex_height: float | None = typer.Option(None, help="Swing apex ankle height H_ao [m] (0.14)."),
+    hip_height: float | None = typer.Option(None, help="Hip height H_z [m] (0.64)."),
+    x_sd_ratio: float | None = typer.Option(None, help="x_sd / D_s (0.45)."),
+    x_ed_ratio: float | None = typer.Option(None, help="x_ed / D_s (0.45)."),
+    toe_off_deg: float | None = typer.Option(None, help="Toe-off angle θ_b [deg] (assumed 15)."),
+    heel_strike_deg: float | None = typer.Option(None, help="Heel-strike angle θ_f [deg] (assumed 15)."),
+    foot_spline: str = typer.Option("cubic", help="'cubic' (thesis) or 'quintic' (C² at touchdown)."),
+    params: Path | None = typer.Option(
+        None, "--params", help="TOML file overriding [geometry], [limits] or [gait] entries."
+    ),
+    out: Path | None = typer.Option(None, "--out", help="Folder for CSV, plots and GIF."),
+    gif: bool = typer.Option(True, "--gif/--no-gif", help="Write the stick-figure animation."),
+    plots: bool = typer.Option(True, "--plots/--no-plots", help="Write the PNG plots."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+) -> None:
+    """Plan the planar6 walk of seed 000 (Table 4.1 by default) and summarise it."""
+    overrides = load_toml(params) if params is not None else None
+    origin = f"override file {params.name}" if params is not None else "override"
+    robot = Planar6Params.load(overrides, origin)
+    gait = Planar6GaitParams.load(
+        overrides,
+        **_options(
+            steps=steps,
+            step_length_m=step_length,
+            period_s=period,
+            rate_hz=rate,
+            double_support_ratio=double_support_ratio,
+            apex_time_ratio=apex_time_ratio,
+            apex_forward_ratio=apex_forward_ratio,
+            apex_height_m=apex_height,
+            hip_height_m=hip_height,
+            x_sd_ratio=x_sd_ratio,
+            x_ed_ratio=x_ed_ratio,
+            toe_off_angle_rad=None if toe_off_deg is None else math.radians(toe_off_deg),
+            heel_strike_angle_rad=None if heel_strike_deg is None else math.radians(heel_strike_deg),
+            foot_spline=foot_spline,
+        ),
+    )
+    walk = plan_walk(robot, gait)
+    written = write_walk(walk, out, plots=plots, gif=gif) if out is not None else []
+    summary = walk.summary.as_dict()
+    if as_json:
+        summary["files"] = [str(path) for path in written]
+        print(json.dumps(summary, indent=2))
+        return
+    _print_summary(walk, written)
+
+
+def write_walk(walk: Planar6Walk, folder: Path, plots: bool = True, gif: bool = True) -> list[Path]:
+    """Write joints.csv, task_space.csv, summary.json and, if asked, plots and a GIF."""
+    if folder.exists() and not folder.is_dir():
+        raise ValidationError("--out", str(folder), "a folder (this is a file)")
+    joints = walk.joints
+    header = ["t"] + [f"q_{j}" for j in JOINTS] + [f"dq_{j}" for j in JOINTS]
+    written = [write_csv(folder / "joints.csv", header, np.column_stack([joints.t, joints.q, joints.dq]))]
+    pose, vel = walk.pattern.pose, walk.pattern.velocity
+    task_names = [
+        "hip_x",
+        "hip_z",
+        "r_ankle_x",
+        "r_ankle_z",
+        "r_foot_pitch",
+        "l_ankle_x",
+        "l_ankle_z",
+        "l_foot_pitch",
+    ]
+
+    def columns(p: Any) -> list[Any]:
+        return [
+            p.hip_xz,
+            p.right_ankle_xz,
+            p.right_foot_pitch,
+            p.left_ankle_xz,
+            p.left_foot_pitch,
+        ]
+
+    task = np.column_stack([joints.t, *columns(pose), *columns(vel)])
+    task_header = ["t"] + task_names + [f"d_{name}" for name in task_names]
+    written.append(write_csv(folder / "task_space.csv", task_header, task))
+    written.append(write_json(folder / "summary.json", walk.summary.as_dict()))
+    if plots:
+        from biped.report.planar6_plots import save_walk_plots
+
+        written += save_walk_plots(walk, folder / "plots")
+    if gif:
+        from biped.report.planar6_animation import save_walk_gif
+
+        written.append(save_walk_gif(walk, folder / "walk.gif"))
+    return written
+
+
+def _print_summary(walk: Planar6Walk, written: list[Path]) -> None:
+    console = Console()
+    summary = walk.summary
+    table = Table(title=f"planar6 walk: {summary.samples} samples, {summary.duration_s:.2f} s")
+    for column in ("joint", "min [deg]", "max [deg]", "max speed [deg/s]", "range use [%]", "limit margin [deg]"):
+        table.add_column(column, justify="right")
+    for joint in JOINTS:
+        table.add_row(
+            joint,
+            f"{summary.min_deg[joint]:.2f}",
+            f"{summary.max_deg[joint]:.2f}",
+            f"{summary.max_joint_speed_deg_s[joint]:.1f}",
+            f"{summary.range_use_pct[joint]:.1f}",
+            f"{summary.limit_margin_deg[joint]:.2f}",
+        )
+    console.print(table)
+    console.print(
+        f"distance {summary.distance_m:.3f} m, reach margin {summary.reach_margin_mm:.1f} mm, "
+        f"max ground penetration {summary.max_penetration_mm:.2f} mm"
+    )
+    if written:
+        console.print(f"wrote {len(written)} files to {written[0].parent}")

@@ -1,0 +1,1 @@
+"""Robot-agnostic control design: LQ servos, discrete LQ preview control, observers, PID."""

@@ -1,0 +1,1 @@
+"""Walking patterns in task space (splines, footsteps, ZMP, LIPM) and their joint trajectories."""

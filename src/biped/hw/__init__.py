@@ -1,0 +1,1 @@
+"""Protocol frames, transports, microcontroller emulators, PC control program (not yet)."""

@@ -1,0 +1,1 @@
+"""Plots, tables and animations; reads results, computes nothing new."""

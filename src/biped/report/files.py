@@ -1,0 +1,56 @@
+"""Atomic file output: a reader never sees a half-written file."""
+
+from __future__ import annotations
+
+import json
+import os
+import tempfile
+from collections.abc import Callable, Sequence
+from pathlib import Path
+from typing import IO
+
+import numpy as np
+from numpy.typing import NDArray
+
+__all__ = ["atomic_write", "write_csv", "write_json"]
+
+
+def atomic_write(path: Path, write: Callable[[IO[bytes]], None]) -> Path:
+    """Write a file through a temporary sibling, then rename it into place.
+
+    Args:
+        path: Destination; its folder is created if missing.
+        write: Called with the open binary temporary file.
+
+    Returns:
+        ``path``.
+    """
+    path.parent.mkdir(parents=True, exist_ok=True)
+    handle, temporary = tempfile.mkstemp(prefix=f".{path.name}.", dir=path.parent)
+    try:
+        with os.fdopen(handle, "wb") as stream:
+            write(stream)
+            stream.flush()
+            os.fsync(stream.fileno())
+        os.replace(temporary, path)
+    except BaseException:
+        Path(temporary).unlink(missing_ok=True)
+        raise
+    return path
+
+
+def write_csv(path: Path, header: Sequence[str], columns: NDArray[np.float64]) -> Path:
+    """Write a numeric table, one column per header name, with full float precision."""
+    if columns.ndim != 2 or columns.shape[1] != len(header):
+        raise ValueError(f"{len(header)} header names for a table of shape {columns.shape}")
+
+    def write(stream: IO[bytes]) -> None:
+        np.savetxt(stream, columns, delimiter=",", header=",".join(header), comments="", fmt="%.17g")
+
+    return atomic_write(path, write)
+
+
+def write_json(path: Path, data: object) -> Path:
+    """Write JSON, indented, UTF-8."""
+    text = json.dumps(data, indent=2, ensure_ascii=False) + "\n"
+    return atomic_write(path, lambda stream: stream.write(text.encode("utf-8")) and None)

@@ -1,0 +1,1 @@
+"""Closed-loop simulation back ends: joint-level plant and MuJoCo (not implemented yet)."""
