@@ -133,7 +133,9 @@ def merge_overrides(
         for key, entry in entries.items():
             where = f"{section}.{key}"
             if key not in merged[section]:
-                raise ValidationError(where, entry, f"a key of [{section}]: {sorted(merged[section])}")
+                raise ValidationError(
+                    where, entry, f"a key of [{section}]: {sorted(merged[section])}"
+                )
             old = merged[section][key]
             if isinstance(entry, dict):
                 unit = entry.get("unit", old.unit)

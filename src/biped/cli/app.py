@@ -18,7 +18,9 @@ app = typer.Typer(
     add_completion=False,
     pretty_exceptions_enable=False,
 )
-gait_app = typer.Typer(help="Plan a walking pattern and its joint trajectories.", no_args_is_help=True)
+gait_app = typer.Typer(
+    help="Plan a walking pattern and its joint trajectories.", no_args_is_help=True
+)
 app.add_typer(gait_app, name="gait")
 
 

@@ -28,8 +28,12 @@ def _options(**given: Any) -> dict[str, Any]:
 
 def planar6_command(
     steps: int = typer.Option(10, "--steps", help="Number of steps K (>= 2)."),
-    step_length: float | None = typer.Option(None, "--step-length", help="Step size D_s [m] (Table 4.1: 0.4)."),
-    period: float | None = typer.Option(None, "--period", help="Step period T_c [s] (Table 4.1: 1.0)."),
+    step_length: float | None = typer.Option(
+        None, "--step-length", help="Step size D_s [m] (Table 4.1: 0.4)."
+    ),
+    period: float | None = typer.Option(
+        None, "--period", help="Step period T_c [s] (Table 4.1: 1.0)."
+    ),
     rate: float = typer.Option(100.0, "--rate", help="Sampling rate [Hz]."),
     double_support_ratio: float | None = typer.Option(None, help="T_d / T_c (Table 4.1: 0.2)."),
     apex_time_ratio: float | None = typer.Option(None, help="T_m / T_c (Table 4.1: 0.55)."),
@@ -39,8 +43,12 @@ def planar6_command(
     x_sd_ratio: float | None = typer.Option(None, help="x_sd / D_s (0.45)."),
     x_ed_ratio: float | None = typer.Option(None, help="x_ed / D_s (0.45)."),
     toe_off_deg: float | None = typer.Option(None, help="Toe-off angle θ_b [deg] (assumed 15)."),
-    heel_strike_deg: float | None = typer.Option(None, help="Heel-strike angle θ_f [deg] (assumed 15)."),
-    foot_spline: str = typer.Option("cubic", help="'cubic' (thesis) or 'quintic' (C² at touchdown)."),
+    heel_strike_deg: float | None = typer.Option(
+        None, help="Heel-strike angle θ_f [deg] (assumed 15)."
+    ),
+    foot_spline: str = typer.Option(
+        "cubic", help="'cubic' (thesis) or 'quintic' (C² at touchdown)."
+    ),
     params: Path | None = typer.Option(
         None, "--params", help="TOML file overriding [geometry], [limits] or [gait] entries."
     ),
@@ -68,7 +76,9 @@ def planar6_command(
             x_sd_ratio=x_sd_ratio,
             x_ed_ratio=x_ed_ratio,
             toe_off_angle_rad=None if toe_off_deg is None else math.radians(toe_off_deg),
-            heel_strike_angle_rad=None if heel_strike_deg is None else math.radians(heel_strike_deg),
+            heel_strike_angle_rad=None
+            if heel_strike_deg is None
+            else math.radians(heel_strike_deg),
             foot_spline=foot_spline,
         ),
     )
@@ -88,7 +98,9 @@ def write_walk(walk: Planar6Walk, folder: Path, plots: bool = True, gif: bool = 
         raise ValidationError("--out", str(folder), "a folder (this is a file)")
     joints = walk.joints
     header = ["t"] + [f"q_{j}" for j in JOINTS] + [f"dq_{j}" for j in JOINTS]
-    written = [write_csv(folder / "joints.csv", header, np.column_stack([joints.t, joints.q, joints.dq]))]
+    written = [
+        write_csv(folder / "joints.csv", header, np.column_stack([joints.t, joints.q, joints.dq]))
+    ]
     pose, vel = walk.pattern.pose, walk.pattern.velocity
     task_names = [
         "hip_x",
@@ -129,7 +141,14 @@ def _print_summary(walk: Planar6Walk, written: list[Path]) -> None:
     console = Console()
     summary = walk.summary
     table = Table(title=f"planar6 walk: {summary.samples} samples, {summary.duration_s:.2f} s")
-    for column in ("joint", "min [deg]", "max [deg]", "max speed [deg/s]", "range use [%]", "limit margin [deg]"):
+    for column in (
+        "joint",
+        "min [deg]",
+        "max [deg]",
+        "max speed [deg/s]",
+        "range use [%]",
+        "limit margin [deg]",
+    ):
         table.add_column(column, justify="right")
     for joint in JOINTS:
         table.add_row(

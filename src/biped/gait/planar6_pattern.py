@@ -118,7 +118,9 @@ class Planar6GaitParams:
                 f"in (double_support_ratio = {self.double_support_ratio}, 1): T_m before T_c",
             )
         if not 0.0 < self.apex_forward_ratio < 2.0:
-            raise ValidationError("apex_forward_ratio (l_ao/D_s)", self.apex_forward_ratio, "in (0, 2)")
+            raise ValidationError(
+                "apex_forward_ratio (l_ao/D_s)", self.apex_forward_ratio, "in (0, 2)"
+            )
         for name in ("x_sd_ratio", "x_ed_ratio"):
             if not 0.0 <= getattr(self, name) < 1.0:
                 raise ValidationError(f"{name} (/D_s)", getattr(self, name), "in [0, 1)")
@@ -149,7 +151,9 @@ class Planar6GaitParams:
     @classmethod
     def from_section(cls, gait: Section, **options: Any) -> Planar6GaitParams:
         """Build from a parsed ``[gait]`` section plus keyword options (steps, rate_hz, …)."""
-        values: dict[str, Any] = {attr: gait[key].value for key, attr in _GAIT_KEYS.items() if key in gait}
+        values: dict[str, Any] = {
+            attr: gait[key].value for key, attr in _GAIT_KEYS.items() if key in gait
+        }
         sources = {f"gait.{key}": gait[key].source for key in _GAIT_KEYS if key in gait}
         values.update(options)
         return cls(**values, sources=sources)
@@ -231,7 +235,9 @@ class Planar6Pattern:
         return evaluate_pose(self.splines, self.gait.hip_height_m, t_s, nu)
 
 
-def _foot_motion(robot: Planar6Params, gait: Planar6GaitParams, step: int, start_m: float, end_m: float) -> FootKnots:
+def _foot_motion(
+    robot: Planar6Params, gait: Planar6GaitParams, step: int, start_m: float, end_m: float
+) -> FootKnots:
     """Knots of a foot moving from ``start_m`` to ``end_m`` during step ``step``."""
     t_k = (step - 1) * gait.period_s
     td, tm, tc = gait.double_support_s, gait.apex_time_s, gait.period_s
@@ -263,12 +269,18 @@ def _foot_motion(robot: Planar6Params, gait: Planar6GaitParams, step: int, start
     return FootKnots(step, "right" if step % 2 else "left", times, x, z, pitch)
 
 
-def _motion_splines(gait: Planar6GaitParams, motions: list[FootKnots]) -> list[tuple[PPoly, PPoly, PPoly]]:
+def _motion_splines(
+    gait: Planar6GaitParams, motions: list[FootKnots]
+) -> list[tuple[PPoly, PPoly, PPoly]]:
     """(x, z, pitch) splines of each motion; all share the knot times relative to lift-off."""
     fit = spline.clamped_spline if gait.foot_spline == "cubic" else spline.quintic_clamped_spline
     t_rel = motions[0].t_s - motions[0].t_s[0]
-    positions = spline.split(fit(t_rel, np.column_stack([m.x_m for m in motions] + [m.z_m for m in motions])))
-    pitches = spline.split(fit(t_rel[[0, 1, 3, 4]], np.column_stack([m.pitch_rad for m in motions])))
+    positions = spline.split(
+        fit(t_rel, np.column_stack([m.x_m for m in motions] + [m.z_m for m in motions]))
+    )
+    pitches = spline.split(
+        fit(t_rel[[0, 1, 3, 4]], np.column_stack([m.pitch_rad for m in motions]))
+    )
     count = len(motions)
     return [
         (
@@ -326,7 +338,9 @@ def _hip_spline(gait: Planar6GaitParams) -> tuple[PPoly, Array, Array]:
         knot_x += [shift + x_ed, shift + ds - x_sd]
     t_last = (k_steps - 1) * tc
     end_state = [(k_steps - 2) * ds + state[0], state[1], state[2]]
-    pieces.append(spline.hermite_quintic(t_last, gait.duration_s, end_state, [(k_steps - 1) * ds, 0.0, 0.0]))
+    pieces.append(
+        spline.hermite_quintic(t_last, gait.duration_s, end_state, [(k_steps - 1) * ds, 0.0, 0.0])
+    )
     knot_t += [t_last, gait.duration_s]
     knot_x += [end_state[0], (k_steps - 1) * ds]
     return spline.concatenate(pieces), np.array(knot_t), np.array(knot_x)
@@ -341,7 +355,9 @@ def _landings(gait: Planar6GaitParams) -> list[tuple[float, float]]:
     return moves
 
 
-def evaluate_pose(splines: dict[str, PPoly], hip_height_m: float, t_s: Array, nu: int = 0) -> Planar6Pose:
+def evaluate_pose(
+    splines: dict[str, PPoly], hip_height_m: float, t_s: Array, nu: int = 0
+) -> Planar6Pose:
     """The pattern's pose (``nu = 0``) or its ``nu``-th time derivative at any times.
 
     Args:
@@ -381,11 +397,13 @@ def plan_pattern(robot: Planar6Params, gait: Planar6GaitParams) -> Planar6Patter
 
     def foot(name: str) -> tuple[PPoly, PPoly, PPoly]:
         chosen = [i for i, m in enumerate(motions) if m.foot == name]
-        return _foot_splines(robot, gait, [motions[i] for i in chosen], [fitted[i] for i in chosen], 0.0)
+        return _foot_splines(
+            robot, gait, [motions[i] for i in chosen], [fitted[i] for i in chosen], 0.0
+        )
 
     right, left = foot("right"), foot("left")
     hip_x, hip_t, hip_xs = _hip_spline(gait)
-    n = int(math.floor(gait.duration_s * gait.rate_hz + 1e-9)) + 1
+    n = math.floor(gait.duration_s * gait.rate_hz + 1e-9) + 1
     t = np.arange(n) / gait.rate_hz
     splines = {
         "hip_x": hip_x,

@@ -98,7 +98,10 @@ def sole_points(robot: Planar6Params, ankle_xz: Array, pitch: Array) -> tuple[Ar
     def point(forward_m: float) -> Array:
         # A point (forward, -l_an) of the foot, turned by the pitch about +y.
         local = np.array([forward_m, -robot.l_an])
-        return ankle_xz + np.hstack([local[0] * cos + local[1] * sin, -local[0] * sin + local[1] * cos])
+        turned: Array = np.hstack(
+            [local[0] * cos + local[1] * sin, -local[0] * sin + local[1] * cos]
+        )
+        return ankle_xz + turned
 
     return point(robot.l_af), point(-robot.l_ab)
 
@@ -109,7 +112,9 @@ def _reach_margin_m(robot: Planar6Params, pose: Planar6Pose) -> float:
     return float(min(robot.l1 + robot.l2 - right.max(), robot.l4 + robot.l5 - left.max()))
 
 
-def summarize(robot: Planar6Params, pattern: Planar6Pattern, joints: JointTrajectory) -> WalkSummary:
+def summarize(
+    robot: Planar6Params, pattern: Planar6Pattern, joints: JointTrajectory
+) -> WalkSummary:
     """Summary figures of a walk (see :class:`WalkSummary`)."""
     signs = np.array([1.0, robot.knee_sign, 1.0, 1.0, robot.knee_sign, 1.0])
     flexed = joints.q * signs

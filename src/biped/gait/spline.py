@@ -11,6 +11,7 @@
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 
 import numpy as np
@@ -26,8 +27,8 @@ __all__ = [
     "drifting_periodic_spline",
     "hermite_quintic",
     "quintic_clamped_spline",
-    "split",
     "shifted",
+    "split",
 ]
 
 
@@ -35,7 +36,9 @@ def _knots(t: ArrayLike, y: ArrayLike, minimum: int) -> tuple[np.ndarray, np.nda
     t, y = np.asarray(t, dtype=float), np.asarray(y, dtype=float)
     if t.ndim != 1 or y.shape[:1] != t.shape or t.size < minimum:
         raise ValidationError(
-            "spline knots", (t.shape, y.shape), f"times (m,) and values (m, ...) with m >= {minimum}"
+            "spline knots",
+            (t.shape, y.shape),
+            f"times (m,) and values (m, ...) with m >= {minimum}",
         )
     if np.any(np.diff(t) <= 0.0):
         raise ValidationError("spline knot times", t.tolist(), "strictly increasing times")
@@ -63,7 +66,13 @@ def quintic_clamped_spline(t: ArrayLike, y: ArrayLike) -> PPoly:
     t, y = _knots(t, y, 2)
     zero = np.zeros(y.shape[1:])
     ends = [(1, zero), (2, zero)]
-    return PPoly.from_spline(make_interp_spline(t, y, k=5, bc_type=(ends, ends)))
+    fitted = make_interp_spline(t, y, k=5, bc_type=(ends, ends))
+    flat = fitted.c.reshape(fitted.c.shape[0], -1)
+    columns = [PPoly.from_spline((fitted.t, flat[:, j], 5)) for j in range(flat.shape[1])]
+    coefficients = np.stack([column.c for column in columns], axis=-1)
+    return PPoly.construct_fast(
+        coefficients.reshape(coefficients.shape[:2] + y.shape[1:]), columns[0].x
+    )
 
 
 def drifting_periodic_spline(t: ArrayLike, y: ArrayLike) -> PPoly:
@@ -103,9 +112,11 @@ def concatenate(pieces: Sequence[PPoly]) -> PPoly:
     """
     degree = max(piece.c.shape[0] for piece in pieces)
     coefficients, breaks = [], [np.asarray(pieces[0].x[:1])]
-    for before, after in zip(pieces[:-1], pieces[1:], strict=True):
+    for before, after in itertools.pairwise(pieces):
         if not np.isclose(before.x[-1], after.x[0], rtol=0.0, atol=1e-12):
-            raise ValidationError("spline pieces", (before.x[-1], after.x[0]), "contiguous intervals")
+            raise ValidationError(
+                "spline pieces", (before.x[-1], after.x[0]), "contiguous intervals"
+            )
     for piece in pieces:
         c = piece.c
         coefficients.append(np.vstack([np.zeros((degree - c.shape[0], c.shape[1])), c]))

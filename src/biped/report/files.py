@@ -45,12 +45,18 @@ def write_csv(path: Path, header: Sequence[str], columns: NDArray[np.float64]) -
         raise ValueError(f"{len(header)} header names for a table of shape {columns.shape}")
 
     def write(stream: IO[bytes]) -> None:
-        np.savetxt(stream, columns, delimiter=",", header=",".join(header), comments="", fmt="%.17g")
+        np.savetxt(
+            stream, columns, delimiter=",", header=",".join(header), comments="", fmt="%.17g"
+        )
 
     return atomic_write(path, write)
 
 
 def write_json(path: Path, data: object) -> Path:
     """Write JSON, indented, UTF-8."""
-    text = json.dumps(data, indent=2, ensure_ascii=False) + "\n"
-    return atomic_write(path, lambda stream: stream.write(text.encode("utf-8")) and None)
+    encoded = (json.dumps(data, indent=2, ensure_ascii=False) + "\n").encode("utf-8")
+
+    def write(stream: IO[bytes]) -> None:
+        stream.write(encoded)
+
+    return atomic_write(path, write)

@@ -8,12 +8,12 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from PIL import Image  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from PIL import Image
 
-from biped.gait.planar6_walk import Planar6Walk, stick_points  # noqa: E402
-from biped.report.files import atomic_write  # noqa: E402
+from biped.gait.planar6_walk import Planar6Walk, stick_points
+from biped.report.files import atomic_write
 
 __all__ = ["save_walk_gif"]
 
@@ -59,10 +59,15 @@ def save_walk_gif(walk: Planar6Walk, path: Path, fps: float = 20.0, dpi: int = 8
         figure.savefig(buffer, format="png", dpi=dpi)
         images.append(Image.open(buffer).convert("P", palette=Image.Palette.ADAPTIVE, colors=32))
     plt.close(figure)
-    duration_ms = int(round(1000.0 * stride * walk.joints.dt_s))
+    duration_ms = round(1000.0 * stride * walk.joints.dt_s)
     return atomic_write(
         path,
         lambda stream: images[0].save(
-            stream, format="GIF", save_all=True, append_images=images[1:], duration=duration_ms, loop=0
+            stream,
+            format="GIF",
+            save_all=True,
+            append_images=images[1:],
+            duration=duration_ms,
+            loop=0,
         ),
     )

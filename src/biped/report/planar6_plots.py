@@ -7,13 +7,13 @@ from pathlib import Path
 import matplotlib
 
 matplotlib.use("Agg")
-import matplotlib.pyplot as plt  # noqa: E402
-import numpy as np  # noqa: E402
-from matplotlib.figure import Figure  # noqa: E402
-from numpy.typing import NDArray  # noqa: E402
+import matplotlib.pyplot as plt
+import numpy as np
+from matplotlib.figure import Figure
+from numpy.typing import NDArray
 
-from biped.gait.planar6_walk import Planar6Walk  # noqa: E402
-from biped.report.files import atomic_write  # noqa: E402
+from biped.gait.planar6_walk import Planar6Walk
+from biped.report.files import atomic_write
 
 __all__ = ["save_walk_plots"]
 
@@ -45,20 +45,77 @@ def save_walk_plots(walk: Planar6Walk, folder: Path) -> list[Path]:
     deg = np.degrees
     q, dq = walk.joints.q, walk.joints.dq
     plots = [
-        ("foot_x.png", pose.right_ankle_xz[:, 0], pose.left_ankle_xz[:, 0], "x [m]", "Ankle x (Fig 4.3)"),
-        ("foot_vx.png", vel.right_ankle_xz[:, 0], vel.left_ankle_xz[:, 0], "ẋ [m/s]", "Ankle x velocity (Fig 4.4)"),
-        ("foot_z.png", pose.right_ankle_xz[:, 1], pose.left_ankle_xz[:, 1], "z [m]", "Ankle z (Fig 4.5)"),
-        ("foot_vz.png", vel.right_ankle_xz[:, 1], vel.left_ankle_xz[:, 1], "ż [m/s]", "Ankle z velocity (Fig 4.6)"),
-        ("foot_pitch.png", deg(pose.right_foot_pitch), deg(pose.left_foot_pitch), "pitch [deg]", "Foot pitch (Fig 4.7)"),
-        ("foot_pitch_rate.png", deg(vel.right_foot_pitch), deg(vel.left_foot_pitch), "rate [deg/s]", "Foot pitch rate (Fig 4.8)"),
+        (
+            "foot_x.png",
+            pose.right_ankle_xz[:, 0],
+            pose.left_ankle_xz[:, 0],
+            "x [m]",
+            "Ankle x (Fig 4.3)",
+        ),
+        (
+            "foot_vx.png",
+            vel.right_ankle_xz[:, 0],
+            vel.left_ankle_xz[:, 0],
+            "ẋ [m/s]",
+            "Ankle x velocity (Fig 4.4)",
+        ),
+        (
+            "foot_z.png",
+            pose.right_ankle_xz[:, 1],
+            pose.left_ankle_xz[:, 1],
+            "z [m]",
+            "Ankle z (Fig 4.5)",
+        ),
+        (
+            "foot_vz.png",
+            vel.right_ankle_xz[:, 1],
+            vel.left_ankle_xz[:, 1],
+            "ż [m/s]",
+            "Ankle z velocity (Fig 4.6)",
+        ),
+        (
+            "foot_pitch.png",
+            deg(pose.right_foot_pitch),
+            deg(pose.left_foot_pitch),
+            "pitch [deg]",
+            "Foot pitch (Fig 4.7)",
+        ),
+        (
+            "foot_pitch_rate.png",
+            deg(vel.right_foot_pitch),
+            deg(vel.left_foot_pitch),
+            "rate [deg/s]",
+            "Foot pitch rate (Fig 4.8)",
+        ),
         ("ankle_angle.png", deg(q[:, 0]), deg(q[:, 5]), "angle [deg]", "Ankle joints (Fig 4.17)"),
-        ("ankle_speed.png", deg(dq[:, 0]), deg(dq[:, 5]), "speed [deg/s]", "Ankle joint speeds (Fig 4.18)"),
+        (
+            "ankle_speed.png",
+            deg(dq[:, 0]),
+            deg(dq[:, 5]),
+            "speed [deg/s]",
+            "Ankle joint speeds (Fig 4.18)",
+        ),
         ("knee_angle.png", deg(q[:, 1]), deg(q[:, 4]), "angle [deg]", "Knee joints (Fig 4.13)"),
-        ("knee_speed.png", deg(dq[:, 1]), deg(dq[:, 4]), "speed [deg/s]", "Knee joint speeds (Fig 4.14)"),
+        (
+            "knee_speed.png",
+            deg(dq[:, 1]),
+            deg(dq[:, 4]),
+            "speed [deg/s]",
+            "Knee joint speeds (Fig 4.14)",
+        ),
         ("hip_angle.png", deg(q[:, 2]), deg(q[:, 3]), "angle [deg]", "Hip joints (Fig 4.15)"),
-        ("hip_speed.png", deg(dq[:, 2]), deg(dq[:, 3]), "speed [deg/s]", "Hip joint speeds (Fig 4.16)"),
+        (
+            "hip_speed.png",
+            deg(dq[:, 2]),
+            deg(dq[:, 3]),
+            "speed [deg/s]",
+            "Hip joint speeds (Fig 4.16)",
+        ),
     ]
-    paths = [_save(_pair(t, right, left, label, title), folder / name) for name, right, left, label, title in plots]
+    paths = [
+        _save(_pair(t, right, left, label, title), folder / name)
+        for name, right, left, label, title in plots
+    ]
     figure, axes = plt.subplots(2, 1, figsize=(7.0, 5.0), sharex=True, layout="constrained")
     axes[0].plot(t, pose.hip_xz[:, 0], color="k")
     axes[0].set_ylabel("hip x [m]")

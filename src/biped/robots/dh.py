@@ -8,7 +8,9 @@ from numpy.typing import ArrayLike, NDArray
 __all__ = ["dh_transform"]
 
 
-def dh_transform(theta: ArrayLike, d: ArrayLike, a: ArrayLike, alpha: ArrayLike) -> NDArray[np.float64]:
+def dh_transform(
+    theta: ArrayLike, d: ArrayLike, a: ArrayLike, alpha: ArrayLike
+) -> NDArray[np.float64]:
     """Transform from frame i-1 to frame i, ``Rot_z(θ) Trans_z(d) Trans_x(a) Rot_x(α)``.
 
     This is eq. (3.1) of seed 000 (standard D-H convention). All arguments broadcast together.
@@ -30,7 +32,7 @@ def dh_transform(theta: ArrayLike, d: ArrayLike, a: ArrayLike, alpha: ArrayLike)
     )
     ct, st = np.cos(theta), np.sin(theta)
     ca, sa = np.cos(alpha), np.sin(alpha)
-    out = np.zeros(theta.shape + (4, 4))
+    out = np.zeros((*theta.shape, 4, 4))
     out[..., 0, 0] = ct
     out[..., 0, 1] = -st * ca
     out[..., 0, 2] = st * sa

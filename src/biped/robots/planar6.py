@@ -146,7 +146,9 @@ class Planar6Params:
         )
 
     @classmethod
-    def load(cls, overrides: dict[str, Any] | None = None, origin: str = "override") -> Planar6Params:
+    def load(
+        cls, overrides: dict[str, Any] | None = None, origin: str = "override"
+    ) -> Planar6Params:
         """Load the shipped parameter file, optionally with override tables applied."""
         sections = load_data_file("planar6.toml")
         if overrides:
@@ -323,7 +325,9 @@ def _leg_ik(
     return np.column_stack([hip, knee, ankle])
 
 
-def inverse_kinematics(params: Planar6Params, pose: Planar6Pose, t_s: ArrayLike | None = None) -> Array:
+def inverse_kinematics(
+    params: Planar6Params, pose: Planar6Pose, t_s: ArrayLike | None = None
+) -> Array:
     """Joint angles from the hip and both ankles (eqs. 3.14-3.27, in closed form).
 
     Args:
@@ -340,15 +344,29 @@ def inverse_kinematics(params: Planar6Params, pose: Planar6Pose, t_s: ArrayLike 
     n = len(pose)
     times = np.arange(n, dtype=float) if t_s is None else np.asarray(t_s, dtype=float)
     right = _leg_ik(
-        params, "right", pose.hip_xz, pose.right_ankle_xz, pose.right_foot_pitch, pose.trunk_pitch, times
+        params,
+        "right",
+        pose.hip_xz,
+        pose.right_ankle_xz,
+        pose.right_foot_pitch,
+        pose.trunk_pitch,
+        times,
     )
     left = _leg_ik(
-        params, "left", pose.hip_xz, pose.left_ankle_xz, pose.left_foot_pitch, pose.trunk_pitch, times
+        params,
+        "left",
+        pose.hip_xz,
+        pose.left_ankle_xz,
+        pose.left_foot_pitch,
+        pose.trunk_pitch,
+        times,
     )
     return np.column_stack([right[:, ::-1], left])
 
 
-def leg_jacobian(params: Planar6Params, leg: str, q_leg: ArrayLike, trunk_pitch: ArrayLike = 0.0) -> Array:
+def leg_jacobian(
+    params: Planar6Params, leg: str, q_leg: ArrayLike, trunk_pitch: ArrayLike = 0.0
+) -> Array:
     """Jacobian of (ankle x - hip x, ankle z - hip z, foot pitch) w.r.t. (hip, knee, ankle).
 
     Args:
@@ -403,7 +421,9 @@ def _task_rates(pose_rate: Planar6Pose, ankle: str, foot: str) -> Array:
     return np.column_stack([relative, getattr(pose_rate, foot)])
 
 
-def joint_velocities(params: Planar6Params, q: ArrayLike, pose_velocity: Planar6Pose, trunk_pitch: ArrayLike = 0.0) -> Array:
+def joint_velocities(
+    params: Planar6Params, q: ArrayLike, pose_velocity: Planar6Pose, trunk_pitch: ArrayLike = 0.0
+) -> Array:
     """Joint velocities by solving J·q̇ = ẋ for each leg (not eqs. 3.31/3.35).
 
     The thesis' closed forms divide by β₂ and β₄ and are singular where those vanish; J is

@@ -1,0 +1,107 @@
+"""``biped gait planar6`` end to end: files, JSON, one-line errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+from PIL import Image
+
+from biped import __version__
+from biped.cli.app import main
+from biped.gait.planar6_pattern import Planar6GaitParams
+from biped.gait.planar6_walk import plan_walk
+from biped.robots.planar6 import JOINTS, Planar6Params
+
+
+def test_version(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["--version"]) == 0
+    assert capsys.readouterr().out.strip() == f"biped {__version__}"
+
+
+def test_json_summary_matches_the_library(capsys: pytest.CaptureFixture[str]) -> None:
+    assert main(["gait", "planar6", "--steps", "3", "--rate", "200", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    walk = plan_walk(Planar6Params.load(), Planar6GaitParams.load(steps=3, rate_hz=200.0))
+    assert summary["samples"] == walk.joints.t.size
+    assert summary["max_joint_speed_deg_s"] == pytest.approx(
+        np.degrees(np.abs(walk.joints.dq).max()), rel=1e-12
+    )
+    assert summary["reach_margin_mm"] == pytest.approx(walk.summary.reach_margin_mm, rel=1e-12)
+    assert set(summary["joints"]) == set(JOINTS)
+
+
+def test_out_folder_holds_csv_plots_and_gif(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "walk"
+    assert (
+        main(
+            [
+                "gait",
+                "planar6",
+                "--steps",
+                "2",
+                "--period",
+                "0.8",
+                "--step-length",
+                "0.3",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    assert "planar6 walk" in capsys.readouterr().out
+    header = (out / "joints.csv").read_text().splitlines()[0].split(",")
+    assert header == ["t"] + [f"q_{j}" for j in JOINTS] + [f"dq_{j}" for j in JOINTS]
+    table = np.loadtxt(out / "joints.csv", delimiter=",", skiprows=1)
+    walk = plan_walk(
+        Planar6Params.load(),
+        Planar6GaitParams.load(steps=2, period_s=0.8, step_length_m=0.3, rate_hz=100.0),
+    )
+    np.testing.assert_allclose(table[:, 1:7], walk.joints.q, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(table[:, 7:], walk.joints.dq, rtol=0, atol=1e-15)
+    task = np.loadtxt(out / "task_space.csv", delimiter=",", skiprows=1)
+    np.testing.assert_allclose(task[:, 1:3], walk.pattern.pose.hip_xz, atol=1e-15)
+    assert len(list((out / "plots").glob("*.png"))) == 13
+    with Image.open(out / "walk.gif") as gif:
+        assert gif.n_frames == pytest.approx(walk.joints.t[-1] * 20, abs=2)
+    assert json.loads((out / "summary.json").read_text())["samples"] == walk.joints.t.size
+    assert not list(out.glob(".*"))  # no temporary files left behind
+
+
+def test_params_file_overrides_table_4_1(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    params = tmp_path / "robot.toml"
+    params.write_text("[geometry]\nl1 = 0.32\nl2 = 0.32\n[gait]\nhip_height = 0.66\n")
+    assert main(["gait", "planar6", "--steps", "2", "--params", str(params), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["samples"] == 221
+
+
+@pytest.mark.parametrize(
+    ("argv", "fragment"),
+    [
+        (["--step-length", "0.9"], "step_length = 0.9 is invalid: must be at most"),
+        (["--toe-off-deg", "95"], "toe_off_angle"),
+        (["--period", "-1"], "period = -1.0 is invalid"),
+        (["--rate", "0"], "rate = 0.0 is invalid"),
+        (["--steps", "x"], "--steps"),
+        (["--hip-height", "0.9"], "cannot reach"),
+        (["--params", "/nonexistent/robot.toml"], "parameter file"),
+        (["--double-support-ratio", "0.7"], "T_d must end before T_m"),
+    ],
+)
+def test_bad_input_gives_one_line_and_status_2(
+    argv: list[str], fragment: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["gait", "planar6", "--steps", "2", *argv]) == 2
+    captured = capsys.readouterr()
+    lines = captured.err.strip().splitlines()
+    assert len(lines) == 1 and lines[0].startswith("biped: error:")
+    assert fragment in lines[0]
+    assert "Traceback" not in captured.err + captured.out

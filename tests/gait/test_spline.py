@@ -1,0 +1,116 @@
+"""Splines against the thesis' matrix forms (4.11) and (4.12), seed 000."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from biped.errors import ValidationError
+from biped.gait import spline
+
+
+def thesis_clamped_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Solve eqs. (4.5), (4.7), (4.9), (4.10) for c_k1, c_k2, c_k3; shape (n-1, 3)."""
+    n = x.size
+    h, f = np.diff(x), np.diff(y)
+    m = 3 * (n - 1)
+    a, b = np.zeros((m, m)), np.zeros(m)
+    row = 0
+    a[row, 0] = 1.0  # (4.10) first slope is zero
+    row += 1
+    for k in range(n - 1):
+        c = 3 * k
+        a[row, c : c + 3] = [h[k], h[k] ** 2, h[k] ** 3]  # (4.5)
+        b[row] = f[k]
+        row += 1
+        if k < n - 2:
+            a[row, c : c + 4] = [1.0, 2 * h[k], 3 * h[k] ** 2, -1.0]  # (4.7)
+            row += 1
+            a[row, c + 1 : c + 3] = [2.0, 6 * h[k]]  # (4.9)
+            a[row, c + 4] = -2.0
+            row += 1
+    a[row, m - 3 : m] = [1.0, 2 * h[-1], 3 * h[-1] ** 2]  # (4.10) last slope is zero
+    return np.linalg.solve(a, b).reshape(n - 1, 3)
+
+
+def thesis_hip_coefficients(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """Solve eq. (4.12) (its 3h_1^3 read as 3h_1^2, the slope of a cubic); shape (2, 3)."""
+    h1, h2 = np.diff(x)
+    f1, f2 = np.diff(y)
+    a = np.array(
+        [
+            [h1, h1**2, h1**3, 0, 0, 0],
+            [1, 2 * h1, 3 * h1**2, -1, 0, 0],
+            [0, 2, 6 * h1, 0, -2, 0],
+            [0, 0, 0, h2, h2**2, h2**3],
+            [-1, 0, 0, 1, 2 * h2, 3 * h2**2],
+            [0, -2, 0, 0, 2, 6 * h2],
+        ],
+        dtype=float,
+    )
+    return np.linalg.solve(a, [f1, 0, 0, f2, 0, 0]).reshape(2, 3)
+
+
+def ppoly_coefficients(poly: spline.PPoly) -> np.ndarray:
+    # PPoly rows are (t - t_k)^3, ^2, ^1, ^0: c_k3, c_k2, c_k1, y_k.
+    return poly.c[:3][::-1].T
+
+
+@pytest.mark.parametrize("n", [4, 5, 7])
+def test_clamped_spline_equals_the_thesis_matrix_solution(n: int) -> None:
+    rng = np.random.default_rng(n)
+    x = np.cumsum(rng.uniform(0.1, 0.5, n))
+    y = rng.uniform(-1.0, 1.0, n)
+    poly = spline.clamped_spline(x, y)
+    np.testing.assert_allclose(
+        ppoly_coefficients(poly), thesis_clamped_coefficients(x, y), rtol=1e-10, atol=1e-10
+    )
+    np.testing.assert_allclose(poly(x), y, atol=1e-12)
+    np.testing.assert_allclose(poly(x[[0, -1]], 1), 0.0, atol=1e-12)
+
+
+def test_drifting_periodic_spline_equals_the_thesis_hip_spline() -> None:
+    x = np.array([0.0, 0.2, 1.0])
+    y = np.array([0.18, 0.22, 0.58])
+    poly = spline.drifting_periodic_spline(x, y)
+    np.testing.assert_allclose(
+        ppoly_coefficients(poly), thesis_hip_coefficients(x, y), rtol=1e-10, atol=1e-12
+    )
+    np.testing.assert_allclose(poly(x), y, atol=1e-12)
+    for nu in (1, 2):
+        assert poly(x[0], nu) == pytest.approx(float(poly(x[-1], nu)), abs=1e-10)
+
+
+def test_quintic_spline_has_zero_slope_and_curvature_at_both_ends() -> None:
+    x = np.array([0.0, 0.2, 0.55, 1.0, 1.2])
+    y = np.array([0.0, 0.03, 0.38, 0.77, 0.8])
+    poly = spline.quintic_clamped_spline(x, y)
+    np.testing.assert_allclose(poly(x), y, atol=1e-12)
+    for nu in (1, 2):
+        np.testing.assert_allclose(poly(x[[0, -1]], nu), 0.0, atol=1e-10)
+    inner = x[1:-1]
+    for nu in range(5):  # C⁴ inside
+        np.testing.assert_allclose(
+            poly(inner - 1e-12, nu), poly(inner + 1e-12, nu), rtol=1e-6, atol=1e-6
+        )
+
+
+def test_hermite_quintic_meets_both_end_states() -> None:
+    poly = spline.hermite_quintic(1.0, 2.5, [0.1, -0.2, 0.3], [1.0, 0.5, -0.4])
+    for nu, (start, end) in enumerate(zip([0.1, -0.2, 0.3], [1.0, 0.5, -0.4], strict=True)):
+        assert poly(1.0, nu) == pytest.approx(start, abs=1e-12)
+        assert poly(2.5, nu) == pytest.approx(end, abs=1e-12)
+
+
+def test_concatenate_joins_pieces_and_refuses_gaps() -> None:
+    joined = spline.concatenate(
+        [spline.constant(0.0, 1.0, 2.0), spline.clamped_spline([1.0, 2.0], [2.0, 3.0])]
+    )
+    np.testing.assert_allclose(joined([0.5, 1.0, 2.0]), [2.0, 2.0, 3.0], atol=1e-12)
+    with pytest.raises(ValidationError):
+        spline.concatenate([spline.constant(0.0, 1.0, 2.0), spline.constant(1.5, 2.0, 2.0)])
+
+
+def test_knots_must_increase() -> None:
+    with pytest.raises(ValidationError, match="strictly increasing"):
+        spline.clamped_spline([0.0, 1.0, 1.0], [0.0, 1.0, 2.0])
