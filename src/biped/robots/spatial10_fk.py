@@ -89,7 +89,7 @@ class Spatial10Pose:
 def _rotation(axis: str, angle_rad: Array) -> Array:
     """Right-hand rotations about a world axis, shape (n, 3, 3)."""
     c, s = np.cos(angle_rad), np.sin(angle_rad)
-    out = np.zeros(angle_rad.shape + (3, 3))
+    out = np.zeros((*angle_rad.shape, 3, 3))
     i, j = (1, 2) if axis == "x" else (2, 0)  # the plane the rotation turns
     k = 3 - i - j
     out[..., k, k] = 1.0
@@ -177,4 +177,5 @@ def center_of_mass(params: Spatial10Params, pose: Spatial10Pose) -> Array:
         (x_com, y_com, z_com), shape (n, 3).
     """
     masses_kg = np.asarray(params.masses_kg)
-    return np.einsum("k,nkj->nj", masses_kg, pose.points_m) / params.total_mass_kg
+    com_m: Array = np.einsum("k,nkj->nj", masses_kg, pose.points_m) / params.total_mass_kg
+    return com_m

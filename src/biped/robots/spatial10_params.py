@@ -5,22 +5,23 @@ Joints
 Every (n, 10) joint array holds the thesis' angles θ1…θ10, in the thesis' order and with its
 signs, so that our plots read like Figs. 4.16-4.25. Seed 001's list of symbols and the prose of
 §2.1 name the planes inconsistently; the map below follows the equations, (2.1)-(2.18) and
-(4.6)-(4.29), which agree with each other:
+(4.6)-(4.29), read as the notes of :mod:`biped.robots.spatial10_fk` and
+:mod:`biped.robots.spatial10_ik` explain:
 
-=====  ==============  ====  =====  ===============================================
-thesis joint           axis  sign   positive when (trunk upright, feet flat)
-=====  ==============  ====  =====  ===============================================
-θ1     r_ankle_pitch   y     -1     right shank leans forward (knee ahead of ankle)
-θ2     r_ankle_roll    x     +1     right leg leans left: hip to +y of the ankle
-θ3     r_knee          y     +1     right knee flexes (θ3 = π - α, eq. 4.9)
-θ4     r_hip_roll      x     +1     opposite of θ2 when the trunk is upright (4.1)
-θ5     r_hip_pitch     y     -1     right thigh swings forward of the pelvis
-θ6     l_hip_roll      x     -1     left leg leans left: hip to +y of the ankle
-θ7     l_hip_pitch     y     -1     left thigh swings forward of the pelvis
-θ8     l_knee          y     +1     left knee flexes (θ8 = π - α1, eq. 4.15)
-θ9     l_ankle_roll    x     -1     opposite of θ6 when the trunk is upright (4.1)
-θ10    l_ankle_pitch   y     -1     left shank leans forward (knee ahead of ankle)
-=====  ==============  ====  =====  ===============================================
+======  ==============  ====  ====  ===============================================
+thesis  joint           axis  sign  positive when (trunk upright, feet flat)
+======  ==============  ====  ====  ===============================================
+θ1      r_ankle_pitch   y     -1    right shank leans forward (knee ahead of ankle)
+θ2      r_ankle_roll    x     +1    right leg leans left: hip to +y of the ankle
+θ3      r_knee          y     +1    right knee flexes (θ3 = π - α, eq. 4.9)
+θ4      r_hip_roll      x     +1    opposite of θ2 when the trunk is upright (4.1)
+θ5      r_hip_pitch     y     -1    right thigh swings forward of the pelvis
+θ6      l_hip_roll      x     -1    left leg leans left: hip to +y of the ankle
+θ7      l_hip_pitch     y     -1    left thigh swings forward of the pelvis
+θ8      l_knee          y     +1    left knee flexes (θ8 = π - α1, eq. 4.15)
+θ9      l_ankle_roll    x     -1    opposite of θ6 when the trunk is upright (4.1)
+θ10     l_ankle_pitch   y     -1    left shank leans forward (knee ahead of ankle)
+======  ==============  ====  ====  ===============================================
 
 *sign* relates the thesis angle to the right-hand rotation about the world axis of the distal
 link (away from the pelvis) relative to the proximal one: ``rotation = sign * θ``. Pitch signs
@@ -203,7 +204,14 @@ class Spatial10Params:
         return math.fsum(self.masses_kg)
 
     def leg_lengths_m(self, leg: Leg) -> tuple[float, float]:
-        """Lower and upper link of a leg in [m]: (l1, l2) right, (l5, l4) left."""
+        """Lower and upper link of a leg in [m]: (l1, l2) right, (l5, l4) left.
+
+        Args:
+            leg: ``"right"`` or ``"left"``.
+
+        Raises:
+            ValidationError: ``leg`` is neither.
+        """
         if leg == "right":
             return self.l1_m, self.l2_m
         if leg == "left":
@@ -212,7 +220,16 @@ class Spatial10Params:
 
     @classmethod
     def from_sections(cls, sections: dict[str, Section]) -> Spatial10Params:
-        """Build from parsed parameter-file sections (geometry, posture, mass, limits)."""
+        """Build from parsed parameter-file sections.
+
+        Args:
+            sections: Output of :func:`biped.params.load_data_file` (or of
+                :func:`biped.params.merge_overrides`) with the sections geometry, posture,
+                mass and limits of ``spatial10.toml``.
+
+        Raises:
+            ValidationError: A section or key is missing, or a value is out of range.
+        """
         try:
             geometry, posture = sections["geometry"], sections["posture"]
             mass, limits = sections["mass"], sections["limits"]
