@@ -231,7 +231,12 @@ class Planar6Pattern:
     gait: Planar6GaitParams
 
     def pose_at(self, t_s: Array, nu: int = 0) -> Planar6Pose:
-        """Pose (or its ``nu``-th derivative) at arbitrary times in [s]."""
+        """Pose (or its ``nu``-th derivative) at arbitrary times.
+
+        Args:
+            t_s: Times in [s], shape (n,).
+            nu: Order of the time derivative (0 pose, 1 velocity, 2 acceleration).
+        """
         return evaluate_pose(self.splines, self.gait.hip_height_m, t_s, nu)
 
 

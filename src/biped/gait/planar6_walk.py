@@ -92,7 +92,13 @@ class Planar6Walk:
 
 
 def sole_points(robot: Planar6Params, ankle_xz: Array, pitch: Array) -> tuple[Array, Array]:
-    """World (x, z) of the toe and the heel of a foot, each (n, 2) in [m]."""
+    """World (x, z) of the toe and the heel of a foot, each (n, 2) in [m].
+
+    Args:
+        robot: Robot parameters (foot geometry).
+        ankle_xz: Ankle positions in [m], shape (n, 2).
+        pitch: Foot pitches in [rad], shape (n,).
+    """
     cos, sin = np.cos(pitch)[:, None], np.sin(pitch)[:, None]
 
     def point(forward_m: float) -> Array:
@@ -115,7 +121,13 @@ def _reach_margin_m(robot: Planar6Params, pose: Planar6Pose) -> float:
 def summarize(
     robot: Planar6Params, pattern: Planar6Pattern, joints: JointTrajectory
 ) -> WalkSummary:
-    """Summary figures of a walk (see :class:`WalkSummary`)."""
+    """Summary figures of a walk (see :class:`WalkSummary`).
+
+    Args:
+        robot: Robot parameters (limits, leg lengths, feet).
+        pattern: The task-space pattern.
+        joints: Its joint trajectories.
+    """
     signs = np.array([1.0, robot.knee_sign, 1.0, 1.0, robot.knee_sign, 1.0])
     flexed = joints.q * signs
     lower, upper = np.array(robot.lower), np.array(robot.upper)
@@ -207,6 +219,10 @@ def stick_points(robot: Planar6Params, walk: Planar6Walk) -> dict[str, Array]:
 
     Computed by the D-H forward kinematics from the right toe, so a drawing shows what the
     joint trajectories do, not what the pattern asked for.
+
+    Args:
+        robot: Robot parameters.
+        walk: The planned walk.
     """
     pose = walk.pattern.pose
     right_toe, right_heel = sole_points(robot, pose.right_ankle_xz, pose.right_foot_pitch)

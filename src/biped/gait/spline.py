@@ -48,7 +48,9 @@ def _knots(t: ArrayLike, y: ArrayLike, minimum: int) -> tuple[np.ndarray, np.nda
 def clamped_spline(t: ArrayLike, y: ArrayLike) -> PPoly:
     """Cubic spline through (t_k, y_k) with zero slope at both ends (eqs. 4.1-4.11).
 
-    ``y`` may have trailing dimensions (m, j): j splines on the same knot times at once.
+    Args:
+        t: Knot times, strictly increasing, shape (m,).
+        y: Values at the knots, shape (m,) or (m, j): j splines on the same times at once.
     """
     t, y = _knots(t, y, 2)
     return PPoly.construct_fast(*_cubic_coefficients(CubicSpline(t, y, bc_type="clamped")))
@@ -61,7 +63,9 @@ def _cubic_coefficients(spline: CubicSpline) -> tuple[np.ndarray, np.ndarray]:
 def quintic_clamped_spline(t: ArrayLike, y: ArrayLike) -> PPoly:
     """Quintic spline through (t_k, y_k) with zero slope and curvature at both ends.
 
-    ``y`` may have trailing dimensions, as for :func:`clamped_spline`.
+    Args:
+        t: Knot times, strictly increasing, shape (m,).
+        y: Values at the knots, shape (m,) or (m, j).
     """
     t, y = _knots(t, y, 2)
     zero = np.zeros(y.shape[1:])
@@ -82,6 +86,10 @@ def drifting_periodic_spline(t: ArrayLike, y: ArrayLike) -> PPoly:
     and ``p`` a periodic cubic spline (scipy's ``bc_type="periodic"``). Adding a line changes
     neither the knot values nor the equality of end slopes and curvatures, and (4.12) has a
     unique solution, so this is the thesis' spline.
+
+    Args:
+        t: Knot times, strictly increasing, at least 3.
+        y: Values at the knots.
     """
     t, y = _knots(t, y, 3)
     slope = (y[-1] - y[0]) / (t[-1] - t[0])
@@ -93,14 +101,27 @@ def drifting_periodic_spline(t: ArrayLike, y: ArrayLike) -> PPoly:
 
 
 def hermite_quintic(t0: float, t1: float, start: Sequence[float], end: Sequence[float]) -> PPoly:
-    """Quintic on [t0, t1] with given (position, velocity, acceleration) at each end."""
+    """Quintic on [t0, t1] with given (position, velocity, acceleration) at each end.
+
+    Args:
+        t0: Start time.
+        t1: End time, > t0.
+        start: (position, velocity, acceleration) at t0.
+        end: (position, velocity, acceleration) at t1.
+    """
     if not t1 > t0:
         raise ValidationError("blend interval", (t0, t1), "t1 > t0")
     return PPoly.from_bernstein_basis(BPoly.from_derivatives([t0, t1], [list(start), list(end)]))
 
 
 def constant(t0: float, t1: float, value: float) -> PPoly:
-    """The constant ``value`` on [t0, t1]."""
+    """The constant ``value`` on [t0, t1].
+
+    Args:
+        t0: Start time.
+        t1: End time.
+        value: The constant.
+    """
     return PPoly.construct_fast(np.array([[value]]), np.array([t0, t1]))
 
 
@@ -130,7 +151,13 @@ def split(poly: PPoly) -> list[PPoly]:
 
 
 def shifted(poly: PPoly, dt_s: float, dy: float = 0.0) -> PPoly:
-    """``poly(t - dt_s) + dy``: the same curve later in time and offset in value."""
+    """``poly(t - dt_s) + dy``: the same curve later in time and offset in value.
+
+    Args:
+        poly: The curve.
+        dt_s: Delay in [s].
+        dy: Offset added to the values.
+    """
     c = poly.c.copy()
     c[-1] += dy
     return PPoly.construct_fast(c, poly.x + dt_s)

@@ -40,7 +40,13 @@ def atomic_write(path: Path, write: Callable[[IO[bytes]], None]) -> Path:
 
 
 def write_csv(path: Path, header: Sequence[str], columns: NDArray[np.float64]) -> Path:
-    """Write a numeric table, one column per header name, with full float precision."""
+    """Write a numeric table, one column per header name, with full float precision.
+
+    Args:
+        path: Destination file.
+        header: Column names.
+        columns: Table of shape (rows, len(header)).
+    """
     if columns.ndim != 2 or columns.shape[1] != len(header):
         raise ValueError(f"{len(header)} header names for a table of shape {columns.shape}")
 
@@ -53,7 +59,12 @@ def write_csv(path: Path, header: Sequence[str], columns: NDArray[np.float64]) -
 
 
 def write_json(path: Path, data: object) -> Path:
-    """Write JSON, indented, UTF-8."""
+    """Write JSON, indented, UTF-8.
+
+    Args:
+        path: Destination file.
+        data: Anything ``json.dumps`` accepts.
+    """
     encoded = (json.dumps(data, indent=2, ensure_ascii=False) + "\n").encode("utf-8")
 
     def write(stream: IO[bytes]) -> None:

@@ -39,7 +39,12 @@ def _pair(t: Array, right: Array, left: Array, ylabel: str, title: str) -> Figur
 
 
 def save_walk_plots(walk: Planar6Walk, folder: Path) -> list[Path]:
-    """Write the task-space and joint plots of a walk as PNG files; returns their paths."""
+    """Write the task-space and joint plots of a walk as PNG files; returns their paths.
+
+    Args:
+        walk: The planned walk.
+        folder: Destination folder (created if missing).
+    """
     t = walk.pattern.t
     pose, vel = walk.pattern.pose, walk.pattern.velocity
     deg = np.degrees

@@ -225,6 +225,11 @@ def thesis_angles(params: Planar6Params, q: ArrayLike, right_foot_pitch: ArrayLi
     """The thesis' joint variables (θ1, θ2, …, θ7) of Table 3.1 from our angles, shape (n, 7).
 
     θ2 is the D-H variable, not the ankle angle: θ2 = 90° - α_r - θ'2 (eq. 3.22).
+
+    Args:
+        params: Robot parameters (for α_r).
+        q: Our joint angles in [rad], shape (n, 6).
+        right_foot_pitch: Right foot pitch θ1 in [rad], scalar or (n,).
     """
     q = np.atleast_2d(np.asarray(q, dtype=float))
     theta1 = np.broadcast_to(np.asarray(right_foot_pitch, dtype=float), q.shape[:1])
@@ -458,7 +463,16 @@ def joint_accelerations(
     pose_acceleration: Planar6Pose,
     trunk_pitch: ArrayLike = 0.0,
 ) -> Array:
-    """Joint accelerations from J·q̈ = ẍ - J̇·q̇, in [rad/s²], shape (n, 6)."""
+    """Joint accelerations from J·q̈ = ẍ - J̇·q̇, in [rad/s²], shape (n, 6).
+
+    Args:
+        params: Robot parameters.
+        q: Joint angles in [rad], shape (n, 6).
+        dq: Joint velocities in [rad/s], shape (n, 6).
+        pose_velocity: Task-space velocities.
+        pose_acceleration: Task-space accelerations in [m/s²] and [rad/s²].
+        trunk_pitch: Trunk pitch in [rad], scalar or (n,).
+    """
     q = np.atleast_2d(np.asarray(q, dtype=float))
     dq = np.atleast_2d(np.asarray(dq, dtype=float))
     out = np.empty_like(q)
@@ -486,6 +500,11 @@ def check_joint_limits(params: Planar6Params, q: ArrayLike, t_s: ArrayLike) -> N
     """Raise :class:`JointLimitError` at the first sample outside a joint's range.
 
     Knee limits apply to the flexion ``knee_sign * q``.
+
+    Args:
+        params: Robot parameters with the limits.
+        q: Joint angles in [rad], shape (n, 6).
+        t_s: Sample times in [s], shape (n,), for the message.
     """
     q = np.atleast_2d(np.asarray(q, dtype=float))
     times = np.asarray(t_s, dtype=float)
