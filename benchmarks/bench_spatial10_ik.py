@@ -12,7 +12,7 @@ import timeit
 import numpy as np
 
 from biped.gait.swing import SwingProfile, swing_trajectory
-from biped.robots.spatial10 import Spatial10Params, inverse_kinematics, solve_joint_trajectory
+from biped.robots.spatial10 import Spatial10Params, inverse_kinematics, joint_velocities
 
 SAMPLES = 100_000
 SAMPLE_TIME_S = 1e-3
@@ -61,7 +61,17 @@ def main() -> dict[str, float]:
         )
 
     def angles_and_rates() -> None:
-        solve_joint_trajectory(params, **walk)
+        q = inverse_kinematics(
+            params, walk["t_s"], walk["pelvis_m"], walk["r_ankle_m"], walk["l_ankle_m"]
+        )
+        joint_velocities(
+            params,
+            walk["t_s"],
+            q,
+            walk["pelvis_velocity_m_s"],
+            walk["r_ankle_velocity_m_s"],
+            walk["l_ankle_velocity_m_s"],
+        )
 
     angles()
     angles_and_rates()

@@ -138,18 +138,15 @@ def test_printed_roll_equation_would_break_the_round_trip(params: Spatial10Param
 def test_joint_rates_match_finite_differences(params: Spatial10Params) -> None:
     t = np.linspace(0.05, STEP_S - 0.05, 391)
     pelvis, pelvis_v, l_ankle, l_ankle_v = _walk(t)
-    result = spatial10.solve_joint_trajectory(
-        params, t, pelvis, R_ANKLE, l_ankle, pelvis_v, (0.0, 0.0, 0.0), l_ankle_v
-    )
+    q = spatial10.inverse_kinematics(params, t, pelvis, R_ANKLE, l_ankle)
+    dq = spatial10.joint_velocities(params, t, q, pelvis_v, (0.0, 0.0, 0.0), l_ankle_v)
     delta_s = 1e-6
     after = spatial10.inverse_kinematics(params, t + delta_s, *_ik_inputs(t + delta_s))
     before = spatial10.inverse_kinematics(params, t - delta_s, *_ik_inputs(t - delta_s))
     central = (after - before) / (2 * delta_s)
     assert np.abs(central).max() > 0.1  # the walk moves every leg joint
-    np.testing.assert_allclose(result.dq_rad_s, central, rtol=1e-4, atol=1e-7)
-    np.testing.assert_allclose(
-        result.q_rad, spatial10.inverse_kinematics(params, t, *_ik_inputs(t)), atol=0.0
-    )
+    np.testing.assert_allclose(dq, central, rtol=1e-4, atol=1e-7)
+    np.testing.assert_allclose(q, spatial10.inverse_kinematics(params, t, *_ik_inputs(t)), atol=0.0)
 
 
 def _ik_inputs(t: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

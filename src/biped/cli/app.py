@@ -44,7 +44,13 @@ def _register() -> None:
     from biped.cli.gait_planar6 import planar6_command
 
     gait_app.command("planar6")(planar6_command)
+    from biped.cli.gait_spatial10 import spatial10_command
+
+    gait_app.command("spatial10")(spatial10_command)
     # (further commands are registered below this line)
+    from biped.cli.zmp import zmp_app
+
+    app.add_typer(zmp_app, name="zmp")
 
 
 _register()

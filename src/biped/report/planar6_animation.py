@@ -5,14 +5,11 @@ from __future__ import annotations
 import io
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 from PIL import Image
 
 from biped.gait.planar6_walk import Planar6Walk, stick_points
+from biped.report.figures import figure_axes
 from biped.report.files import atomic_write
 
 __all__ = ["save_walk_gif"]
@@ -38,7 +35,7 @@ def save_walk_gif(walk: Planar6Walk, path: Path, fps: float = 20.0, dpi: int = 8
     stride = max(1, round(1.0 / (fps * walk.joints.dt_s)))
     frames_at = np.arange(0, t.shape[0], stride)
     every_x = np.concatenate([p[:, 0] for p in points.values()])
-    figure, axes = plt.subplots(figsize=(7.0, 3.0), dpi=dpi, layout="constrained")
+    figure, axes = figure_axes(figsize=(7.0, 3.0), dpi=dpi, layout="constrained")
     axes.set_xlim(every_x.min() - 0.15, every_x.max() + 0.15)
     axes.set_ylim(-0.05, float(points["pelvis"][:, 1].max()) + 0.1)
     axes.set_aspect("equal")
@@ -58,7 +55,6 @@ def save_walk_gif(walk: Planar6Walk, path: Path, fps: float = 20.0, dpi: int = 8
         buffer = io.BytesIO()
         figure.savefig(buffer, format="png", dpi=dpi)
         images.append(Image.open(buffer).convert("P", palette=Image.Palette.ADAPTIVE, colors=32))
-    plt.close(figure)
     duration_ms = round(1000.0 * stride * walk.joints.dt_s)
     return atomic_write(
         path,

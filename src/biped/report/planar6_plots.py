@@ -4,15 +4,12 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import matplotlib
-
-matplotlib.use("Agg")
-import matplotlib.pyplot as plt
 import numpy as np
 from matplotlib.figure import Figure
 from numpy.typing import NDArray
 
 from biped.gait.planar6_walk import Planar6Walk
+from biped.report.figures import figure_axes
 from biped.report.files import atomic_write
 
 __all__ = ["save_walk_plots"]
@@ -22,12 +19,11 @@ Array = NDArray[np.float64]
 
 def _save(figure: Figure, path: Path) -> Path:
     atomic_write(path, lambda stream: figure.savefig(stream, format="png", dpi=110))
-    plt.close(figure)
     return path
 
 
 def _pair(t: Array, right: Array, left: Array, ylabel: str, title: str) -> Figure:
-    figure, axes = plt.subplots(figsize=(7.0, 3.2), layout="constrained")
+    figure, axes = figure_axes(figsize=(7.0, 3.2), layout="constrained")
     axes.plot(t, right, label="right", color="tab:red")
     axes.plot(t, left, label="left", color="tab:blue", linestyle="--")
     axes.set_xlabel("t [s]")
@@ -121,7 +117,7 @@ def save_walk_plots(walk: Planar6Walk, folder: Path) -> list[Path]:
         _save(_pair(t, right, left, label, title), folder / name)
         for name, right, left, label, title in plots
     ]
-    figure, axes = plt.subplots(2, 1, figsize=(7.0, 5.0), sharex=True, layout="constrained")
+    figure, axes = figure_axes(2, 1, figsize=(7.0, 5.0), sharex=True, layout="constrained")
     axes[0].plot(t, pose.hip_xz[:, 0], color="k")
     axes[0].set_ylabel("hip x [m]")
     axes[0].set_title("Hip trajectory (Figs 4.9-4.10)")

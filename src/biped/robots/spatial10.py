@@ -24,10 +24,8 @@ from __future__ import annotations
 
 from biped.robots.spatial10_fk import Spatial10Pose, center_of_mass, forward_kinematics
 from biped.robots.spatial10_ik import (
-    JointTrajectory,
     inverse_kinematics,
     joint_velocities,
-    solve_joint_trajectory,
     support_leg_ik,
     swing_leg_ik,
 )
@@ -50,7 +48,6 @@ __all__ = [
     "LEFT_LEG",
     "MASS_POINTS",
     "RIGHT_LEG",
-    "JointTrajectory",
     "Leg",
     "Spatial10Params",
     "Spatial10Pose",
@@ -59,7 +56,6 @@ __all__ = [
     "forward_kinematics",
     "inverse_kinematics",
     "joint_velocities",
-    "solve_joint_trajectory",
     "support_leg_ik",
     "swing_leg_ik",
 ]

@@ -29,8 +29,6 @@ solves both legs from world positions whatever the phase. Read of the OCR equati
 
 from __future__ import annotations
 
-from dataclasses import dataclass
-
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -38,10 +36,8 @@ from biped.errors import UnreachableError, ValidationError
 from biped.robots.spatial10_params import JOINTS, LEFT_LEG, RIGHT_LEG, Leg, Spatial10Params
 
 __all__ = [
-    "JointTrajectory",
     "inverse_kinematics",
     "joint_velocities",
-    "solve_joint_trajectory",
     "support_leg_ik",
     "swing_leg_ik",
 ]
@@ -50,33 +46,6 @@ Array = NDArray[np.float64]
 
 # Below this |sin θ_knee| the knee is taken as straight and joint rates as undefined.
 _STRAIGHT_KNEE_SIN = 1e-9
-
-
-@dataclass(frozen=True)
-class JointTrajectory:
-    """Joint angles and rates of spatial10 on a time grid.
-
-    Attributes:
-        t_s: Sample times in [s], shape (n,).
-        q_rad: Thesis angles θ1…θ10 in [rad], shape (n, 10), order :data:`JOINTS`.
-        dq_rad_s: Their rates in [rad/s], shape (n, 10).
-    """
-
-    t_s: Array
-    q_rad: Array
-    dq_rad_s: Array
-
-    def __post_init__(self) -> None:
-        n = self.t_s.shape[0]
-        if self.t_s.shape != (n,):
-            raise ValidationError("t_s", self.t_s.shape, "shape (n,)")
-        for name in ("q_rad", "dq_rad_s"):
-            shape = getattr(self, name).shape
-            if shape != (n, len(JOINTS)):
-                raise ValidationError(name, shape, f"shape ({n}, {len(JOINTS)})")
-
-    def __len__(self) -> int:
-        return int(self.t_s.shape[0])
 
 
 def _times(t_s: ArrayLike) -> Array:
@@ -303,39 +272,3 @@ def joint_velocities(
     dq[:, RIGHT_LEG] = _leg_rates(params, "right", q[:, 1], q[:, 0], q[:, 2], r_rate, t)
     dq[:, LEFT_LEG] = _leg_rates(params, "left", q[:, 5], q[:, 9], q[:, 7], l_rate, t)
     return dq
-
-
-def solve_joint_trajectory(
-    params: Spatial10Params,
-    t_s: ArrayLike,
-    pelvis_m: ArrayLike,
-    r_ankle_m: ArrayLike,
-    l_ankle_m: ArrayLike,
-    pelvis_velocity_m_s: ArrayLike,
-    r_ankle_velocity_m_s: ArrayLike,
-    l_ankle_velocity_m_s: ArrayLike,
-) -> JointTrajectory:
-    """Joint angles and rates together: :func:`inverse_kinematics`, :func:`joint_velocities`.
-
-    Args:
-        params: Robot parameters.
-        t_s: Sample times in [s], shape (n,).
-        pelvis_m: Pelvis centre in [m], shape (n, 3) or (3,).
-        r_ankle_m: Right ankle in [m], shape (n, 3) or (3,).
-        l_ankle_m: Left ankle in [m], shape (n, 3) or (3,).
-        pelvis_velocity_m_s: Pelvis centre velocity in [m/s], shape (n, 3) or (3,).
-        r_ankle_velocity_m_s: Right ankle velocity in [m/s], shape (n, 3) or (3,).
-        l_ankle_velocity_m_s: Left ankle velocity in [m/s], shape (n, 3) or (3,).
-
-    Returns:
-        Times, angles θ1…θ10 in [rad] and their rates in [rad/s].
-
-    Raises:
-        UnreachableError: A leg cannot reach, or a knee is straight.
-    """
-    t = _times(t_s)
-    q = inverse_kinematics(params, t, pelvis_m, r_ankle_m, l_ankle_m)
-    dq = joint_velocities(
-        params, t, q, pelvis_velocity_m_s, r_ankle_velocity_m_s, l_ankle_velocity_m_s
-    )
-    return JointTrajectory(t_s=t, q_rad=q, dq_rad_s=dq)

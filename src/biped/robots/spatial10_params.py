@@ -246,6 +246,7 @@ class Spatial10Params:
                 sources={
                     f"{section}.{key}": quantity.source
                     for section, entries in sections.items()
+                    if section in ("geometry", "posture", "mass", "limits")
                     for key, quantity in entries.items()
                 },
             )

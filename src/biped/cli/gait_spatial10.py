@@ -1,0 +1,147 @@
+"""``biped gait spatial10``: plan the ZMP-preview walk of seed 001 and write its results."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from biped.errors import ValidationError
+from biped.gait.spatial10_walk import Spatial10GaitParams, Spatial10Walk, plan_walk
+from biped.params import load_toml
+from biped.report.files import write_csv, write_json
+from biped.robots.spatial10 import JOINTS, Spatial10Params
+
+__all__ = ["spatial10_command", "write_walk"]
+
+
+def spatial10_command(
+    steps: int = typer.Option(10, "--steps", help="Number of steps (swings), >= 2."),
+    step_length: float | None = typer.Option(
+        None, "--step-length", help="Distance between successive footprints [m] (0.2)."
+    ),
+    step_period: float | None = typer.Option(
+        None, "--step-period", help="Step period, double + single support [s] (10)."
+    ),
+    double_support: float | None = typer.Option(
+        None, "--double-support", help="Double-support time [s] (5)."
+    ),
+    preview: int | None = typer.Option(None, "--preview", help="Preview samples N (1200)."),
+    dt: float | None = typer.Option(None, "--dt", help="Sample period T [s] (0.001)."),
+    swing_height: float | None = typer.Option(None, help="Swing apex height [m] (0.1)."),
+    swing_profile: str | None = typer.Option(
+        None, help="'arc' (thesis), 'arc_quintic' or 'quintic' (smooth lift-off/touchdown)."
+    ),
+    params: Path | None = typer.Option(
+        None, "--params", help="TOML file overriding spatial10.toml entries."
+    ),
+    out: Path | None = typer.Option(None, "--out", help="Folder for CSV, plots and GIF."),
+    gif: bool = typer.Option(True, "--gif/--no-gif", help="Write the 3D animation."),
+    plots: bool = typer.Option(True, "--plots/--no-plots", help="Write the PNG plots."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+) -> None:
+    """Plan the spatial10 walk of seed 001 (section 4.3 by default) and summarise it."""
+    overrides = load_toml(params) if params is not None else None
+    origin = f"override file {params.name}" if params is not None else "override"
+    robot = Spatial10Params.load(overrides, origin)
+    given = {
+        "steps": steps,
+        "step_length_m": step_length,
+        "step_period_s": step_period,
+        "double_support_s": double_support,
+        "n_preview": preview,
+        "dt_s": dt,
+        "swing_height_m": swing_height,
+        "swing_profile": swing_profile,
+    }
+    gait = Spatial10GaitParams.load(
+        overrides, **{key: value for key, value in given.items() if value is not None}
+    )
+    walk = plan_walk(robot, gait)
+    written = write_walk(walk, out, plots=plots, gif=gif) if out is not None else []
+    summary = walk.summary.as_dict()
+    if as_json:
+        summary["files"] = [str(path) for path in written]
+        print(json.dumps(summary, indent=2))
+        return
+    _print_summary(walk, written)
+
+
+def write_walk(
+    walk: Spatial10Walk, folder: Path, plots: bool = True, gif: bool = True
+) -> list[Path]:
+    """Write joints.csv, com_zmp.csv, feet.csv, summary.json and, if asked, plots and a GIF.
+
+    Args:
+        walk: The planned walk.
+        folder: Destination folder.
+        plots: Write the PNG plots.
+        gif: Write the animation.
+
+    Returns:
+        The paths written.
+    """
+    if folder.exists() and not folder.is_dir():
+        raise ValidationError("--out", str(folder), "a folder (this is a file)")
+    joints = walk.joints
+    header = ["t"] + [f"q_{j}" for j in JOINTS] + [f"dq_{j}" for j in JOINTS]
+    written = [
+        write_csv(folder / "joints.csv", header, np.column_stack([joints.t, joints.q, joints.dq]))
+    ]
+    com = walk.com
+    com_header = ["t", "zmp_ref_x", "zmp_ref_y", "zmp_x", "zmp_y", "com_x", "com_y"]
+    com_header += ["com_vx", "com_vy", "com_ax", "com_ay", "u_x", "u_y", "stability_margin"]
+    table = np.column_stack(
+        [
+            com.t,
+            com.zmp_reference,
+            com.zmp,
+            com.com,
+            com.com_velocity,
+            com.com_acceleration,
+            com.jerk,
+            walk.stability_margin_m,
+        ]
+    )
+    written.append(write_csv(folder / "com_zmp.csv", com_header, table))
+    feet_header = ["t"] + [f"{side}_ankle_{c}" for side in ("r", "l") for c in "xyz"]
+    feet_header += [f"pelvis_{c}" for c in "xyz"]
+    feet = np.column_stack([joints.t, walk.r_ankle_m, walk.l_ankle_m, walk.pelvis_m])
+    written.append(write_csv(folder / "feet.csv", feet_header, feet))
+    written.append(write_json(folder / "summary.json", walk.summary.as_dict()))
+    if plots:
+        from biped.report.spatial10_plots import save_walk_plots
+
+        written += save_walk_plots(walk, folder / "plots")
+    if gif:
+        from biped.report.spatial10_animation import save_walk_gif
+
+        written.append(save_walk_gif(walk, folder / "walk.gif"))
+    return written
+
+
+def _print_summary(walk: Spatial10Walk, written: list[Path]) -> None:
+    console = Console()
+    summary = walk.summary
+    table = Table(title=f"spatial10 walk: {summary.samples} samples, {summary.duration_s:.2f} s")
+    for column in ("joint", "min [deg]", "max [deg]", "max speed [deg/s]"):
+        table.add_column(column, justify="right")
+    for index, joint in enumerate(JOINTS):
+        table.add_row(
+            f"θ{index + 1} {joint}",
+            f"{summary.min_deg[joint]:.2f}",
+            f"{summary.max_deg[joint]:.2f}",
+            f"{summary.max_joint_speed_deg_s[joint]:.1f}",
+        )
+    console.print(table)
+    console.print(
+        f"distance {summary.distance_m:.3f} m, "
+        f"max ZMP error {1e3 * summary.max_zmp_error_m:.3f} mm, "
+        f"min stability margin {1e3 * summary.min_stability_margin_m:.1f} mm"
+    )
+    if written:
+        console.print(f"wrote {len(written)} files to {written[0].parent}")

@@ -1,0 +1,357 @@
+"""The spatial10 walk of seed 001, chapter 4: footsteps → ZMP → COM → feet → IK → joints.
+
+1. Footprints of a straight walk from standing (:func:`biped.gait.footsteps.straight_walk`),
+   the left foot first as in §4.2, ``step_length`` between successive footprints.
+2. The zigzag ZMP reference of Figs 4.8-4.9 (:func:`biped.gait.zmp.zmp_reference`): in single
+   support at the centre of the stance foot, moving straight to the next foot's centre in
+   double support.
+3. The COM pattern in x and y from the discrete LQ preview servo (3.46)-(3.47) with N future
+   reference values (:func:`biped.gait.com_pattern.plan_com_preview`).
+4. The pelvis centre on the COM at the constant height z_cd (the thesis' mass model puts the
+   COM at the pelvis centre, (2.22)-(2.23)); the swing ankle on the arc of (4.30)-(4.31) or a
+   smooth profile (:mod:`biped.gait.swing`); stance ankles at their footprints. Ankle
+   heights are measured from the ankle joints (z = 0 on the ground), as the thesis does.
+5. The ten joint angles by the solid-geometry IK and their rates from the leg Jacobians
+   (:mod:`biped.robots.spatial10`). Joint accelerations are central differences of the
+   rates (documented here because every other quantity is analytic).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field, replace
+from typing import Any
+
+import numpy as np
+from numpy.typing import NDArray
+
+from biped.errors import ValidationError
+from biped.gait.com_pattern import ComPattern, plan_com_preview
+from biped.gait.footsteps import FootstepPlan, straight_walk
+from biped.gait.swing import SwingProfile, swing_trajectory
+from biped.gait.trajectory import JointTrajectory
+from biped.gait.zmp import ZmpReference, stability_margin, zmp_reference
+from biped.params import Section, load_data_file, merge_overrides
+from biped.robots import spatial10
+from biped.robots.spatial10 import Spatial10Params
+
+__all__ = ["Spatial10GaitParams", "Spatial10Walk", "Spatial10WalkSummary", "plan_walk"]
+
+Array = NDArray[np.float64]
+
+_GAIT_KEYS: dict[str, str] = {
+    "step_length": "step_length_m",
+    "step_period": "step_period_s",
+    "double_support": "double_support_s",
+    "swing_height": "swing_height_m",
+    "dt": "dt_s",
+    "n_preview": "n_preview",
+    "q_e": "q_e",
+    "r": "r",
+    "g": "g",
+    "hold": "hold_s",
+}
+
+
+@dataclass(frozen=True)
+class Spatial10GaitParams:
+    """Parameters of a spatial10 walk (defaults: seed 001, section 4.3).
+
+    Attributes:
+        steps: Number of swings (>= 2): a half step out, full steps, a closing half step.
+        step_length_m: Distance between successive footprints along x in [m].
+        step_period_s: Step period T_w (double + single support) in [s].
+        double_support_s: Double-support time in [s], < step_period_s.
+        swing_height_m: Apex height of the swing ankle in [m].
+        swing_profile: :class:`SwingProfile` name: ``arc`` (the thesis), ``arc_quintic`` or
+            ``quintic`` (zero velocity and acceleration at lift-off and touchdown).
+        dt_s: Sample period T of the pattern and of the preview servo in [s].
+        n_preview: Number N of future reference samples the preview servo uses.
+        q_e: Weight Q_e of the tracking error.
+        r: Weight R of the input increment.
+        g: Gravitational acceleration in [m/s²].
+        hold_s: Standing time before the first and after the last step in [s].
+        sources: Where each value came from.
+    """
+
+    steps: int = 10
+    step_length_m: float = 0.2
+    step_period_s: float = 10.0
+    double_support_s: float = 5.0
+    swing_height_m: float = 0.1
+    swing_profile: str = "arc"
+    dt_s: float = 1e-3
+    n_preview: int = 1200
+    q_e: float = 0.1
+    r: float = 1.0
+    g: float = 9.81
+    hold_s: float = 2.0
+    sources: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
+
+    def __post_init__(self) -> None:
+        if isinstance(self.steps, bool) or not isinstance(self.steps, int) or self.steps < 2:
+            raise ValidationError("steps", self.steps, "an integer >= 2")
+        for name, unit in (("step_period_s", "s"), ("dt_s", "s"), ("g", "m/s²")):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValidationError(name, value, f"a finite number > 0 {unit}")
+        if not (math.isfinite(self.step_length_m) and self.step_length_m >= 0.0):
+            raise ValidationError("step_length_m", self.step_length_m, "a length >= 0 m")
+        if not 0.0 <= self.double_support_s < self.step_period_s:
+            raise ValidationError(
+                "double_support_s",
+                self.double_support_s,
+                f"in [0, step_period = {self.step_period_s} s): the swing needs time",
+            )
+        if not (math.isfinite(self.swing_height_m) and self.swing_height_m >= 0.0):
+            raise ValidationError("swing_height_m", self.swing_height_m, "a height >= 0 m")
+        if self.swing_profile not in {p.value for p in SwingProfile}:
+            raise ValidationError(
+                "swing_profile", self.swing_profile, f"one of {[p.value for p in SwingProfile]}"
+            )
+        n = self.n_preview
+        if isinstance(n, bool) or not isinstance(n, int) or n < 0:
+            raise ValidationError("n_preview", n, "an integer N >= 0")
+        if self.dt_s > self.step_period_s - self.double_support_s:
+            raise ValidationError("dt_s", self.dt_s, "at most the single-support time")
+        if not (math.isfinite(self.hold_s) and self.hold_s >= 0.0):
+            raise ValidationError("hold_s", self.hold_s, "a time >= 0 s")
+
+    @property
+    def single_support_s(self) -> float:
+        """Single-support (swing) time in [s]."""
+        return self.step_period_s - self.double_support_s
+
+    @classmethod
+    def from_section(cls, gait: Section, **options: Any) -> Spatial10GaitParams:
+        """Build from a parsed ``[gait]`` section plus keyword options."""
+        values: dict[str, Any] = {}
+        for key, attr in _GAIT_KEYS.items():
+            if key in gait:
+                value = gait[key].value
+                values[attr] = round(value) if attr == "n_preview" else value
+        sources = {f"gait.{key}": gait[key].source for key in _GAIT_KEYS if key in gait}
+        values.update(options)
+        return cls(**values, sources=sources)
+
+    @classmethod
+    def load(cls, overrides: dict[str, Any] | None = None, **options: Any) -> Spatial10GaitParams:
+        """The walk of §4.3 from the shipped file, with override tables and options applied.
+
+        Args:
+            overrides: Raw TOML tables overriding entries of ``spatial10.toml``.
+            options: Field values that take precedence (``steps=4``, ``dt_s=0.005``, …).
+        """
+        sections = load_data_file("spatial10.toml")
+        if overrides:
+            sections = merge_overrides(sections, overrides, "override file")
+        return cls.from_section(sections["gait"], **options)
+
+    def with_options(self, **options: Any) -> Spatial10GaitParams:
+        """A copy with some fields replaced (validated again).
+
+        Args:
+            options: Field values to replace.
+        """
+        return replace(self, **options)
+
+
+@dataclass(frozen=True)
+class Spatial10WalkSummary:
+    """Figures of merit of a planned spatial10 walk.
+
+    Attributes:
+        samples: Number of samples.
+        duration_s: Length of the walk in [s].
+        distance_m: Distance the COM travels along x in [m].
+        max_zmp_error_m: Largest |ZMP reference - ZMP| over x and y in [m].
+        min_stability_margin_m: Smallest distance of the ZMP inside its support polygon [m].
+        max_joint_speed_deg_s: Largest |q̇| of each joint in [deg/s].
+        min_deg: Smallest angle of each joint in [deg].
+        max_deg: Largest angle of each joint in [deg].
+    """
+
+    samples: int
+    duration_s: float
+    distance_m: float
+    max_zmp_error_m: float
+    min_stability_margin_m: float
+    max_joint_speed_deg_s: dict[str, float]
+    min_deg: dict[str, float]
+    max_deg: dict[str, float]
+
+    def as_dict(self) -> dict[str, object]:
+        """A JSON-ready mapping of the summary."""
+        return {
+            "samples": self.samples,
+            "duration_s": self.duration_s,
+            "distance_m": self.distance_m,
+            "max_zmp_error_m": self.max_zmp_error_m,
+            "min_stability_margin_m": self.min_stability_margin_m,
+            "max_joint_speed_deg_s": max(self.max_joint_speed_deg_s.values()),
+            "joints": {
+                joint: {
+                    "max_speed_deg_s": self.max_joint_speed_deg_s[joint],
+                    "min_deg": self.min_deg[joint],
+                    "max_deg": self.max_deg[joint],
+                }
+                for joint in self.max_joint_speed_deg_s
+            },
+        }
+
+
+@dataclass(frozen=True)
+class Spatial10Walk:
+    """A planned spatial10 walk.
+
+    Attributes:
+        robot: Robot parameters.
+        gait: Gait parameters.
+        footsteps: The footprints.
+        reference: The ZMP reference and its support phases.
+        com: The COM pattern, its ZMP and the servo input.
+        pelvis_m: Pelvis centre in [m], shape (n, 3).
+        r_ankle_m: Right ankle in [m], shape (n, 3).
+        l_ankle_m: Left ankle in [m], shape (n, 3).
+        r_ankle_velocity_m_s: Right ankle velocity in [m/s], shape (n, 3).
+        l_ankle_velocity_m_s: Left ankle velocity in [m/s], shape (n, 3).
+        stability_margin_m: Signed distance of the ZMP to the support polygon in [m], (n,).
+        joints: Joint angles θ1…θ10 (:data:`biped.robots.spatial10.JOINTS`) and their rates.
+        summary: Figures of merit.
+    """
+
+    robot: Spatial10Params
+    gait: Spatial10GaitParams
+    footsteps: FootstepPlan
+    reference: ZmpReference
+    com: ComPattern
+    pelvis_m: Array
+    r_ankle_m: Array
+    l_ankle_m: Array
+    r_ankle_velocity_m_s: Array
+    l_ankle_velocity_m_s: Array
+    stability_margin_m: Array
+    joints: JointTrajectory
+    summary: Spatial10WalkSummary
+
+
+def _ankles(
+    plan: FootstepPlan, reference: ZmpReference, gait: Spatial10GaitParams
+) -> dict[str, tuple[Array, Array]]:
+    """Ankle positions and velocities of both feet, each (n, 3): rest, swing, rest, …."""
+    t = reference.t
+    n = t.shape[0]
+    out: dict[str, tuple[Array, Array]] = {}
+    for foot in ("right", "left"):
+        indices = [i for i, f in enumerate(plan.foot) if f == foot]
+        first = indices[0]
+        position = np.tile([plan.x_m[first], plan.y_m[first], 0.0], (n, 1))
+        velocity = np.zeros((n, 3))
+        out[foot] = (position, velocity)
+    for phase in reference.phases:
+        if len(phase.feet) != 1:
+            continue
+        support = phase.feet[0]
+        if support - 1 < 0 or support + 1 >= plan.count:
+            continue
+        lift, land = support - 1, support + 1  # the swinging footprint's before and after
+        foot = plan.foot[lift]
+        start = np.array([plan.x_m[lift], plan.y_m[lift], 0.0])
+        end = np.array([plan.x_m[land], plan.y_m[land], 0.0])
+        position, velocity = out[foot]
+        during = t >= phase.start_s - 1e-9 * reference.dt_s
+        swing = swing_trajectory(
+            t[during],
+            start,
+            end,
+            phase.start_s,
+            phase.end_s,
+            gait.swing_profile,
+            gait.swing_height_m,
+        )
+        position[during] = swing.position_m
+        velocity[during] = swing.velocity_m_s
+    return out
+
+
+def _summary(
+    walk_t: Array, com: ComPattern, margin: Array, joints: JointTrajectory
+) -> Spatial10WalkSummary:
+    names = spatial10.JOINTS
+
+    def per_joint(values: Array) -> dict[str, float]:
+        return {joint: float(v) for joint, v in zip(names, values, strict=True)}
+
+    return Spatial10WalkSummary(
+        samples=int(walk_t.shape[0]),
+        duration_s=float(walk_t[-1]),
+        distance_m=float(com.com[-1, 0] - com.com[0, 0]),
+        max_zmp_error_m=float(np.abs(com.zmp_error).max()),
+        min_stability_margin_m=float(margin.min()),
+        max_joint_speed_deg_s=per_joint(np.degrees(np.abs(joints.dq).max(axis=0))),
+        min_deg=per_joint(np.degrees(joints.q.min(axis=0))),
+        max_deg=per_joint(np.degrees(joints.q.max(axis=0))),
+    )
+
+
+def plan_walk(robot: Spatial10Params, gait: Spatial10GaitParams) -> Spatial10Walk:
+    """Plan a spatial10 walk end to end (see the module notes).
+
+    Args:
+        robot: Robot parameters (leg lengths, feet, pelvis height z_cd, limits).
+        gait: Gait parameters.
+
+    Returns:
+        The walk: footprints, ZMP reference, COM pattern, ankles, joints and summary.
+
+    Raises:
+        ValidationError: Bad gait parameters or footprints.
+        UnreachableError: A leg cannot reach the pose the pattern asks for.
+        JointLimitError: A joint leaves its range.
+    """
+    plan = straight_walk(
+        gait.steps - 1,
+        gait.step_length_m,
+        robot.l3_m,
+        robot.foot_length_m,
+        robot.foot_width_m,
+        first_swing="left",
+    )
+    reference = zmp_reference(
+        plan,
+        gait.step_period_s,
+        gait.double_support_s / gait.step_period_s,
+        gait.dt_s,
+        "zigzag",
+        gait.hold_s,
+    )
+    com = plan_com_preview(
+        reference.zmp, gait.dt_s, robot.z_cd_m, gait.g, gait.q_e, gait.r, gait.n_preview
+    )
+    t = reference.t
+    n = t.shape[0]
+    pelvis = np.column_stack([com.com, np.full(n, robot.z_cd_m)])
+    pelvis_velocity = np.column_stack([com.com_velocity, np.zeros(n)])
+    ankles = _ankles(plan, reference, gait)
+    (r_ankle, r_velocity), (l_ankle, l_velocity) = ankles["right"], ankles["left"]
+    q = spatial10.inverse_kinematics(robot, t, pelvis, r_ankle, l_ankle)
+    dq = spatial10.joint_velocities(robot, t, q, pelvis_velocity, r_velocity, l_velocity)
+    ddq = np.gradient(dq, gait.dt_s, axis=0)
+    spatial10.check_joint_limits(robot, q, t)
+    joints = JointTrajectory(t, q, dq, ddq, spatial10.JOINTS)
+    margin = stability_margin(plan, reference, com.zmp)
+    return Spatial10Walk(
+        robot=robot,
+        gait=gait,
+        footsteps=plan,
+        reference=reference,
+        com=com,
+        pelvis_m=pelvis,
+        r_ankle_m=r_ankle,
+        l_ankle_m=l_ankle,
+        r_ankle_velocity_m_s=r_velocity,
+        l_ankle_velocity_m_s=l_velocity,
+        stability_margin_m=margin,
+        joints=joints,
+        summary=_summary(t, com, margin, joints),
+    )
