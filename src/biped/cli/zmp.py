@@ -1,0 +1,76 @@
+"""``biped zmp``: the ZMP tracking studies of seed 001, §3.5."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from biped.gait.zmp_study import ZmpStudy, run_zmp_study
+
+__all__ = ["compare_command", "study_summary", "zmp_app"]
+
+zmp_app = typer.Typer(
+    help="ZMP tracking control: continuous LQ servo against LQ preview servo.",
+    no_args_is_help=True,
+)
+
+_MEASURES = (
+    ("corner_error_m", "corner"),
+    ("ramp_error_m", "ramp"),
+    ("overshoot_m", "overshoot"),
+    ("undercut_m", "undercut"),
+    ("steady_state_error_m", "steady"),
+)
+
+
+def study_summary(study: ZmpStudy) -> dict[str, object]:
+    """The comparison table as plain data (lengths in [m])."""
+    p = study.parameters
+    return {
+        "parameters": asdict(p),
+        "rows": [asdict(row) for row in study.rows],
+        "k_preview_first_last": [float(study.k_preview[0]), float(study.k_preview[-1])]
+        if study.k_preview.size
+        else [],
+    }
+
+
+@zmp_app.command("compare")
+def compare_command(
+    as_json: bool = typer.Option(False, "--json", help="Print the table as JSON."),
+    out: Path | None = typer.Option(
+        None, "--out", help="Folder for PNG plots like Figs. 3.8-3.13 and 3.32."
+    ),
+) -> None:
+    """Compare the servos of §3.5 on the rectangular reference of Figs. 3.3-3.4."""
+    study = run_zmp_study()
+    written = []
+    if out is not None:
+        from biped.report.zmp_plots import save_study_plots
+
+        written = save_study_plots(study, out)
+    if as_json:
+        summary = study_summary(study)
+        summary["plots"] = [str(path) for path in written]
+        print(json.dumps(summary, indent=2))
+        return
+    table = Table(title="ZMP tracking, seed 001 §3.5 (errors in mm)")
+    table.add_column("controller")
+    table.add_column("setting")
+    for _, label in _MEASURES:
+        table.add_column(f"{label} x", justify="right")
+        table.add_column(f"{label} y", justify="right")
+    for row in study.rows:
+        cells = [row.controller, row.setting]
+        for key, _ in _MEASURES:
+            cells += [f"{1e3 * getattr(row.x, key):.4f}", f"{1e3 * getattr(row.y, key):.4f}"]
+        table.add_row(*cells)
+    console = Console(width=200)
+    console.print(table)
+    if written:
+        console.print(f"wrote {len(written)} plots to {out}")
