@@ -105,3 +105,11 @@ def test_bad_input_gives_one_line_and_status_2(
     assert len(lines) == 1 and lines[0].startswith("biped: error:")
     assert fragment in lines[0]
     assert "Traceback" not in captured.err + captured.out
+
+
+def test_out_that_is_a_file_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    blocker = tmp_path / "taken"
+    blocker.write_text("not a folder")
+    assert main(["gait", "planar6", "--steps", "2", "--out", str(blocker)]) == 2
+    assert "--out" in capsys.readouterr().err
+    assert blocker.read_text() == "not a folder"

@@ -12,11 +12,10 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from biped.errors import ValidationError
 from biped.gait.planar6_pattern import Planar6GaitParams
 from biped.gait.planar6_walk import Planar6Walk, plan_walk
 from biped.params import load_toml
-from biped.report.files import write_csv, write_json
+from biped.report.files import output_folder, write_csv, write_joints_csv, write_json
 from biped.robots.planar6 import JOINTS, Planar6Params
 
 __all__ = ["planar6_command", "write_walk"]
@@ -94,13 +93,9 @@ def planar6_command(
 
 def write_walk(walk: Planar6Walk, folder: Path, plots: bool = True, gif: bool = True) -> list[Path]:
     """Write joints.csv, task_space.csv, summary.json and, if asked, plots and a GIF."""
-    if folder.exists() and not folder.is_dir():
-        raise ValidationError("--out", str(folder), "a folder (this is a file)")
+    output_folder(folder)
     joints = walk.joints
-    header = ["t"] + [f"q_{j}" for j in JOINTS] + [f"dq_{j}" for j in JOINTS]
-    written = [
-        write_csv(folder / "joints.csv", header, np.column_stack([joints.t, joints.q, joints.dq]))
-    ]
+    written = [write_joints_csv(folder / "joints.csv", joints)]
     pose, vel = walk.pattern.pose, walk.pattern.velocity
     task_names = [
         "hip_x",

@@ -10,10 +10,9 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from biped.errors import ValidationError
 from biped.gait.spatial10_walk import Spatial10GaitParams, Spatial10Walk, plan_walk
 from biped.params import load_toml
-from biped.report.files import write_csv, write_json
+from biped.report.files import output_folder, write_csv, write_joints_csv, write_json
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 
 __all__ = ["spatial10_command", "write_walk"]
@@ -85,13 +84,9 @@ def write_walk(
     Returns:
         The paths written.
     """
-    if folder.exists() and not folder.is_dir():
-        raise ValidationError("--out", str(folder), "a folder (this is a file)")
+    output_folder(folder)
     joints = walk.joints
-    header = ["t"] + [f"q_{j}" for j in JOINTS] + [f"dq_{j}" for j in JOINTS]
-    written = [
-        write_csv(folder / "joints.csv", header, np.column_stack([joints.t, joints.q, joints.dq]))
-    ]
+    written = [write_joints_csv(folder / "joints.csv", joints)]
     com = walk.com
     com_header = ["t", "zmp_ref_x", "zmp_ref_y", "zmp_x", "zmp_y", "com_x", "com_y"]
     com_header += ["com_vx", "com_vy", "com_ax", "com_ay", "u_x", "u_y", "stability_margin"]

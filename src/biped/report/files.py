@@ -12,7 +12,10 @@ from typing import IO
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["atomic_write", "write_csv", "write_json"]
+from biped.errors import ValidationError
+from biped.gait.trajectory import JointTrajectory
+
+__all__ = ["atomic_write", "output_folder", "write_csv", "write_joints_csv", "write_json"]
 
 
 def atomic_write(path: Path, write: Callable[[IO[bytes]], None]) -> Path:
@@ -71,3 +74,28 @@ def write_json(path: Path, data: object) -> Path:
         stream.write(encoded)
 
     return atomic_write(path, write)
+
+
+def output_folder(folder: Path) -> Path:
+    """Check that ``folder`` can hold output files (it may not exist yet).
+
+    Args:
+        folder: The folder named by ``--out``.
+
+    Raises:
+        ValidationError: ``folder`` exists and is not a folder.
+    """
+    if folder.exists() and not folder.is_dir():
+        raise ValidationError("--out", str(folder), "a folder (this is a file)")
+    return folder
+
+
+def write_joints_csv(path: Path, joints: JointTrajectory) -> Path:
+    """Write ``t``, then ``q_<joint>`` [rad] and ``dq_<joint>`` [rad/s] for every joint.
+
+    Args:
+        path: Destination file.
+        joints: The joint trajectories.
+    """
+    header = ["t"] + [f"q_{j}" for j in joints.joints] + [f"dq_{j}" for j in joints.joints]
+    return write_csv(path, header, np.column_stack([joints.t, joints.q, joints.dq]))
