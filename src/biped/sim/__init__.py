@@ -1,1 +1,2 @@
-"""Closed-loop simulation back ends: joint-level plant and MuJoCo (not implemented yet)."""
+"""Closed-loop simulation: the :class:`~biped.sim.plant.Plant` interface, a fast joint-level
+plant (motor + gearhead + link loads, no contacts) and the loops that track a trajectory."""

@@ -1,0 +1,100 @@
+"""``biped motor compare``: the single-joint study of seed 001, section 5.1.5."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import typer
+from rich.console import Console
+from rich.table import Table
+
+from biped.actuation.study import CONTROLLERS, StudyConfig, StudyResult, run_study
+from biped.report.files import output_folder
+
+__all__ = ["compare_command", "motor_app"]
+
+motor_app = typer.Typer(
+    help="DC-motor joint control: the single-joint study of seed 001.", no_args_is_help=True
+)
+
+
+def _fmt(value: float | None, scale: float = 1.0, digits: int = 3) -> str:
+    return "unstable" if value is None else f"{value * scale:.{digits}g}"
+
+
+@motor_app.command("compare")
+def compare_command(
+    dt_ms: float | None = typer.Option(
+        None, "--dt-ms", help="Sampling time of the LQ servo and observer [ms] (assumed 1)."
+    ),
+    pid_dt_ms: float | None = typer.Option(
+        None, "--pid-dt-ms", help="Sampling time of the PID [ms] (0.1; unstable at 1 ms)."
+    ),
+    q_e: float | None = typer.Option(None, "--q-e", help="LQ weight on e² (assumed 1)."),
+    r: float | None = typer.Option(None, "--r", help="LQ weight on ΔV² (assumed 1/24²)."),
+    step: float | None = typer.Option(None, "--step", help="Step amplitude [rad] (assumed 1)."),
+    out: Path | None = typer.Option(None, "--out", help="Folder for the plots (PNG)."),
+    as_json: bool = typer.Option(False, "--json", help="Print the figures as JSON."),
+) -> None:
+    """Compare the LQ servo with observer against the PID, unbounded and bounded to ±24 V."""
+    changes = {
+        key: value
+        for key, value in (
+            ("sample_time_s", None if dt_ms is None else dt_ms * 1e-3),
+            ("pid_sample_time_s", None if pid_dt_ms is None else pid_dt_ms * 1e-3),
+            ("q_e", q_e),
+            ("r", r),
+            ("step_rad", step),
+        )
+        if value is not None
+    }
+    if out is not None:
+        output_folder(out)
+    result = run_study(StudyConfig.load(**changes))
+    written: list[Path] = []
+    if out is not None:
+        from biped.report.motor_plots import save_study_plots
+
+        written = save_study_plots(result, out)
+    if as_json:
+        data = result.as_dict()
+        data["files"] = [str(path) for path in written]
+        print(json.dumps(data, indent=2))
+        return
+    _print(result, written)
+
+
+def _print(result: StudyResult, written: list[Path]) -> None:
+    console = Console()
+    c = result.config
+    table = Table(
+        title=(
+            f"single-joint study (Table 5.1 motor): LQ at T = {c.sample_time_s * 1e3:g} ms, "
+            f"PID at T = {c.pid_sample_time_s * 1e3:g} ms, step {c.step_rad:g} rad"
+        )
+    )
+    for column in (
+        "controller",
+        "overshoot [%]",
+        "settling 2 % [s]",
+        "peak |V| [V]",
+        "V range [V]",
+    ):
+        table.add_column(column)
+    for name in CONTROLLERS:
+        m = result.metrics[name]
+        span = (
+            "-"
+            if m.min_voltage_v is None or m.max_voltage_v is None
+            else f"{m.min_voltage_v:.4g} … {m.max_voltage_v:.4g}"
+        )
+        table.add_row(
+            name, _fmt(m.overshoot_pct), _fmt(m.settling_s), _fmt(m.peak_voltage_v, digits=4), span
+        )
+    console.print(table)
+    console.print(
+        f"observer convergence (2 % of the initial error): {_fmt(result.observer_convergence_s)} s"
+    )
+    for path in written:
+        console.print(f"wrote {path}")

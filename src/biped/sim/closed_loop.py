@@ -1,0 +1,331 @@
+"""Track a whole joint trajectory in closed loop on the joint-level plant.
+
+Two ways to run a loop:
+
+- :func:`simulate`: any controller on any :class:`biped.sim.plant.Plant`, one control
+  period at a time (the way a real-time program drives the hardware);
+- :func:`simulate_lq_linear`: the LQ servo with observer on a linear plant (spatial10 with
+  the thesis' massless legs, no bound, ideal sensor), as one linear time-invariant system
+  over the whole trajectory. The closed loop's state matrix is diagonalised and each mode is
+  a first-order recursion run by ``scipy.signal.lfilter`` for all joints at once; it gives
+  the numbers of :func:`simulate` to rounding (tested) at a fraction of the cost.
+
+:func:`track_planar6` and :func:`track_spatial10` set up the robot's plant and controller and
+pick the way to run.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+from typing import Protocol
+
+import numpy as np
+import scipy.signal
+from numpy.typing import ArrayLike, NDArray
+
+from biped.actuation.lq_servo import LQServoController, LQServoDesign, design_lq_servo
+from biped.actuation.motor import discretize
+from biped.actuation.pid import DutyPID, load_gain_set
+from biped.errors import ValidationError
+from biped.gait.trajectory import JointTrajectory
+from biped.params import load_data_file
+from biped.sim.joint_plant import JointPlant, planar6_plant, spatial10_plant
+from biped.sim.plant import Plant
+
+__all__ = [
+    "JointController",
+    "LQJointController",
+    "TrackingResult",
+    "simulate",
+    "simulate_lq_linear",
+    "spatial10_lq_design",
+    "track_planar6",
+    "track_spatial10",
+]
+
+Array = NDArray[np.float64]
+
+# Eigenvector matrices worse conditioned than this are not used for the modal recursion.
+_MODAL_CONDITION_LIMIT = 1e8
+
+
+class JointController(Protocol):
+    """A controller for k joints, stepped once per control period."""
+
+    def reset(self) -> None:
+        """Forget the past."""
+        ...
+
+    def step(self, q_ref: ArrayLike, dq_ref: ArrayLike, q_measured: ArrayLike) -> Array:
+        """Commands (duties or volts) from the reference and the measured angles.
+
+        Args:
+            q_ref: Desired angles in [rad], shape (k,).
+            dq_ref: Desired speeds in [rad/s], shape (k,).
+            q_measured: Measured angles in [rad], shape (k,).
+        """
+        ...
+
+
+class LQJointController:
+    """The LQ servo with observer behind the :class:`JointController` interface.
+
+    Args:
+        design: Servo and observer, in the thesis' state (θ, θ̇, θ̈).
+        q0_rad: Angles the observer starts from (at rest), shape (k,).
+    """
+
+    def __init__(self, design: LQServoDesign, q0_rad: ArrayLike) -> None:
+        self.q0 = np.asarray(q0_rad, dtype=float)
+        self.inner = LQServoController(design, self.q0.shape[0])
+        self.reset()
+
+    def reset(self) -> None:
+        """Observer at rest at ``q0_rad``, V(-1) = 0."""
+        x_hat0 = np.zeros((self.q0.shape[0], 3))
+        x_hat0[:, 0] = self.q0
+        self.inner.reset(x_hat0)
+
+    def step(self, q_ref: ArrayLike, dq_ref: ArrayLike, q_measured: ArrayLike) -> Array:
+        """Voltages V(k) of (5.12).
+
+        Args:
+            q_ref: Desired angles in [rad], shape (k,).
+            dq_ref: Desired speeds in [rad/s] (unused: (5.11) takes no future reference).
+            q_measured: Measured angles in [rad], shape (k,).
+        """
+        return self.inner.step(q_ref, q_measured)
+
+
+@dataclass(frozen=True)
+class TrackingResult:
+    """A closed-loop run over a joint trajectory.
+
+    Attributes:
+        t: Sample times in [s], shape (n,).
+        q_ref: Reference angles in [rad], shape (n, k).
+        q: True joint angles in [rad], shape (n, k).
+        command: Commands (duty fractions or volts), shape (n, k).
+        joints: Joint names.
+        method: ``"stepped"`` or ``"linear"``.
+        wall_s: Wall-clock time of the run in [s].
+    """
+
+    t: Array
+    q_ref: Array
+    q: Array
+    command: Array
+    joints: tuple[str, ...]
+    method: str
+    wall_s: float
+
+    @property
+    def error(self) -> Array:
+        """Tracking error r - q in [rad], shape (n, k)."""
+        result: Array = self.q_ref - self.q
+        return result
+
+    @property
+    def max_abs_error_rad(self) -> Array:
+        """Largest |error| of each joint in [rad], shape (k,)."""
+        result: Array = np.abs(self.error).max(axis=0)
+        return result
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated time over wall-clock time."""
+        span = float(self.t[-1] - self.t[0]) + float(self.t[1] - self.t[0])
+        return span / self.wall_s if self.wall_s > 0 else float("inf")
+
+
+def _check(plant: Plant, trajectory: JointTrajectory) -> None:
+    if len(trajectory.joints) != len(plant.joints):
+        raise ValidationError(
+            "trajectory joints", trajectory.joints, f"{len(plant.joints)} joints {plant.joints}"
+        )
+    if trajectory.t.shape[0] < 2 or abs(trajectory.dt_s - plant.dt_s) > 1e-9 * plant.dt_s:
+        raise ValidationError(
+            "trajectory dt", trajectory.dt_s, f"the plant's control period {plant.dt_s} s"
+        )
+
+
+def simulate(
+    plant: Plant, controller: JointController, trajectory: JointTrajectory
+) -> TrackingResult:
+    """Run a controller on a plant along a trajectory sampled at the control period.
+
+    The plant starts at rest at the first reference sample; at sample k the controller sees
+    the measurement taken at the end of period k-1 and commands period k.
+
+    Args:
+        plant: The plant.
+        controller: The controller.
+        trajectory: The reference, sampled at ``plant.dt_s``.
+
+    Returns:
+        The run, ``method = "stepped"``.
+    """
+    _check(plant, trajectory)
+    start = time.perf_counter()
+    n, k = trajectory.q.shape
+    q = np.empty((n, k))
+    commands = np.empty((n, k))
+    controller.reset()
+    measurement = plant.reset(trajectory.q[0])
+    # The joint-level plant also reports the true angles; other plants their sensors.
+    simulated = isinstance(plant, JointPlant)
+    for i in range(n):
+        q[i] = plant.state[:, 0] if simulated else measurement.q_rad  # type: ignore[attr-defined]
+        command = controller.step(trajectory.q[i], trajectory.dq[i], measurement.q_rad)
+        commands[i] = command
+        measurement = plant.step(command)
+    wall = time.perf_counter() - start
+    return TrackingResult(
+        trajectory.t, trajectory.q, q, commands, trajectory.joints, "stepped", wall
+    )
+
+
+def _closed_loop(design: LQServoDesign, plant: JointPlant) -> tuple[Array, Array, Array]:
+    """(A_cl, B_cl, C_out) of plant (θ, ω, i) + controller [x̂, s]; outputs θ and V."""
+    motor = plant.motors[0]
+    a, b, _ = motor.state_space(float(plant.loads.inertia_kgm2[0]))
+    phi, gamma = discretize(a, b[:, 0], plant.dt_s)
+    c_p = np.array([1.0, 0.0, 0.0])
+    a_c, b_r, b_y, c_c, d_r, d_y = design.state_space()
+    n_c = a_c.shape[0]
+    a_cl = np.zeros((3 + n_c, 3 + n_c))
+    a_cl[:3, :3] = phi + float(d_y) * np.outer(gamma, c_p)
+    a_cl[:3, 3:] = np.outer(gamma, c_c)
+    a_cl[3:, :3] = np.outer(b_y, c_p)
+    a_cl[3:, 3:] = a_c
+    b_cl = np.concatenate((gamma * float(d_r), b_r))
+    c_out = np.zeros((2, 3 + n_c))
+    c_out[0, :3] = c_p
+    c_out[1, :3] = float(d_y) * c_p
+    c_out[1, 3:] = c_c
+    return a_cl, b_cl, c_out
+
+
+def simulate_lq_linear(
+    design: LQServoDesign, plant: JointPlant, trajectory: JointTrajectory
+) -> TrackingResult:
+    """The LQ servo with observer on a linear plant, over the whole trajectory at once.
+
+    Args:
+        design: Servo and observer (every joint uses it).
+        plant: A linear plant (:attr:`JointPlant.is_linear`) whose joints are identical.
+        trajectory: The reference, sampled at ``plant.dt_s``.
+
+    Returns:
+        The run, ``method = "linear"``; the command column holds the voltages.
+
+    Raises:
+        ValidationError: The plant is not linear, its joints differ, or the closed loop has
+            no well-conditioned eigenbasis.
+    """
+    _check(plant, trajectory)
+    if not plant.is_linear or plant.substeps != 1:
+        raise ValidationError("plant", "nonlinear or sub-stepped", "a linear plant, one sub-step")
+    first = (plant.motors[0], float(plant.loads.inertia_kgm2[0]))
+    if any(
+        (m, float(j)) != first for m, j in zip(plant.motors, plant.loads.inertia_kgm2, strict=True)
+    ):
+        raise ValidationError("plant", "joints differ", "identical joints for one design")
+    start = time.perf_counter()
+    a_cl, b_cl, c_out = _closed_loop(design, plant)
+    ref = trajectory.q
+    n, k = ref.shape
+    # Initial state: plant and observer at rest at r(0), s(0) = -K1x x̂(0) (V(-1) = 0).
+    x0 = np.zeros((a_cl.shape[0], k))
+    x0[0] = ref[0]
+    x0[3] = ref[0]
+    x0[-1] = -design.k_x[0] * ref[0]
+    eigenvalues, vectors = np.linalg.eig(a_cl)
+    if np.linalg.cond(vectors) > _MODAL_CONDITION_LIMIT:
+        raise ValidationError("closed loop", "defective", "a diagonalisable closed loop")
+    inverse = np.linalg.inv(vectors)
+    modal_b = inverse @ b_cl
+    modal_x0 = inverse @ x0
+    readout = c_out @ vectors
+    outputs = np.zeros((2, n, k))
+    for j, pole in enumerate(eigenvalues):
+        if pole.imag < 0.0:
+            continue  # its conjugate's mode, doubled below, carries it
+        weight = 1.0 if pole.imag == 0.0 else 2.0
+        mode = np.empty((n, k), dtype=complex)
+        mode[0] = modal_x0[j]
+        if n > 1:
+            drive = modal_b[j] * ref[:-1]
+            mode[1:] = scipy.signal.lfilter(
+                [1.0], [1.0, -pole], drive, axis=0, zi=(pole * modal_x0[j])[None, :]
+            )[0]
+        outputs += weight * (readout[:, j, None, None] * mode[None]).real
+    outputs[1] += float(design.state_space()[4]) * ref  # D_r r(k): K1e r(k) of (5.12)
+    wall = time.perf_counter() - start
+    return TrackingResult(
+        trajectory.t, ref, outputs[0], outputs[1], trajectory.joints, "linear", wall
+    )
+
+
+def spatial10_lq_design(plant: JointPlant) -> LQServoDesign:
+    """The LQ servo and observer of ``motors.toml`` [spatial10_study] for a plant's joint.
+
+    Args:
+        plant: A plant of identical joints; the design uses joint 0's motor and load.
+    """
+    data = load_data_file("motors.toml")
+    study, poles = data["spatial10_study"], data["spatial10_observer"]
+    motor = plant.motors[0]
+    a_m, b_m, c_m = motor.thesis_state_space(float(plant.loads.inertia_kgm2[0]))
+    phi, gamma = discretize(a_m, b_m, plant.dt_s)
+    p = [complex(poles[f"pole{i}_re"].value, poles[f"pole{i}_im"].value) for i in (1, 2, 3)]
+    return design_lq_servo(phi, gamma, c_m, study["q_e"].value, study["r"].value, p, plant.dt_s)
+
+
+def track_planar6(
+    trajectory: JointTrajectory,
+    gain_set: str = "pid_II",
+    plant: JointPlant | None = None,
+    anti_windup: bool = False,
+    derivative_filter_s: float | None = None,
+) -> TrackingResult:
+    """planar6's PD/PID on duty (5.4) tracking a joint trajectory on the joint-level plant.
+
+    Args:
+        trajectory: The reference (e.g. ``plan_walk(...).joints``), sampled at the plant's
+            control period.
+        gain_set: One of :data:`biped.actuation.pid.GAIN_SETS`.
+        plant: The plant; :func:`biped.sim.joint_plant.planar6_plant` at the trajectory's
+            sampling period when None.
+        anti_windup: Conditional integration.
+        derivative_filter_s: Speed filter time constant in [s].
+    """
+    p = plant or planar6_plant(dt_s=trajectory.dt_s)
+    controller = DutyPID(
+        load_gain_set(gain_set),
+        p.dt_s,
+        anti_windup=anti_windup,
+        derivative_filter_s=derivative_filter_s,
+    )
+    return simulate(p, controller, trajectory)
+
+
+def track_spatial10(
+    trajectory: JointTrajectory, plant: JointPlant | None = None, method: str = "auto"
+) -> TrackingResult:
+    """spatial10's LQ servo with observer at every joint, tracking a joint trajectory.
+
+    Args:
+        trajectory: The reference, sampled at the plant's control period.
+        plant: The plant; :func:`biped.sim.joint_plant.spatial10_plant` at the trajectory's
+            sampling period when None.
+        method: ``"linear"``, ``"stepped"`` or ``"auto"`` (linear when the plant allows).
+    """
+    if method not in ("auto", "linear", "stepped"):
+        raise ValidationError("method", method, "'auto', 'linear' or 'stepped'")
+    p = plant or spatial10_plant(dt_s=trajectory.dt_s)
+    design = spatial10_lq_design(p)
+    if method == "linear" or (method == "auto" and p.is_linear and p.substeps == 1):
+        return simulate_lq_linear(design, p, trajectory)
+    return simulate(p, LQJointController(design, trajectory.q[0]), trajectory)

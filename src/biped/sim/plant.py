@@ -1,0 +1,74 @@
+"""The plant interface: what a controller talks to, in simulation or on hardware.
+
+A plant advances by one control period per :meth:`Plant.step`: it takes one command per joint
+(duty cycles or voltages, as the plant says), applies them for ``dt_s`` and returns what the
+sensors read at the end of the period. The joint-level simulation
+(:class:`biped.sim.joint_plant.JointPlant`), the physics simulation and the hardware link all
+implement it, so one control loop drives each of them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Literal, Protocol, runtime_checkable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+__all__ = ["CommandKind", "Measurement", "Plant"]
+
+Array = NDArray[np.float64]
+CommandKind = Literal["duty", "voltage"]
+
+
+@dataclass(frozen=True)
+class Measurement:
+    """What the joint sensors report at one instant.
+
+    Attributes:
+        t_s: Time in [s] since the last reset.
+        q_rad: Measured joint angles in [rad], shape (k,) (encoder or ADC resolution).
+        raw: Raw sensor values (encoder counts, ADC codes), shape (k,); None when the sensor
+            is ideal.
+    """
+
+    t_s: float
+    q_rad: Array
+    raw: NDArray[np.int64] | None = None
+
+
+@runtime_checkable
+class Plant(Protocol):
+    """A set of k actuated joints stepped at a fixed control period."""
+
+    @property
+    def joints(self) -> tuple[str, ...]:
+        """Joint names, in the order of every command and measurement."""
+        ...
+
+    @property
+    def dt_s(self) -> float:
+        """Control period in [s]: how long one :meth:`step` applies its commands."""
+        ...
+
+    @property
+    def command_kind(self) -> CommandKind:
+        """Whether :meth:`step` takes duty cycles (fractions in [0, 1]) or volts."""
+        ...
+
+    def reset(self, q0_rad: ArrayLike, dq0_rad_s: ArrayLike | None = None) -> Measurement:
+        """Put the joints at rest (or moving) at ``q0_rad`` and read the sensors.
+
+        Args:
+            q0_rad: Joint angles in [rad], shape (k,).
+            dq0_rad_s: Joint speeds in [rad/s], shape (k,); zero when None.
+        """
+        ...
+
+    def step(self, commands: ArrayLike) -> Measurement:
+        """Apply one command per joint for ``dt_s`` and read the sensors.
+
+        Args:
+            commands: Duty cycles or voltages, shape (k,).
+        """
+        ...

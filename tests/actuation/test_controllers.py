@@ -1,0 +1,143 @@
+"""Observer by Ackermann, the LQ servo with N = 0, and the PID forms."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from biped.actuation.lq_servo import LQServoController, design_lq_servo
+from biped.actuation.motor import discretize, load_gear_motor
+from biped.actuation.observer import UnobservableError, design_observer
+from biped.actuation.pid import GAIN_SETS, DiscretePID, DutyPID, load_gain_set
+from biped.errors import ValidationError
+
+POLES = (0.5, 0.375 + 0.32j, 0.375 - 0.32j)
+
+
+@pytest.fixture
+def sampled() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    a, b, c = load_gear_motor("spatial10_motor").thesis_state_space()
+    phi, gamma = discretize(a, b, 1e-3)
+    return phi, gamma, c
+
+
+def test_observer_eigenvalues_are_the_requested_poles(sampled: tuple[np.ndarray, ...]) -> None:
+    phi, gamma, c = sampled
+    observer = design_observer(phi, gamma, c, POLES)
+    eig = np.sort_complex(np.linalg.eigvals(observer.error_matrix))
+    np.testing.assert_allclose(eig, np.sort_complex(np.array(POLES)), rtol=0, atol=1e-9)
+
+
+def test_observer_error_decays_as_its_poles_say(sampled: tuple[np.ndarray, ...]) -> None:
+    phi, gamma, c = sampled
+    observer = design_observer(phi, gamma, c, (0.2, 0.1, 0.3))
+    x, x_hat = np.zeros(3), np.array([0.1, 5.0, -300.0])
+    for k in range(40):
+        u = np.sin(0.3 * k)
+        x_hat = observer.step(x_hat, u, c @ x)
+        x = phi @ x + gamma * u
+    assert np.abs(x_hat - x).max() < 1e-9 * 300.0
+
+
+def test_unobservable_pair_is_rejected() -> None:
+    phi = np.diag([0.9, 0.8, 0.7])
+    with pytest.raises(UnobservableError, match="rank 2 of 3"):
+        design_observer(phi, [1.0, 1.0, 1.0], [1.0, 1.0, 0.0], (0.1, 0.2, 0.3))
+
+
+@pytest.mark.parametrize("pole", [1.0, 1.2, -1.5])
+def test_poles_outside_the_unit_circle_are_rejected(
+    sampled: tuple[np.ndarray, ...], pole: float
+) -> None:
+    phi, gamma, c = sampled
+    with pytest.raises(ValidationError, match="unit circle") as error:
+        design_observer(phi, gamma, c, (0.5, 0.4, pole))
+    assert repr(complex(pole)) in str(error.value)
+
+
+def test_lq_servo_is_the_preview_servo_with_n_0_and_tracks_a_step(
+    sampled: tuple[np.ndarray, ...],
+) -> None:
+    phi, gamma, c = sampled
+    design = design_lq_servo(phi, gamma, c, 1.0, 1.0 / 24**2, POLES, 1e-3)
+    assert design.servo.n_preview == 0
+    # The closed loop of the servo on the true state is stable.
+    assert np.abs(np.linalg.eigvals(design.servo.closed_loop)).max() < 1.0
+    controller = LQServoController(design)
+    controller.reset(np.zeros(3))
+    x = np.zeros(3)
+    for _ in range(300):
+        v = controller.step(np.array([1.0]), x[:1])[0]
+        x = phi @ x + gamma * v
+    assert x[0] == pytest.approx(1.0, abs=1e-9)  # integral action: no steady-state error
+
+
+def test_lq_state_space_matches_the_stepped_controller(sampled: tuple[np.ndarray, ...]) -> None:
+    phi, gamma, c = sampled
+    design = design_lq_servo(phi, gamma, c, 1.0, 1.0 / 24**2, POLES, 1e-3)
+    a_c, b_r, b_y, c_c, d_r, d_y = design.state_space()
+    controller = LQServoController(design)
+    x_hat0 = np.array([0.1, 0.0, 0.0])
+    controller.reset(x_hat0)
+    z = np.concatenate((x_hat0, [-design.k_x @ x_hat0]))
+    rng = np.random.default_rng(3)
+    for _ in range(50):
+        r, y = rng.normal(size=2)
+        v_ss = c_c @ z + d_r * r + d_y * y
+        assert controller.step(np.array([r]), np.array([y]))[0] == pytest.approx(v_ss, rel=1e-12)
+        z = a_c @ z + b_r * r + b_y * y
+
+
+def test_discrete_pid_is_eq_5_14() -> None:
+    pid = DiscretePID(417.7, 21915.4, 0.6, 1e-3)
+    ctrl = pid.controller()
+    v0 = ctrl.step(np.array([1.0]), np.array([0.0]))[0]
+    v1 = ctrl.step(np.array([1.0]), np.array([0.0]))[0]
+    assert v0 == pytest.approx(417.7 + 0.6 / 1e-3 + 21915.4 * 1e-3, rel=1e-12)
+    assert v1 == pytest.approx(417.7 + 2 * 21915.4 * 1e-3, rel=1e-12)
+    bounded = DiscretePID(417.7, 21915.4, 0.6, 1e-3, voltage_bound_v=24.0).controller()
+    assert bounded.step(np.array([1.0]), np.array([0.0]))[0] == 24.0
+
+
+def test_duty_pid_centres_on_u0_and_saturates() -> None:
+    gains = load_gain_set("pid_II")
+    np.testing.assert_allclose(gains.kp, [1.0, 1.8, 1.5, 1.0, 1.8, 1.5], rtol=1e-12)
+    pid = DutyPID(gains, 0.01)
+    zero = np.zeros(6)
+    np.testing.assert_allclose(pid.step(zero, zero, zero), 0.5, atol=1e-15)
+    error = np.full(6, 0.1)
+    duty = pid.step(error, zero, zero)
+    np.testing.assert_allclose(duty, 0.5 + gains.kp * 0.1 + gains.ki * 0.1 * 0.01, rtol=1e-12)
+    assert np.all(pid.step(np.full(6, 5.0), zero, zero) == 1.0)
+
+
+def test_anti_windup_stops_the_integral_while_saturated() -> None:
+    gains = load_gain_set("pid_II")
+    wound, guarded = DutyPID(gains, 0.01), DutyPID(gains, 0.01, anti_windup=True)
+    zero = np.zeros(6)
+    for _ in range(100):
+        wound.step(np.full(6, 1.0), zero, zero)
+        guarded.step(np.full(6, 1.0), zero, zero)
+    # Back at zero error the wound-up PID still pushes; the guarded one does not.
+    assert np.all(wound.step(zero, zero, zero) > 0.7)
+    np.testing.assert_allclose(guarded.step(zero, zero, zero), 0.5, atol=1e-12)
+
+
+def test_every_gain_set_loads() -> None:
+    for name in GAIN_SETS:
+        assert load_gain_set(name).kp.shape == (6,)
+    with pytest.raises(ValidationError, match="pid_start"):
+        load_gain_set("pid_start")
+
+
+def test_filtered_derivative_is_a_first_order_lag_of_the_speed() -> None:
+    gains = load_gain_set("pd_II")
+    plain, filtered = DutyPID(gains, 0.01), DutyPID(gains, 0.01, derivative_filter_s=0.03)
+    zero = np.zeros(6)
+    plain.step(zero, zero, zero)
+    filtered.step(zero, zero, zero)
+    ramp = np.full(6, 0.01)  # one sample: measured speed jumps to 1 rad/s
+    d_plain = plain.step(zero, zero, ramp) - 0.5 + gains.kp * 0.01
+    d_filtered = filtered.step(zero, zero, ramp) - 0.5 + gains.kp * 0.01
+    np.testing.assert_allclose(d_plain, -gains.kd * 1.0, rtol=1e-9)
+    np.testing.assert_allclose(d_filtered, -gains.kd * 1.0 * 0.01 / 0.04, rtol=1e-9)
