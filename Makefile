@@ -1,16 +1,19 @@
 # The two commands of the README: `make demo` (main job on built-in defaults) and
 # `make test` (lint, type check, tests). Each creates .venv and installs what it needs.
 PYTHON ?= python3
+# Optional extras to install besides dev, e.g. `make test EXTRAS=dev,drake`.
+EXTRAS ?= dev
 VENV := .venv
 BIN := $(VENV)/bin
-STAMP := $(VENV)/.installed
+comma := ,
+STAMP := $(VENV)/.installed-$(subst $(comma),-,$(EXTRAS))
 
 .PHONY: demo test lint bench clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[dev]'
+	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS)]'
 	touch $(STAMP)
 
 demo: $(STAMP)
@@ -24,8 +27,10 @@ lint: $(STAMP)
 test: lint
 	MPLBACKEND=Agg $(BIN)/python -m pytest -q
 
+# One BLAS thread: on a 2-core machine the many small LAPACK calls (Riccati, 4x4 solves) of
+# the planners otherwise wait on thread wake-ups, which swamps what is measured.
 bench: $(STAMP)
-	$(BIN)/python benchmarks/run_all.py
+	OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg $(BIN)/python benchmarks/run_all.py
 
 clean:
 	rm -rf $(VENV) out .pytest_cache .mypy_cache .ruff_cache

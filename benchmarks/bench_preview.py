@@ -8,7 +8,9 @@ Measures, each as the median of repeated runs (``time.perf_counter``):
 - a straightforward per-sample loop as commonly written: each tick a numpy dot over the N
   future reference values, the summed error and the state feedback, then the plant update.
   It is timed on a shorter slice and scaled linearly to 100,000 samples (the loop's cost per
-  sample is constant), as the output says.
+  sample is constant), as the output says;
+- where pydrake is installed, Drake's ``ZmpPlanner`` planned on the same ZMP knots and its
+  COM sampled at every tick (the comparison the issue asks for; skipped without Drake).
 
 Run: ``python benchmarks/bench_preview.py``.
 """
@@ -25,7 +27,7 @@ from biped.control.preview import PreviewServo, design_preview_servo, run_previe
 from biped.gait.com_pattern import plan_com_preview
 from biped.gait.footsteps import straight_walk
 from biped.gait.lipm import ZmpModel
-from biped.gait.zmp import zmp_reference
+from biped.gait.zmp import ZmpReference, zmp_reference
 
 N_SAMPLES = 100_000
 DT_S = 1e-3
@@ -34,11 +36,34 @@ Z_C_M = 0.5
 LOOP_SLICE = 4_000
 
 
+def _zmp_reference() -> ZmpReference:
+    """The ZMP reference of a brisk walk (1 s steps) of at least 100 s."""
+    plan = straight_walk(100, 0.2, 0.2, foot_length_m=0.24, foot_width_m=0.18)
+    return zmp_reference(plan, 1.0, 0.3, DT_S, "zigzag", hold_s=1.0)
+
+
 def _reference() -> np.ndarray:
     """x and y ZMP reference of a brisk 100 s walk (1 s steps), shape (100000, 2)."""
-    plan = straight_walk(100, 0.2, 0.2, foot_length_m=0.24, foot_width_m=0.18)
-    zmp = zmp_reference(plan, 1.0, 0.3, DT_S, "zigzag", hold_s=1.0).zmp
-    return np.ascontiguousarray(zmp[:N_SAMPLES])
+    return np.ascontiguousarray(_zmp_reference().zmp[:N_SAMPLES])
+
+
+def _drake_ms() -> float | None:
+    """Drake's ZmpPlanner on the same knots, COM sampled at every tick; None without Drake."""
+    try:
+        from pydrake.planning import ZmpPlanner
+        from pydrake.trajectories import PiecewisePolynomial
+    except ImportError:
+        return None
+    reference = _zmp_reference()
+    times = reference.t[:N_SAMPLES]
+
+    def plan() -> np.ndarray:
+        zmp = PiecewisePolynomial.FirstOrderHold(reference.knot_times_s, reference.knots_m.T)
+        planner = ZmpPlanner()
+        planner.Plan(zmp, np.array([*reference.knots_m[0], 0.0, 0.0]), Z_C_M, 9.81)
+        return np.asarray(planner.get_nominal_com().vector_values(times))
+
+    return 1e3 * _median_s(plan, 5)
 
 
 def _median_s(run: Callable[[], object], repeats: int) -> float:
@@ -94,8 +119,14 @@ def main() -> dict[str, float | int | str]:
         "naive_loop_ms": 1e3 * loop_s,
         "naive_loop_note": f"timed on {LOOP_SLICE} samples, scaled to {N_SAMPLES}",
         "speedup": loop_s / full_s,
-        "target": "plan_com_preview_ms <= 10 and speedup >= 50",
+        "target": "plan_com_preview_ms <= 10 and speedup >= 50; faster than Drake",
     }
+    drake_ms = _drake_ms()
+    if drake_ms is None:
+        result["drake_zmp_planner_ms"] = "not installed (make test EXTRAS=dev,drake)"
+    else:
+        result["drake_zmp_planner_ms"] = drake_ms
+        result["speedup_vs_drake"] = drake_ms / (1e3 * full_s)
     print(json.dumps(result, indent=2))
     return result
 
