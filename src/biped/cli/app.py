@@ -48,6 +48,9 @@ def _register() -> None:
 
     gait_app.command("spatial10")(spatial10_command)
     # (further commands are registered below this line)
+    from biped.cli.walk import walk_command
+
+    app.command("walk")(walk_command)
     from biped.cli.motor import motor_app
 
     app.add_typer(motor_app, name="motor")

@@ -1,0 +1,142 @@
+"""``biped walk``: the main job — plan, simulate in MuJoCo, report.
+
+The default (spatial10, Table 4.1's walk of 10 steps, computed torque, report in
+``out/walk``) finishes in well under a minute on a 2-core machine.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import time
+from pathlib import Path
+
+# Headless rendering by default (EGL); set before MuJoCo is first imported.
+os.environ.setdefault("MUJOCO_GL", "egl")
+
+import typer
+from rich.console import Console
+from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+from biped.report.files import output_folder
+from biped.sim.walk import WalkFailedError, WalkOptions, WalkOutcome, run_walk
+
+__all__ = ["walk_command"]
+
+
+def _clean(value: object) -> object:
+    """JSON-safe: NaN and infinities become null."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: _clean(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [_clean(v) for v in value]
+    return value
+
+
+def walk_command(
+    robot: str = typer.Option("spatial10", "--robot", help="spatial10 or planar6."),
+    controller: str | None = typer.Option(
+        None,
+        "--controller",
+        help="spatial10: computed_torque (default), pd_ff, pd. planar6 --hung: pd_I, pd_II, "
+        "pid_I, pid_II, pid_ff, computed_torque (default), or all.",
+    ),
+    hung: bool = typer.Option(False, "--hung", help="Hang planar6 from its track (Fig. 6.1)."),
+    steps: int | None = typer.Option(
+        None, "--steps", help="Number of steps (10; 20 for --gait brisk)."
+    ),
+    gait: str = typer.Option(
+        "table_4_1", "--gait", help="spatial10: table_4_1 (10 s steps) or brisk (1 s steps)."
+    ),
+    step_period: float | None = typer.Option(None, "--step-period", help="Step period [s]."),
+    step_length: float | None = typer.Option(None, "--step-length", help="Step length [m]."),
+    double_support: float | None = typer.Option(
+        None, "--double-support", help="Double-support time [s]."
+    ),
+    preview: int | None = typer.Option(
+        None, "--preview", help="Preview samples N of the COM pattern (1200; 0 = none)."
+    ),
+    out: Path = typer.Option(Path("out/walk"), "--out", help="Report folder."),
+    video: bool = typer.Option(True, "--video/--no-video", help="Write the animation."),
+    as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+) -> None:
+    """Walk a robot in MuJoCo with motor-driven joints and write a report folder."""
+    options = WalkOptions(
+        robot=robot,
+        controller=controller,
+        hung=hung,
+        steps=steps,
+        gait=gait,
+        step_period_s=step_period,
+        step_length_m=step_length,
+        double_support_s=double_support,
+        n_preview=preview,
+    )
+    folder = output_folder(out)
+    console = Console(stderr=True)
+    started = time.perf_counter()
+    failure: WalkFailedError | None = None
+    outcome: WalkOutcome | None = None
+    with Progress(
+        TextColumn("[bold]walk[/bold] {task.description}"),
+        BarColumn(),
+        TextColumn("{task.percentage:>3.0f} %"),
+        TimeElapsedColumn(),
+        console=console,
+        transient=True,
+        disable=as_json,
+    ) as bar:
+        task = bar.add_task(robot, total=1.0)
+        try:
+            outcome = run_walk(
+                options, folder, video, lambda f: bar.update(task, completed=min(f, 1.0))
+            )
+        except WalkFailedError as error:
+            failure = error
+    elapsed = time.perf_counter() - started
+    if failure is not None:
+        if as_json:
+            report = {
+                "fell": True,
+                "error": str(failure),
+                "fall_time_s": failure.time_s,
+                "steps_completed": failure.steps_completed,
+            }
+            print(json.dumps(report))
+        raise failure
+    if outcome is None:  # pragma: no cover - run_walk returns or raises
+        return
+    summary = dict(outcome.summary)
+    summary["wall_total_s"] = elapsed
+    summary["report"] = str(folder)
+    if as_json:
+        print(json.dumps(_clean(summary), indent=2))
+        return
+    _print_summary(summary, outcome, elapsed)
+
+
+def _print_summary(summary: dict[str, object], outcome: WalkOutcome, elapsed: float) -> None:
+    console = Console()
+    if outcome.free is not None:
+        r = outcome.free
+        console.print(
+            f"spatial10 ({r.controller}): walked {r.steps_completed} of {r.steps_planned} steps "
+            f"in {r.sim_time_s:.1f} s simulated ({r.real_time_factor:.0f}x real time); "
+            f"joints within {r.max_tracking_error_deg:.2f} deg, ZMP RMS "
+            f"{1000 * r.zmp_rms_error_m:.1f} mm, COM within "
+            f"{1000 * float(r.com_error_m.max()):.1f} mm, foot slip {1000 * r.slip_m:.1f} mm"
+        )
+    else:
+        errors = dict(outcome.hung[0].steady_errors_deg()) if len(outcome.hung) == 1 else {}
+        if not errors:
+            best = min(outcome.hung, key=lambda h: float(h.max_steady_error_deg.max()))
+            errors = best.steady_errors_deg()
+        worst = max(errors.values())
+        console.print(
+            f"planar6 hung ({summary['controller']}): max steady-state error {worst:.2f} deg "
+            + ", ".join(f"{k} {v:.2f}" for k, v in errors.items())
+        )
+    console.print(f"report in {summary['report']} ({len(outcome.report)} files, {elapsed:.1f} s)")

@@ -1,0 +1,252 @@
+"""The MuJoCo back end of :class:`biped.sim.plant.Plant`: rigid bodies, contacts, motors.
+
+Actuator choice
+---------------
+Each joint is driven by a MuJoCo ``motor`` actuator (a pure torque source) fed by our own
+armature model, not by MuJoCo's ``dcmotor`` actuator, because:
+
+- the joint-level plant (:class:`biped.sim.joint_plant.JointPlant`) and this one then share
+  one motor model, :class:`biped.actuation.motor.GearMotor`, so the two back ends differ
+  only in the mechanics (tested on a single joint);
+- our model has what ``dcmotor`` lacks: the gearhead efficiency η on the motor torque
+  (``dcmotor`` couples torque and back EMF through one constant), the H-bridge's chopping
+  current limit seen as a voltage window ``K N ω ± R i_max``
+  (:meth:`biped.actuation.drive.HBridge.limit_current`) and its PWM resolution;
+- the motor's mechanics go where MuJoCo integrates them best: the reflected rotor inertia as
+  the joint ``armature``, viscous friction as joint ``damping`` (implicit in the
+  ``implicitfast`` integrator) and Coulomb friction as ``frictionloss``, a dry-friction
+  constraint that holds a joint at rest instead of chattering
+  (:mod:`biped.robots.mjcf`).
+
+The armature current obeys ``L di/dt = V - R i - K N ω`` (seed 001, eq. 5.4). Its time
+constant L/R (0.5-0.8 ms) is below the 1 ms physics step, so it is not integrated by an
+explicit rule: over each step, with ω held at its value at the step's start, it is solved
+exactly, ``i(h) = i_ss + (i(0) - i_ss) e^{-h R / L}`` with ``i_ss = (V - K N ω) / R``, and the
+actuator applies the step's *average* current times η N K. Holding ω over a step makes the
+back EMF an explicit damping of ``(η N K)(K N) / R`` per unit inertia; it stays far below
+the ``2 / h`` stability bound on both robots (≤ 0.2 of it).
+
+Sensors: planar6's joints can be read through the 500-pulse encoders
+(:class:`biped.actuation.sensors.QuadratureEncoder`, the same counting rule as the joint-level
+plant); otherwise angles are ideal.
+
+Contacts: ``physics.toml`` [contact] (see :mod:`biped.robots.mjcf`): stiff, critically
+damped contacts (``solref`` 5 ms, ``solimp`` 0.95-0.99 over 1 mm) keep a standing
+spatial10 sole within about 1 mm of the floor, and elliptic cones with ``impratio`` = 10 and
+friction 1 keep a loaded sole from creeping; the walks measure both (foot slip, sinking).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+
+import mujoco
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from biped.actuation.drive import HBridge
+from biped.actuation.motor import GearMotor
+from biped.actuation.sensors import QuadratureEncoder
+from biped.errors import ValidationError
+from biped.sim.plant import CommandKind, Measurement
+
+__all__ = ["MujocoPlant"]
+
+Array = NDArray[np.float64]
+
+
+class MujocoPlant:
+    """k motor-driven joints of a MuJoCo model; implements :class:`biped.sim.plant.Plant`.
+
+    The model must have one ``motor`` actuator (gear 1) per joint, named like the joint, as
+    :mod:`biped.robots.mjcf` writes them.
+
+    Args:
+        model: The compiled model.
+        joints: Joint names, in the order of every command and measurement.
+        motors: One gear-motor per joint.
+        dt_s: Control period in [s], a whole number of physics steps.
+        command_kind: ``"duty"`` (through ``bridge``) or ``"voltage"``.
+        bridge: H-bridge for duty commands; also limits the current when given.
+        encoders: One encoder per joint, or None for ideal angles.
+        voltage_bound_v: Clip voltage commands to ± this in [V]; None for no bound.
+        quantize_pwm: Round duties to the bridge's timer resolution.
+        base_qpos: Position of the non-actuated coordinates (track, free joint) at reset;
+            the model's ``qpos0`` when None.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        joints: Sequence[str],
+        motors: Sequence[GearMotor],
+        dt_s: float,
+        command_kind: CommandKind = "voltage",
+        bridge: HBridge | None = None,
+        encoders: Sequence[QuadratureEncoder] | None = None,
+        voltage_bound_v: float | None = None,
+        quantize_pwm: bool = True,
+        base_qpos: ArrayLike | None = None,
+    ) -> None:
+        k = len(joints)
+        if len(motors) != k:
+            raise ValidationError("motors", len(motors), f"one per joint ({k})")
+        if command_kind not in ("duty", "voltage"):
+            raise ValidationError("command_kind", command_kind, "'duty' or 'voltage'")
+        if command_kind == "duty" and bridge is None:
+            raise ValidationError("bridge", None, "an HBridge for duty commands")
+        if encoders is not None and len(encoders) != k:
+            raise ValidationError("encoders", len(encoders), f"one per joint ({k})")
+        h = float(model.opt.timestep)
+        substeps = round(dt_s / h)
+        if not (math.isfinite(dt_s) and substeps >= 1 and abs(substeps * h - dt_s) < 1e-9):
+            raise ValidationError("dt_s", dt_s, f"a whole number of physics steps of {h} s")
+        self.model = model
+        self.data = mujoco.MjData(model)
+        self._joints = tuple(joints)
+        self._dt = float(dt_s)
+        self._kind: CommandKind = command_kind
+        self.substeps = substeps
+        self.motors = tuple(motors)
+        self.bridge = bridge
+        self.encoders = None if encoders is None else tuple(encoders)
+        self.voltage_bound_v = voltage_bound_v
+        self.quantize_pwm = quantize_pwm
+        ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, name) for name in joints]
+        actuators = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in joints]
+        if min(ids) < 0 or min(actuators) < 0:
+            raise ValidationError("joints", list(joints), "joints with actuators of the model")
+        self.qpos_index = np.array([model.jnt_qposadr[i] for i in ids])
+        self.dof_index = np.array([model.jnt_dofadr[i] for i in ids])
+        self.ctrl_index = np.array(actuators)
+        self.base_qpos = np.array(model.qpos0 if base_qpos is None else base_qpos, dtype=float)
+        resistance = np.array([m.motor.resistance_ohm for m in motors])
+        inductance = np.array([m.motor.inductance_h for m in motors])
+        decay = np.exp(-h * resistance / inductance)
+        self._decay = decay
+        # Average of the exponential over a step: (1 - e^{-h/τ}) τ / h.
+        self._mean = (1.0 - decay) * (inductance / resistance) / h
+        self._conductance = 1.0 / resistance
+        self._emf = np.array([m.emf_per_joint_speed_v_s for m in motors])
+        self._torque_per_amp = np.array([m.torque_per_amp_nm_a for m in motors])
+        self._span = resistance * (0.0 if bridge is None else bridge.current_limit_a)
+        self._count_rad = None if encoders is None else np.array([e.count_rad for e in encoders])
+        self.current_a = np.zeros(k)
+        self.last_voltage = np.zeros(k)
+        self._counts: NDArray[np.int64] | None = None
+
+    @property
+    def joints(self) -> tuple[str, ...]:
+        """Joint names."""
+        return self._joints
+
+    @property
+    def dt_s(self) -> float:
+        """Control period in [s]."""
+        return self._dt
+
+    @property
+    def command_kind(self) -> CommandKind:
+        """``"duty"`` or ``"voltage"``."""
+        return self._kind
+
+    @property
+    def time_s(self) -> float:
+        """Simulated time since the last reset in [s]."""
+        return float(self.data.time)
+
+    @property
+    def q_rad(self) -> Array:
+        """True joint angles in [rad], shape (k,)."""
+        return np.array(self.data.qpos[self.qpos_index])
+
+    @property
+    def dq_rad_s(self) -> Array:
+        """True joint speeds in [rad/s], shape (k,)."""
+        return np.array(self.data.qvel[self.dof_index])
+
+    @property
+    def torque_nm(self) -> Array:
+        """Motor torque at each joint over the last physics step in [N·m], shape (k,)."""
+        return np.array(self.data.ctrl[self.ctrl_index])
+
+    def _sensed(self) -> Measurement:
+        q = self.data.qpos[self.qpos_index]
+        if self._count_rad is None:
+            return Measurement(self.time_s, np.array(q))
+        # The encoders' counting rule (biped.actuation.sensors): half a pulse of hysteresis.
+        pulses = q / self._count_rad
+        low = np.floor(pulses).astype(np.int64)
+        high = np.floor(pulses + 0.5).astype(np.int64)
+        self._counts = low if self._counts is None else np.clip(self._counts, low, high)
+        return Measurement(self.time_s, self._counts * self._count_rad, self._counts.copy())
+
+    def reset(self, q0_rad: ArrayLike, dq0_rad_s: ArrayLike | None = None) -> Measurement:
+        """Base at ``base_qpos``, joints at ``q0_rad`` (at rest unless ``dq0_rad_s``), t = 0.
+
+        Args:
+            q0_rad: Joint angles in [rad], shape (k,).
+            dq0_rad_s: Joint speeds in [rad/s], shape (k,).
+        """
+        mujoco.mj_resetData(self.model, self.data)
+        k = len(self._joints)
+        self.data.qpos[:] = self.base_qpos
+        self.data.qpos[self.qpos_index] = np.broadcast_to(np.asarray(q0_rad, float), (k,))
+        if dq0_rad_s is not None:
+            self.data.qvel[self.dof_index] = np.broadcast_to(np.asarray(dq0_rad_s, float), (k,))
+        mujoco.mj_forward(self.model, self.data)
+        self.current_a = np.zeros(k)
+        self._counts = None
+        return self._sensed()
+
+    def voltage(self, commands: ArrayLike) -> Array:
+        """Armature voltage a command asks for in [V], before the current limit.
+
+        Args:
+            commands: Duty cycles in [0, 1] or voltages in [V], shape (k,).
+        """
+        c = np.asarray(commands, dtype=float)
+        if c.shape != (len(self._joints),):
+            raise ValidationError("commands", c.shape, f"shape ({len(self._joints)},)")
+        if self._kind == "duty" and self.bridge is not None:
+            duty = self.bridge.quantize(c) if self.quantize_pwm else c
+            return self.bridge.voltage(duty)
+        if self.voltage_bound_v is not None:
+            bounded: Array = np.clip(c, -self.voltage_bound_v, self.voltage_bound_v)
+            return bounded
+        return c
+
+    def step(self, commands: ArrayLike) -> Measurement:
+        """Apply the commands for one control period and read the sensors.
+
+        Args:
+            commands: Duty cycles in [0, 1] or voltages in [V], shape (k,).
+
+        Returns:
+            The sensor reading at the end of the period.
+        """
+        self.advance(self.voltage(commands))
+        return self._sensed()
+
+    def advance(self, volts: Array) -> None:
+        """Apply armature voltages for one control period (no sensor reading).
+
+        Args:
+            volts: Voltages in [V], shape (k,), already bounded.
+        """
+        model, data = self.model, self.data
+        qvel, ctrl = data.qvel, data.ctrl
+        dofs, ctrls = self.dof_index, self.ctrl_index
+        current = self.current_a
+        limited = self._span.any()
+        for _ in range(self.substeps):
+            back_emf = self._emf * qvel[dofs]
+            v = np.clip(volts, back_emf - self._span, back_emf + self._span) if limited else volts
+            steady = (v - back_emf) * self._conductance
+            change = current - steady
+            ctrl[ctrls] = (steady + change * self._mean) * self._torque_per_amp
+            current = steady + change * self._decay
+            mujoco.mj_step(model, data)
+        self.current_a = current
+        self.last_voltage = v

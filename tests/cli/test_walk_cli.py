@@ -1,0 +1,92 @@
+"""``biped walk``: JSON keys, the report folder and one-line errors."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+pytest.importorskip("mujoco")
+
+from biped.cli.app import main
+
+
+def test_spatial10_json_has_the_main_keys(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "walk"
+    code = main(
+        ["walk", "--gait", "brisk", "--steps", "4", "--no-video", "--json", "--out", str(out)]
+    )
+    assert code == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in (
+        "fell",
+        "steps_completed",
+        "real_time_factor",
+        "max_tracking_error_deg",
+        "zmp_rms_error_m",
+    ):
+        assert key in data
+    assert data["fell"] is False
+    assert data["steps_completed"] == 4
+    assert data["real_time_factor"] > 1.0
+    assert 0.0 < data["zmp_rms_error_m"] < 0.05
+    for name in ("summary.md", "summary.json", "log.csv", "zmp.png", "margin.png"):
+        assert (out / name).is_file()
+
+
+def test_planar6_hung_json_gives_steady_state_errors(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code = main(
+        ["walk", "--robot", "planar6", "--hung", "--steps", "4", "--json", "--out", str(tmp_path)]
+    )
+    assert code == 0
+    data = json.loads(capsys.readouterr().out)
+    errors = data["max_steady_state_error_deg"]
+    assert set(errors) == {"r_ankle", "r_knee", "r_hip", "l_hip", "l_knee", "l_ankle"}
+    assert 0.0 < max(errors.values()) < 5.0
+    assert (tmp_path / "walk.gif").is_file()
+    assert "| Knee |" in (tmp_path / "summary.md").read_text(encoding="utf-8")
+
+
+def test_a_fall_ends_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    code = main(
+        [
+            "walk",
+            "--gait",
+            "brisk",
+            "--steps",
+            "6",
+            "--preview",
+            "0",
+            "--no-video",
+            "--out",
+            str(tmp_path),
+        ]
+    )
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert err[0].startswith("biped: error: spatial10 fell at t = ")
+    assert "most saturated joint" in err[0]
+
+
+@pytest.mark.parametrize(
+    ("args", "needle"),
+    [
+        (["--robot", "planar6"], "--hung"),
+        (["--robot", "walker"], "--robot"),
+        (["--steps", "1"], "--steps"),
+        (["--controller", "magic"], "--controller"),
+    ],
+)
+def test_bad_input_ends_in_one_line(
+    args: list[str], needle: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code = main(["walk", *args, "--out", str(tmp_path)])
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and needle in err[0]

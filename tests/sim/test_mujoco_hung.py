@@ -1,0 +1,50 @@
+"""planar6 hung from its track (seed 000, chapter 6): the thesis' sets and better control."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+pytest.importorskip("mujoco")
+
+from biped.sim.hung_planar6 import THESIS_TABLES_DEG, error_table, run_hung
+
+
+@pytest.fixture(scope="module")
+def runs() -> dict[str, object]:
+    return {name: run_hung(name, steps=10) for name in ("pid_II", "pid_ff", "computed_torque")}
+
+
+def test_computed_torque_tracks_within_the_measured_bound(runs: dict) -> None:
+    best = runs["computed_torque"]
+    # Measured on Table 4.1's 10-step walk: 1.3-3.2 deg per joint, limited by the 3 A bridge
+    # limit on the right hip (13 % of the time) and the stance leg's closed chain.
+    assert best.max_steady_error_deg.max() < 3.5
+    assert best.max_steady_error_deg.min() > 0.5  # real motors: not an ideal tracker
+    assert best.trunk_x_m[-1] == pytest.approx(3.6, abs=0.01)  # 9 strides of D_s = 0.4 m
+
+
+def test_thesis_gain_sets_give_errors_of_the_thesis_order(runs: dict) -> None:
+    pid = runs["pid_II"]
+    thesis = THESIS_TABLES_DEG["pid_II"]
+    worst_thesis = max(max(v) for v in thesis.values())
+    # Tables 6.1-6.2 report 5-30 deg; our plant gives 7.8-32.5 deg for set II.
+    assert 5.0 < pid.max_steady_error_deg.max() < 2.0 * worst_thesis
+    assert pid.max_steady_error_deg.min() > 5.0
+
+
+def test_better_controllers_rank_as_expected(runs: dict) -> None:
+    worst = {name: float(r.max_steady_error_deg.max()) for name, r in runs.items()}
+    assert worst["computed_torque"] < 0.25 * worst["pid_ff"]
+    assert worst["pid_ff"] < worst["pid_II"]
+
+
+def test_error_table_has_the_thesis_layout(runs: dict) -> None:
+    table = error_table([runs["pid_II"], runs["computed_torque"]])
+    lines = table.strip().splitlines()
+    assert [line.split("|")[1].strip() for line in lines[2:]] == ["Ankle", "Knee", "Hip"]
+    assert "(5.75)" in lines[2] and "(17.18)" in lines[3]
+    value = float(lines[4].split("|")[-2])
+    assert value == pytest.approx(
+        float(np.round(runs["computed_torque"].max_steady_error_deg[3], 2))
+    )

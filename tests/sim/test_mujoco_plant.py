@@ -1,0 +1,60 @@
+"""One motor-driven joint in MuJoCo against the joint-level plant (same motor, same load)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+mujoco = pytest.importorskip("mujoco")
+
+from biped.actuation.drive import HBridge  # noqa: E402
+from biped.actuation.motor import load_gear_motor  # noqa: E402
+from biped.robots.mjcf import single_joint_mjcf  # noqa: E402
+from biped.sim.joint_loads import ChainLink, JointLoads  # noqa: E402
+from biped.sim.joint_plant import JointPlant  # noqa: E402
+from biped.sim.mujoco_plant import MujocoPlant  # noqa: E402
+from biped.sim.plant import Plant  # noqa: E402
+
+MASS_KG, COM_M, LENGTH_M = 0.25, 0.18, 0.3  # a planar6 shank hanging from its knee
+INERTIA_KGM2 = MASS_KG * LENGTH_M**2 / 12.0
+DT_S = 0.01
+# Stated tolerance: the angles agree within 0.5 % of the range swept and the currents
+# within 0.05 A over 3 s (measured: 0.27-0.32 % and 0.02 A).
+ANGLE_TOLERANCE = 0.005
+CURRENT_TOLERANCE_A = 0.05
+
+
+def _pair(kind: str, bridge: HBridge | None) -> tuple[MujocoPlant, JointPlant]:
+    motor = load_gear_motor("planar6_knee_ankle_motor")
+    model = mujoco.MjModel.from_xml_string(single_joint_mjcf(motor, MASS_KG, COM_M, INERTIA_KGM2))
+    physics = MujocoPlant(model, ["joint"], [motor], DT_S, kind, bridge)  # type: ignore[arg-type]
+    link = ChainLink(0, 1.0, 0.0, -LENGTH_M, 0.0, -COM_M, MASS_KG, INERTIA_KGM2)
+    loads = JointLoads(("joint",), np.array([INERTIA_KGM2 + MASS_KG * COM_M**2]), ((link,),))
+    joint = JointPlant([motor], loads, DT_S, 1e-3, kind, bridge, sweeps=10)  # type: ignore[arg-type]
+    return physics, joint
+
+
+@pytest.mark.parametrize("kind", ["voltage", "duty"])
+def test_single_joint_matches_the_joint_level_plant(kind: str) -> None:
+    bridge = HBridge.load() if kind == "duty" else None
+    physics, joint = _pair(kind, bridge)
+    assert isinstance(physics, Plant)
+    physics.reset([0.3])
+    joint.reset([0.3])
+    t = np.arange(300) * DT_S
+    if kind == "voltage":
+        commands = 6.0 * np.sin(2.0 * np.pi * t)
+    else:  # square duty waves that drive the bridge into its 3 A limit
+        commands = 0.5 + 0.2 * np.sign(np.sin(2.0 * np.pi * t))
+    q_physics, q_joint, i_physics, i_joint = [], [], [], []
+    for command in commands:
+        q_physics.append(physics.step([command]).q_rad[0])
+        q_joint.append(joint.step([command]).q_rad[0])
+        i_physics.append(physics.current_a[0])
+        i_joint.append(joint.state[0, 2])
+    span = np.ptp(q_joint)
+    assert span > 2.0  # the joint really moves (rad)
+    assert np.max(np.abs(np.subtract(q_physics, q_joint))) < ANGLE_TOLERANCE * span
+    assert np.max(np.abs(np.subtract(i_physics, i_joint))) < CURRENT_TOLERANCE_A
+    if bridge is not None:
+        assert np.max(np.abs(i_joint)) == pytest.approx(bridge.current_limit_a, abs=0.02)

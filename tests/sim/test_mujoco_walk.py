@@ -1,0 +1,50 @@
+"""spatial10 free on flat ground: Table 4.1's walk, a brisk walk, and a fall detected."""
+
+from __future__ import annotations
+
+import pytest
+
+pytest.importorskip("mujoco")
+
+from biped.sim.spatial10_free import brisk_gait, run_free_walk, table_4_1_gait
+
+
+@pytest.mark.slow
+def test_table_4_1_walk_of_ten_steps_completes() -> None:
+    result = run_free_walk(table_4_1_gait(10))
+    s = result.summary()
+    assert not result.fell
+    assert result.steps_completed == 10
+    # Measured: 0.54 deg, 12.4 mm, 64 mm, 20.8 mm, 2.3 mm, 0.09 mm.
+    assert s["max_tracking_error_deg"] < 1.0
+    assert s["zmp_rms_error_m"] < 0.02
+    assert s["min_stability_margin_m"] > 0.04
+    assert s["com_max_error_m"] < 0.03
+    assert s["foot_slip_m"] < 0.005
+    assert s["sinking_m"] < 0.001
+    assert result.com_m[-1, 0] == pytest.approx(result.walk.com.com[-1, 0], abs=0.03)
+
+
+@pytest.mark.slow
+def test_brisk_walk_of_twenty_steps_completes() -> None:
+    gait = brisk_gait(20)
+    assert gait.step_period_s <= 1.0
+    result = run_free_walk(gait)
+    s = result.summary()
+    assert not result.fell
+    assert result.steps_completed == 20
+    # Measured: 0.05 deg, 9.2 mm, 31 mm, 11.3 mm.
+    assert s["max_tracking_error_deg"] < 0.5
+    assert s["zmp_rms_error_m"] < 0.015
+    assert s["min_stability_margin_m"] > 0.015
+    assert s["com_max_error_m"] < 0.02
+
+
+def test_fall_is_detected_on_a_gait_without_preview() -> None:
+    # No preview: the COM starts moving only when the ZMP reference does, too late.
+    result = run_free_walk(brisk_gait(6).with_options(n_preview=0))
+    assert result.fell
+    assert result.fall_time_s is not None and 3.0 < result.fall_time_s < 6.0
+    assert result.steps_completed < 6
+    assert result.fall_reason
+    assert result.summary()["fell"] is True
