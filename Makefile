@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/biped gait planar6 --out out/planar6
+	MPLBACKEND=Agg $(BIN)/biped walk --out out/walk
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks
