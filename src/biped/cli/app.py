@@ -48,6 +48,11 @@ def _register() -> None:
 
     gait_app.command("spatial10")(spatial10_command)
     # (further commands are registered below this line)
+    from biped.cli.hw import emulate_command, latency_command, run_command
+
+    app.command("emulate")(emulate_command)
+    app.command("run")(run_command)
+    app.command("latency")(latency_command)
     from biped.cli.walk import walk_command
 
     app.command("walk")(walk_command)

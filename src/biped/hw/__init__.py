@@ -1,1 +1,1 @@
-"""Protocol frames, transports, microcontroller emulators, PC control program (not yet)."""
+"""The wire: protocol frames, transports (serial, pty), emulated boards, the PC program."""

@@ -1,0 +1,102 @@
+"""Benchmark: planar6's control tick (read, control six joints, write) and the loop's jitter.
+
+The tick is what :func:`biped.hw.control_program.run_planar6` does between its deadline and
+its writes: read both links, parse the up frames, step the chapter-6 PID on six joints,
+build and write two down frames. It runs here over two pty pairs whose far ends are read by
+this process (so nothing blocks), fed by pre-built frames. Target (issue): p99 <= 1 ms, a
+tenth of the 10 ms period.
+
+The jitter is the lateness of each tick's start after its absolute deadline, measured by
+the same :class:`biped.hw.control_program.DeadlineClock` the program uses, over 2 s at
+100 Hz. It reports; it asserts nothing (a loaded machine changes it).
+"""
+
+from __future__ import annotations
+
+import os
+import time
+
+import numpy as np
+
+from biped.actuation.pid import DutyPID, load_gain_set
+from biped.hw.control_program import DeadlineClock
+from biped.hw.datalog import RunLog
+from biped.hw.protocol import DownFrame, UpFrame, duty_levels, up_parser
+from biped.hw.transport import open_pty
+
+
+def _tick_times(ticks: int) -> np.ndarray:
+    links = [open_pty(f"board {i}") for i in range(2)]
+    try:
+        # Far ends: the slave descriptors, raw; the "board" writes frames into them.
+        boards = [slave for _, _, slave in links]
+        pcs = [transport for transport, _, _ in links]
+        parsers = [up_parser() for _ in links]
+        controller = DutyPID(load_gain_set("pid_II"))
+        count_rad = np.full(6, 2 * np.pi / (500 * 19.5))
+        q_ref, dq_ref = np.full(6, 0.1), np.zeros(6)
+        log = RunLog(None, [f"c{i}" for i in range(22)])
+        times = np.empty(ticks)
+        for k in range(ticks):
+            for fd in boards:
+                os.write(fd, UpFrame(k % 16, 0, (k, -k, 2 * k)).encode())
+            begin = time.perf_counter()
+            counts = []
+            for pc, parser in zip(pcs, parsers, strict=True):
+                frames = parser.feed(pc.read())
+                counts.extend(frames[-1].counts)
+            q = np.asarray(counts, dtype=float) * count_rad
+            duties = controller.step(q_ref, dq_ref, q)
+            for i, pc in enumerate(pcs):
+                pc.write(
+                    DownFrame(k % 16, 0, duty_levels(list(duties[3 * i : 3 * i + 3]))).encode()
+                )
+            times[k] = time.perf_counter() - begin
+            log.row([k, *q, *duties, *q_ref, 0.0, 0.0, 0.0])
+            for fd in boards:
+                os.read(fd, 64)  # drain what the PC wrote
+        return times
+    finally:
+        for transport, _, slave in links:
+            transport.close()
+            os.close(slave)
+
+
+def _jitter(seconds: float, period_s: float = 0.01) -> np.ndarray:
+    clock = DeadlineClock(period_s, time.monotonic() + period_s)
+    late = []
+    while True:
+        k, lateness = clock.wait()
+        if k * period_s >= seconds:
+            break
+        late.append(lateness)
+    return np.array(late)
+
+
+def main() -> dict[str, float]:
+    """Time 5000 ticks and 2 s of the 100 Hz loop; print and return the figures."""
+    ticks = _tick_times(5000)[100:]  # without the warm-up
+    late = _jitter(2.0)
+    figures = {
+        "tick_p50_ms": float(np.percentile(ticks, 50) * 1e3),
+        "tick_p99_ms": float(np.percentile(ticks, 99) * 1e3),
+        "tick_max_ms": float(ticks.max() * 1e3),
+        "jitter_p50_ms": float(np.percentile(late, 50) * 1e3),
+        "jitter_p99_ms": float(np.percentile(late, 99) * 1e3),
+        "jitter_max_ms": float(late.max() * 1e3),
+    }
+    print(
+        f"control tick (read 2 links, PID on 6 joints, write 2 frames): "
+        f"p50 {figures['tick_p50_ms']:.3f} ms, p99 {figures['tick_p99_ms']:.3f} ms "
+        f"(target <= 1 ms), max {figures['tick_max_ms']:.3f} ms"
+    )
+    print(
+        f"100 Hz loop on absolute deadlines, lateness of the tick start: "
+        f"p50 {figures['jitter_p50_ms']:.3f} ms, p99 {figures['jitter_p99_ms']:.3f} ms, "
+        f"max {figures['jitter_max_ms']:.3f} ms"
+    )
+    return figures
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,182 @@
+"""``biped emulate``, ``biped run`` and ``biped latency``: the hardware link and its study."""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import time
+from pathlib import Path
+
+import typer
+
+from biped.errors import BipedError, ValidationError
+
+__all__ = ["emulate_command", "latency_command", "run_command"]
+
+ROBOTS = ("planar6", "spatial10")
+
+
+def _robot(robot: str) -> str:
+    if robot not in ROBOTS:
+        raise ValidationError("ROBOT", robot, f"one of {list(ROBOTS)}")
+    return robot
+
+
+def _baud(baud: int) -> int:
+    if baud <= 0:
+        raise ValidationError("--baud", baud, "a line rate > 0 bit/s, e.g. 9600 or 115200")
+    return baud
+
+
+def emulate_command(
+    robot: str = typer.Argument(..., help="planar6 or spatial10."),
+    baud: int = typer.Option(9600, "--baud", help="Line rate [bit/s] (seed 000: 9600)."),
+    plant: str = typer.Option("joint", "--plant", help="joint (joint-level) or mujoco."),
+    duration: float | None = typer.Option(
+        None, "--duration", help="Stop after this many seconds (default: until Ctrl-C)."
+    ),
+) -> None:
+    """Emulate the robot's microcontrollers on pseudo-terminals and print their paths."""
+    from biped.hw.emulator import Planar6Emulator, make_plant
+    from biped.hw.spatial10_emulator import Spatial10Emulator
+
+    _robot(robot)
+    _baud(baud)
+    if duration is not None and not (math.isfinite(duration) and duration > 0.0):
+        raise ValidationError("--duration", duration, "a time > 0 s")
+    emulator: Planar6Emulator | Spatial10Emulator
+    if robot == "planar6":
+        emulator = Planar6Emulator(baud, make_plant(robot, plant, 0.01))
+    else:
+        emulator = Spatial10Emulator(baud, make_plant(robot, plant, 1e-3))
+    try:
+        for name, path in zip(emulator.names, emulator.ports, strict=True):
+            print(f"{name}: {path}", flush=True)
+        print(f"emulating {robot} at {baud} baud; Ctrl-C to stop", flush=True)
+        with contextlib.suppress(KeyboardInterrupt):
+            emulator.run(duration)
+    finally:
+        emulator.close()
+
+
+def run_command(
+    robot: str = typer.Argument(..., help="planar6 or spatial10."),
+    port: list[str] = typer.Option(
+        ..., "--port", help="Serial port; planar6 needs two (right leg, then left leg)."
+    ),
+    baud: int = typer.Option(9600, "--baud", help="Line rate [bit/s]."),
+    controller: str | None = typer.Option(
+        None,
+        "--controller",
+        help="planar6: a chapter-6 gain set (pid_II); spatial10: lq_servo (on the slaves).",
+    ),
+    steps: int = typer.Option(3, "--steps", help="Steps of the walk."),
+    log: Path | None = typer.Option(None, "--log", help="CSV log of every tick."),
+    limit_deg: float = typer.Option(45.0, "--limit-deg", help="Tracking-error stop [deg]."),
+    as_json: bool = typer.Option(False, "--json", help="Print the figures as JSON."),
+) -> None:
+    """Walk the robot through its microcontrollers (real ports or ``biped emulate``)."""
+    from biped.hw.control_program import ProgramConfig, RunResult
+    from biped.hw.transport import open_serial
+
+    _robot(robot)
+    _baud(baud)
+    config = ProgramConfig(tracking_limit_rad=math.radians(limit_deg))
+    result: RunResult
+    if robot == "planar6":
+        from biped.actuation.pid import GAIN_SETS, DutyPID, load_gain_set
+        from biped.gait.planar6_pattern import Planar6GaitParams
+        from biped.gait.planar6_walk import plan_walk
+        from biped.hw.control_program import run_planar6
+        from biped.hw.latency import count_rad
+        from biped.robots.planar6 import Planar6Params
+
+        controller = controller or "pid_II"
+        if controller not in GAIN_SETS:
+            raise ValidationError("--controller", controller, f"one of {list(GAIN_SETS)}")
+        if len(port) != 2:
+            raise ValidationError("--port", port, "two ports for planar6: right leg, left leg")
+        walk = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=steps))
+        transports = [open_serial(p, baud) for p in port]
+        try:
+            result = run_planar6(
+                transports,
+                walk.joints,
+                DutyPID(load_gain_set(controller)),
+                count_rad(),
+                config,
+                log,
+            )
+        finally:
+            for transport in transports:
+                transport.close()
+    else:
+        from biped.gait.spatial10_walk import Spatial10GaitParams
+        from biped.gait.spatial10_walk import plan_walk as plan_spatial10
+        from biped.hw.spatial10_program import run_spatial10
+        from biped.robots.spatial10 import Spatial10Params
+
+        if controller not in (None, "lq_servo"):
+            raise ValidationError("--controller", controller, "lq_servo (on the slaves)")
+        if len(port) != 1:
+            raise ValidationError("--port", port, "one port for spatial10: the master")
+        gait = Spatial10GaitParams.load(
+            steps=steps, step_period_s=1.0, double_support_s=0.4, hold_s=0.5, n_preview=600
+        )
+        walk10 = plan_spatial10(Spatial10Params.load(), gait)
+        transport = open_serial(port[0], baud)
+        try:
+            result = run_spatial10(transport, walk10, baud, config, log)
+        finally:
+            transport.close()
+    if as_json:
+        print(json.dumps(result.as_dict(), indent=2))
+    else:
+        print(
+            f"{result.ticks} ticks, stop: {result.stop_reason}; "
+            f"bad CRC {result.counters.get('frames_bad_crc', 0)}, "
+            f"dropped {result.counters.get('frames_dropped', 0)}, "
+            f"p99 tick {result.p99_tick_ms:.3f} ms, "
+            f"max tracking error {result.max_tracking_error_deg:.2f} deg"
+        )
+    if result.stop_reason != "completed":
+        raise BipedError(f"stopped safely: {result.message}")
+
+
+def latency_command(
+    steps: int = typer.Option(3, "--steps", help="Steps of the planar6 walk."),
+    controller: str = typer.Option("pid_II", "--controller", help="Chapter-6 gain set."),
+    as_json: bool = typer.Option(False, "--json", help="Print the table as JSON."),
+) -> None:
+    """Tracking error of planar6 at 9600 and 115200 baud over the emulator, and in process."""
+    from biped.actuation.pid import GAIN_SETS
+    from biped.gait.planar6_pattern import Planar6GaitParams
+    from biped.gait.planar6_walk import plan_walk
+    from biped.hw.latency import latency_study
+    from biped.robots.planar6 import Planar6Params
+
+    if controller not in GAIN_SETS:
+        raise ValidationError("--controller", controller, f"one of {list(GAIN_SETS)}")
+    start = time.monotonic()
+    walk = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=steps))
+    rows = latency_study(walk.joints, controller)
+    if as_json:
+        table = [
+            {
+                "label": r.label,
+                "baud": r.baud,
+                "delay_periods": r.delay_periods,
+                "max_error_deg": list(r.max_error_deg),
+            }
+            for r in rows
+        ]
+        print(json.dumps(table, indent=2))
+        return
+    joints = walk.joints.joints
+    print(f"{'run':28s} delay " + " ".join(f"{j:>8s}" for j in joints))
+    for r in rows:
+        print(
+            f"{r.label:28s} {r.delay_periods:5d} " + " ".join(f"{e:8.2f}" for e in r.max_error_deg)
+        )
+    print(f"(max |error| per joint in deg; {time.monotonic() - start:.1f} s)")

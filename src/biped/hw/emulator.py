@@ -1,0 +1,331 @@
+"""Emulated microcontrollers on pseudo-terminals, over a plant, in real time.
+
+``biped emulate ROBOT`` opens one pty per microcontroller that talks to the PC and prints
+the paths; ``biped run ROBOT --port PATH …`` then drives them as it would drive real boards.
+
+- planar6: two leg boards (:class:`biped.hw.firmware.LegFirmware`), the right leg's motors
+  1-3 being r_ankle, r_knee, r_hip and the left leg's l_hip, l_knee, l_ankle (the order of
+  :data:`biped.robots.planar6.JOINTS`, so the two frames concatenate into the joint vector).
+  Both boards share one plant, so they sample on one clock, every 10 ms.
+- spatial10: one master (:class:`biped.hw.spatial10_firmware.Spatial10Master`) and its three
+  slaves behind it; only the master has a serial link. It runs its 1 ms samples in bursts
+  of ten every 10 ms of wall time, since a Python thread cannot be woken every millisecond
+  reliably on a loaded machine; the link sees the timing of the bursts.
+
+The loop runs on absolute deadlines; between samples it waits in ``select`` for bytes from
+the PC, stamps them on arrival and lets the firmware see them only once their wire time has
+passed; frames to the PC are written when their last byte would have arrived. A sample that
+is late by more than a period is still run (the plant must not fall behind real time) and
+counted in ``late_samples``.
+
+The robot starts at rest in the pose where the default gait starts (placed there by hand,
+as the thesis' robot is hung at its start pose), with its counters zeroed there.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import os
+import select
+import threading
+import time
+from collections import deque
+from collections.abc import Callable
+
+import numpy as np
+from numpy.typing import ArrayLike, NDArray
+
+from biped.errors import ValidationError
+from biped.hw.firmware import LegFirmware
+from biped.hw.transport import Transport, TransportError, open_pty
+from biped.sim.plant import Measurement, Plant
+
+__all__ = ["PLANAR6_BOARDS", "PLANTS", "Emulator", "Planar6Emulator", "make_plant"]
+
+Array = NDArray[np.float64]
+
+PLANAR6_BOARDS: tuple[tuple[str, slice], ...] = (
+    ("right-leg controller", slice(0, 3)),
+    ("left-leg controller", slice(3, 6)),
+)
+"""Each planar6 board's name and the joints (of :data:`biped.robots.planar6.JOINTS`) it drives."""
+
+PLANTS: tuple[str, ...] = ("joint", "mujoco")
+"""Plant back ends: the joint-level plant, or MuJoCo's where it exists."""
+
+# Longest wait in select [s], so that a stop request is seen promptly.
+_POLL_S = 0.05
+
+
+def make_plant(robot: str, kind: str, dt_s: float) -> Plant:
+    """The plant an emulator drives.
+
+    ``"mujoco"`` looks up ``planar6_mujoco_plant(dt_s)`` or ``spatial10_mujoco_plant(dt_s)``
+    in :mod:`biped.sim.mujoco_plant`: the emulator needs a plant whose sensors read like the
+    boards' (encoder counts for planar6, ADC codes for spatial10).
+
+    Args:
+        robot: ``"planar6"`` or ``"spatial10"``.
+        kind: One of :data:`PLANTS`.
+        dt_s: Control period in [s].
+
+    Raises:
+        ValidationError: An unknown robot or plant, or no MuJoCo plant for this robot.
+    """
+    if robot not in ("planar6", "spatial10"):
+        raise ValidationError("robot", robot, "'planar6' or 'spatial10'")
+    if kind == "joint":
+        from biped.sim.joint_plant import planar6_plant, spatial10_plant
+
+        if robot == "planar6":
+            return planar6_plant(dt_s=dt_s)
+        return spatial10_plant(dt_s=dt_s, potentiometer=True)
+    if kind != "mujoco":
+        raise ValidationError("--plant", kind, f"one of {list(PLANTS)}")
+    factory_name = f"{robot}_mujoco_plant"
+    try:
+        from biped.sim import mujoco_plant
+    except ImportError as error:
+        raise ValidationError(
+            "--plant", kind, f"'joint': the MuJoCo plant cannot be loaded ({error})"
+        ) from error
+    factory: Callable[[float], Plant] | None = getattr(mujoco_plant, factory_name, None)
+    if factory is None:
+        raise ValidationError(
+            "--plant",
+            kind,
+            f"'joint': biped.sim.mujoco_plant has no {factory_name}() for the emulator yet",
+        )
+    return factory(dt_s)
+
+
+class Emulator:
+    """The real-time loop shared by both robots: ptys, wire timing, samples on deadlines.
+
+    Subclasses provide :meth:`_receive` and :meth:`_sample`.
+
+    Args:
+        names: One name per serial link (e.g. ``"left-leg controller"``).
+        period_s: Time between two samples of the loop in [s].
+    """
+
+    def __init__(self, names: tuple[str, ...], period_s: float) -> None:
+        if not (math.isfinite(period_s) and period_s > 0.0):
+            raise ValidationError("period_s", period_s, "a period > 0 s")
+        self.names = names
+        self.period_s = float(period_s)
+        self.transports: list[Transport] = []
+        self.ports: list[str] = []
+        self._slaves: list[int] = []
+        for name in names:
+            transport, path, slave = open_pty(name)
+            self.transports.append(transport)
+            self.ports.append(path)
+            self._slaves.append(slave)
+        self._dead = [False] * len(names)
+        self._outbox: list[deque[tuple[float, bytes]]] = [deque() for _ in names]
+        self._stop = threading.Event()
+        self._thread: threading.Thread | None = None
+        self._events: list[tuple[float, Callable[[], None]]] = []
+        self.samples = 0
+        self.late_samples = 0
+        self.error: BaseException | None = None
+
+    def wrap(self, link: int, wrapper: Callable[[Transport], Transport]) -> None:
+        """Put a wrapper (e.g. fault injection) around one link's transport.
+
+        Args:
+            link: Index of the link.
+            wrapper: Takes the transport, returns the one to use.
+        """
+        self.transports[link] = wrapper(self.transports[link])
+
+    def at(self, after_s: float, action: Callable[[], None]) -> None:
+        """Run ``action`` in the loop ``after_s`` after it starts (fault injection).
+
+        Args:
+            after_s: Delay from the start of :meth:`run` in [s].
+            action: Called once, between samples.
+        """
+        self._events.append((after_s, action))
+
+    def _receive(self, link: int, data: bytes, now_s: float) -> None:
+        raise NotImplementedError
+
+    def _sample(self, now_s: float) -> list[tuple[int, bytes, float]]:
+        """Run one sample; return (link, frame, delivery time [s]) of the frames to send."""
+        raise NotImplementedError
+
+    def _start(self, now_s: float) -> None:
+        """Called once when the loop starts."""
+
+    def run(self, duration_s: float | None = None) -> None:
+        """Serve the links until :meth:`stop` or ``duration_s`` [s] (None: until stopped).
+
+        Args:
+            duration_s: How long to run in [s]; None to run until stopped.
+        """
+        t0 = time.monotonic()
+        self._start(t0)
+        events = sorted(
+            ((t0 + after, action) for after, action in self._events), key=lambda e: e[0]
+        )
+        k = 0
+        while not self._stop.is_set():
+            now = time.monotonic()
+            if duration_s is not None and now - t0 >= duration_s:
+                break
+            next_sample = t0 + k * self.period_s
+            pending = [box[0][0] for box in self._outbox if box]
+            due = min([next_sample, *pending])
+            fds = [
+                t.fileno() for t, dead in zip(self.transports, self._dead, strict=True) if not dead
+            ]
+            timeout = min(max(0.0, due - now), _POLL_S)
+            readable: list[int] = []
+            if fds:
+                readable = select.select(fds, [], [], timeout)[0]
+            else:
+                time.sleep(timeout)
+            now = time.monotonic()
+            for i, transport in enumerate(self.transports):
+                if self._dead[i] or (readable and transport.fileno() not in readable):
+                    continue
+                try:
+                    data = transport.read()
+                except TransportError:
+                    self._dead[i] = True  # the board's watchdog takes over
+                    continue
+                if data:
+                    self._receive(i, data, now)
+            self._flush(now)
+            while events and events[0][0] <= now:
+                events.pop(0)[1]()
+            if now >= next_sample:
+                if now - next_sample > self.period_s:
+                    self.late_samples += 1
+                for link, frame, when in self._sample(next_sample):
+                    self._outbox[link].append((when, frame))
+                self.samples += 1
+                k += 1
+                self._flush(time.monotonic())
+
+    def _flush(self, now_s: float) -> None:
+        for i, box in enumerate(self._outbox):
+            while box and box[0][0] <= now_s:
+                frame = box.popleft()[1]
+                if self._dead[i]:
+                    continue
+                try:
+                    self.transports[i].write(frame)
+                except TransportError:
+                    self._dead[i] = True
+
+    def start(self, duration_s: float | None = None) -> threading.Thread:
+        """Run :meth:`run` in a daemon thread; errors are kept in :attr:`error`.
+
+        Args:
+            duration_s: As for :meth:`run`.
+        """
+
+        def target() -> None:
+            try:
+                self.run(duration_s)
+            except BaseException as error:  # kept for the caller; a thread cannot raise
+                self.error = error
+
+        self._thread = threading.Thread(target=target, name="emulator", daemon=True)
+        self._thread.start()
+        return self._thread
+
+    def stop(self) -> None:
+        """Ask the loop to end and wait for its thread (if started with :meth:`start`)."""
+        self._stop.set()
+        if self._thread is not None:
+            self._thread.join(timeout=2.0)
+
+    def close(self) -> None:
+        """Stop and close every pty."""
+        self.stop()
+        for transport in self.transports:
+            transport.close()
+        for fd in self._slaves:
+            with contextlib.suppress(OSError):
+                os.close(fd)
+        self._slaves = []
+
+
+def _default_planar6_pose() -> Array:
+    from biped.gait.planar6_pattern import Planar6GaitParams
+    from biped.gait.planar6_walk import plan_walk
+    from biped.robots.planar6 import Planar6Params
+
+    q0: Array = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=2)).joints.q[0]
+    return q0
+
+
+class Planar6Emulator(Emulator):
+    """planar6's two leg boards over one plant, one pty each.
+
+    Args:
+        baud: Line rate in [bit/s].
+        plant: A duty-driven plant of the six joints with encoders; the joint-level plant
+            at 100 Hz when None.
+        q0_rad: Start pose in [rad], shape (6,); the default gait's first pose when None.
+        watchdog_s: Board watchdog in [s].
+        boot_s: Board start-up time after a reset in [s].
+    """
+
+    def __init__(
+        self,
+        baud: float = 9600,
+        plant: Plant | None = None,
+        q0_rad: ArrayLike | None = None,
+        watchdog_s: float = 0.1,
+        boot_s: float = 0.065,
+    ) -> None:
+        self.plant = plant or make_plant("planar6", "joint", 0.01)
+        if self.plant.command_kind != "duty" or len(self.plant.joints) != 6:
+            raise ValidationError("plant", self.plant.joints, "six duty-driven joints")
+        self.q0_rad = _default_planar6_pose() if q0_rad is None else np.asarray(q0_rad, float)
+        self.boards = [LegFirmware(n, baud, watchdog_s, boot_s) for n, _ in PLANAR6_BOARDS]
+        super().__init__(tuple(n for n, _ in PLANAR6_BOARDS), self.plant.dt_s)
+        self.baud = float(baud)
+        self._measurement: Measurement | None = None
+        self.duties = np.full(6, 0.5)
+
+    def reset_board(self, board: int, after_s: float) -> None:
+        """Reset one board ``after_s`` into the run (fault injection).
+
+        Args:
+            board: 0 right leg, 1 left leg.
+            after_s: Delay from the start in [s].
+        """
+        self.at(after_s, lambda: self.boards[board].reset(time.monotonic()))
+
+    def _pulses(self) -> NDArray[np.int64]:
+        raw = None if self._measurement is None else self._measurement.raw
+        if raw is None:
+            raise ValidationError("plant", "ideal sensors", "a plant read through encoders")
+        return np.asarray(raw, dtype=np.int64)
+
+    def _start(self, now_s: float) -> None:
+        self._measurement = self.plant.reset(self.q0_rad)
+        pulses = self._pulses()
+        for board, (_, joints) in zip(self.boards, PLANAR6_BOARDS, strict=True):
+            board.power_up(pulses[joints], now_s)
+
+    def _receive(self, link: int, data: bytes, now_s: float) -> None:
+        self.boards[link].receive(data, now_s)
+
+    def _sample(self, now_s: float) -> list[tuple[int, bytes, float]]:
+        pulses = self._pulses()
+        out = []
+        for i, (board, (_, joints)) in enumerate(zip(self.boards, PLANAR6_BOARDS, strict=True)):
+            sent = board.sample(pulses[joints], now_s)
+            if sent is not None:
+                out.append((i, sent[0], sent[1]))
+            self.duties[joints] = board.pwm.duties()
+        self._measurement = self.plant.step(self.duties)
+        return out

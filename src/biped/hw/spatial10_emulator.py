@@ -1,0 +1,99 @@
+"""spatial10's emulated master and slaves on one pty, over a plant (seed 001, §5.2).
+
+The master is the only board with a serial link, so ``biped emulate spatial10`` opens one
+pty. Its 1 ms samples run in bursts of ten every 10 ms of wall time (see
+:mod:`biped.hw.emulator`); after each burst the master sends one telemetry frame if its
+USART is free (33 bytes: 34 ms at 9600 bit/s, so every fourth burst there; every burst at
+115200). Frames from the PC are handled at the start of the burst after they arrived.
+
+The robot starts at rest standing straight: pelvis at z_cd over the middle of the feet, the
+feet l3 apart (the pose every walk of :mod:`biped.gait.spatial10_walk` starts from).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numpy.typing import NDArray
+
+from biped.actuation.sensors import Potentiometer
+from biped.errors import ValidationError
+from biped.hw.emulator import Emulator, make_plant
+from biped.hw.spatial10_firmware import Spatial10Master
+from biped.hw.transport import WireClock
+from biped.robots import spatial10
+from biped.robots.spatial10 import Spatial10Params
+from biped.sim.plant import Measurement, Plant
+
+__all__ = ["SAMPLES_PER_BURST", "Spatial10Emulator", "standing_pose"]
+
+Array = NDArray[np.float64]
+
+SAMPLES_PER_BURST = 10
+"""1 ms samples run per 10 ms burst."""
+
+
+def standing_pose(robot: Spatial10Params) -> Array:
+    """θ1…θ10 of the standing pose in [rad], shape (10,).
+
+    Args:
+        robot: Robot parameters.
+    """
+    half = 0.5 * robot.l3_m
+    q: Array = spatial10.inverse_kinematics(
+        robot, [0.0], (0.0, 0.0, robot.z_cd_m), (0.0, -half, 0.0), (0.0, half, 0.0)
+    )[0]
+    return q
+
+
+class Spatial10Emulator(Emulator):
+    """The master and its three slaves over one plant, one pty.
+
+    Args:
+        baud: Line rate in [bit/s].
+        plant: A voltage-driven plant of the ten joints read through potentiometers; the
+            joint-level plant at 1 ms when None.
+        watchdog_s: The master's watchdog in [s].
+    """
+
+    def __init__(
+        self, baud: float = 115200, plant: Plant | None = None, watchdog_s: float = 0.1
+    ) -> None:
+        self.plant = plant or make_plant("spatial10", "joint", 1e-3)
+        if self.plant.command_kind != "voltage" or len(self.plant.joints) != 10:
+            raise ValidationError("plant", self.plant.joints, "ten voltage-driven joints")
+        self.robot = Spatial10Params.load()
+        self.master = Spatial10Master(self.robot, Potentiometer.load(), self.plant.dt_s, watchdog_s)
+        super().__init__(("master controller",), SAMPLES_PER_BURST * self.plant.dt_s)
+        self.baud = float(baud)
+        self.rx_wire = WireClock(baud)
+        self.tx_wire = WireClock(baud)
+        self._arriving: list[tuple[float, bytes]] = []
+        self._measurement: Measurement | None = None
+
+    def _codes(self) -> NDArray[np.int64]:
+        raw = None if self._measurement is None else self._measurement.raw
+        if raw is None:
+            raise ValidationError("plant", "ideal sensors", "a plant read through its ADC")
+        return np.asarray(raw, dtype=np.int64)
+
+    def _start(self, now_s: float) -> None:
+        self._measurement = self.plant.reset(standing_pose(self.robot))
+
+    def _receive(self, link: int, data: bytes, now_s: float) -> None:
+        self._arriving.append((self.rx_wire.send(len(data), now_s), data))
+
+    def _sample(self, now_s: float) -> list[tuple[int, bytes, float]]:
+        out: list[tuple[int, bytes, float]] = []
+        ready = [data for when, data in self._arriving if when <= now_s]
+        self._arriving = [(when, data) for when, data in self._arriving if when > now_s]
+        for answer in self.master.handle(b"".join(ready), now_s):
+            out.append((0, answer, self.tx_wire.send(len(answer), now_s)))
+        refs = self.master.run_samples(self._codes(), SAMPLES_PER_BURST, now_s)
+        for i in range(SAMPLES_PER_BURST):
+            row = refs[i] if refs.shape[0] else refs[:0].reshape(-1)
+            volts = self.master.slave_voltages(row, self._codes())
+            self._measurement = self.plant.step(volts)
+        if not self.tx_wire.busy(now_s):
+            frame = self.master.telemetry()
+            out.append((0, frame, self.tx_wire.send(len(frame), now_s)))
+        return out
