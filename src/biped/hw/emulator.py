@@ -61,9 +61,9 @@ _POLL_S = 0.05
 def make_plant(robot: str, kind: str, dt_s: float) -> Plant:
     """The plant an emulator drives.
 
-    ``"mujoco"`` looks up ``planar6_mujoco_plant(dt_s)`` or ``spatial10_mujoco_plant(dt_s)``
-    in :mod:`biped.sim.mujoco_plant`: the emulator needs a plant whose sensors read like the
-    boards' (encoder counts for planar6, ADC codes for spatial10).
+    ``"mujoco"`` is planar6 on a test stand (:mod:`biped.sim.stand_plant`): the emulator
+    needs a plant whose sensors read like the boards' and that cannot fall over. spatial10
+    has none (the module says why).
 
     Args:
         robot: ``"planar6"`` or ``"spatial10"``.
@@ -83,21 +83,20 @@ def make_plant(robot: str, kind: str, dt_s: float) -> Plant:
         return spatial10_plant(dt_s=dt_s, potentiometer=True)
     if kind != "mujoco":
         raise ValidationError("--plant", kind, f"one of {list(PLANTS)}")
-    factory_name = f"{robot}_mujoco_plant"
+    if robot == "spatial10":
+        raise ValidationError(
+            "--plant",
+            kind,
+            "'joint' for spatial10: seed 001's slave servos are designed for massless, "
+            "direct-drive legs, which the MuJoCo model does not have",
+        )
     try:
-        from biped.sim import mujoco_plant
+        from biped.sim import stand_plant
     except ImportError as error:
         raise ValidationError(
             "--plant", kind, f"'joint': the MuJoCo plant cannot be loaded ({error})"
         ) from error
-    factory: Callable[[float], Plant] | None = getattr(mujoco_plant, factory_name, None)
-    if factory is None:
-        raise ValidationError(
-            "--plant",
-            kind,
-            f"'joint': biped.sim.mujoco_plant has no {factory_name}() for the emulator yet",
-        )
-    return factory(dt_s)
+    return stand_plant.planar6_mujoco_plant(dt_s)
 
 
 class Emulator:

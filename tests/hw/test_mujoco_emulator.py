@@ -1,0 +1,45 @@
+"""The emulated planar6 boards over MuJoCo's plant (the robot on a test stand)."""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+import pytest
+from hw_support import max_error_deg, planar6_walk
+
+from biped.actuation.pid import DutyPID, load_gain_set
+from biped.errors import ValidationError
+from biped.hw.control_program import run_planar6
+from biped.hw.emulator import Planar6Emulator, make_plant
+from biped.hw.latency import count_rad
+from biped.hw.transport import open_serial
+
+pytest.importorskip("mujoco")
+
+
+@pytest.mark.slow
+def test_planar6_boards_over_the_mujoco_stand_track_the_gait() -> None:
+    walk = planar6_walk(2)
+    plant = make_plant("planar6", "mujoco", 0.01)
+    emulator = Planar6Emulator(baud=115200, q0_rad=walk.q[0], plant=plant)
+    emulator.start(duration_s=30.0)
+    ports = [open_serial(p, 115200) for p in emulator.ports]
+    try:
+        result = run_planar6(ports, walk, DutyPID(load_gain_set("pid_II")), count_rad())
+        time.sleep(0.05)
+    finally:
+        for port in ports:
+            port.close()
+        emulator.close()
+    assert result.stop_reason == "completed"
+    assert result.ticks == walk.t.shape[0]
+    error = max_error_deg(result.q_ref, result.q)
+    # Legs in the air: 2.4-7.2 deg measured with set II (18 deg with the floor in the loop).
+    assert error.max() < 10.0
+    assert np.all(error > 0.5)  # a real plant, not a copy of the reference
+
+
+def test_spatial10_has_no_mujoco_stand_and_says_why() -> None:
+    with pytest.raises(ValidationError, match="massless, direct-drive legs"):
+        make_plant("spatial10", "mujoco", 1e-3)
