@@ -52,6 +52,54 @@ def test_planar6_hung_json_gives_steady_state_errors(
     assert "| Knee |" in (tmp_path / "summary.md").read_text(encoding="utf-8")
 
 
+def test_planar6_free_json_has_the_main_keys(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code = main(
+        [
+            "walk",
+            "--robot",
+            "planar6",
+            "--steps",
+            "4",
+            "--no-video",
+            "--json",
+            "--out",
+            str(tmp_path),
+        ]
+    )
+    assert code == 0
+    data = json.loads(capsys.readouterr().out)
+    for key in (
+        "fell",
+        "steps_completed",
+        "real_time_factor",
+        "max_tracking_error_deg",
+        "zmp_rms_error_m",
+        "distance_m",
+        "x_sd_ratio",
+        "x_ed_ratio",
+    ):
+        assert key in data
+    assert data["fell"] is False and data["hung"] is False
+    assert data["steps_completed"] == 4
+    assert data["planned_min_margin_m_chosen"] >= data["planned_min_margin_m_thesis"]
+    assert (tmp_path / "zmp.png").is_file()
+
+
+def test_planar6_free_with_the_thesis_hip_reports_its_fall(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    code = main(
+        ["walk", "--robot", "planar6", "--hip", "thesis", "--no-video", "--out", str(tmp_path)]
+    )
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert err[0].startswith("biped: error: planar6 fell at t = 1.9")
+    assert "after 1 of 10 steps" in err[0]
+
+
 def test_a_fall_ends_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
     code = main(
         [
@@ -77,7 +125,8 @@ def test_a_fall_ends_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[s
 @pytest.mark.parametrize(
     ("args", "needle"),
     [
-        (["--robot", "planar6"], "--hung"),
+        (["--robot", "planar6", "--controller", "pd_I"], "--hung"),
+        (["--robot", "planar6", "--hip", "magic"], "--hip"),
         (["--robot", "walker"], "--robot"),
         (["--steps", "1"], "--steps"),
         (["--controller", "magic"], "--controller"),

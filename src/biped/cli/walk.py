@@ -42,9 +42,20 @@ def walk_command(
         None,
         "--controller",
         help="spatial10: computed_torque (default), pd_ff, pd. planar6 --hung: pd_I, pd_II, "
-        "pid_I, pid_II, pid_ff, computed_torque (default), or all.",
+        "pid_I, pid_II, pid_ff, computed_torque (default), or all. planar6 free: "
+        "computed_torque.",
     ),
-    hung: bool = typer.Option(False, "--hung", help="Hang planar6 from its track (Fig. 6.1)."),
+    hung: bool = typer.Option(
+        False, "--hung", help="Hang planar6 from its track (Fig. 6.1); free without it."
+    ),
+    hip: str = typer.Option(
+        "zmp", "--hip", help="Free planar6: x_sd, x_ed for ZMP margin (zmp) or 0.45/0.45 (thesis)."
+    ),
+    drive: str = typer.Option(
+        "geared",
+        "--drive",
+        help="Free planar6: geared (100:1, 24 V / 5 A, assumed) or thesis (seed 000's drive).",
+    ),
     steps: int | None = typer.Option(
         None, "--steps", help="Number of steps (10; 20 for --gait brisk)."
     ),
@@ -74,6 +85,8 @@ def walk_command(
         step_length_m=step_length,
         double_support_s=double_support,
         n_preview=preview,
+        hip=hip,
+        drive=drive,
     )
     folder = output_folder(out)
     console = Console(stderr=True)
@@ -128,6 +141,15 @@ def _print_summary(summary: dict[str, object], outcome: WalkOutcome, elapsed: fl
             f"joints within {r.max_tracking_error_deg:.2f} deg, ZMP RMS "
             f"{1000 * r.zmp_rms_error_m:.1f} mm, COM within "
             f"{1000 * float(r.com_error_m.max()):.1f} mm, foot slip {1000 * r.slip_m:.1f} mm"
+        )
+    elif outcome.planar6 is not None:
+        p = outcome.planar6
+        console.print(
+            f"planar6 free (x_sd/D_s {summary['x_sd_ratio']:.2f}, x_ed/D_s "
+            f"{summary['x_ed_ratio']:.2f}): walked {p.steps_completed} of {p.steps_planned} "
+            f"steps, {p.distance_m:.2f} m, in {p.sim_time_s:.1f} s simulated "
+            f"({p.real_time_factor:.0f}x real time); joints within "
+            f"{p.max_tracking_error_deg:.2f} deg, ZMP RMS {1000 * p.zmp_rms_error_m:.1f} mm"
         )
     else:
         errors = dict(outcome.hung[0].steady_errors_deg()) if len(outcome.hung) == 1 else {}

@@ -181,12 +181,17 @@ def _longest_step_m(robot: Planar6Params, gait: Planar6GaitParams) -> float:
     return low
 
 
-def plan_walk(robot: Planar6Params, gait: Planar6GaitParams) -> Planar6Walk:
+def plan_walk(
+    robot: Planar6Params, gait: Planar6GaitParams, explain_reach: bool = True
+) -> Planar6Walk:
     """Plan a planar6 walk end to end and check it.
 
     Args:
         robot: Robot parameters.
         gait: Gait parameters.
+        explain_reach: On a step the legs cannot reach, search the longest step that fits
+            and say so in a :class:`ValidationError`; when False, raise the IK's
+            :class:`UnreachableError` at once (cheaper, for searches over many gaits).
 
     Returns:
         Pattern, joint trajectories and summary.
@@ -194,13 +199,16 @@ def plan_walk(robot: Planar6Params, gait: Planar6GaitParams) -> Planar6Walk:
     Raises:
         ValidationError: The step is too long for the legs at this hip height (names the
             longest step that fits).
-        UnreachableError: The pose is out of reach even for short steps (hip too high).
+        UnreachableError: The pose is out of reach even for short steps (hip too high), or
+            out of reach at all with ``explain_reach`` False.
         JointLimitError: A joint leaves its range.
     """
     pattern = plan_pattern(robot, gait)
     try:
         joints = _joint_trajectory(robot, pattern)
     except UnreachableError as error:
+        if not explain_reach:
+            raise
         longest = _longest_step_m(robot, gait)
         if longest <= 1e-6:
             raise

@@ -40,6 +40,7 @@ impedance (``solimp``), and ``impratio`` > 1 so that static friction holds: ``ph
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 from biped.actuation.motor import Gearhead, GearMotor, load_gear_motor
@@ -51,6 +52,7 @@ from biped.robots.spatial10 import JOINTS as SPATIAL10_JOINTS
 
 __all__ = [
     "FLOOR_GEOM",
+    "PLANAR6_FREE_BASE",
     "PhysicsParams",
     "planar6_mjcf",
     "planar6_motors",
@@ -62,6 +64,9 @@ __all__ = [
 
 FLOOR_GEOM = "floor"
 """Name of the floor geom in both models."""
+
+PLANAR6_FREE_BASE: tuple[str, str, str] = ("trunk_x", "trunk_z", "trunk_pitch")
+"""The free planar6's trunk joints: slide x [m], slide z [m] (0 at hip height), pitch [rad]."""
 
 
 @dataclass(frozen=True)
@@ -220,16 +225,29 @@ def planar6_motors() -> tuple[GearMotor, ...]:
     return tuple(hip if name.endswith("hip") else leg for name in PLANAR6_JOINTS)
 
 
-def planar6_mjcf(robot: Planar6Params | None = None, physics: PhysicsParams | None = None) -> str:
-    """The hung planar6 of seed 000, Fig. 6.1, as MJCF.
+def planar6_mjcf(
+    robot: Planar6Params | None = None,
+    physics: PhysicsParams | None = None,
+    free: bool = False,
+    motors: Sequence[GearMotor] | None = None,
+) -> str:
+    """planar6 of seed 000 as MJCF: hung from its track (Fig. 6.1) or free in the plane.
 
-    The trunk rides a track: a slide joint ``track`` along x at the hip height of the gait
-    (``planar6.toml`` [gait] hip_height), its pitch and height held by the track. The track
-    is frictionless and passive: only the feet, pushing on the floor, move the trunk.
+    Hung (default): the trunk rides a track, a slide joint ``track`` along x at the hip
+    height of the gait (``planar6.toml`` [gait] hip_height), its pitch and height held by the
+    track, which a stiff trolley servo moves along the planned hip path.
+
+    Free: the trunk has the three planar joints of the sagittal plane instead,
+    :data:`PLANAR6_FREE_BASE` = slide ``trunk_x`` along x, slide ``trunk_z`` along z (0 at
+    the gait's hip height) and hinge ``trunk_pitch`` about +y at the hip axis; no trolley.
+    Only the feet on the floor hold it up.
 
     Args:
         robot: Robot parameters; the shipped ``planar6.toml`` when None.
         physics: Physical properties; the shipped ``physics.toml`` when None.
+        free: The free model instead of the hung one.
+        motors: One gear-motor per joint (order :data:`biped.robots.planar6.JOINTS`);
+            :func:`planar6_motors` when None.
 
     Returns:
         The MJCF text.
@@ -241,7 +259,7 @@ def planar6_mjcf(robot: Planar6Params | None = None, physics: PhysicsParams | No
     body = physics.sections["planar6_body"]
     hip_z = files["gait"]["hip_height"].value
     radius = body["link_radius"].value
-    motors = dict(zip(PLANAR6_JOINTS, planar6_motors(), strict=True))
+    motor_of = dict(zip(PLANAR6_JOINTS, motors or planar6_motors(), strict=True))
     signs = (1.0, robot.knee_sign, 1.0, 1.0, robot.knee_sign, 1.0)
     limits = {
         name: tuple(sorted((sign * low, sign * high)))
@@ -249,9 +267,15 @@ def planar6_mjcf(robot: Planar6Params | None = None, physics: PhysicsParams | No
             PLANAR6_JOINTS, signs, robot.lower, robot.upper, strict=True
         )
     }
-    root, world = _root("planar6_hung", physics, 0.0)
+    root, world = _root("planar6_free" if free else "planar6_hung", physics, 0.0)
     trunk = ET.SubElement(world, "body", name="trunk", pos=_f(0.0, 0.0, hip_z))
-    ET.SubElement(trunk, "joint", name="track", type="slide", axis="1 0 0")
+    if free:
+        for name, kind, axis in zip(
+            PLANAR6_FREE_BASE, ("slide", "slide", "hinge"), ("1 0 0", "0 0 1", "0 1 0"), strict=True
+        ):
+            ET.SubElement(trunk, "joint", name=name, type=kind, axis=axis)
+    else:
+        ET.SubElement(trunk, "joint", name="track", type="slide", axis="1 0 0")
     trunk_h = body["trunk_height"].value
     trunk_mass = body["trunk_mass"].value
     box = (0.1, robot.l3 / 2.0, trunk_h / 2.0)
@@ -272,7 +296,9 @@ def planar6_mjcf(robot: Planar6Params | None = None, physics: PhysicsParams | No
         ("l", 0.5, robot.l4, robot.l5),
     ):
         thigh = ET.SubElement(trunk, "body", name=f"{side}_thigh", pos=_f(0.0, y * robot.l3, 0.0))
-        _joint(thigh, f"{side}_hip", (0.0, 1.0, 0.0), motors[f"{side}_hip"], limits[f"{side}_hip"])
+        _joint(
+            thigh, f"{side}_hip", (0.0, 1.0, 0.0), motor_of[f"{side}_hip"], limits[f"{side}_hip"]
+        )
         _inertial(
             thigh,
             thigh_m,
@@ -289,7 +315,7 @@ def planar6_mjcf(robot: Planar6Params | None = None, physics: PhysicsParams | No
         )
         shank = ET.SubElement(thigh, "body", name=f"{side}_shank", pos=_f(0, 0, -thigh_l))
         _joint(
-            shank, f"{side}_knee", (0.0, 1.0, 0.0), motors[f"{side}_knee"], limits[f"{side}_knee"]
+            shank, f"{side}_knee", (0.0, 1.0, 0.0), motor_of[f"{side}_knee"], limits[f"{side}_knee"]
         )
         _inertial(
             shank,
@@ -307,7 +333,11 @@ def planar6_mjcf(robot: Planar6Params | None = None, physics: PhysicsParams | No
         )
         foot = ET.SubElement(shank, "body", name=f"{side}_foot", pos=_f(0, 0, -shank_l))
         _joint(
-            foot, f"{side}_ankle", (0.0, 1.0, 0.0), motors[f"{side}_ankle"], limits[f"{side}_ankle"]
+            foot,
+            f"{side}_ankle",
+            (0.0, 1.0, 0.0),
+            motor_of[f"{side}_ankle"],
+            limits[f"{side}_ankle"],
         )
         sole_l = robot.l_af + robot.l_ab
         _inertial(
@@ -333,6 +363,8 @@ def planar6_mjcf(robot: Planar6Params | None = None, physics: PhysicsParams | No
             rgba="0.2 0.2 0.2 1",
         )
     actuators = _actuators(root, PLANAR6_JOINTS)
+    if free:
+        return ET.tostring(root, encoding="unicode")
     # The trolley follows the gait's hip: a stiff servo on the track, position and speed.
     trolley = physics.sections["planar6_track"]
     ET.SubElement(

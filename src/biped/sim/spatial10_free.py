@@ -50,6 +50,7 @@ from biped.gait.spatial10_walk import Spatial10GaitParams, Spatial10Walk, plan_w
 from biped.params import load_data_file
 from biped.robots.mjcf import FLOOR_GEOM, PhysicsParams, spatial10_mjcf, spatial10_motors
 from biped.robots.spatial10 import JOINTS, Spatial10Params
+from biped.sim.free_support import foot_slip_m, joint_torques_on_stance, sole_contacts
 from biped.sim.mujoco_control import InverseDynamics, VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
 
@@ -281,57 +282,13 @@ def _feedforward(
         for foot, site in enumerate(sites):
             if share[k, foot] > 0.0:
                 mujoco.mj_jacSite(model, data, jacp, jacr, site)
-                blocks.append(np.vstack([jacp, jacr]))
-                weights.append(share[k, foot])
-        jac = np.vstack(blocks)  # (6 f, nv): the wrench F of each foot at its ankle
-        weight = np.repeat(weights, 6)
-        base = jac[:, :6].T  # (6, 6 f)
-        # Weighted least-norm F with baseᵀ... = base F = needed[:6].
-        gram = (base * weight) @ base.T
-        wrench = weight * (base.T @ np.linalg.solve(gram, needed[:6]))
-        tau[out] = (needed - jac.T @ wrench)[plant.dof_index]
+                blocks.append(np.vstack([jacp, jacr]))  # the wrench of the foot at its ankle
+                weights.append(float(share[k, foot]))
+        tau[out] = joint_torques_on_stance(needed, blocks, weights, 6)[plant.dof_index]
     full = np.empty((n, len(JOINTS)))
     for j in range(len(JOINTS)):
         full[:, j] = np.interp(np.arange(n), rows, tau[:, j])
     return full
-
-
-def _contacts(
-    model: mujoco.MjModel, data: mujoco.MjData, soles: tuple[int, int], floor: int
-) -> tuple[Array, float, bool]:
-    """Centre of pressure (NaN in the air), deepest sole penetration, other body on floor."""
-    wrench = np.zeros(6)
-    total, moment = 0.0, np.zeros(2)
-    deepest = 0.0
-    other = False
-    for i in range(data.ncon):
-        contact = data.contact[i]
-        pair = (contact.geom1, contact.geom2)
-        if floor not in pair:
-            continue
-        if soles[0] not in pair and soles[1] not in pair:
-            other = True
-            continue
-        mujoco.mj_contactForce(model, data, i, wrench)
-        normal = wrench[0]
-        total += normal
-        moment += normal * contact.pos[:2]
-        deepest = max(deepest, -float(contact.dist))
-    cop = moment / total if total > 1e-6 else np.full(2, np.nan)
-    return cop, deepest, other
-
-
-def _slip(feet: Array, on_ground: Array) -> float:
-    """Largest horizontal drift of a foot within each stretch the plan has it down."""
-    worst = 0.0
-    for foot in range(2):
-        down = on_ground[:, foot]
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], down.astype(int), [0]])))
-        for start, end in zip(edges[::2], edges[1::2], strict=True):
-            xy = feet[start:end, foot, :2]
-            if xy.shape[0] > 1:
-                worst = max(worst, float(np.linalg.norm(xy - xy[0], axis=1).max()))
-    return worst
 
 
 def run_free_walk(
@@ -418,7 +375,7 @@ def run_free_walk(
         if k % every == 0:
             log_q[row] = q
             log_com[row] = data.subtree_com[pelvis_id]
-            cop, depth, other = _contacts(model, data, sole_ids, floor)
+            cop, depth, other = sole_contacts(model, data, sole_ids, floor)
             log_zmp[row] = cop
             deepest = max(deepest, depth)
             log_feet[row] = data.xpos[foot_ids]
@@ -479,7 +436,7 @@ def run_free_walk(
         steps_completed=done,
         sim_time_s=sim_time,
         wall_s=wall,
-        slip_m=_slip(feet, stance[idx]),
+        slip_m=foot_slip_m(feet, stance[idx]),
         sinking_m=deepest,
         saturated_pct=100.0 * saturated / max(k + 1, 1),
     )

@@ -7,7 +7,11 @@
   brisk walk of ``physics.toml`` (``gait="brisk"``, 1 s steps);
 - ``planar6`` with ``hung``: the experiment of seed 000 chapter 6
   (:mod:`biped.sim.hung_planar6`); ``controller="all"`` runs every controller on the same
-  gait for the Tables 6.1-6.2 comparison.
+  gait for the Tables 6.1-6.2 comparison;
+- ``planar6`` without ``hung``: free in the sagittal plane (:mod:`biped.sim.planar6_free`),
+  on Table 4.1's walk with the hip's x_sd, x_ed chosen for ZMP margin
+  (:func:`biped.gait.planar6_zmp.choose_hip_ratios`, ``hip="zmp"``) or the thesis' 0.45 /
+  0.45 (``hip="thesis"``).
 
 The default run (spatial10, Table 4.1's 10 steps, computed torque) takes about 3 s of
 simulation at ~38 times real time on a 2-core machine, plus the report.
@@ -25,15 +29,20 @@ from pathlib import Path
 import numpy as np
 
 from biped.errors import BipedError, ValidationError
+from biped.gait.planar6_pattern import Planar6GaitParams
+from biped.gait.planar6_zmp import THESIS_RATIOS, choose_hip_ratios
 from biped.gait.spatial10_walk import Spatial10GaitParams
 from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS
+from biped.robots.planar6 import Planar6Params
 from biped.robots.spatial10 import JOINTS as SPATIAL10_JOINTS
-from biped.sim import hung_planar6, spatial10_free
+from biped.sim import hung_planar6, planar6_free, spatial10_free
 from biped.sim.hung_planar6 import HungResult
+from biped.sim.planar6_free import Planar6FreeResult
 from biped.sim.spatial10_free import FreeWalkResult
 
 __all__ = [
     "GAITS",
+    "HIPS",
     "ROBOTS",
     "WalkFailedError",
     "WalkOptions",
@@ -44,6 +53,8 @@ __all__ = [
 
 ROBOTS: tuple[str, ...] = ("spatial10", "planar6")
 GAITS: tuple[str, ...] = ("table_4_1", "brisk")
+HIPS: tuple[str, ...] = ("zmp", "thesis")
+"""Free planar6 hip choices: x_sd, x_ed for ZMP margin, or the thesis' 0.45 / 0.45."""
 
 # A hung planar6 whose steady error passes this has lost its gait [deg].
 _LOST_TRACK_DEG = 45.0
@@ -94,13 +105,16 @@ class WalkOptions:
         robot: ``"spatial10"`` or ``"planar6"``.
         controller: Controller name; the robot's best when None; ``"all"`` for every one
             (hung planar6 only).
-        hung: Hang the robot from its track (planar6's experiment; required for planar6).
+        hung: Hang planar6 from its track (seed 000's experiment); free in the sagittal
+            plane without it.
         steps: Number of steps; 10 (Table 4.1's walk), 20 (brisk) or 10 (planar6) when None.
         gait: spatial10's gait, one of :data:`GAITS`.
         step_period_s: Override of the spatial10 step period in [s].
         step_length_m: Override of the spatial10 step length in [m].
         double_support_s: Override of the spatial10 double-support time in [s].
         n_preview: Override of the preview length N (0: no preview, a gait that falls).
+        hip: Free planar6's x_sd, x_ed, one of :data:`HIPS`.
+        drive: Free planar6's drive, one of :data:`biped.sim.planar6_free.DRIVES`.
     """
 
     robot: str = "spatial10"
@@ -112,27 +126,27 @@ class WalkOptions:
     step_length_m: float | None = None
     double_support_s: float | None = None
     n_preview: int | None = None
+    hip: str = "zmp"
+    drive: str = "geared"
 
     def __post_init__(self) -> None:
         if self.robot not in ROBOTS:
             raise ValidationError("--robot", self.robot, f"one of {list(ROBOTS)}")
         if self.gait not in GAITS:
             raise ValidationError("--gait", self.gait, f"one of {list(GAITS)}")
+        if self.hip not in HIPS:
+            raise ValidationError("--hip", self.hip, f"one of {list(HIPS)}")
+        if self.drive not in planar6_free.DRIVES:
+            raise ValidationError("--drive", self.drive, f"one of {list(planar6_free.DRIVES)}")
         if self.robot == "planar6":
-            if not self.hung:
-                raise ValidationError(
-                    "--robot planar6",
-                    "without --hung",
-                    "run with --hung: planar6 walks hung from its track (seed 000, Fig. 6.1); "
-                    "free sagittal walking is not implemented",
-                )
-            valid = (*hung_planar6.CONTROLLERS, "all")
+            valid = (*hung_planar6.CONTROLLERS, "all") if self.hung else (planar6_free.CONTROLLER,)
         else:
             if self.hung:
                 raise ValidationError("--hung", True, "used with --robot planar6 only")
             valid = spatial10_free.CONTROLLERS
         if self.controller is not None and self.controller not in valid:
-            raise ValidationError("--controller", self.controller, f"one of {list(valid)}")
+            hint = " (the others run with --hung)" if self.robot == "planar6" else ""
+            raise ValidationError("--controller", self.controller, f"one of {list(valid)}{hint}")
         minimum = 3 if self.robot == "planar6" else 2
         if self.steps is not None and (isinstance(self.steps, bool) or self.steps < minimum):
             raise ValidationError("--steps", self.steps, f"an integer >= {minimum}")
@@ -146,7 +160,8 @@ class WalkOutcome:
         options: What was asked.
         summary: JSON-ready figures of merit (the ``--json`` output).
         free: The spatial10 result, if that was the robot.
-        hung: The planar6 results (one per controller), if that was the robot.
+        hung: The planar6 results (one per controller), if it was hung.
+        planar6: The free planar6 result, if that was the walk.
         report: Files written.
     """
 
@@ -154,6 +169,7 @@ class WalkOutcome:
     summary: dict[str, object]
     free: FreeWalkResult | None = None
     hung: tuple[HungResult, ...] = ()
+    planar6: Planar6FreeResult | None = None
     report: list[Path] = field(default_factory=list)
 
 
@@ -232,6 +248,8 @@ def run_walk(
         if result.fell:
             raise_failure(outcome)
         return outcome
+    if not options.hung:
+        return _run_planar6_free(options, out, video, progress)
     names = (
         hung_planar6.CONTROLLERS
         if options.controller == "all"
@@ -256,6 +274,35 @@ def run_walk(
     return outcome
 
 
+def _run_planar6_free(
+    options: WalkOptions,
+    out: Path | None,
+    video: bool,
+    progress: Callable[[float], None] | None,
+) -> WalkOutcome:
+    """Free planar6: choose the hip (unless the thesis' is asked for), walk, report."""
+    from biped.report.planar6_free_report import write_planar6_free_report
+
+    gait = Planar6GaitParams.load(steps=options.steps if options.steps is not None else 10)
+    extra: dict[str, object] = {"hip": options.hip, "thesis_x_sd_x_ed_ratio": THESIS_RATIOS}
+    if options.hip == "zmp":
+        choice = choose_hip_ratios(Planar6Params.load(), gait)
+        gait = choice.gait(gait)
+        extra |= {
+            "planned_min_margin_m_chosen": choice.min_margin_m,
+            "planned_min_margin_m_thesis": choice.thesis_min_margin_m,
+        }
+    else:
+        gait = gait.with_options(x_sd_ratio=THESIS_RATIOS[0], x_ed_ratio=THESIS_RATIOS[1])
+    result = planar6_free.run_planar6_free(gait, options.drive, progress=progress)
+    summary = {**result.summary(), **extra}
+    files = write_planar6_free_report(result, out, video, extra) if out is not None else []
+    outcome = WalkOutcome(options, summary, planar6=result, report=files)
+    if result.fell:
+        raise_failure(outcome)
+    return outcome
+
+
 def raise_failure(outcome: WalkOutcome) -> None:
     """Raise the :class:`WalkFailedError` that an outcome's fall or lost gait calls for.
 
@@ -274,6 +321,18 @@ def raise_failure(outcome: WalkOutcome) -> None:
             r.steps_planned,
             joint,
             share,
+        )
+    if outcome.planar6 is not None:
+        p = outcome.planar6
+        joint = p.most_saturated_joint
+        raise WalkFailedError(
+            "planar6",
+            float(p.fall_time_s or p.sim_time_s),
+            p.fall_reason,
+            p.steps_completed,
+            p.steps_planned,
+            joint,
+            float(p.saturated_pct[list(PLANAR6_JOINTS).index(joint)]),
         )
     h = outcome.hung[0]
     column = int(np.argmax(h.max_steady_error_deg))
