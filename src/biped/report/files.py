@@ -11,11 +11,19 @@ from typing import IO
 
 import numpy as np
 from numpy.typing import NDArray
+from PIL import Image
 
 from biped.errors import ValidationError
 from biped.gait.trajectory import JointTrajectory
 
-__all__ = ["atomic_write", "output_folder", "write_csv", "write_joints_csv", "write_json"]
+__all__ = [
+    "atomic_write",
+    "output_folder",
+    "write_csv",
+    "write_gif",
+    "write_joints_csv",
+    "write_json",
+]
 
 
 def atomic_write(path: Path, write: Callable[[IO[bytes]], None]) -> Path:
@@ -99,3 +107,24 @@ def write_joints_csv(path: Path, joints: JointTrajectory) -> Path:
     """
     header = ["t"] + [f"q_{j}" for j in joints.joints] + [f"dq_{j}" for j in joints.joints]
     return write_csv(path, header, np.column_stack([joints.t, joints.q, joints.dq]))
+
+
+def write_gif(path: Path, frames: Sequence[Image.Image], frame_ms: int, colors: int = 64) -> Path:
+    """Write frames as a looping animated GIF, each quantised to an adaptive palette.
+
+    Args:
+        path: Destination file.
+        frames: The pictures, all of one size.
+        frame_ms: Display time of each frame in [ms].
+        colors: Palette size per frame (2-256).
+    """
+    if not frames:
+        raise ValidationError("frames", 0, "at least one frame")
+    images = [f.convert("P", palette=Image.Palette.ADAPTIVE, colors=colors) for f in frames]
+
+    def write(stream: IO[bytes]) -> None:
+        images[0].save(
+            stream, format="GIF", save_all=True, append_images=images[1:], duration=frame_ms, loop=0
+        )
+
+    return atomic_write(path, write)

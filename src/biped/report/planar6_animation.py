@@ -10,7 +10,7 @@ from PIL import Image
 
 from biped.gait.planar6_walk import Planar6Walk, stick_points
 from biped.report.figures import figure_axes
-from biped.report.files import atomic_write
+from biped.report.files import write_gif
 
 __all__ = ["save_walk_gif"]
 
@@ -54,16 +54,6 @@ def save_walk_gif(walk: Planar6Walk, path: Path, fps: float = 20.0, dpi: int = 8
         label.set_text(f"t = {t[i]:5.2f} s")
         buffer = io.BytesIO()
         figure.savefig(buffer, format="png", dpi=dpi)
-        images.append(Image.open(buffer).convert("P", palette=Image.Palette.ADAPTIVE, colors=32))
+        images.append(Image.open(buffer))
     duration_ms = round(1000.0 * stride * walk.joints.dt_s)
-    return atomic_write(
-        path,
-        lambda stream: images[0].save(
-            stream,
-            format="GIF",
-            save_all=True,
-            append_images=images[1:],
-            duration=duration_ms,
-            loop=0,
-        ),
-    )
+    return write_gif(path, images, duration_ms, colors=32)

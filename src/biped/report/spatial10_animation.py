@@ -10,7 +10,7 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 from biped.gait.spatial10_walk import Spatial10Walk
-from biped.report.files import atomic_write
+from biped.report.files import write_gif
 from biped.robots.spatial10 import forward_kinematics
 
 __all__ = ["save_walk_gif"]
@@ -72,10 +72,5 @@ def save_walk_gif(walk: Spatial10Walk, path: Path, frames: int = 120, dpi: int =
         label.set_text(f"t = {t[sample]:6.2f} s")
         buffer = io.BytesIO()
         figure.savefig(buffer, format="png", dpi=dpi)
-        images.append(Image.open(buffer).convert("P", palette=Image.Palette.ADAPTIVE, colors=32))
-    return atomic_write(
-        path,
-        lambda stream: images[0].save(
-            stream, format="GIF", save_all=True, append_images=images[1:], duration=80, loop=0
-        ),
-    )
+        images.append(Image.open(buffer))
+    return write_gif(path, images, 80, colors=32)

@@ -29,7 +29,7 @@ from numpy.typing import NDArray
 from PIL import Image
 
 from biped.report.figures import figure_axes
-from biped.report.files import atomic_write, write_csv, write_json
+from biped.report.files import atomic_write, write_csv, write_gif, write_json
 from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS
 from biped.robots.spatial10 import JOINTS as SPATIAL10_JOINTS
 from biped.sim.hung_planar6 import HungResult, error_table
@@ -154,18 +154,7 @@ def save_gif(
         frames = _render_frames(xml, qpos[chosen], 1.6)
     if frames is None:
         frames = _stick_frames(bodies[chosen], t[chosen], chains)
-    images = [f.convert("P", palette=Image.Palette.ADAPTIVE, colors=64) for f in frames]
-    return atomic_write(
-        path,
-        lambda stream: images[0].save(
-            stream,
-            format="GIF",
-            save_all=True,
-            append_images=images[1:],
-            duration=_FRAME_MS,
-            loop=0,
-        ),
-    )
+    return write_gif(path, frames, _FRAME_MS)
 
 
 def _write_text(path: Path, text: str) -> Path:
