@@ -22,7 +22,8 @@ pytest.importorskip("mujoco")
 def test_planar6_boards_over_the_mujoco_stand_track_the_gait() -> None:
     walk = planar6_walk(2)
     plant = make_plant("planar6", "mujoco", 0.01)
-    emulator = Planar6Emulator(baud=115200, q0_rad=walk.q[0], plant=plant)
+    # A watchdog of 1 s: a loaded machine may stall this process beyond the default 100 ms.
+    emulator = Planar6Emulator(baud=115200, q0_rad=walk.q[0], plant=plant, watchdog_s=1.0)
     emulator.start(duration_s=30.0)
     ports = [open_serial(p, 115200) for p in emulator.ports]
     try:
