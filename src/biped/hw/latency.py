@@ -136,12 +136,16 @@ class LatencyRow:
         baud: Line rate in [bit/s]; None in process.
         delay_periods: Command delay in periods (the boards' most frequent, over the link).
         max_error_deg: Largest |error| of each joint in [deg].
+        on_time_share: Share of ticks that were neither held (no fresh frame in time) nor
+            acted on after other than ``delay_periods`` (1 in process; below 1 over the link
+            when the machine's load made frames late).
     """
 
     label: str
     baud: float | None
     delay_periods: int
     max_error_deg: tuple[float, ...]
+    on_time_share: float = 1.0
 
 
 def in_process_row(trajectory: JointTrajectory, gain_set: str, delay: int) -> LatencyRow:
@@ -189,8 +193,10 @@ def link_row(trajectory: JointTrajectory, gain_set: str, baud: int) -> LatencyRo
     finally:
         emulator.close()
     delay = max(ages, key=lambda a: ages[a]) if ages else -1
+    on_time = ages[delay] / sum(ages.values()) if ages else 0.0
+    on_time *= 1.0 - result.counters["held_ticks"] / max(result.ticks, 1)
     errors = tuple(float(e) for e in np.degrees(np.nanmax(np.abs(result.q_ref - result.q), axis=0)))
-    return LatencyRow(f"link {baud}", float(baud), delay, errors)
+    return LatencyRow(f"link {baud}", float(baud), delay, errors, on_time)
 
 
 def latency_study(
