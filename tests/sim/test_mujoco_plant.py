@@ -9,9 +9,9 @@ mujoco = pytest.importorskip("mujoco")
 
 from biped.actuation.drive import HBridge  # noqa: E402
 from biped.actuation.motor import load_gear_motor  # noqa: E402
-from biped.robots.mjcf import single_joint_mjcf  # noqa: E402
 from biped.sim.joint_loads import ChainLink, JointLoads  # noqa: E402
 from biped.sim.joint_plant import JointPlant  # noqa: E402
+from biped.sim.mjcf import single_joint_mjcf  # noqa: E402
 from biped.sim.mujoco_plant import MujocoPlant  # noqa: E402
 from biped.sim.plant import Plant  # noqa: E402
 

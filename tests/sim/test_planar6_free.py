@@ -10,16 +10,16 @@ import pytest
 
 from biped.gait.planar6_pattern import Planar6GaitParams
 from biped.gait.planar6_walk import plan_walk
-from biped.gait.planar6_zmp import (
+from biped.robots.planar6 import Planar6Params
+from biped.sim.mjcf import PLANAR6_FREE_BASE, planar6_mjcf
+from biped.sim.planar6_free import run_planar6_free
+from biped.sim.planar6_zmp import (
     THESIS_RATIOS,
     choose_hip_ratios,
     free_coordinates,
     planned_zmp,
     zmp_from_base_force,
 )
-from biped.robots.mjcf import PLANAR6_FREE_BASE, planar6_mjcf
-from biped.robots.planar6 import Planar6Params
-from biped.sim.planar6_free import run_planar6_free
 
 ROBOT = Planar6Params.load()
 GRAVITY = 9.81

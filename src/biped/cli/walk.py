@@ -19,8 +19,8 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
+from biped.jobs.walk import WalkFailedError, WalkOptions, WalkOutcome, run_walk
 from biped.report.files import output_folder
-from biped.sim.walk import WalkFailedError, WalkOptions, WalkOutcome, run_walk
 
 __all__ = ["walk_command"]
 

@@ -176,7 +176,7 @@ def write_free_report(result: FreeWalkResult, folder: Path, video: bool = True) 
         folder: Destination folder (created if missing).
         video: Write ``walk.gif``.
     """
-    from biped.robots.mjcf import spatial10_mjcf
+    from biped.sim.mjcf import spatial10_mjcf
 
     summary: dict[str, Any] = result.summary()
     t = result.t
@@ -276,7 +276,7 @@ def _free_qpos(result: FreeWalkResult) -> Array | None:
     """Approximate full qpos rows for rendering: pelvis position, upright, joint angles."""
     import mujoco
 
-    from biped.robots.mjcf import spatial10_mjcf
+    from biped.sim.mjcf import spatial10_mjcf
 
     model = mujoco.MjModel.from_xml_string(spatial10_mjcf())
     rows = np.tile(model.qpos0, (result.t.shape[0], 1))
@@ -296,7 +296,7 @@ def write_hung_report(
         folder: Destination folder (created if missing).
         video: Write ``walk.gif`` of the best run.
     """
-    from biped.robots.mjcf import planar6_mjcf
+    from biped.sim.mjcf import planar6_mjcf
 
     files: list[Path] = []
     table = error_table(list(results))

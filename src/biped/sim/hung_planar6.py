@@ -41,8 +41,8 @@ from biped.actuation.sensors import QuadratureEncoder
 from biped.errors import ValidationError
 from biped.gait.planar6_pattern import Planar6GaitParams
 from biped.gait.planar6_walk import Planar6Walk, plan_walk
-from biped.robots.mjcf import PhysicsParams, planar6_mjcf, planar6_motors
 from biped.robots.planar6 import JOINTS, Planar6Params
+from biped.sim.mjcf import PhysicsParams, planar6_mjcf, planar6_motors
 from biped.sim.mujoco_control import InverseDynamics, VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
 

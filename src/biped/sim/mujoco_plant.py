@@ -16,7 +16,7 @@ armature model, not by MuJoCo's ``dcmotor`` actuator, because:
   the joint ``armature``, viscous friction as joint ``damping`` (implicit in the
   ``implicitfast`` integrator) and Coulomb friction as ``frictionloss``, a dry-friction
   constraint that holds a joint at rest instead of chattering
-  (:mod:`biped.robots.mjcf`).
+  (:mod:`biped.sim.mjcf`).
 
 The armature current obeys ``L di/dt = V - R i - K N ω`` (seed 001, eq. 5.4). Its time
 constant L/R (0.5-0.8 ms) is below the 1 ms physics step, so it is not integrated by an
@@ -30,7 +30,7 @@ Sensors: planar6's joints can be read through the 500-pulse encoders
 (:class:`biped.actuation.sensors.QuadratureEncoder`, the same counting rule as the joint-level
 plant); otherwise angles are ideal.
 
-Contacts: ``physics.toml`` [contact] (see :mod:`biped.robots.mjcf`): stiff, critically
+Contacts: ``physics.toml`` [contact] (see :mod:`biped.sim.mjcf`): stiff, critically
 damped contacts (``solref`` 5 ms, ``solimp`` 0.95-0.99 over 1 mm) keep a standing
 spatial10 sole within about 1 mm of the floor, and elliptic cones with ``impratio`` = 10 and
 friction 1 keep a loaded sole from creeping; the walks measure both (foot slip, sinking).
@@ -60,7 +60,7 @@ class MujocoPlant:
     """k motor-driven joints of a MuJoCo model; implements :class:`biped.sim.plant.Plant`.
 
     The model must have one ``motor`` actuator (gear 1) per joint, named like the joint, as
-    :mod:`biped.robots.mjcf` writes them.
+    :mod:`biped.sim.mjcf` writes them.
 
     Args:
         model: The compiled model.

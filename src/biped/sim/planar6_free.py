@@ -1,9 +1,9 @@
 """planar6 walking free in the sagittal plane in MuJoCo, its hip chosen for ZMP margin.
 
-The trunk has the three planar joints of :func:`biped.robots.mjcf.planar6_mjcf` with
+The trunk has the three planar joints of :func:`biped.sim.mjcf.planar6_mjcf` with
 ``free=True`` (slide x, slide z, hinge about +y): nothing holds it up but the feet. The gait
 is Table 4.1's (seed 000) with x_sd, x_ed either the thesis' 0.45 / 0.45 or chosen by
-:func:`biped.gait.planar6_zmp.choose_hip_ratios` for the largest smallest ZMP margin
+:func:`biped.sim.planar6_zmp.choose_hip_ratios` for the largest smallest ZMP margin
 (Huang et al., reference [1] of seed 000), planned at the physics rate.
 
 Control, at 1 kHz without delay (an idealised controller, not the 100 Hz serial link of the
@@ -20,7 +20,7 @@ Drive: ``"thesis"`` uses the gear-motors and 12 V / 3 A bridges of seed 000 (``m
 measured here, docs/physics.md).
 
 Measured: the centre of pressure of the floor's forces on the soles (the measured ZMP)
-against the planned ZMP (:func:`biped.gait.planar6_zmp.planned_zmp`), its margin in the
+against the planned ZMP (:func:`biped.sim.planar6_zmp.planned_zmp`), its margin in the
 planned support interval, joint tracking error, steps completed, distance walked. A fall —
 trunk pitch beyond ``[fall] trunk_tilt``, hip ``[fall] pelvis_drop`` below its planned
 height, or anything but a sole on the floor — ends the run with its time and reason.
@@ -42,18 +42,18 @@ from biped.actuation.motor import GearMotor
 from biped.errors import ValidationError
 from biped.gait.planar6_pattern import Planar6GaitParams
 from biped.gait.planar6_walk import Planar6Walk, plan_walk
-from biped.gait.planar6_zmp import Planar6Zmp, free_coordinates, planned_zmp
-from biped.robots.mjcf import (
+from biped.robots.planar6 import JOINTS, Planar6Params
+from biped.sim.free_support import foot_slip_m, joint_torques_on_stance, sole_contacts
+from biped.sim.mjcf import (
     FLOOR_GEOM,
     PLANAR6_FREE_BASE,
     PhysicsParams,
     planar6_mjcf,
     planar6_motors,
 )
-from biped.robots.planar6 import JOINTS, Planar6Params
-from biped.sim.free_support import foot_slip_m, joint_torques_on_stance, sole_contacts
 from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
+from biped.sim.planar6_zmp import Planar6Zmp, free_coordinates, planned_zmp
 
 __all__ = [
     "CONTROLLER",

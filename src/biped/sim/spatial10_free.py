@@ -2,7 +2,7 @@
 
 ZMP-preview COM pattern + swing trajectory + solid-geometry IK
 (:func:`biped.gait.spatial10_walk.plan_walk`) give the joint references; joint controllers at
-1 kHz (the gait's T) drive the ten geared motors (:mod:`biped.robots.mjcf`) of a robot whose
+1 kHz (the gait's T) drive the ten geared motors (:mod:`biped.sim.mjcf`) of a robot whose
 pelvis is free. Nothing steers the pelvis: it goes where the legs and the contacts take it.
 
 Controllers (:data:`CONTROLLERS`), each a voltage PID (``physics.toml`` [spatial10_control])
@@ -48,9 +48,9 @@ from biped.errors import ValidationError
 from biped.gait.footsteps import signed_distance_to_polygon
 from biped.gait.spatial10_walk import Spatial10GaitParams, Spatial10Walk, plan_walk
 from biped.params import load_data_file
-from biped.robots.mjcf import FLOOR_GEOM, PhysicsParams, spatial10_mjcf, spatial10_motors
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.sim.free_support import foot_slip_m, joint_torques_on_stance, sole_contacts
+from biped.sim.mjcf import FLOOR_GEOM, PhysicsParams, spatial10_mjcf, spatial10_motors
 from biped.sim.mujoco_control import InverseDynamics, VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
 

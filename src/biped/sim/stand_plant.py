@@ -5,7 +5,7 @@ The emulators of :mod:`biped.hw` stand in for the boards of seed 000 §2.3.1 and
 running whatever the PC sends. This plant puts planar6 on a stand: the trunk held on its
 track (the trolley servo holds x = 0) and contacts switched off, so the joint loops see the
 coupled multi-body dynamics of both legs, gravity and the motor models, but nothing can fall
-over. Walking on the ground is :mod:`biped.sim.walk` (``biped walk``).
+over. Walking on the ground is :mod:`biped.jobs.walk` (``biped walk``).
 
 There is no spatial10 counterpart: seed 001's slave LQ servos are designed for massless legs
 driven directly by Table 5.1's motor, while the MuJoCo model's legs (0.1 kg links, assumed)
@@ -20,7 +20,7 @@ import mujoco
 from biped.actuation.drive import HBridge
 from biped.actuation.sensors import QuadratureEncoder
 from biped.robots import planar6
-from biped.robots.mjcf import planar6_mjcf, planar6_motors
+from biped.sim.mjcf import planar6_mjcf, planar6_motors
 from biped.sim.mujoco_plant import MujocoPlant
 
 __all__ = ["planar6_mujoco_plant"]

@@ -2,7 +2,7 @@
 
 ZMP of the planned motion
 -------------------------
-From the multi-body dynamics of the free planar6 model (:func:`biped.robots.mjcf.planar6_mjcf`
+From the multi-body dynamics of the free planar6 model (:func:`biped.sim.mjcf.planar6_mjcf`
 with ``free=True``): MuJoCo's inverse dynamics, contacts off, on the planned joint angles,
 speeds and accelerations together with the trunk's planned motion (hip x, z and pitch and
 their rates) gives the generalised force the motion needs. Its three trunk components are
@@ -45,8 +45,8 @@ from numpy.typing import NDArray
 from biped.errors import JointLimitError, UnreachableError, ValidationError
 from biped.gait.planar6_pattern import Planar6GaitParams, Planar6Pattern
 from biped.gait.planar6_walk import Planar6Walk, plan_walk, sole_points
-from biped.robots.mjcf import PLANAR6_FREE_BASE, planar6_mjcf
 from biped.robots.planar6 import JOINTS, Planar6Params
+from biped.sim.mjcf import PLANAR6_FREE_BASE, planar6_mjcf
 
 __all__ = [
     "CONTACT_TOLERANCE_M",

@@ -8,9 +8,10 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 
 from biped.params import load_data_file  # noqa: E402
-from biped.robots import mjcf, spatial10  # noqa: E402
+from biped.robots import spatial10  # noqa: E402
 from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS  # noqa: E402
 from biped.robots.planar6 import Planar6Params  # noqa: E402
+from biped.sim import mjcf  # noqa: E402
 
 
 def _model(xml: str) -> mujoco.MjModel:

@@ -10,7 +10,7 @@
   gait for the Tables 6.1-6.2 comparison;
 - ``planar6`` without ``hung``: free in the sagittal plane (:mod:`biped.sim.planar6_free`),
   on Table 4.1's walk with the hip's x_sd, x_ed chosen for ZMP margin
-  (:func:`biped.gait.planar6_zmp.choose_hip_ratios`, ``hip="zmp"``) or the thesis' 0.45 /
+  (:func:`biped.sim.planar6_zmp.choose_hip_ratios`, ``hip="zmp"``) or the thesis' 0.45 /
   0.45 (``hip="thesis"``).
 
 The default run (spatial10, Table 4.1's 10 steps, computed torque) takes about 3 s of
@@ -30,7 +30,6 @@ import numpy as np
 
 from biped.errors import BipedError, ValidationError
 from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_zmp import THESIS_RATIOS, choose_hip_ratios
 from biped.gait.spatial10_walk import Spatial10GaitParams
 from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS
 from biped.robots.planar6 import Planar6Params
@@ -38,6 +37,7 @@ from biped.robots.spatial10 import JOINTS as SPATIAL10_JOINTS
 from biped.sim import hung_planar6, planar6_free, spatial10_free
 from biped.sim.hung_planar6 import HungResult
 from biped.sim.planar6_free import Planar6FreeResult
+from biped.sim.planar6_zmp import THESIS_RATIOS, choose_hip_ratios
 from biped.sim.spatial10_free import FreeWalkResult
 
 __all__ = [
