@@ -1,0 +1,161 @@
+"""spatial10 as MJCF: free on flat ground (seed 001).
+
+See :mod:`biped.sim.mjcf` for the conventions of the models.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+
+from biped.actuation.motor import Gearhead, GearMotor, load_gear_motor
+from biped.robots.spatial10 import JOINT_AXES, JOINT_SIGNS, Spatial10Params
+from biped.robots.spatial10 import JOINTS as SPATIAL10_JOINTS
+from biped.sim.mjcf_parts import (
+    PhysicsParams,
+    fmt,
+    hinge,
+    inertial,
+    model_root,
+    motor_actuators,
+    rod_inertia,
+    with_point,
+)
+
+__all__ = ["spatial10_floor_z_m", "spatial10_mjcf", "spatial10_motors"]
+
+
+def spatial10_motors(physics: PhysicsParams | None = None) -> tuple[GearMotor, ...]:
+    """The gear-motor of each spatial10 joint: Table 5.1's motor behind the assumed gearhead.
+
+    Args:
+        physics: Physical properties (``[spatial10_drive]``); the shipped file when None.
+    """
+    physics = physics or PhysicsParams.load()
+    base = load_gear_motor("spatial10_motor")
+    drive = physics.sections["spatial10_drive"]
+    geared = GearMotor(
+        base.motor,
+        Gearhead(drive["gear_ratio"].value, drive["gear_efficiency"].value),
+        "spatial10_geared_motor",
+    )
+    return (geared,) * len(SPATIAL10_JOINTS)
+
+
+def spatial10_floor_z_m(physics: PhysicsParams | None = None) -> float:
+    """Height of the floor in the spatial10 model in [m]: minus the ankle height.
+
+    Args:
+        physics: Physical properties; the shipped file when None.
+    """
+    physics = physics or PhysicsParams.load()
+    return -physics.value("spatial10_body", "ankle_height")
+
+
+def spatial10_mjcf(
+    robot: Spatial10Params | None = None, physics: PhysicsParams | None = None
+) -> str:
+    """spatial10 of seed 001 free on flat ground, as MJCF.
+
+    The pelvis has a free joint; heights are measured from the ankle joints as the thesis
+    does, so the floor lies ``ankle_height`` below z = 0 and a foot flat on it has its ankle
+    at z = 0.
+
+    Args:
+        robot: Robot parameters; the shipped ``spatial10.toml`` when None.
+        physics: Physical properties; the shipped ``physics.toml`` when None.
+
+    Returns:
+        The MJCF text.
+    """
+    robot = robot or Spatial10Params.load()
+    physics = physics or PhysicsParams.load()
+    body = physics.sections["spatial10_body"]
+    motors = spatial10_motors(physics)
+    radius = body["link_radius"].value
+    ankle_h, sole_t = body["ankle_height"].value, body["sole_thickness"].value
+    m_b, m_1, m_2, m_c, m_3, m_4, m_e = robot.masses_kg
+    root, world = model_root("spatial10", physics, spatial10_floor_z_m(physics))
+    pelvis = ET.SubElement(world, "body", name="pelvis", pos=fmt(0.0, 0.0, robot.z_cd_m))
+    ET.SubElement(pelvis, "freejoint", name="root")
+    depth, height = body["pelvis_depth"].value, body["pelvis_height"].value
+    half_l3 = robot.l3_m / 2.0
+    pelvis_kg = m_c + m_2 + m_3
+    com_y = (m_3 - m_2) * half_l3 / pelvis_kg
+    box_i = [
+        m_c * (robot.l3_m**2 + height**2) / 12.0,
+        m_c * (depth**2 + height**2) / 12.0,
+        m_c * (depth**2 + robot.l3_m**2) / 12.0,
+    ]
+    hips_i = m_2 * (half_l3 + com_y) ** 2 + m_3 * (half_l3 - com_y) ** 2 + m_c * com_y**2
+    inertial(pelvis, pelvis_kg, (0.0, com_y, 0.0), (box_i[0] + hips_i, box_i[1], box_i[2] + hips_i))
+    ET.SubElement(
+        pelvis, "geom", name="pelvis", type="box", size=fmt(depth / 2, half_l3, height / 2)
+    )
+    axis_of = {"x": (1.0, 0.0, 0.0), "y": (0.0, 1.0, 0.0)}
+    spec = {
+        name: (tuple(sign * a for a in axis_of[axis]), (low, high))
+        for name, axis, sign, low, high in zip(
+            SPATIAL10_JOINTS, JOINT_AXES, JOINT_SIGNS, robot.lower_rad, robot.upper_rad, strict=True
+        )
+    }
+    motor_of = dict(zip(SPATIAL10_JOINTS, motors, strict=True))
+
+    def joint(parent: ET.Element, name: str) -> None:
+        axis, limits = spec[name]
+        hinge(parent, name, axis, motor_of[name], limits)  # type: ignore[arg-type]
+
+    thigh_kg, shank_kg = body["thigh_mass"].value, body["shank_mass"].value
+    foot_kg = body["foot_mass"].value
+    legs = (
+        ("r", -1.0, robot.l2_m, robot.l1_m, m_1, m_b),
+        ("l", 1.0, robot.l4_m, robot.l5_m, m_4, m_e),
+    )
+    for side, y, thigh_l, shank_l, knee_kg, ankle_kg in legs:
+        thigh = ET.SubElement(pelvis, "body", name=f"{side}_thigh", pos=fmt(0.0, y * half_l3, 0.0))
+        joint(thigh, f"{side}_hip_roll")
+        joint(thigh, f"{side}_hip_pitch")
+        inertial(thigh, thigh_kg, (0, 0, -thigh_l / 2), rod_inertia(thigh_kg, thigh_l, radius))
+        ET.SubElement(
+            thigh,
+            "geom",
+            type="capsule",
+            size=fmt(radius),
+            fromto=fmt(0, 0, 0, 0, 0, -thigh_l),
+            contype="0",
+        )
+        shank = ET.SubElement(thigh, "body", name=f"{side}_shank", pos=fmt(0, 0, -thigh_l))
+        joint(shank, f"{side}_knee")
+        mass, com_z, inertia = with_point(
+            shank_kg, -shank_l / 2, rod_inertia(shank_kg, shank_l, radius), knee_kg, 0.0
+        )
+        inertial(shank, mass, (0, 0, com_z), inertia)
+        ET.SubElement(
+            shank,
+            "geom",
+            name=f"{side}_shank",
+            type="capsule",
+            size=fmt(radius),
+            fromto=fmt(0, 0, 0, 0, 0, -shank_l),
+        )
+        foot = ET.SubElement(shank, "body", name=f"{side}_foot", pos=fmt(0, 0, -shank_l))
+        joint(foot, f"{side}_ankle_pitch")
+        joint(foot, f"{side}_ankle_roll")
+        b, a = robot.foot_length_m, robot.foot_width_m
+        sole_z = -ankle_h + sole_t / 2.0
+        foot_i = tuple(
+            foot_kg * d / 12.0 for d in (a * a + sole_t**2, b * b + sole_t**2, a * a + b * b)
+        )
+        mass, com_z, inertia = with_point(foot_kg, sole_z, foot_i, ankle_kg, 0.0)  # type: ignore[arg-type]
+        inertial(foot, mass, (0, 0, com_z), inertia)
+        ET.SubElement(
+            foot,
+            "geom",
+            name=f"{side}_sole",
+            type="box",
+            size=fmt(b / 2, a / 2, sole_t / 2),
+            pos=fmt(0, 0, sole_z),
+            rgba="0.2 0.2 0.2 1",
+        )
+        ET.SubElement(foot, "site", name=f"{side}_ankle", pos="0 0 0", size="0.01")
+    motor_actuators(root, SPATIAL10_JOINTS)
+    return ET.tostring(root, encoding="unicode")
