@@ -12,6 +12,7 @@ from biped.errors import BipedError
 __all__ = ["app", "main"]
 
 app = typer.Typer(
+    rich_markup_mode=None,
     name="biped",
     help="Plan, control and simulate two-legged walking robots (planar6, spatial10).",
     no_args_is_help=True,
@@ -19,7 +20,9 @@ app = typer.Typer(
     pretty_exceptions_enable=False,
 )
 gait_app = typer.Typer(
-    help="Plan a walking pattern and its joint trajectories.", no_args_is_help=True
+    rich_markup_mode=None,
+    help="Plan a walking pattern and its joint trajectories.",
+    no_args_is_help=True,
 )
 app.add_typer(gait_app, name="gait")
 

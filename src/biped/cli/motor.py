@@ -15,7 +15,9 @@ from biped.report.files import output_folder
 __all__ = ["compare_command", "motor_app"]
 
 motor_app = typer.Typer(
-    help="DC-motor joint control: the single-joint study of seed 001.", no_args_is_help=True
+    rich_markup_mode=None,
+    help="DC-motor joint control: the single-joint study of seed 001.",
+    no_args_is_help=True,
 )
 
 

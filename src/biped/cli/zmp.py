@@ -15,6 +15,7 @@ from biped.gait.zmp_study import ZmpStudy, run_zmp_study
 __all__ = ["compare_command", "study_summary", "zmp_app"]
 
 zmp_app = typer.Typer(
+    rich_markup_mode=None,
     help="ZMP tracking control: continuous LQ servo against LQ preview servo.",
     no_args_is_help=True,
 )
