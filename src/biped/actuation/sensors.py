@@ -27,10 +27,30 @@ from numpy.typing import ArrayLike, NDArray
 from biped.errors import ValidationError
 from biped.params import load_data_file
 
-__all__ = ["Potentiometer", "QuadratureEncoder"]
+__all__ = ["Potentiometer", "QuadratureEncoder", "count_pulses"]
 
 Array = NDArray[np.float64]
 Counts = NDArray[np.int64]
+
+
+def count_pulses(count: ArrayLike | None, pulses: ArrayLike) -> Counts:
+    """The firmware's count after a (monotonic) move to ``pulses`` (module notes).
+
+    Args:
+        count: Count before the move, integers; None on the first reading (the counter starts
+            at ``floor(pulses)``).
+        pulses: Position after the move in encoder pulses, any shape.
+
+    Returns:
+        The old count moved into ``[floor(p), floor(p + 1/2)]``: half a pulse of hysteresis.
+    """
+    p = np.asarray(pulses, dtype=float)
+    low: Counts = np.floor(p).astype(np.int64)
+    if count is None:
+        return low
+    high = np.floor(p + 0.5).astype(np.int64)
+    result: Counts = np.clip(np.asarray(count, dtype=np.int64), low, high)
+    return result
 
 
 @dataclass(frozen=True)
@@ -85,11 +105,7 @@ class QuadratureEncoder:
         Returns:
             The new count: the old one moved into ``[floor(p), floor(p + 1/2)]``.
         """
-        p = self.pulses(joint_angle_rad)
-        low = np.floor(p).astype(np.int64)
-        high = np.floor(p + 0.5).astype(np.int64)
-        result: Counts = np.clip(np.asarray(count, dtype=np.int64), low, high)
-        return result
+        return count_pulses(count, self.pulses(joint_angle_rad))
 
     def count_path(self, joint_angle_rad: ArrayLike, count0: int | None = None) -> Counts:
         """Counts along a sampled motion, shape (n, ...) like the angles.

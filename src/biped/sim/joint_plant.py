@@ -34,7 +34,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from biped.actuation.drive import HBridge
 from biped.actuation.motor import GearMotor, discretize, load_gear_motor
-from biped.actuation.sensors import Potentiometer, QuadratureEncoder
+from biped.actuation.sensors import Potentiometer, QuadratureEncoder, count_pulses
 from biped.errors import ValidationError
 from biped.sim.joint_loads import JointLoads, planar6_loads, spatial10_loads
 from biped.sim.plant import CommandKind, Measurement
@@ -189,11 +189,8 @@ class JointPlant:
     def _sensed(self) -> Measurement:
         q = self._x[:, 0]
         if self.encoders is not None:
-            # The encoders' rule (biped.actuation.sensors), for all joints at once.
-            pulses = q / self._count_rad
-            low = np.floor(pulses).astype(np.int64)
-            high = np.floor(pulses + 0.5).astype(np.int64)
-            self._counts = low if self._counts is None else np.clip(self._counts, low, high)
+            # The encoders' rule, for all joints at once.
+            self._counts = count_pulses(self._counts, q / self._count_rad)
             angles = self._counts * self._count_rad
             return Measurement(self._t, angles, self._counts.copy())
         if self.potentiometer is not None:

@@ -47,7 +47,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from biped.actuation.drive import HBridge
 from biped.actuation.motor import GearMotor
-from biped.actuation.sensors import QuadratureEncoder
+from biped.actuation.sensors import QuadratureEncoder, count_pulses
 from biped.errors import ValidationError
 from biped.sim.plant import CommandKind, Measurement
 
@@ -175,11 +175,7 @@ class MujocoPlant:
         q = self.data.qpos[self.qpos_index]
         if self._count_rad is None:
             return Measurement(self.time_s, np.array(q))
-        # The encoders' counting rule (biped.actuation.sensors): half a pulse of hysteresis.
-        pulses = q / self._count_rad
-        low = np.floor(pulses).astype(np.int64)
-        high = np.floor(pulses + 0.5).astype(np.int64)
-        self._counts = low if self._counts is None else np.clip(self._counts, low, high)
+        self._counts = count_pulses(self._counts, q / self._count_rad)
         return Measurement(self.time_s, self._counts * self._count_rad, self._counts.copy())
 
     def reset(self, q0_rad: ArrayLike, dq0_rad_s: ArrayLike | None = None) -> Measurement:
