@@ -10,13 +10,14 @@ stops) go in the row's last column and to the ``biped.hw`` logger.
 
 from __future__ import annotations
 
+import contextlib
+import errno
 import logging
 import math
 import os
 import time
 from collections.abc import Sequence
 from pathlib import Path
-from typing import IO
 
 from biped.errors import ValidationError
 
@@ -26,13 +27,22 @@ LOGGER = logging.getLogger("biped.hw")
 
 
 class RunLog:
-    """A CSV log written row by row.
+    """A CSV log written row by row; a write error never raises, it sets :attr:`error`.
+
+    Rows go to the file in whole rows only: the log is written from its own buffer with
+    ``os.write``, and when a write fails (a full disk, a vanished drive) the file is cut
+    back to the end of the last row that was written whole, the log stops taking rows and
+    :attr:`error` says why. The control programs check it every tick and stop the robot
+    safely (stop reason ``log_error``).
 
     Args:
         path: The file (its folder is created), or None to keep nothing on disk.
         columns: Column names (an ``event`` column is added at the end).
         header: Comment lines written first (``# `` is prepended).
         flush_interval_s: Longest time between two flushes in [s], in (0, 1].
+
+    Raises:
+        ValidationError: The path is a folder, or the file cannot be created.
     """
 
     def __init__(
@@ -49,17 +59,28 @@ class RunLog:
         self.events: list[str] = []
         self._pending: list[str] = []
         self.rows = 0
-        self._stream: IO[str] | None = None
+        self.error: str | None = None
+        self._fd: int | None = None
+        self._buffer: list[str] = []
+        self._written = 0  # bytes on disk, every one of them part of a whole line
         self._last_flush = time.monotonic()
         if path is not None:
             if path.exists() and path.is_dir():
                 raise ValidationError("--log", str(path), "a file path (this is a folder)")
-            path.parent.mkdir(parents=True, exist_ok=True)
-            self._stream = path.open("w", encoding="utf-8", buffering=1 << 16)
-            for line in header:
-                self._stream.write(f"# {line}\n")
-            self._stream.write(",".join([*columns, "event"]) + "\n")
-            self._stream.flush()
+            try:
+                path.parent.mkdir(parents=True, exist_ok=True)
+                self._fd = os.open(path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC, 0o666)
+            except OSError as error:
+                raise ValidationError(
+                    "--log", str(path), f"a file that can be written ({error.strerror})"
+                ) from error
+            self._buffer = [f"# {line}\n" for line in header]
+            self._buffer.append(",".join([*columns, "event"]) + "\n")
+            self.flush()
+            if self.error is not None:
+                raise ValidationError(
+                    "--log", str(path), f"a file that can be written ({self.error})"
+                )
 
     def event(self, text: str) -> None:
         """Record an event; it goes into the next row and to the logger.
@@ -79,22 +100,60 @@ class RunLog:
         """
         pending, self._pending = self._pending, []
         self.rows += 1
-        if self._stream is None:
+        if self._fd is None:
             return
         text = ",".join(repr(float(v)) for v in values)  # shortest exact decimal
-        self._stream.write(f"{text},{';'.join(pending)}\n")
+        self._buffer.append(f"{text},{';'.join(pending)}\n")
         now = time.monotonic()
         if now - self._last_flush >= self.flush_interval_s:
-            self._stream.flush()
+            self.flush()
             self._last_flush = now
+
+    def flush(self) -> None:
+        """Hand the buffered rows to the operating system; on failure see :attr:`error`."""
+        if self._fd is None or not self._buffer:
+            return
+        data = "".join(self._buffer).encode("utf-8")
+        self._buffer = []
+        view = memoryview(data)
+        try:
+            while view:
+                view = view[os.write(self._fd, view) :]
+        except OSError as error:
+            self._fail(error)
+            return
+        self._written += len(data)
+
+    def _fail(self, error: OSError) -> None:
+        """A write failed: cut the file back to its last whole row and stop writing."""
+        self.error = f"writing the log {self.path} failed: {error.strerror or error}"
+        LOGGER.error(self.error)
+        fd, self._fd = self._fd, None
+        if fd is None:
+            return
+        with contextlib.suppress(OSError):  # a device such as /dev/full cannot be cut
+            os.ftruncate(fd, self._written)
+        with contextlib.suppress(OSError):
+            os.close(fd)
+
+    def _open_fd(self) -> int | None:
+        return self._fd
 
     def close(self) -> None:
         """Flush, sync and close the file (idempotent)."""
-        if self._stream is None:
+        if self._fd is None:
             return
         if self._pending:
-            self._stream.write(f"# events after the last row: {';'.join(self._pending)}\n")
-        self._stream.flush()
-        os.fsync(self._stream.fileno())
-        self._stream.close()
-        self._stream = None
+            self._buffer.append(f"# events after the last row: {';'.join(self._pending)}\n")
+        self.flush()
+        fd = self._open_fd()
+        if fd is None:  # the flush failed
+            return
+        try:
+            os.fsync(fd)
+        except OSError as error:
+            if error.errno not in (errno.EINVAL, errno.EROFS):  # fsync of a pipe or device
+                self._fail(error)
+                return
+        os.close(fd)
+        self._fd = None

@@ -169,6 +169,12 @@ class FaultyTransport:
             return
         self.inner.write(data)
 
+    def discard_output(self) -> None:
+        """Drop held-back frames and the inner transport's pending output."""
+        self._held.clear()
+        self._check()
+        self.inner.discard_output()
+
     def close(self) -> None:
         """Close the inner transport."""
         self.inner.close()

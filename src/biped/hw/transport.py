@@ -24,6 +24,7 @@ import contextlib
 import errno
 import math
 import os
+import termios
 import tty
 from dataclasses import dataclass
 from typing import Protocol, runtime_checkable
@@ -120,6 +121,14 @@ class Transport(Protocol):
         """
         ...
 
+    def discard_output(self) -> None:
+        """Throw away bytes written but not yet sent (so that a stop frame goes out next).
+
+        Raises:
+            TransportError: The port has gone.
+        """
+        ...
+
     def close(self) -> None:
         """Release the port (idempotent)."""
         ...
@@ -185,6 +194,15 @@ class PtyTransport:
             except OSError as error:
                 raise TransportError(self._name, f"port {self._name} failed: {error}") from error
             view = view[written:]
+
+    def discard_output(self) -> None:
+        """Drop what is written but not yet read by the other side (``tcflush``)."""
+        if self._closed:
+            raise TransportError(self._name, f"port {self._name} is closed")
+        try:
+            termios.tcflush(self._fd, termios.TCOFLUSH)
+        except (OSError, termios.error) as error:
+            raise TransportError(self._name, f"port {self._name} failed: {error}") from error
 
     def close(self) -> None:
         """Close the descriptor."""
@@ -256,6 +274,15 @@ class SerialTransport:
                 self._name, f"port {self._name} disappeared ({error}): is it still plugged in?"
             ) from error
 
+    def discard_output(self) -> None:
+        """Drop the bytes still queued in the driver (pyserial ``reset_output_buffer``)."""
+        try:
+            self._port.reset_output_buffer()  # type: ignore[attr-defined]
+        except Exception as error:
+            raise TransportError(
+                self._name, f"port {self._name} disappeared ({error}): is it still plugged in?"
+            ) from error
+
     def close(self) -> None:
         """Close the port."""
         # Closing a vanished port may fail; nothing is left to release then.
@@ -278,10 +305,14 @@ def open_serial(path: str, baud: int) -> SerialTransport:
     except ImportError as error:
         raise TransportError(path, "pyserial is not installed: pip install pyserial") from error
     try:
-        port = serial.Serial(path, baudrate=baud, timeout=0, write_timeout=0.5)
+        # exclusive: a second program on the same port is refused (TIOCEXCL and an flock),
+        # so two PC programs can never both command one board.
+        port = serial.Serial(path, baudrate=baud, timeout=0, write_timeout=0.5, exclusive=True)
     except (serial.SerialException, OSError, ValueError) as error:
+        busy = "busy" in str(error).lower() or "lock" in str(error).lower()
+        hint = "is another program using it?" if busy else "is the path right?"
         raise TransportError(
-            path, f"cannot open port {path} at {baud} baud ({error}): is the path right?"
+            path, f"cannot open port {path} at {baud} baud ({error}): {hint}"
         ) from error
     return SerialTransport(port)
 
