@@ -21,7 +21,7 @@ import numpy as np
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.hw.control_program import DeadlineClock
 from biped.hw.datalog import RunLog
-from biped.hw.protocol import DownFrame, UpFrame, duty_levels, up_parser
+from biped.hw.protocol import LEG_LEFT, LEG_RIGHT, DownFrame, UpFrame, duty_levels, up_parser
 from biped.hw.transport import open_pty
 
 
@@ -37,20 +37,22 @@ def _tick_times(ticks: int) -> np.ndarray:
         q_ref, dq_ref = np.full(6, 0.1), np.zeros(6)
         log = RunLog(None, [f"c{i}" for i in range(22)])
         times = np.empty(ticks)
+        last = [(0, 0, 0), (0, 0, 0)]  # a hunting parser takes the first frame a tick late
         for k in range(ticks):
             for fd in boards:
                 os.write(fd, UpFrame(k % 16, 0, (k, -k, 2 * k)).encode())
             begin = time.perf_counter()
-            counts = []
-            for pc, parser in zip(pcs, parsers, strict=True):
-                frames = parser.feed(pc.read())
-                counts.extend(frames[-1].counts)
+            counts: list[int] = []
+            for i, (pc, parser) in enumerate(zip(pcs, parsers, strict=True)):
+                for frame in parser.feed(pc.read()):
+                    if isinstance(frame, UpFrame):
+                        last[i] = frame.counts
+                counts.extend(last[i])
             q = np.asarray(counts, dtype=float) * count_rad
             duties = controller.step(q_ref, dq_ref, q)
-            for i, pc in enumerate(pcs):
-                pc.write(
-                    DownFrame(k % 16, 0, duty_levels(list(duties[3 * i : 3 * i + 3]))).encode()
-                )
+            for i, (pc, leg) in enumerate(zip(pcs, (LEG_RIGHT, LEG_LEFT), strict=True)):
+                levels = duty_levels(list(duties[3 * i : 3 * i + 3]))
+                pc.write(DownFrame(k, 0, levels, leg).encode())
             times[k] = time.perf_counter() - begin
             log.row([k, *q, *duties, *q_ref, 0.0, 0.0, 0.0])
             for fd in boards:

@@ -9,13 +9,12 @@ size when avr-gcc is installed.
 
 from __future__ import annotations
 
-import heapq
 import math
 import re
 import shutil
 import subprocess
 import time
-from collections.abc import Callable, Iterator
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -24,7 +23,7 @@ from hw_support import max_error_deg, planar6_walk
 
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.cli.app import main
-from biped.hw import board_link, control_program, datalog, protocol
+from biped.hw import protocol
 from biped.hw.c_firmware import (
     SOURCE_DIR,
     CFirmwareBuildError,
@@ -32,6 +31,7 @@ from biped.hw.c_firmware import (
     CompilerNotFoundError,
     build_library,
     crc8,
+    crc16,
     find_compiler,
     load_library,
 )
@@ -40,14 +40,19 @@ from biped.hw.emulator import Planar6Emulator
 from biped.hw.firmware import LegFirmware
 from biped.hw.latency import count_rad, link_delay_periods
 from biped.hw.protocol import (
+    LEG_LEFT,
+    LEG_RIGHT,
     STATUS_BOOTED,
     STATUS_LINK_ERROR,
     STATUS_NO_COMMAND,
     STATUS_WATCHDOG,
     DownFrame,
+    InfoFrame,
     UpFrame,
+    check_up,
 )
 from biped.hw.transport import open_serial
+from biped.hw.virtual import VirtualBench
 
 FLASH_BYTES = 16384  # ATmega16: 16 KB of flash
 RAM_BYTES = 1024  # and 1 KB of SRAM
@@ -79,9 +84,25 @@ def test_crc8_matches_protocol_on_known_vectors() -> None:
     for _ in range(500):
         data = rng.integers(0, 256, int(rng.integers(1, 200)), dtype=np.uint8).tobytes()
         assert crc8(data) == protocol.crc8(data)
-    # The byte the Python encoder appends to a frame is the C CRC of the bytes before it.
-    frame = DownFrame(9, 0b101, (1, 128, 255)).encode()
+    # The byte the Python encoder appends to an up frame is the C CRC of the bytes before it.
+    frame = UpFrame(9, 0b0101, (1, -2, 30000)).encode()
     assert crc8(frame[:-1]) == frame[-1]
+
+
+@pytest.mark.usefixtures("c_core")
+def test_crc16_matches_protocol_on_known_vectors() -> None:
+    # CRC-16/CCITT-FALSE (poly 0x1021, init 0xFFFF, no reflection, no final XOR): 0x29B1.
+    assert crc16(b"123456789") == protocol.crc16(b"123456789") == 0x29B1
+    rng = np.random.default_rng(1)
+    for _ in range(500):
+        data = rng.integers(0, 256, int(rng.integers(0, 200)), dtype=np.uint8).tobytes()
+        initial = int(rng.integers(0, 0x10000))
+        assert crc16(data, initial) == protocol.crc16(data, initial)
+    # A down frame's CRC covers the leg id, the sync byte and the answered frame's 12 high
+    # bits (not sent), then the bytes after the sync.
+    frame = DownFrame(0x1234, 0b101, (1, 128, 255), LEG_RIGHT).encode()
+    hidden = bytes((LEG_RIGHT, 0x5A, 0x01, 0x23))
+    assert crc16(hidden + frame[1:5]) == int.from_bytes(frame[5:], "little")
 
 
 def test_no_compiler_is_a_clear_error(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
@@ -120,7 +141,7 @@ def test_core_is_clean_c99_and_counts_edges(tmp_path: Path) -> None:
         '#include <stdio.h>\n#include "leg_core.h"\n'
         "int main(void) {\n"
         "  struct leg leg; int i;\n"
-        "  leg_init(&leg, 10u);\n"
+        "  leg_init(&leg, 10u, 1u);\n"
         "  for (i = 0; i < 40000; ++i) leg_count_edge(&leg, 0u, 1);\n"
         "  for (i = 0; i < 3; ++i) leg_count_edge(&leg, 1u, -1);\n"
         '  printf("%d %d %d\\n", leg_count(&leg, 0u), leg_count(&leg, 1u),\n'
@@ -137,22 +158,42 @@ def test_core_is_clean_c99_and_counts_edges(tmp_path: Path) -> None:
 # --- one board, randomized, against the Python board ---------------------------------------
 
 
+def _down_bytes(rng: np.random.Generator, counter: int) -> bytes:
+    """What a PC (or a fault) might send a board whose next up frame is ``counter``."""
+    data = bytearray()
+    for _ in range(int(rng.choice([0, 1, 1, 1, 1, 2]))):
+        kind = rng.random()
+        levels = rng.integers(0, 256, 3)
+        brake = int(rng.integers(0, 8)) if rng.random() < 0.2 else 0
+        lv = (int(levels[0]), int(levels[1]), int(levels[2]))
+        if kind < 0.85:  # a command, mostly fresh (age 1-2), sometimes stale (3) or old
+            age = int(rng.integers(1, 4)) if rng.random() < 0.95 else int(rng.integers(4, 40))
+            frame = DownFrame((counter - age) % 65536, brake, lv, LEG_RIGHT)
+        elif kind < 0.91:
+            frame = DownFrame.stop()
+        elif kind < 0.96:
+            frame = DownFrame.info_request()
+        else:  # a command for the other leg: it never checks here
+            frame = DownFrame((counter - 1) % 65536, brake, lv, LEG_LEFT)
+        data += frame.encode()
+    return bytes(data)
+
+
 def _scenario(
     baud: float, period_s: float, watchdog_s: float, periods: int, seed: int
 ) -> dict[str, int]:
     """Drive a Python and a C board with the same bytes and pulses; compare every output."""
     rng = np.random.default_rng(seed)
     boards: list[LegFirmware | CLegFirmware] = [
-        LegFirmware("python", baud, watchdog_s),
-        CLegFirmware("c", baud, watchdog_s, period_s=period_s),
+        LegFirmware("python", baud, watchdog_s, leg=LEG_RIGHT),
+        CLegFirmware("c", baud, watchdog_s, period_s=period_s, leg=LEG_RIGHT),
     ]
     t0 = 1000.0
     pulses = np.zeros(3, dtype=np.int64)
     for board in boards:
         board.power_up(pulses, t0)
-    seen = {"frames": 0, "skipped": 0, "booting": 0, "wraps": 0, "status_bits": 0}
+    seen = {"frames": 0, "skipped": 0, "booting": 0, "wraps": 0, "status_bits": 0, "info": 0}
     stall = 0
-    last_seq = 0
     last_counts = (0, 0, 0)
     for k in range(1, periods):
         now = t0 + k * period_s
@@ -166,13 +207,8 @@ def _scenario(
         elif rng.random() < 0.01:
             stall = int(rng.integers(3, 3 + 3 * math.ceil(watchdog_s / period_s)))
         else:
-            data = bytearray()
-            for _ in range(int(rng.choice([0, 1, 1, 1, 1, 2]))):
-                seq = int((last_seq - rng.integers(0, 3)) % 16)
-                levels = rng.integers(0, 256, 3)
-                brake = int(rng.integers(0, 8)) if rng.random() < 0.2 else 0
-                frame = DownFrame(seq, brake, (int(levels[0]), int(levels[1]), int(levels[2])))
-                data += frame.encode()
+            counter = int(load_library().leg_counter(boards[1]._state))
+            data = bytearray(_down_bytes(rng, counter))
             if data and rng.random() < 0.05:  # one flipped bit
                 data[rng.integers(len(data))] ^= 1 << int(rng.integers(8))
             if data and rng.random() < 0.03:  # one byte lost
@@ -203,9 +239,13 @@ def _scenario(
         if out[0] is None:
             seen["booting" if not python.powered else "skipped"] += 1
             continue
-        up = UpFrame.decode(out[0][0])
-        last_seq = up.seq
+        up = check_up(out[0][0])
+        assert up is not None
         seen["frames"] += 1
+        if isinstance(up, InfoFrame):
+            seen["info"] += 1
+            seen["status_bits"] |= up.flags
+            continue
         seen["status_bits"] |= up.status
         seen["wraps"] += sum(
             abs(n - o) > 32768 for n, o in zip(up.counts, last_counts, strict=True)
@@ -220,7 +260,11 @@ def _scenario(
         watchdog_trips=counters.watchdog_trips,
         resets=counters.resets,
         ages=len(counters.delay_periods),
+        stale=counters.stale,
+        stops=counters.stops,
+        requests=counters.requests,
     )
+    assert set(counters.delay_periods) <= {1, 2}  # nothing older than two periods applied
     return seen
 
 
@@ -238,17 +282,21 @@ def test_random_scenarios_match_byte_for_byte(
     baud: float, period_s: float, watchdog_s: float
 ) -> None:
     seen = _scenario(baud, period_s, watchdog_s, periods=12000, seed=int(baud))
+    assert seen["bad_crc"] > 70 and seen["resets"] >= 10 and seen["booting"] > 0
+    assert seen["wraps"] > 5 and seen["stale"] > 20 and seen["stops"] > 40
+    assert seen["requests"] > 30 and seen["info"] > seen["resets"]  # power-ups and requests
+    if baud == 4800:
+        # Frames longer than a period: every other up frame is skipped, and the commands
+        # queue on the line behind each other until every one arrives too old to apply.
+        assert seen["skipped"] > 5000 and seen["commands"] == 0 and seen["ages"] == 0
+        return
+    assert seen["skipped"] == 0
     # The scenario reached every branch: each status bit, the faults, the wrap, resets.
     assert seen["status_bits"] == (
         STATUS_BOOTED | STATUS_WATCHDOG | STATUS_LINK_ERROR | STATUS_NO_COMMAND
     )
-    assert seen["bad_crc"] > 100 and seen["sync_lost"] > 50 and seen["watchdog_trips"] > 5
-    assert seen["resets"] >= 10 and seen["booting"] > 0 and seen["wraps"] > 5
-    assert seen["commands"] > 2000 and seen["ages"] >= 3
-    if baud == 4800:
-        assert seen["skipped"] > 5000
-    else:
-        assert seen["skipped"] == 0
+    assert seen["sync_lost"] > 50 and seen["watchdog_trips"] > 5
+    assert seen["commands"] > 1000 and seen["ages"] == 2 and seen["stale"] > 1000
 
 
 @pytest.mark.parametrize("board_class", [LegFirmware, CLegFirmware])
@@ -257,151 +305,99 @@ def test_status_bits_from_boot_to_watchdog(
 ) -> None:
     if board_class is CLegFirmware:
         request.getfixturevalue("c_core")
-    board = board_class("board", 115200)  # 0.1 s watchdog: trips after 10 idle periods
+    board = board_class("board", 115200, leg=LEG_RIGHT)  # 0.1 s watchdog: 10 idle periods
     zero = np.zeros(3, dtype=np.int64)
     board.power_up(zero, 0.0)
+    number = 0  # the full number of the next up frame
 
-    def status(k: float, command: DownFrame | None = None) -> int:
-        if command is not None:
-            board.receive(command.encode(), k * 0.01 - 0.005)
+    def frame(k: float, *commands: DownFrame) -> UpFrame | InfoFrame:
+        nonlocal number
+        data = b"".join(c.encode() for c in commands)
+        if data:  # 9.9 ms before the period: up to 14 frames arrive by its start
+            board.receive(data, k * 0.01 - 0.0099)
         sent = board.sample(zero, k * 0.01)
         assert sent is not None
-        return UpFrame.decode(sent[0]).status
+        up = check_up(sent[0])
+        assert up is not None
+        number += 1
+        return up
 
+    def status(k: float, *commands: DownFrame) -> int:
+        up = frame(k, *commands)
+        assert isinstance(up, UpFrame)
+        return up.status
+
+    def command(levels: tuple[int, int, int], age: int = 1, brake: int = 0) -> DownFrame:
+        return DownFrame((number - age) % 65536, brake, levels, LEG_RIGHT)
+
+    first = frame(0.5)  # the first frame after power-up says who the board is
+    assert isinstance(first, InfoFrame)
+    assert (first.leg, first.protocol, first.counter) == (LEG_RIGHT, 2, 0)
+    assert first.flags == STATUS_BOOTED | STATUS_NO_COMMAND
     assert status(1) == STATUS_BOOTED | STATUS_NO_COMMAND
-    assert status(2, DownFrame(0, 0, (200, 10, 128))) == 0  # the first command: BOOTED off
+    # A command of the other leg, or one that answers nothing recent, is not applied.
+    other = DownFrame(number - 1, 0, (200, 10, 128), LEG_LEFT)
+    # (a board starts in sync: the first fails its check there and is reported)
+    assert status(1.5, other, other) == STATUS_BOOTED | STATUS_LINK_ERROR | STATUS_NO_COMMAND
+    assert board.pwm.brake == 0b111
+    assert status(2, command((200, 10, 128), age=3), command((200, 10, 128), age=3)) == (
+        STATUS_BOOTED | STATUS_LINK_ERROR | STATUS_NO_COMMAND
+    )
+    assert board.pwm.brake == 0b111 and board.counters.stale == 2
+    assert status(3, command((200, 10, 128))) == 0  # the first fresh command: BOOTED off
     assert board.pwm.levels == (200, 10, 128) and board.pwm.brake == 0
-    assert [status(k) for k in range(3, 13)] == [STATUS_NO_COMMAND] * 10
+    assert [status(k) for k in range(4, 14)] == [STATUS_NO_COMMAND] * 10
     assert board.pwm.levels == (200, 10, 128)  # 10 periods idle: still driving
-    assert status(13) == STATUS_WATCHDOG | STATUS_NO_COMMAND  # the 11th: braked
+    assert status(14) == STATUS_WATCHDOG | STATUS_NO_COMMAND  # the 11th: braked
     assert board.pwm.levels == (128, 128, 128) and board.pwm.brake == 0b111
-    corrupt = bytearray(DownFrame(3, 0, (1, 2, 3)).encode())
+    corrupt = bytearray(command((1, 2, 3)).encode())
     corrupt[3] ^= 0x10
-    board.receive(bytes(corrupt), 0.135)
-    assert status(14) == STATUS_WATCHDOG | STATUS_LINK_ERROR | STATUS_NO_COMMAND
-    assert status(15, DownFrame(3, 0b010, (1, 2, 3))) == 0
+    board.receive(bytes(corrupt), 0.145)
+    assert status(15) == STATUS_WATCHDOG | STATUS_LINK_ERROR | STATUS_NO_COMMAND
+    # After the trip only a fresh command drives again: played-back old ones do not, those
+    # 3-15 frames old are counted stale, older ones fail their CRC (the hidden high bits).
+    old = [DownFrame((number - age) % 65536, 0, (250,) * 3, LEG_RIGHT) for age in range(3, 16)]
+    ancient = DownFrame((number - 17) % 65536, 0, (250,) * 3, LEG_RIGHT)
+    assert status(16, *old, ancient) == STATUS_WATCHDOG | STATUS_LINK_ERROR | STATUS_NO_COMMAND
+    assert board.pwm.brake == 0b111
+    # The failed frame left the parser hunting: it takes the next command once the one
+    # after it starts where it should, a period later (both still fresh then).
+    assert status(17, command((9, 9, 9))) == STATUS_WATCHDOG | STATUS_NO_COMMAND
+    assert status(18, command((1, 2, 3), brake=0b010)) == 0
     assert board.pwm.levels == (1, 2, 3) and board.pwm.brake == 0b010
-    assert board.counters.watchdog_trips == 1 and board.counters.bad_crc == 1
-    # Up frame 1 carried the answer to frame 0; frame 14 the answer to frame 3.
-    assert board.counters.delay_periods == {1: 1, 11: 1}
+    # A key-0 stop brakes at once, whatever its age, but is no command.
+    assert status(19, DownFrame.stop()) == STATUS_NO_COMMAND
+    assert board.pwm.brake == 0b111
+    # On request, the next frame is an info frame again.
+    info = frame(20, DownFrame.info_request())
+    assert isinstance(info, InfoFrame) and info.counter == number - 1
+    counters = board.counters
+    assert counters.watchdog_trips == 1 and counters.bad_crc == 3 and counters.stops == 1
+    assert counters.stale == 2 + 13 and counters.requests == 1
+    # Applied: the first command (age 1), then at 18 the newest of two (ages 2 and 1).
+    assert counters.delay_periods == {1: 2} and counters.commands == 3
 
 
 # --- the PC control program over the emulator, in virtual time -----------------------------
 
 
-class _Line:
-    """The PC's end of one emulated serial line (a :class:`Transport` in virtual time)."""
-
-    def __init__(self, name: str, to_board: Callable[[bytes], None]) -> None:
-        self._name = name
-        self._to_board = to_board
-        self.inbox = bytearray()
-
-    @property
-    def name(self) -> str:
-        return self._name
-
-    def fileno(self) -> int:
-        return -1
-
-    def read(self) -> bytes:
-        data = bytes(self.inbox)
-        self.inbox.clear()
-        return data
-
-    def write(self, data: bytes) -> None:
-        self._to_board(data)
-
-    def close(self) -> None:
-        pass
-
-
-class _VirtualTime:
-    """A clock that the program's sleeps advance, running the emulator's samples on it.
-
-    The emulator's loop, without its threads and ptys: samples at ``t0 + k T``, frames to
-    the PC delivered at their wire time, bytes from the PC stamped when written. Every run
-    with the same firmware outputs is therefore the same run, to the last bit.
-    """
-
-    def __init__(
-        self, emulator: Planar6Emulator, corrupt: float, reset_at: tuple[int, int], seed: int
-    ) -> None:
-        self.now = 500.0
-        self.t0 = self.now
-        self.emulator = emulator
-        self.k = 0
-        self._outbox: list[tuple[float, int, int, bytes]] = []
-        self._order = 0
-        self._rng = np.random.default_rng(seed)
-        self._corrupt = corrupt
-        self._reset_at = reset_at
-        self.lines = [
-            _Line(name, lambda data, i=i: self._to_board(i, data))
-            for i, name in enumerate(emulator.names)
-        ]
-        emulator._start(self.now)
-
-    def _to_board(self, link: int, data: bytes) -> None:
-        out = bytearray(data)
-        for i in range(len(out)):
-            if self._rng.random() < self._corrupt:
-                out[i] ^= 1 << int(self._rng.integers(8))
-        self.emulator._receive(link, bytes(out), self.now)
-
-    def monotonic(self) -> float:
-        return self.now
-
-    def time(self) -> float:
-        return self.now
-
-    def sleep(self, seconds: float) -> None:
-        target = self.now + max(0.0, seconds)
-        while True:
-            sample_s = self.t0 + self.k * self.emulator.period_s
-            frame_s = self._outbox[0][0] if self._outbox else math.inf
-            if min(sample_s, frame_s) > target:
-                break
-            if sample_s <= frame_s:
-                self.now = max(self.now, sample_s)
-                if self.k == self._reset_at[1]:
-                    self.emulator.boards[self._reset_at[0]].reset(sample_s)
-                for link, frame, when in self.emulator._sample(sample_s):
-                    heapq.heappush(self._outbox, (when, self._order, link, frame))
-                    self._order += 1
-                self.k += 1
-            else:
-                self.now = max(self.now, frame_s)
-                _, _, link, frame = heapq.heappop(self._outbox)
-                self.lines[link].inbox += frame
-        self.now = target
-
-
-def _virtual_walk(
-    monkeypatch: pytest.MonkeyPatch, firmware: str, baud: int
-) -> tuple[RunResult, Planar6Emulator]:
+def _virtual_walk(firmware: str, baud: int) -> tuple[RunResult, Planar6Emulator]:
     walk = planar6_walk(2)
-    emulator = Planar6Emulator(baud=baud, q0_rad=walk.q[0], firmware=firmware)
-    try:
-        # 0.5 % of the bytes to the boards corrupted; the left board resets at 0.8 s.
-        clock = _VirtualTime(emulator, corrupt=0.005, reset_at=(1, 80), seed=7)
-        for module in (control_program, board_link, datalog):
-            monkeypatch.setattr(module, "time", clock)
-        result = run_planar6(clock.lines, walk, DutyPID(load_gain_set("pid_II")), count_rad())
-        clock.sleep(0.05)  # the stop frames reach the boards
-    finally:
-        monkeypatch.undo()
-        emulator.close()
+    emulator = Planar6Emulator(baud=baud, q0_rad=walk.q[0], firmware=firmware, open_ptys=False)
+    # 0.5 % of the bytes to the boards corrupted; the left board resets at 0.8 s.
+    bench = VirtualBench(emulator, corrupt_down=0.005, seed=7)
+    bench.reset_board(1, 0.8)
+    controller = DutyPID(load_gain_set("pid_II"))
+    result = run_planar6(bench.ports, walk, controller, count_rad(), clock=bench.clock)
+    bench.clock.sleep(0.05)  # the stop frames reach the boards
     return result, emulator
 
 
 @pytest.mark.usefixtures("c_core")
 @pytest.mark.parametrize("baud", [9600, 115200])
-def test_control_program_walks_the_same_on_c_and_python_firmware(
-    monkeypatch: pytest.MonkeyPatch, baud: int
-) -> None:
-    python, python_emulator = _virtual_walk(monkeypatch, "python", baud)
-    c, c_emulator = _virtual_walk(monkeypatch, "c", baud)
+def test_control_program_walks_the_same_on_c_and_python_firmware(baud: int) -> None:
+    python, python_emulator = _virtual_walk("python", baud)
+    c, c_emulator = _virtual_walk("c", baud)
     assert python.stop_reason == c.stop_reason == "completed", (python.message, c.message)
     assert python.ticks == c.ticks == 221
     # Exactly the same run: every measured angle, counter and event.
@@ -479,14 +475,23 @@ def avr_toolchain() -> Iterator[None]:
 
 @pytest.mark.usefixtures("avr_toolchain")
 def test_avr_build_fits_an_atmega16(tmp_path: Path) -> None:
-    done = subprocess.run(
+    refused = subprocess.run(
         ["make", "-C", str(SOURCE_DIR), "avr", f"BUILD={tmp_path}"],
         capture_output=True,
         text=True,
         check=False,
     )
-    assert done.returncode == 0, done.stdout + done.stderr
-    assert "warning" not in done.stderr.lower(), done.stderr
+    # Without the leg there is no image: a board must know which leg it drives.
+    assert refused.returncode != 0 and "LEG must be right or left" in refused.stdout
+    for leg in ("left", "right"):  # the right leg's image is the one measured below
+        done = subprocess.run(
+            ["make", "-B", "-C", str(SOURCE_DIR), "avr", f"BUILD={tmp_path}", f"LEG={leg}"],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        assert done.returncode == 0, done.stdout + done.stderr
+        assert "warning" not in done.stderr.lower(), done.stderr
     size = _avr_size(tmp_path / "leg.elf")
     flash, ram = size["text"] + size["data"], size["data"] + size["bss"]
     assert flash <= FLASH_BYTES and ram <= RAM_BYTES, size

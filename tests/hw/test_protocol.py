@@ -1,17 +1,30 @@
-"""Frames, CRCs, the byte budget and the streaming parsers (fuzzed with hypothesis)."""
+"""Frames, CRCs, the byte budget and the streaming parsers (fuzzed with hypothesis).
+
+The CRCs are checked against a bit-by-bit reference written here, independently of the
+table-driven ones in ``biped.hw.crc``, and every frame a parser returns must be one that was
+sent, byte for byte: a parser that skipped its CRC comparison fails these tests.
+"""
 
 from __future__ import annotations
+
+import random
 
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from biped.errors import ValidationError
+from biped.hw.latency import link_delay_periods
 from biped.hw.protocol import (
     DOWN_FRAME_BYTES,
+    LEG_LEFT,
+    LEG_RIGHT,
     UP_FRAME_BYTES,
     DownFrame,
+    InfoFrame,
     UpFrame,
+    check_down,
+    check_up,
     crc8,
     duty_levels,
     up_parser,
@@ -30,17 +43,40 @@ from biped.hw.transport import wire_time_s
 
 counts = st.integers(-32768, 32767)
 up_frames = st.builds(
-    UpFrame, st.integers(0, 15), st.integers(0, 15), st.tuples(counts, counts, counts)
+    UpFrame,
+    st.integers(0, 15),
+    st.integers(0, 15).filter(lambda s: s != 0x3),
+    st.tuples(counts, counts, counts),
 )
 
 
+def _reference_crc(data: bytes, width: int, polynomial: int, initial: int) -> int:
+    """A CRC computed bit by bit from its definition (MSB first, no reflection, no XOR)."""
+    top, mask = 1 << (width - 1), (1 << width) - 1
+    crc = initial
+    for byte in data:
+        for bit in range(7, -1, -1):
+            feedback = bool(crc & top) != bool((byte >> bit) & 1)
+            crc = ((crc << 1) & mask) ^ (polynomial if feedback else 0)
+    return crc
+
+
+def _up_checks(raw: bytes) -> bool:
+    """Whether 9 bytes are a valid up frame by the reference CRC-8."""
+    return raw[0] == 0xA5 and _reference_crc(raw[:-1], 8, 0x2F, 0xFF) == raw[-1]
+
+
 def test_each_direction_fits_the_period_at_9600_baud() -> None:
-    # 960 bytes/s at 9600 8N1: 9.6 bytes per 10 ms period.
+    # 960 bytes/s at 9600 8N1: 9.6 bytes per 10 ms period, in each direction.
     assert len(UpFrame(0, 0, (0, 0, 0)).encode()) == UP_FRAME_BYTES == 9
-    assert len(DownFrame(0, 0, (0, 0, 0)).encode()) == DOWN_FRAME_BYTES == 6
+    assert len(InfoFrame(LEG_LEFT, 2, 2, 0, 0).encode()) == UP_FRAME_BYTES
+    assert len(DownFrame(0, 0, (0, 0, 0), LEG_RIGHT).encode()) == DOWN_FRAME_BYTES == 7
     assert wire_time_s(UP_FRAME_BYTES, 9600) == pytest.approx(9.375e-3)
-    assert wire_time_s(DOWN_FRAME_BYTES, 9600) == pytest.approx(6.25e-3)
+    assert wire_time_s(DOWN_FRAME_BYTES, 9600) == pytest.approx(7.2917e-3, abs=1e-7)
     assert wire_time_s(UP_FRAME_BYTES, 115200) == pytest.approx(0.78125e-3)
+    # Up, the 1 ms phase guard, 1 ms of computing and down still fit two periods at 9600.
+    assert wire_time_s(UP_FRAME_BYTES + DOWN_FRAME_BYTES, 9600) + 2e-3 < 0.02
+    assert link_delay_periods(9600) == 2 and link_delay_periods(115200) == 1
 
 
 def test_check_values_of_the_crcs() -> None:
@@ -48,38 +84,79 @@ def test_check_values_of_the_crcs() -> None:
     # final XOR 0xFF gives 0xDF, so 0xDF ^ 0xFF without the final XOR.
     assert crc16(b"123456789") == 0x29B1
     assert crc8(b"123456789") == 0xDF ^ 0xFF
+    rng = random.Random(3)
+    for _ in range(300):
+        data = bytes(rng.randrange(256) for _ in range(rng.randrange(40)))
+        assert crc8(data) == _reference_crc(data, 8, 0x2F, 0xFF)
+        assert crc16(data) == _reference_crc(data, 16, 0x1021, 0xFFFF)
 
 
-def test_round_trips_and_stop_frame() -> None:
+def test_round_trips_stop_and_request() -> None:
     up = UpFrame(7, 0b1010, (-32768, 0, 32767))
-    assert UpFrame.decode(up.encode()) == up
-    stop = DownFrame.stop(3)
-    assert DownFrame.decode(stop.encode()) == stop
-    assert stop.brake == 0b111 and stop.duties[0] == pytest.approx(128 / 255)
+    assert check_up(up.encode()) == up
+    info = InfoFrame(LEG_LEFT, 2, 2, 0xBEEF, 0b1001)
+    assert check_up(info.encode()) == info
+    assert info.seq == 0xF
+    stop = DownFrame.stop()
+    assert check_down(stop.encode(), LEG_RIGHT, 1234) == stop
+    assert stop.is_stop and stop.duties[0] == pytest.approx(128 / 255)
+    request = DownFrame.info_request()
+    assert check_down(request.encode(), LEG_LEFT, 77) == request and not request.is_stop
+    # A key-0 frame that is neither a stop nor a request does not check.
+    half = DownFrame(0, 0b011, (128, 128, 128), 0)
+    assert check_down(half.encode(), LEG_RIGHT, 5) is None
     assert duty_levels([0.0, 0.5, 1.2]) == (0, 128, 255)
     with pytest.raises(ValidationError, match="counts"):
         UpFrame(0, 0, (40000, 0, 0))
+    with pytest.raises(ValidationError, match="status"):
+        UpFrame(0, 0x3, (0, 0, 0))  # the info frame's status
+
+
+def test_a_command_checks_only_on_its_board_for_its_frame() -> None:
+    # Every counter value a board can have: the command checks exactly while it answers one
+    # of the board's last 16 frames (a hidden-bits burst <= 16 bits: CRC-16 catches it).
+    answers = 0x4A37
+    raw = DownFrame(answers, 0b001, (10, 20, 30), LEG_RIGHT).encode()
+    taken = []
+    for counter in range(1 << 16):
+        frame = check_down(raw, LEG_RIGHT, counter)
+        if frame is not None:
+            assert frame.answers == answers and frame.levels == (10, 20, 30)
+            taken.append((counter - answers) % (1 << 16))
+        assert check_down(raw, LEG_LEFT, counter) is None or counter % 16 != answers % 16
+    assert taken == list(range(16))
 
 
 def test_every_single_byte_corruption_is_detected() -> None:
-    frame = UpFrame(5, 3, (1234, -42, 777)).encode()
-    for position in range(1, len(frame)):
-        for mask in range(1, 256):
-            bad = bytearray(frame)
-            bad[position] ^= mask
-            assert crc8(bytes(bad[:-1])) != bad[-1]
+    frames = [
+        (UpFrame(5, 0b1100, (1234, -42, 777)).encode(), "up"),
+        (InfoFrame(LEG_RIGHT, 2, 2, 37, 1).encode(), "up"),
+        (DownFrame(37, 0b010, (1, 128, 255), LEG_RIGHT).encode(), "down"),
+        (DownFrame.stop().encode(), "down"),
+    ]
+    for frame, direction in frames:
+        for position in range(1, len(frame)):
+            for mask in range(1, 256):
+                bad = bytearray(frame)
+                bad[position] ^= mask
+                if direction == "up":
+                    assert check_up(bytes(bad)) is None, (position, mask)
+                else:
+                    assert check_down(bytes(bad), LEG_RIGHT, 38) is None, (position, mask)
 
 
 @settings(max_examples=300, deadline=None)
 @given(st.binary(max_size=400), st.integers(1, 50))
 def test_random_bytes_never_raise_and_accept_only_good_crcs(data: bytes, chunk: int) -> None:
+    # Seed the garbage with sync bytes so that windows get checked at all.
+    data = bytes(b if i % 7 else 0xA5 for i, b in enumerate(data))
     parser = up_parser()
     out = []
     for i in range(0, len(data), chunk):
         out += parser.feed(data[i : i + chunk])
     for frame in out:
         raw = frame.encode()
-        assert crc8(raw[:-1]) == raw[-1]
+        assert raw in data and _up_checks(raw)
     assert parser.counters.frames == len(out)
 
 
@@ -88,25 +165,63 @@ def test_random_bytes_never_raise_and_accept_only_good_crcs(data: bytes, chunk: 
     st.lists(up_frames, min_size=3, max_size=8),
     st.binary(max_size=60),
     st.lists(st.tuples(st.integers(0, 10_000), st.integers(1, 255)), max_size=6),
+    st.integers(1, 20),
 )
-def test_corrupted_streams_resynchronise_within_two_frames(
-    frames: list[UpFrame], garbage: bytes, flips: list[tuple[int, int]]
+def test_corrupted_streams_resynchronise_and_never_pass_a_bad_frame(
+    frames: list[UpFrame], garbage: bytes, flips: list[tuple[int, int]], chunk: int
 ) -> None:
     # Corrupt some frames of a first batch, then garbage, then the frames intact.
     first = bytearray(b"".join(f.encode() for f in frames))
     for position, mask in flips:
         first[position % len(first)] ^= mask
-    stream = bytes(first) + garbage + b"".join(f.encode() for f in frames)
+    stream = bytes(first) + garbage + b"".join(f.encode() for f in frames) + b"\xa5"
     parser = up_parser()
-    out = parser.feed(stream)
-    sent = {f.encode() for f in frames}
-    for frame in out:
+    out = []
+    for i in range(0, len(stream), chunk):
+        out += parser.feed(stream[i : i + chunk])
+    for frame in out:  # each one checks by the reference CRC and was on the line whole
         raw = frame.encode()
-        assert crc8(raw[:-1]) == raw[-1]
-    # Resynchronised within two frames: all intact frames after the first are received.
+        assert raw in stream and _up_checks(raw)
+    # Resynchronised: all intact frames after the first are received (the last one is
+    # confirmed by the sync byte after it).
     tail = out[-(len(frames) - 1) :]
     assert [f.encode() for f in tail] == [f.encode() for f in frames[1:]]
-    assert all(f.encode() in sent for f in tail)
+
+
+def test_hunting_takes_a_frame_only_when_the_next_one_starts_after_it() -> None:
+    frames = [UpFrame(i, 0, (i, -i, 2 * i)).encode() for i in range(3)]
+    parser = up_parser()
+    assert parser.feed(b"\x00\x17" + frames[0]) == []  # hunting: waits for a sync byte
+    assert parser.feed(frames[1][:1]) == [check_up(frames[0])]
+    assert parser.feed(frames[1][1:]) == [check_up(frames[1])]  # in sync: at once
+    # A window that checks but is followed by anything else is not taken.
+    lone = up_parser()
+    assert lone.feed(b"\x00" + frames[2] + b"\x00" * 10) == []
+    assert lone.counters.unconfirmed == 1
+
+
+def test_truncated_frames_and_foreign_frames_give_few_false_frames() -> None:
+    # 40,000 frames each cut at a random byte, each followed by an intact one; then 40,000
+    # of the other direction's frames: a false frame needs a chance CRC match (1/256) and
+    # a sync byte right after it (about 1/256). benchmarks/fuzz_planar6.py measures it on
+    # a million frames, before and after this rule.
+    rng = random.Random(11)
+    parser = up_parser()
+    sent: set[bytes] = set()
+    false = 0
+    for k in range(40_000):
+        counts3 = (rng.randrange(-32768, 32768), rng.randrange(-500, 500), rng.randrange(256))
+        good = UpFrame(k % 16, rng.choice([0, 8, 4, 1]), counts3).encode()
+        cut = good[: rng.randrange(1, UP_FRAME_BYTES)]
+        sent.add(good)
+        false += sum(f.encode() not in sent for f in parser.feed(cut + good))
+    assert false <= 3, false
+    foreign = up_parser()
+    stream = b"".join(
+        DownFrame(rng.randrange(65536), 0, (rng.randrange(256), 128, 0xA5), LEG_RIGHT).encode()
+        for _ in range(40_000)
+    )
+    assert len(foreign.feed(stream)) <= 1
 
 
 @settings(max_examples=200, deadline=None)

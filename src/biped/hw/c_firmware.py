@@ -40,7 +40,7 @@ from numpy.typing import NDArray
 
 from biped.errors import BipedError, ValidationError
 from biped.hw.firmware import BoardShell, FirmwareCounters, PWMModule
-from biped.hw.protocol import UP_FRAME_BYTES
+from biped.hw.protocol import LEG_IDS, UP_FRAME_BYTES
 
 __all__ = [
     "SOURCE_DIR",
@@ -49,6 +49,7 @@ __all__ = [
     "CompilerNotFoundError",
     "build_library",
     "crc8",
+    "crc16",
     "find_compiler",
     "load_library",
 ]
@@ -105,6 +106,9 @@ class _Diag(ctypes.Structure):
         ("missed_periods", ctypes.c_uint32),
         ("watchdog_trips", ctypes.c_uint32),
         ("delay_periods", ctypes.c_uint32 * _SEQ_MODULO),
+        ("stale", ctypes.c_uint32),
+        ("stops", ctypes.c_uint32),
+        ("requests", ctypes.c_uint32),
     ]
 
 
@@ -186,7 +190,7 @@ def load_library() -> ctypes.PyDLL:
     state = ctypes.c_void_p
     u8, u16 = ctypes.c_uint8, ctypes.c_uint16
     prototypes: dict[str, tuple[object, list[object]]] = {
-        "leg_init": (None, [state, u16]),
+        "leg_init": (None, [state, u16, u8]),
         "leg_rx": (None, [state, ctypes.c_char_p, u16]),
         "leg_rx_byte": (None, [state, u8]),
         "leg_count_add": (None, [state, u8, u16]),
@@ -195,9 +199,10 @@ def load_library() -> ctypes.PyDLL:
         "leg_level": (u8, [state, u8]),
         "leg_brake": (u8, [state]),
         "leg_count": (ctypes.c_int16, [state, u8]),
-        "leg_seq": (u8, [state]),
+        "leg_counter": (u16, [state]),
         "leg_diagnostics": (ctypes.POINTER(_Diag), [state]),
         "leg_crc8": (u8, [ctypes.c_char_p, u16, u8]),
+        "leg_crc16": (u16, [ctypes.c_char_p, u16, u16]),
         "leg_state_size": (ctypes.c_size_t, []),
         "leg_diag_size": (ctypes.c_size_t, []),
     }
@@ -223,6 +228,21 @@ def crc8(data: bytes, initial: int = 0xFF) -> int:
     if len(data) > 0xFFFF or not 0 <= initial <= 0xFF:
         raise ValidationError("data", (len(data), initial), "<= 65535 bytes, initial 0-255")
     return int(load_library().leg_crc8(bytes(data), len(data), initial))
+
+
+def crc16(data: bytes, initial: int = 0xFFFF) -> int:
+    """The C core's CRC-16/CCITT (to compare with :func:`biped.hw.crc.crc16`).
+
+    Args:
+        data: The bytes (at most 65535).
+        initial: Register value before the first byte.
+
+    Raises:
+        ValidationError: More than 65535 bytes, or an initial value outside 0-65535.
+    """
+    if len(data) > 0xFFFF or not 0 <= initial <= 0xFFFF:
+        raise ValidationError("data", (len(data), initial), "<= 65535 bytes, initial 0-65535")
+    return int(load_library().leg_crc16(bytes(data), len(data), initial))
 
 
 class _CPWM:
@@ -298,6 +318,7 @@ class CLegFirmware(BoardShell):
         watchdog_s: Brake after this long without a valid command in [s].
         boot_s: Silent time after a reset in [s].
         period_s: Control period in [s] (seed 000: 10 ms).
+        leg: Its leg id (:data:`biped.hw.protocol.LEG_IDS`).
 
     Raises:
         ValidationError: A time is out of range.
@@ -311,8 +332,13 @@ class CLegFirmware(BoardShell):
         watchdog_s: float = 0.1,
         boot_s: float = 0.065,
         period_s: float = 0.01,
+        *,
+        leg: int,
     ) -> None:
         super().__init__(name, baud, watchdog_s, boot_s)
+        if leg not in LEG_IDS:
+            raise ValidationError("leg", leg, f"one of {sorted(LEG_IDS)}")
+        self.leg = leg
         if not (math.isfinite(period_s) and period_s > 0.0):
             raise ValidationError("period_s", period_s, "a period > 0 s")
         ticks = math.floor(watchdog_s / period_s + 1e-9)
@@ -323,7 +349,7 @@ class CLegFirmware(BoardShell):
         self._lib = load_library()
         words = (self._lib.leg_state_size() + 7) // 8
         self._state = (ctypes.c_uint64 * words)()  # 8-byte aligned
-        self._lib.leg_init(self._state, ticks)
+        self._lib.leg_init(self._state, ticks, leg)
         self.counter = _CCounter(self._lib, self._state)
         self.pwm = _CPWM(self._lib, self._state)
         self._frame = ctypes.create_string_buffer(UP_FRAME_BYTES)
@@ -347,6 +373,9 @@ class CLegFirmware(BoardShell):
             watchdog_trips=before.watchdog_trips + int(diag.watchdog_trips),
             resets=self._resets,
             delay_periods=delays,
+            stale=before.stale + int(diag.stale),
+            stops=before.stops + int(diag.stops),
+            requests=before.requests + int(diag.requests),
         )
 
     def brake(self) -> None:
@@ -365,7 +394,7 @@ class CLegFirmware(BoardShell):
             self._before = self.counters
         self._ever_powered = True
         self._powered = True
-        self._lib.leg_init(self._state, self.watchdog_ticks)
+        self._lib.leg_init(self._state, self.watchdog_ticks, self.leg)
         self.counter.zero(pulses)
         self._arriving.clear()
 

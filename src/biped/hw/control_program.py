@@ -2,34 +2,44 @@
 
 Its modules, as the thesis lists them:
 
-- initialisation: the links are emptied of stale bytes, a stop frame (50 %, brake) goes to
-  each board, and the program waits for the first frame of every board
-  (:class:`biped.hw.transport.LinkTimeoutError` after ``start_timeout_s``). The robot starts
-  from standstill at the trajectory's first pose, and each board's counters are taken as
-  zero there (the boards zero them at power-up, where the robot was placed);
+- initialisation: the links are emptied of stale bytes, and each board is asked who it is
+  (an info request, repeated every period) until every board has answered with its info
+  frame and a first count frame (:class:`biped.hw.transport.LinkTimeoutError` after
+  ``start_timeout_s``). Swapped, duplicated, unknown or outdated boards and looped-back lines
+  are refused (:class:`biped.hw.board_link.BoardIdentityError`) before any motor moves. The
+  robot starts from standstill at the trajectory's first pose, and each board's counters are
+  taken as zero there (the boards zero them at power-up, where the robot was placed);
 - the interrupt module: every tick reads whatever each board has sent and keeps the newest
-  frame, counting CRC failures, lost sync and sequence gaps (``frames_dropped``);
+  frame, counting CRC failures, lost sync and gaps in the frame numbers (``frames_dropped``);
 - the desired trajectory: the planned joint trajectory, one sample a tick;
-- the joint controllers (PD/PID on duty, eq. 5.4) and PWM generation (duty → compare value);
+- the joint controllers (PD/PID on duty, eq. 5.4) and PWM generation (duty → compare value),
+  each command answering the newest frame of its board (protocol version 2: a board applies
+  only commands that answer one of its last two frames);
 - data saving: one log row a tick (:class:`biped.hw.datalog.RunLog`).
 
 The loop runs at 100 Hz on absolute deadlines ``t0 + k T`` (no drift: a late tick does not
-delay the next deadline; a tick later than a whole period is counted as an overrun and the
-reference skips to the current deadline's sample). ``t0`` is set just after the first
-frames arrived (``phase_guard_s`` later), so each tick finds the frame the boards sent at
-their last sample.
+delay the next deadline; a tick later than a whole period is counted as an overrun, the
+skipped ticks are marked in the log and the reference skips to the current deadline's
+sample). ``t0`` is set just after the first frames arrived (``phase_guard_s`` later), so each
+tick finds the frame the boards sent at their last sample.
 
 Faults, and what the loop does (docs/protocol.md has the table):
 
 - a tick without a fresh frame from a board (corrupted, dropped, stalled): hold — that
   board's last duties go out again (its joints' controllers see its last angles), the other
   board is controlled as usual; counted in ``held_ticks``;
-- a board reset (BOOTED status bit after the board had been commanded): its counters
-  restarted at zero, so they are re-referenced on the last angles the board reported (the
-  joints were braked during the reboot); counted in ``controller_resets``;
-- no frame from a board for ``link_timeout_s`` (100 ms), a port that disappears, a tracking
-  error above ``tracking_limit_rad``, Ctrl-C, or the end of the trajectory: a clean stop —
-  duties to 50 % and brake on every link still open, the log flushed and closed.
+- a board reset that looks like one (silence, an info frame numbered 0, counts near zero):
+  its counters are re-referenced on the last angles the board reported (the joints were
+  braked during the reboot); counted in ``controller_resets``;
+- a clean stop, with duties to 50 % and brakes on every link still open (after its pending
+  output is dropped) and the log flushed and closed, on: the end of the trajectory
+  (``completed``); no frame from a board for ``link_timeout_s`` (``link_timeout``); a port
+  that disappears (``port_lost``); a board that reports its watchdog braked it
+  (``board_watchdog``); a board that claims a reset that does not look like one, or answers
+  as another board (``board_fault``); the loop itself falling behind by more than
+  ``link_timeout_s``, e.g. a paused process (``stalled``); a failing log (``log_error``); a
+  tracking error above ``tracking_limit_rad`` (``tracking_error``); Ctrl-C (``interrupted``).
+  Only ``completed`` is a success.
 """
 
 from __future__ import annotations
@@ -45,17 +55,44 @@ from numpy.typing import NDArray
 
 from biped.errors import ValidationError
 from biped.gait.trajectory import JointTrajectory
-from biped.hw.board_link import BoardLink, DeadlineClock
+from biped.hw.board_link import (
+    SYSTEM_CLOCK,
+    BoardLink,
+    Clock,
+    DeadlineClock,
+    check_identities,
+)
 from biped.hw.datalog import RunLog
-from biped.hw.protocol import DownFrame, duty_levels
+from biped.hw.protocol import LEG_LEFT, LEG_RIGHT
 from biped.hw.transport import LinkTimeoutError, Transport, TransportError
 from biped.sim.closed_loop import JointController
 
-__all__ = ["BoardLink", "DeadlineClock", "ProgramConfig", "RunResult", "run_planar6"]
+__all__ = [
+    "STOP_REASONS",
+    "BoardLink",
+    "DeadlineClock",
+    "ProgramConfig",
+    "RunResult",
+    "run_planar6",
+]
 
 Array = NDArray[np.float64]
 
-STOP_REASONS = ("completed", "interrupted", "tracking_error", "link_timeout", "port_lost")
+STOP_REASONS = (
+    "completed",
+    "interrupted",
+    "tracking_error",
+    "link_timeout",
+    "port_lost",
+    "board_watchdog",
+    "board_fault",
+    "board_braked",
+    "board_stalled",
+    "incomplete",
+    "stalled",
+    "log_error",
+)
+"""Every stop reason a run reports; only ``completed`` is a success."""
 
 
 @dataclass(frozen=True)
@@ -72,6 +109,10 @@ class ProgramConfig:
         phase_guard_s: Deadlines start this long after the first frames arrived [s].
         flush_interval_s: Longest time between two log flushes [s], at most 1.
         stop_frames: How many stop frames go to each board at the end (any one suffices).
+        reset_silence_s: Shortest silence before a board's info frame that is taken as a
+            reboot [s] (a board is silent for 65 ms while it boots).
+        reset_tolerance_rad: Largest joint motion from the reboot pose to the first frame
+            after it that is taken as a reboot [rad] (the joints are braked meanwhile).
     """
 
     period_s: float = 0.01
@@ -81,9 +122,18 @@ class ProgramConfig:
     phase_guard_s: float = 0.001
     flush_interval_s: float = 0.25
     stop_frames: int = 3
+    reset_silence_s: float = 0.04
+    reset_tolerance_rad: float = math.radians(5.0)
 
     def __post_init__(self) -> None:
-        for name in ("period_s", "tracking_limit_rad", "link_timeout_s", "start_timeout_s"):
+        for name in (
+            "period_s",
+            "tracking_limit_rad",
+            "link_timeout_s",
+            "start_timeout_s",
+            "reset_silence_s",
+            "reset_tolerance_rad",
+        ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValidationError(name, value, "a number > 0")
@@ -99,8 +149,7 @@ class RunResult:
 
     Attributes:
         ticks: Control ticks run.
-        stop_reason: One of ``completed``, ``interrupted``, ``tracking_error``,
-            ``link_timeout``, ``port_lost``.
+        stop_reason: One of :data:`STOP_REASONS`; only ``completed`` is a success.
         message: The stop's explanation (empty when completed).
         t: Time of each tick from the start in [s], shape (ticks,).
         q_ref: Reference angles in [rad], shape (ticks, k).
@@ -150,22 +199,53 @@ class RunResult:
         }
 
 
-def _start(links: Sequence[BoardLink], config: ProgramConfig, log: RunLog) -> float:
-    """Initialisation: empty the links, stop frames out, wait for every board's first frame."""
+def _start(links: Sequence[BoardLink], config: ProgramConfig, log: RunLog, clock: Clock) -> float:
+    """Initialisation: empty the links, ask each board who it is, wait for its counts.
+
+    Returns:
+        When the last board's first count frame was read [s]; the read polls every
+        millisecond, so the deadlines that follow sit just after the boards' frames.
+    """
     for link in links:
         link.transport.read()  # stale bytes from before the program started
-        link.stop(1)
-    begin = time.monotonic()
+        link.transport.discard_output()
+    begin = clock.monotonic()
+    asked = -math.inf
     while True:
-        now = time.monotonic()
+        now = clock.monotonic()
         for link in links:
             link.poll(now, log)
-        waiting = [link for link in links if link.newest is None]
-        if not waiting:
-            return max(link.last_frame_s for link in links)
+        if now - asked >= config.period_s:  # one request a period until the board answers
+            asked = now
+            for link in links:
+                if link.info is None:
+                    link.request_info()
+        if all(link.info is not None for link in links):
+            check_identities(list(links))
+            if all(link.newest is not None for link in links):
+                return max(link.last_frame_s for link in links)
         if now - begin > config.start_timeout_s:
-            raise LinkTimeoutError(waiting[0].name, now - begin)
-        time.sleep(0.001)
+            # What did answer may still say what is wrong (a wrong board, a looped line).
+            for link in links:
+                if link.info is not None or link.echoed:
+                    check_identities([link])
+            waiting = [link for link in links if link.info is None or link.newest is None]
+            raise LinkTimeoutError(
+                waiting[0].name,
+                now - begin,
+                "is the emulator running, and is the board's firmware protocol version 2?",
+            )
+        clock.sleep(0.001)
+
+
+class _StopError(Exception):
+    """Leaves the loop for a clean stop."""
+
+    def __init__(self, reason: str, message: str, event: str) -> None:
+        self.reason = reason
+        self.message = message
+        self.event = event
+        super().__init__(message)
 
 
 def run_planar6(
@@ -176,6 +256,7 @@ def run_planar6(
     config: ProgramConfig | None = None,
     log_path: Path | None = None,
     names: Sequence[str] = ("right-leg controller", "left-leg controller"),
+    clock: Clock = SYSTEM_CLOCK,
 ) -> RunResult:
     """Drive planar6's two boards along a joint trajectory (see the module notes).
 
@@ -187,12 +268,15 @@ def run_planar6(
         config: Settings; defaults when None.
         log_path: CSV log file; None for no file.
         names: The boards' names, for messages.
+        clock: Time source and sleep (the system's; a virtual one in tests).
 
     Returns:
         The run; safety stops are reported in it, not raised.
 
     Raises:
         LinkTimeoutError: A board sent nothing at the start.
+        BoardIdentityError: The boards are swapped, duplicated, unknown or outdated, or a
+            line is looped back (nothing was commanded).
         ValidationError: Two ports are not given, or the trajectory does not fit.
     """
     cfg = config or ProgramConfig()
@@ -203,8 +287,17 @@ def run_planar6(
         raise ValidationError("trajectory", (n, k), f"six joints sampled every {cfg.period_s} s")
     scale = np.asarray(count_rad, dtype=float)
     links = [
-        BoardLink(name, t, scale[3 * i : 3 * i + 3])
-        for i, (name, t) in enumerate(zip(names, transports, strict=True))
+        BoardLink(
+            name,
+            t,
+            scale[3 * i : 3 * i + 3],
+            leg,
+            cfg.reset_silence_s,
+            cfg.reset_tolerance_rad,
+        )
+        for i, (name, t, leg) in enumerate(
+            zip(names, transports, (LEG_RIGHT, LEG_LEFT), strict=True)
+        )
     ]
     joints = [f"j{i}" for i in range(6)] if not trajectory.joints else list(trajectory.joints)
     columns = ["tick", "t_s", "unix_s", "tick_ms"] + [f"q_ref_{j}" for j in joints]
@@ -218,26 +311,49 @@ def run_planar6(
     reason, message = "completed", ""
     held = 0
     duties = np.full(6, 0.5)
-    clock: DeadlineClock | None = None
+    deadlines: DeadlineClock | None = None
     try:
-        first = _start(links, cfg, log)
+        first = _start(links, cfg, log, clock)
         for i, link in enumerate(links):
             link.home(trajectory.q[0, 3 * i : 3 * i + 3])
         controller.reset()
-        clock = DeadlineClock(cfg.period_s, first + cfg.phase_guard_s)
+        deadlines = DeadlineClock(cfg.period_s, first + cfg.phase_guard_s, clock)
+        previous = -math.inf
         while True:
-            tick, late = clock.wait()
+            tick, late = deadlines.wait()
             if tick >= n:
                 break
-            begin = time.monotonic()
+            begin = clock.monotonic()
+            gap = begin - previous
+            if gap > cfg.link_timeout_s and math.isfinite(previous):
+                raise _StopError(
+                    "stalled",
+                    f"the control loop stalled for {gap * 1e3:.0f} ms (more than the "
+                    f"{cfg.link_timeout_s * 1e3:.0f} ms link timeout): is the machine "
+                    "overloaded, or was the program paused?",
+                    f"stalled:{gap * 1e3:.0f}ms",
+                )
+            if deadlines.skipped:
+                log.event(f"skipped:{deadlines.skipped}")
+            previous = begin
             for link in links:
                 try:
                     link.poll(begin, log)
                 except TransportError as error:
                     link.alive = False
-                    reason, message = "port_lost", f"the {link.name} is lost: {error}"
-                    log.event(f"port_lost:{link.name}")
-                    raise _StopError from error
+                    raise _StopError(
+                        "port_lost", f"the {link.name} is lost: {error}", f"port_lost:{link.name}"
+                    ) from error
+            for link in links:
+                if link.fault:
+                    raise _StopError("board_fault", link.fault + ": stopped", "board_fault")
+                if link.watchdog:
+                    raise _StopError(
+                        "board_watchdog",
+                        f"the {link.name} reports that its watchdog braked its motors (no "
+                        "fresh command for its watchdog time): check the link",
+                        f"board_watchdog:{link.name}",
+                    )
             q = np.concatenate([link.angles() for link in links])
             command = controller.step(trajectory.q[tick], trajectory.dq[tick], q)
             for i, link in enumerate(links):
@@ -248,21 +364,20 @@ def run_planar6(
                 for link in links:
                     silent = begin - link.last_frame_s
                     if silent > cfg.link_timeout_s:
-                        reason = "link_timeout"
-                        message = str(LinkTimeoutError(link.name, silent, "is it still on?"))
-                        log.event(f"link_timeout:{link.name}")
-                        raise _StopError
+                        raise _StopError(
+                            "link_timeout",
+                            str(LinkTimeoutError(link.name, silent, "is it still on?")),
+                            f"link_timeout:{link.name}",
+                        )
             for i, link in enumerate(links):
-                seq = 0 if link.newest is None else link.newest.seq
-                frame = DownFrame(seq, 0, duty_levels(list(duties[3 * i : 3 * i + 3])))
                 try:
-                    link.send(frame)
+                    link.command(duties[3 * i : 3 * i + 3])
                 except TransportError as error:
                     link.alive = False
-                    reason, message = "port_lost", f"the {link.name} is lost: {error}"
-                    log.event(f"port_lost:{link.name}")
-                    raise _StopError from error
-            end = time.monotonic()
+                    raise _StopError(
+                        "port_lost", f"the {link.name} is lost: {error}", f"port_lost:{link.name}"
+                    ) from error
+            end = clock.monotonic()
             for link in links:
                 link.fresh = False
             q_log[tick] = q
@@ -280,19 +395,21 @@ def run_planar6(
                     *duties,
                 ]
             )
+            if log.error is not None:
+                raise _StopError("log_error", log.error, "log_error")
             error_rad = float(np.max(np.abs(trajectory.q[tick] - q)))
             if error_rad > cfg.tracking_limit_rad:
-                reason = "tracking_error"
-                message = (
+                raise _StopError(
+                    "tracking_error",
                     f"tracking error {math.degrees(error_rad):.1f} deg at t = "
                     f"{tick * cfg.period_s:.2f} s exceeds the limit of "
                     f"{math.degrees(cfg.tracking_limit_rad):.1f} deg: lower the gains or "
-                    "slow the gait"
+                    "slow the gait",
+                    "tracking_error",
                 )
-                log.event("tracking_error")
-                raise _StopError
-    except _StopError:
-        pass
+    except _StopError as stop:
+        reason, message = stop.reason, stop.message
+        log.event(stop.event)
     except KeyboardInterrupt:
         reason, message = "interrupted", "interrupted (Ctrl-C)"
         log.event("interrupted")
@@ -301,7 +418,9 @@ def run_planar6(
             link.stop(cfg.stop_frames)
         log.event(f"stop:{reason}")
         log.close()
-    counters = _counters(links, held, 0 if clock is None else clock.overruns)
+    if reason == "completed" and log.error is not None:
+        reason, message = "log_error", log.error  # the log could not be closed whole
+    counters = _counters(links, held, 0 if deadlines is None else deadlines.overruns)
     ticks_run = np.flatnonzero(np.isfinite(q_log[:, 0]))
     return RunResult(
         ticks=done,
@@ -316,10 +435,6 @@ def run_planar6(
         events=tuple(log.events),
         log_path=log_path,
     )
-
-
-class _StopError(Exception):
-    """Leaves the loop for a clean stop."""
 
 
 def _counters(links: Sequence[BoardLink], held: int, overruns: int) -> dict[str, int]:

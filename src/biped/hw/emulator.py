@@ -25,6 +25,7 @@ as the thesis' robot is hung at its start pose), with its counters zeroed there.
 from __future__ import annotations
 
 import contextlib
+import logging
 import math
 import os
 import select
@@ -39,6 +40,7 @@ from numpy.typing import ArrayLike, NDArray
 from biped.errors import ValidationError
 from biped.hw.c_firmware import CLegFirmware
 from biped.hw.firmware import LegFirmware
+from biped.hw.protocol import LEG_LEFT, LEG_RIGHT
 from biped.hw.transport import Transport, TransportError, open_pty
 from biped.sim.plant import Measurement, Plant
 
@@ -46,14 +48,17 @@ __all__ = ["PLANAR6_BOARDS", "PLANTS", "Emulator", "Planar6Emulator", "make_plan
 
 Array = NDArray[np.float64]
 
-PLANAR6_BOARDS: tuple[tuple[str, slice], ...] = (
-    ("right-leg controller", slice(0, 3)),
-    ("left-leg controller", slice(3, 6)),
+PLANAR6_BOARDS: tuple[tuple[str, slice, int], ...] = (
+    ("right-leg controller", slice(0, 3), LEG_RIGHT),
+    ("left-leg controller", slice(3, 6), LEG_LEFT),
 )
-"""Each planar6 board's name and the joints (of :data:`biped.robots.planar6.JOINTS`) it drives."""
+"""Each planar6 board's name, the joints (of :data:`biped.robots.planar6.JOINTS`) it drives
+and its leg id."""
 
 PLANTS: tuple[str, ...] = ("joint", "mujoco")
 """Plant back ends: the joint-level plant, or MuJoCo's where it exists."""
+
+LOGGER = logging.getLogger("biped.hw.emulator")
 
 # Longest wait in select [s], so that a stop request is seen promptly.
 _POLL_S = 0.05
@@ -104,9 +109,11 @@ class Emulator:
     Args:
         names: One name per serial link (e.g. ``"left-leg controller"``).
         period_s: Time between two samples of the loop in [s].
+        open_ptys: Open one pty per link (False for a virtual-time bench,
+            :mod:`biped.hw.virtual`, which calls the boards directly).
     """
 
-    def __init__(self, names: tuple[str, ...], period_s: float) -> None:
+    def __init__(self, names: tuple[str, ...], period_s: float, open_ptys: bool = True) -> None:
         if not (math.isfinite(period_s) and period_s > 0.0):
             raise ValidationError("period_s", period_s, "a period > 0 s")
         self.names = names
@@ -114,7 +121,7 @@ class Emulator:
         self.transports: list[Transport] = []
         self.ports: list[str] = []
         self._slaves: list[int] = []
-        for name in names:
+        for name in names if open_ptys else ():
             transport, path, slave = open_pty(name)
             self.transports.append(transport)
             self.ports.append(path)
@@ -273,6 +280,7 @@ class Planar6Emulator(Emulator):
         boot_s: Board start-up time after a reset in [s].
         firmware: ``"python"`` (:class:`~biped.hw.firmware.LegFirmware`) or ``"c"`` (the
             C firmware's core, :class:`~biped.hw.c_firmware.CLegFirmware`, built on demand).
+        open_ptys: Open the two ptys (False for :mod:`biped.hw.virtual`).
     """
 
     def __init__(
@@ -283,6 +291,7 @@ class Planar6Emulator(Emulator):
         watchdog_s: float = 0.1,
         boot_s: float = 0.065,
         firmware: str = "python",
+        open_ptys: bool = True,
     ) -> None:
         self.plant = plant or make_plant("planar6", "joint", 0.01)
         if self.plant.command_kind != "duty" or len(self.plant.joints) != 6:
@@ -290,15 +299,19 @@ class Planar6Emulator(Emulator):
         self.q0_rad = _default_planar6_pose() if q0_rad is None else np.asarray(q0_rad, float)
         self.boards: list[LegFirmware | CLegFirmware]
         if firmware == "python":
-            self.boards = [LegFirmware(n, baud, watchdog_s, boot_s) for n, _ in PLANAR6_BOARDS]
+            self.boards = [
+                LegFirmware(n, baud, watchdog_s, boot_s, leg=leg) for n, _, leg in PLANAR6_BOARDS
+            ]
         elif firmware == "c":
             dt_s = self.plant.dt_s
             self.boards = [
-                CLegFirmware(n, baud, watchdog_s, boot_s, dt_s) for n, _ in PLANAR6_BOARDS
+                CLegFirmware(n, baud, watchdog_s, boot_s, dt_s, leg=leg)
+                for n, _, leg in PLANAR6_BOARDS
             ]
         else:
             raise ValidationError("--firmware", firmware, "'python' or 'c'")
-        super().__init__(tuple(n for n, _ in PLANAR6_BOARDS), self.plant.dt_s)
+        super().__init__(tuple(n for n, _, _ in PLANAR6_BOARDS), self.plant.dt_s, open_ptys)
+        self.failures: dict[int, str] = {}
         self.baud = float(baud)
         self._measurement: Measurement | None = None
         self.duties = np.full(6, 0.5)
@@ -321,19 +334,38 @@ class Planar6Emulator(Emulator):
     def _start(self, now_s: float) -> None:
         self._measurement = self.plant.reset(self.q0_rad)
         pulses = self._pulses()
-        for board, (_, joints) in zip(self.boards, PLANAR6_BOARDS, strict=True):
+        for board, (_, joints, _) in zip(self.boards, PLANAR6_BOARDS, strict=True):
             board.power_up(pulses[joints], now_s)
 
+    def _fail(self, board: int, error: Exception) -> None:
+        """A board's program raised: it brakes and falls silent, the others go on."""
+        if board in self.failures:
+            return
+        self.failures[board] = f"{type(error).__name__}: {error}"
+        LOGGER.error("the %s failed and braked: %s", self.names[board], self.failures[board])
+        with contextlib.suppress(Exception):
+            self.boards[board].brake()
+
     def _receive(self, link: int, data: bytes, now_s: float) -> None:
-        self.boards[link].receive(data, now_s)
+        if link in self.failures:
+            return
+        try:
+            self.boards[link].receive(data, now_s)
+        except Exception as error:  # a firmware fault brakes its board, never the emulator
+            self._fail(link, error)
 
     def _sample(self, now_s: float) -> list[tuple[int, bytes, float]]:
         pulses = self._pulses()
         out = []
-        for i, (board, (_, joints)) in enumerate(zip(self.boards, PLANAR6_BOARDS, strict=True)):
-            sent = board.sample(pulses[joints], now_s)
-            if sent is not None:
-                out.append((i, sent[0], sent[1]))
-            self.duties[joints] = board.pwm.duties()
+        for i, (board, (_, joints, _)) in enumerate(zip(self.boards, PLANAR6_BOARDS, strict=True)):
+            if i not in self.failures:
+                try:
+                    sent = board.sample(pulses[joints], now_s)
+                except Exception as error:  # a firmware fault brakes its board
+                    self._fail(i, error)
+                    sent = None
+                if sent is not None:
+                    out.append((i, sent[0], sent[1]))
+            self.duties[joints] = 0.5 if i in self.failures else board.pwm.duties()
         self._measurement = self.plant.step(self.duties)
         return out

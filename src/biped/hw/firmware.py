@@ -13,9 +13,17 @@ Its modules, as the thesis lists them (Fig. 2.5):
 - PWM module: three compare registers and the brake inputs, latched at the start of each
   control period (:class:`PWMModule`).
 
-Two additions the thesis does not describe, both assumed and documented here:
+Additions the thesis does not describe, all assumed and documented here:
 
-- a watchdog: no valid command for ``watchdog_s`` (100 ms = 10 periods: it rides through a
+- identity and freshness (protocol version 2, :mod:`biped.hw.protocol`): the board has a leg
+  id, numbers its up frames with a 16-bit period counter, sends an info frame (leg, protocol
+  and firmware versions, counter) first after every power-up and when asked, and applies a
+  command only when it answers one of its last :data:`~biped.hw.protocol.MAX_COMMAND_AGE`
+  frames; older ones are counted as stale and dropped. So a command is never applied late,
+  whatever backlog the line holds, and after a watchdog trip the board stays braked until a
+  fresh command comes;
+
+- a watchdog: no fresh command for ``watchdog_s`` (100 ms = 10 periods: it rides through a
   50 ms stall of the link, yet stops a robot whose PC has died before a walking joint runs
   far) brakes all three motors until commands come back;
 - a reset (:meth:`LegFirmware.reset`): the board is silent for ``boot_s`` (65 ms, the
@@ -38,6 +46,11 @@ from numpy.typing import NDArray
 
 from biped.errors import ValidationError
 from biped.hw.protocol import (
+    COUNTER_MODULO,
+    FIRMWARE_VERSION,
+    LEG_IDS,
+    MAX_COMMAND_AGE,
+    PROTOCOL_VERSION,
     STATUS_BOOTED,
     STATUS_LINK_ERROR,
     STATUS_NO_COMMAND,
@@ -45,7 +58,9 @@ from biped.hw.protocol import (
     STOP_DUTY_LEVEL,
     UP_FRAME_BYTES,
     DownFrame,
+    InfoFrame,
     UpFrame,
+    command_age,
     down_parser,
 )
 from biped.hw.transport import WireClock
@@ -110,13 +125,17 @@ class FirmwareCounters:
     """What a leg board has seen.
 
     Attributes:
-        commands: Valid down frames received.
-        bad_crc: Down frames that failed their CRC (in sync).
+        commands: Fresh commands received (down frames that checked, answering one of the
+            board's last ``MAX_COMMAND_AGE`` frames).
+        bad_crc: Down frames that failed their check (in sync).
         sync_lost: Times a down frame was expected and no sync byte came.
         missed_periods: Control periods that ended without a new command (after the first).
         watchdog_trips: Times the watchdog braked the motors.
         resets: Resets (power-ups after the first).
         delay_periods: How many periods old each latched command was, counts per age.
+        stale: Commands that checked but were too old (or from the future): dropped.
+        stops: Key-0 stop frames taken.
+        requests: Info requests answered.
     """
 
     commands: int = 0
@@ -126,6 +145,9 @@ class FirmwareCounters:
     watchdog_trips: int = 0
     resets: int = 0
     delay_periods: dict[int, int] = field(default_factory=dict)
+    stale: int = 0
+    stops: int = 0
+    requests: int = 0
 
 
 class BoardShell:
@@ -197,6 +219,23 @@ class BoardShell:
         if data:
             self._arriving.append((self.rx_wire.send(len(data), now_s), data))
 
+    def discard_pending(self, now_s: float) -> None:
+        """The PC's driver drops what it has not sent yet (``tcflush``): only bytes already
+        on the wire by ``now_s`` still arrive.
+
+        Args:
+            now_s: Time of the flush in [s].
+        """
+        byte_s = self.rx_wire.byte_time_s()
+        kept: deque[tuple[float, bytes]] = deque()
+        for when, data in self._arriving:
+            start = when - len(data) * byte_s
+            sent = len(data) if when <= now_s else max(0, math.floor((now_s - start) / byte_s))
+            if sent:
+                kept.append((start + sent * byte_s, data[:sent]))
+        self._arriving = kept
+        self.rx_wire.free_at_s = max(now_s, kept[-1][0]) if kept else now_s
+
     def _booting(self, pulses: NDArray[np.int64], now_s: float) -> bool:
         """At a period's start: True while the board is still silent after a reset."""
         if not self._powered:
@@ -220,31 +259,46 @@ class LegFirmware(BoardShell):
     Args:
         name: The board, for messages (e.g. ``"left-leg controller"``).
         baud: Line rate in [bit/s].
-        watchdog_s: Brake after this long without a valid command in [s].
+        watchdog_s: Brake after this long without a fresh command in [s].
         boot_s: Silent time after a reset in [s].
+        leg: Its leg id (:data:`biped.hw.protocol.LEG_IDS`).
     """
 
     def __init__(
-        self, name: str, baud: float, watchdog_s: float = 0.1, boot_s: float = 0.065
+        self,
+        name: str,
+        baud: float,
+        watchdog_s: float = 0.1,
+        boot_s: float = 0.065,
+        *,
+        leg: int,
     ) -> None:
         super().__init__(name, baud, watchdog_s, boot_s)
+        if leg not in LEG_IDS:
+            raise ValidationError("leg", leg, f"one of {sorted(LEG_IDS)}")
+        self.leg = leg
         self.counter = CounterModule()
         self.pwm = PWMModule()
         self.counters = FirmwareCounters()
-        self._parser = down_parser()
-        self._seq = 0
+        self._counter = 0
+        self._parser = down_parser(leg, self._period_counter)
+        self._parser.in_sync = True
         self._booted = True
         self._last_command_s = -math.inf
         self._status_errors = 0
         self._new_command = False
         self._watchdog = False
+        self._info_due = True
+
+    def _period_counter(self) -> int:
+        return self._counter
 
     def brake(self) -> None:
         """All three outputs braked at 50 % (the PWM module's stop)."""
         self.pwm.stop()
 
     def power_up(self, pulses: NDArray[np.int64], now_s: float) -> None:
-        """Initialisation module: counters zeroed, PWM at 50 % braked, sequence 0.
+        """Initialisation module: counters zeroed, PWM at 50 % braked, frame counter 0.
 
         Args:
             pulses: Plant pulse counts of the board's three motors, shape (3,).
@@ -256,14 +310,18 @@ class LegFirmware(BoardShell):
         self._powered = True
         self.counter.zero(pulses)
         self.pwm.stop()
-        self._parser = down_parser()
+        self._parser = down_parser(self.leg, self._period_counter)
+        # A USART that has just started expects a frame in its first byte (the line is idle
+        # during the boot), so the first command after a reset is not held back a period.
+        self._parser.in_sync = True
         self._arriving.clear()
-        self._seq = 0
+        self._counter = 0
         self._booted = True
         self._watchdog = False
         self._last_command_s = now_s
         self._status_errors = 0
         self._new_command = False
+        self._info_due = True
 
     def sample(self, pulses: NDArray[np.int64], now_s: float) -> tuple[bytes, float] | None:
         """One control period starts: latch the newest command, run the watchdog, report.
@@ -296,8 +354,15 @@ class LegFirmware(BoardShell):
         )
         self._status_errors = 0
         self._new_command = False
-        frame = UpFrame(self._seq, status, self.counter.registers(pulses)).encode()
-        self._seq = (self._seq + 1) % 16
+        frame: bytes
+        if self._info_due:
+            self._info_due = False
+            info = InfoFrame(self.leg, PROTOCOL_VERSION, FIRMWARE_VERSION, self._counter, status)
+            frame = info.encode()
+        else:
+            counts = self.counter.registers(pulses)
+            frame = UpFrame(self._counter % 16, status, counts).encode()
+        self._counter = (self._counter + 1) % COUNTER_MODULO
         if self.tx_wire.busy(now_s):
             return None  # the USART is still sending the last frame: skip this one
         return frame, self.tx_wire.send(UP_FRAME_BYTES, now_s)
@@ -306,10 +371,23 @@ class LegFirmware(BoardShell):
         parser = self._parser
         before = (parser.counters.bad_crc, parser.counters.sync_lost)
         newest: DownFrame | None = None
+        age = 0
         for data in self._arrived(now_s):
             for frame in parser.feed(data):
-                newest = frame
-                self.counters.commands += 1
+                if frame.request:
+                    self.counters.requests += 1
+                    self._info_due = True
+                elif frame.is_stop:
+                    self.counters.stops += 1
+                    newest = frame
+                else:
+                    frame_age = command_age(self._counter, frame.seq)
+                    if 1 <= frame_age <= MAX_COMMAND_AGE:
+                        self.counters.commands += 1
+                        newest, age = frame, frame_age
+                    else:
+                        self.counters.stale += 1
+                        self._status_errors += 1
         bad = parser.counters.bad_crc - before[0]
         lost = parser.counters.sync_lost - before[1]
         self.counters.bad_crc += bad
@@ -317,8 +395,9 @@ class LegFirmware(BoardShell):
         self._status_errors += bad + lost
         if newest is None:
             return
-        # The frame answers up frame `newest.seq`; the frame sent now is `self._seq`.
-        age = (self._seq - newest.seq) % 16
+        if newest.is_stop:  # brakes, but is no command: the watchdog and BOOTED stay
+            self.pwm.stop()
+            return
         self.counters.delay_periods[age] = self.counters.delay_periods.get(age, 0) + 1
         self.pwm.levels = newest.levels
         self.pwm.brake = newest.brake

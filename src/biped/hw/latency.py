@@ -3,16 +3,18 @@
 Seed 000 §6.3 names the delay of its two serial links as one cause of its PID's tracking
 error. Here the same gait and controller run
 
-1. over the emulated boards on ptys (:mod:`biped.hw.emulator`), at 9600 bit/s (the
-   thesis) and at 115200 bit/s, through the real PC program;
+1. over the emulated boards (:mod:`biped.hw.emulator`), at 9600 bit/s (the thesis) and at
+   115200 bit/s, through the real PC program: on the virtual-time bench
+   (:mod:`biped.hw.virtual`: the wire times exact, the PC's computing free, the same on any
+   machine) or, with ``real_time``, over ptys on the wall clock;
 2. in process (:func:`biped.sim.closed_loop.simulate`) on the same joint-level plant with
    the commands delayed by the whole periods the link costs, and with no delay at all.
 
 The delay over the link: a board sends its counts at its sample instant (9 bytes), the PC
 ticks ``phase_guard_s`` after they arrive, computes (at most 1 ms, the benchmark's bound)
-and sends the duties (6 bytes); the board latches them at its first sample after they
+and sends the duties (7 bytes); the board latches them at its first sample after they
 arrived. In periods, ``d = ceil((up + guard + compute + down) / T)``: 2 at 9600 bit/s
-(9.4 + 1 + 1 + 6.3 = 17.6 ms), 1 at 115200 bit/s (0.8 + 1 + 1 + 0.5 = 3.3 ms). The boards
+(9.4 + 1 + 1 + 7.3 = 18.7 ms), 1 at 115200 bit/s (0.8 + 1 + 1 + 0.6 = 3.4 ms). The boards
 measure the age of every command they latch (the down frame names the up frame it answers),
 so the run checks this count too.
 """
@@ -163,29 +165,39 @@ def in_process_row(trajectory: JointTrajectory, gain_set: str, delay: int) -> La
     return LatencyRow(label, None, delay, errors)
 
 
-def link_row(trajectory: JointTrajectory, gain_set: str, baud: int) -> LatencyRow:
-    """The run over emulated boards on ptys (real time: as long as the walk).
+def link_row(
+    trajectory: JointTrajectory, gain_set: str, baud: int, real_time: bool = False
+) -> LatencyRow:
+    """The run over emulated boards: on the virtual-time bench, or over ptys in real time.
 
     Args:
         trajectory: planar6 joint trajectory at 100 Hz; the boards start at its first pose.
         gain_set: Chapter-6 gain set.
         baud: Line rate in [bit/s].
+        real_time: Run over ptys on the wall clock (as long as the walk, and subject to the
+            machine's load) instead of the virtual bench.
     """
     from biped.hw.control_program import run_planar6
     from biped.hw.emulator import Planar6Emulator
     from biped.hw.transport import open_serial
+    from biped.hw.virtual import VirtualBench
 
-    emulator = Planar6Emulator(baud=baud, q0_rad=trajectory.q[0])
+    controller = DutyPID(load_gain_set(gain_set), trajectory.dt_s)
+    emulator = Planar6Emulator(baud=baud, q0_rad=trajectory.q[0], open_ptys=real_time)
     try:
-        emulator.start()
-        ports = [open_serial(path, baud) for path in emulator.ports]
-        try:
+        if real_time:
+            emulator.start()
+            ports = [open_serial(path, baud) for path in emulator.ports]
+            try:
+                result = run_planar6(ports, trajectory, controller, count_rad())
+            finally:
+                for port in ports:
+                    port.close()
+        else:
+            bench = VirtualBench(emulator)
             result = run_planar6(
-                ports, trajectory, DutyPID(load_gain_set(gain_set), trajectory.dt_s), count_rad()
+                bench.ports, trajectory, controller, count_rad(), clock=bench.clock
             )
-        finally:
-            for port in ports:
-                port.close()
         ages: dict[int, int] = {}
         for board in emulator.boards:
             for age, count in board.counters.delay_periods.items():
@@ -196,11 +208,15 @@ def link_row(trajectory: JointTrajectory, gain_set: str, baud: int) -> LatencyRo
     on_time = ages[delay] / sum(ages.values()) if ages else 0.0
     on_time *= 1.0 - result.counters["held_ticks"] / max(result.ticks, 1)
     errors = tuple(float(e) for e in np.degrees(np.nanmax(np.abs(result.q_ref - result.q), axis=0)))
-    return LatencyRow(f"link {baud}", float(baud), delay, errors, on_time)
+    label = f"link {baud}" + (" (ptys)" if real_time else "")
+    return LatencyRow(label, float(baud), delay, errors, on_time)
 
 
 def latency_study(
-    trajectory: JointTrajectory, gain_set: str = "pid_II", bauds: tuple[int, ...] = (9600, 115200)
+    trajectory: JointTrajectory,
+    gain_set: str = "pid_II",
+    bauds: tuple[int, ...] = (9600, 115200),
+    real_time: bool = False,
 ) -> list[LatencyRow]:
     """The table: no delay, then per baud rate the in-process run and the link run.
 
@@ -208,9 +224,12 @@ def latency_study(
         trajectory: planar6 joint trajectory at 100 Hz.
         gain_set: Chapter-6 gain set.
         bauds: Line rates in [bit/s].
+        real_time: Also run each link over ptys in real time (a row more per rate).
     """
     rows = [in_process_row(trajectory, gain_set, 0)]
     for baud in bauds:
         rows.append(in_process_row(trajectory, gain_set, link_delay_periods(baud)))
         rows.append(link_row(trajectory, gain_set, baud))
+        if real_time:
+            rows.append(link_row(trajectory, gain_set, baud, real_time=True))
     return rows

@@ -1,7 +1,8 @@
 # The planar6 leg board firmware (docs/firmware.md).
 #
 #   make host    libleg_core.so: the portable core for the PC (the Python tests load it)
-#   make avr     leg.elf and leg.hex for an ATmega16, and their sizes
+#   make avr LEG=right   leg.elf and leg.hex for the right leg's ATmega16, and their sizes
+#   make avr LEG=left    the same for the left leg (each board knows its leg)
 #   make flash   write leg.hex with avrdude (PROGRAMMER, PORT as below)
 #   make clean
 #
@@ -18,6 +19,10 @@ BAUD ?= 9600UL
 PROGRAMMER ?= usbasp
 PORT ?= usb
 BUILD ?= .
+# Which leg the AVR build is for: right or left (no default, see avr_atmega16.c).
+LEG ?=
+LEG_ID_right := 1
+LEG_ID_left := 2
 # Added to both builds, e.g. EXTRA_CFLAGS=-DENCODER_INVERT=0x4 (count motor 3 the other way)
 EXTRA_CFLAGS ?=
 
@@ -40,8 +45,9 @@ avr: $(BUILD)/leg.hex
 	$(AVR_SIZE) $(BUILD)/leg.elf
 
 $(BUILD)/leg.elf: $(SRC_DIR)avr_atmega16.c $(SRC_DIR)leg_core.c $(SRC_DIR)leg_core.h
+	@test -n "$(LEG_ID_$(LEG))" || { echo "LEG must be right or left: make avr LEG=right"; exit 2; }
 	mkdir -p $(BUILD)
-	$(AVR_CC) $(AVR_CFLAGS) $(EXTRA_CFLAGS) $(AVR_LDFLAGS) -o $@ $(SRC_DIR)avr_atmega16.c $(SRC_DIR)leg_core.c
+	$(AVR_CC) $(AVR_CFLAGS) -DLEG_ID=$(LEG_ID_$(LEG)) $(EXTRA_CFLAGS) $(AVR_LDFLAGS) -o $@ $(SRC_DIR)avr_atmega16.c $(SRC_DIR)leg_core.c
 
 $(BUILD)/leg.hex: $(BUILD)/leg.elf
 	$(AVR_OBJCOPY) -O ihex -R .eeprom $< $@

@@ -39,6 +39,12 @@
 #define BAUD 9600UL /* seed 000, section 2.2.3 */
 #endif
 #define BAUD_TOL 2
+/* Which leg this board drives (the info frames say it, and the CRCs are keyed with it):
+   build with LEG=right or LEG=left (the Makefile passes -DLEG_ID). No default: a board
+   flashed for the wrong leg is what the PC's identity check refuses. */
+#ifndef LEG_ID
+#error "define LEG_ID: make avr LEG=right (1) or LEG=left (2)"
+#endif
 
 #include <avr/interrupt.h>
 #include <avr/io.h>
@@ -227,7 +233,7 @@ static void period(void)
 
 int main(void)
 {
-    leg_init(&board, WATCHDOG_TICKS);
+    leg_init(&board, WATCHDOG_TICKS, LEG_ID);
     init_ports();
     init_pwm();
     init_usart();

@@ -1,0 +1,59 @@
+"""The two CRCs of the serial frames: CRC-8 (polynomial 0x2F) and CRC-16/CCITT (0x1021).
+
+Both are MSB first, without reflection or final XOR, table-driven here; the C firmware
+computes the same bit by bit (``firmware_c/leg_core.c``), and the tests hold the two to each
+other and to published check values ("123456789": CRC-8/0x2F with initial 0xFF gives 0x3E,
+CRC-16/CCITT-FALSE gives 0x29B1).
+
+- CRC-8, polynomial 0x2F (x⁸ + x⁵ + x³ + x² + x + 1): Hamming distance 4 up to 119 data bits
+  (Koopman and Chakravarty, 2004), so any 1-3 flipped bits and any burst of up to 8 bits.
+- CRC-16/CCITT, polynomial 0x1021: Hamming distance 4 up to 32 751 data bits, and every
+  burst of up to 16 bits.
+"""
+
+from __future__ import annotations
+
+__all__ = ["crc8", "crc16"]
+
+
+def _table(polynomial: int, width: int) -> tuple[int, ...]:
+    top, mask = 1 << (width - 1), (1 << width) - 1
+    table = []
+    for byte in range(256):
+        crc = byte << (width - 8)
+        for _ in range(8):
+            crc = ((crc << 1) ^ polynomial) & mask if crc & top else (crc << 1) & mask
+        table.append(crc)
+    return tuple(table)
+
+
+_CRC8_TABLE = _table(0x2F, 8)
+_CRC16_TABLE = _table(0x1021, 16)
+
+
+def crc8(data: bytes | bytearray | memoryview, initial: int = 0xFF) -> int:
+    """CRC-8, polynomial 0x2F, MSB first, no reflection, no final XOR.
+
+    Args:
+        data: The bytes.
+        initial: Register value before the first byte (0xFF so leading zeros count).
+    """
+    crc = initial
+    table = _CRC8_TABLE
+    for byte in data:
+        crc = table[crc ^ byte]
+    return crc
+
+
+def crc16(data: bytes | bytearray | memoryview, initial: int = 0xFFFF) -> int:
+    """CRC-16/CCITT: polynomial 0x1021, MSB first, no reflection, no final XOR.
+
+    Args:
+        data: The bytes.
+        initial: Register value before the first byte (0xFFFF: CRC-16/CCITT-FALSE).
+    """
+    crc = initial
+    table = _CRC16_TABLE
+    for byte in data:
+        crc = ((crc << 8) & 0xFFFF) ^ table[(crc >> 8) ^ byte]
+    return crc
