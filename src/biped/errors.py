@@ -6,11 +6,29 @@ print it as one line.
 
 from __future__ import annotations
 
-__all__ = ["BipedError", "JointLimitError", "UnreachableError", "ValidationError"]
+__all__ = [
+    "BipedError",
+    "JointLimitError",
+    "RunStoppedError",
+    "UnreachableError",
+    "ValidationError",
+]
 
 
 class BipedError(Exception):
     """Base class of every error raised on purpose by biped."""
+
+
+class RunStoppedError(BipedError):
+    """A run on the robot stopped safely before it completed (exit status 3).
+
+    Attributes:
+        reason: The stop reason (e.g. ``"board_watchdog"``, ``"link_timeout"``).
+    """
+
+    def __init__(self, reason: str, message: str) -> None:
+        self.reason = reason
+        super().__init__(f"stopped safely ({reason}): {message}")
 
 
 class ValidationError(BipedError, ValueError):

@@ -14,15 +14,35 @@ from biped.hw.control_program import run_planar6
 from biped.hw.emulator import Planar6Emulator, make_plant
 from biped.hw.latency import count_rad
 from biped.hw.transport import open_serial
+from biped.hw.virtual import VirtualBench
 
 pytest.importorskip("mujoco")
 
 
-@pytest.mark.slow
 def test_planar6_boards_over_the_mujoco_stand_track_the_gait() -> None:
+    # In virtual time (biped.hw.virtual): the same run on an idle or a loaded machine.
     walk = planar6_walk(2)
     plant = make_plant("planar6", "mujoco", 0.01)
-    # A watchdog of 1 s: a loaded machine may stall this process beyond the default 100 ms.
+    emulator = Planar6Emulator(baud=115200, q0_rad=walk.q[0], plant=plant, open_ptys=False)
+    bench = VirtualBench(emulator)
+    controller = DutyPID(load_gain_set("pid_II"))
+    result = run_planar6(bench.ports, walk, controller, count_rad(), clock=bench.clock)
+    bench.clock.sleep(0.05)
+    assert result.stop_reason == "completed"
+    assert result.ticks == walk.t.shape[0]
+    error = max_error_deg(result.q_ref, result.q)
+    # Legs in the air, set II at 115200 bit/s: 2.3-7.4 deg on the bench (the six joints'
+    # largest errors; 18 deg with the floor in the loop).
+    assert error.max() < 8.0
+    assert np.all(error > 1.5)  # a real plant, not a copy of the reference
+    assert all(board.pwm.brake == 0b111 for board in emulator.boards)
+
+
+@pytest.mark.slow
+def test_planar6_boards_over_the_mujoco_stand_over_ptys() -> None:
+    # The same over ptys in real time: a smoke test (the load adds held ticks and error).
+    walk = planar6_walk(2)
+    plant = make_plant("planar6", "mujoco", 0.01)
     emulator = Planar6Emulator(baud=115200, q0_rad=walk.q[0], plant=plant, watchdog_s=1.0)
     emulator.start(duration_s=30.0)
     ports = [open_serial(p, 115200) for p in emulator.ports]
@@ -33,12 +53,8 @@ def test_planar6_boards_over_the_mujoco_stand_track_the_gait() -> None:
         for port in ports:
             port.close()
         emulator.close()
-    assert result.stop_reason == "completed"
-    assert result.ticks == walk.t.shape[0]
-    error = max_error_deg(result.q_ref, result.q)
-    # Legs in the air: 2.4-7.2 deg measured with set II (18 deg with the floor in the loop).
-    assert error.max() < 10.0
-    assert np.all(error > 0.5)  # a real plant, not a copy of the reference
+    assert result.stop_reason == "completed", result.message
+    assert max_error_deg(result.q_ref, result.q).max() < 45.0
 
 
 def test_spatial10_has_a_mujoco_stand_read_through_its_adc() -> None:

@@ -7,7 +7,7 @@ import sys
 import typer
 
 from biped import __version__
-from biped.errors import BipedError
+from biped.errors import BipedError, RunStoppedError
 
 __all__ = ["app", "main"]
 
@@ -84,6 +84,10 @@ def main(argv: list[str] | None = None) -> int:
         message = error.format_message() if hasattr(error, "format_message") else str(error)
         print(f"biped: error: {message}", file=sys.stderr)
         return 2
+    except RunStoppedError as error:
+        # Not bad input: the robot was stopped safely part-way (docs/protocol.md).
+        print(f"biped: {error}", file=sys.stderr)
+        return 3
     except BipedError as error:
         print(f"biped: error: {error}", file=sys.stderr)
         return 2

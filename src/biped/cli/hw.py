@@ -10,7 +10,7 @@ from pathlib import Path
 
 import typer
 
-from biped.errors import BipedError, ValidationError
+from biped.errors import RunStoppedError, ValidationError
 
 __all__ = ["emulate_command", "latency_command", "run_command"]
 
@@ -27,6 +27,21 @@ def _baud(baud: int) -> int:
     if baud <= 0:
         raise ValidationError("--baud", baud, "a line rate > 0 bit/s, e.g. 9600 or 115200")
     return baud
+
+
+def _limit_max_deg(robot: str) -> float:
+    """The narrowest joint range of the robot [deg]: a tracking limit beyond it means none."""
+    if robot == "planar6":
+        from biped.robots.planar6 import Planar6Params
+
+        params = Planar6Params.load()
+        spans = [u - lo for lo, u in zip(params.lower, params.upper, strict=True)]
+    else:
+        from biped.robots.spatial10 import Spatial10Params
+
+        robot10 = Spatial10Params.load()
+        spans = [u - lo for lo, u in zip(robot10.lower_rad, robot10.upper_rad, strict=True)]
+    return math.degrees(min(spans))
 
 
 def emulate_command(
@@ -83,7 +98,12 @@ def run_command(
     ),
     steps: int = typer.Option(3, "--steps", help="Steps of the walk."),
     log: Path | None = typer.Option(None, "--log", help="CSV log of every tick."),
-    limit_deg: float = typer.Option(45.0, "--limit-deg", help="Tracking-error stop [deg]."),
+    limit_deg: float = typer.Option(
+        45.0,
+        "--limit-deg",
+        help="Tracking-error stop [deg], at most the narrowest joint range. A run that stops "
+        "safely before completing exits with status 3.",
+    ),
     as_json: bool = typer.Option(False, "--json", help="Print the figures as JSON."),
 ) -> None:
     """Walk the robot through its microcontrollers (real ports or ``biped emulate``)."""
@@ -92,6 +112,16 @@ def run_command(
 
     _robot(robot)
     _baud(baud)
+    if len(set(port)) < len(port):
+        raise ValidationError("--port", port, "different ports, one per board")
+    limit_max_deg = _limit_max_deg(robot)
+    if not (math.isfinite(limit_deg) and 0.0 < limit_deg <= limit_max_deg):
+        raise ValidationError(
+            "--limit-deg",
+            limit_deg,
+            f"an angle in (0, {limit_max_deg:.1f}] deg, the narrowest joint range (a larger "
+            "limit would not stop the robot before a joint left its range)",
+        )
     config = ProgramConfig(tracking_limit_rad=math.radians(limit_deg))
     result: RunResult
     if robot == "planar6":
@@ -151,7 +181,7 @@ def run_command(
             f"max tracking error {result.max_tracking_error_deg:.2f} deg"
         )
     if result.stop_reason != "completed":
-        raise BipedError(f"stopped safely: {result.message}")
+        raise RunStoppedError(result.stop_reason, result.message)
 
 
 def latency_command(
