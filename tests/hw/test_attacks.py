@@ -25,6 +25,7 @@ from biped.hw.control_program import ProgramConfig, RunResult, run_planar6
 from biped.hw.emulator import Planar6Emulator
 from biped.hw.latency import count_rad
 from biped.hw.protocol import STATUS_BOOTED, InfoFrame, UpFrame
+from biped.hw.transport import TransportError, open_serial
 from biped.hw.virtual import VirtualBench
 
 FIRMWARES = ["python", "c"]
@@ -197,3 +198,20 @@ def test_a_full_disk_stops_the_run_with_the_log_whole(
     assert len(rows) == 48 and result.ticks == 49
     assert all(len(r.split(",")) == len(rows[0].split(",")) for r in rows)
     assert all(b.pwm.brake == 0b111 for b in bench.emulator.boards)  # stopped safely
+
+
+def test_a_second_program_on_the_same_port_is_refused() -> None:
+    # Two PC programs on one board would both command it: the ports are opened exclusively.
+    master, slave = os.openpty()
+    try:
+        path = os.ttyname(slave)
+        first = open_serial(path, 9600)
+        try:
+            with pytest.raises(TransportError, match="another program"):
+                open_serial(path, 9600)
+        finally:
+            first.close()
+        open_serial(path, 9600).close()  # free again once the first has closed it
+    finally:
+        os.close(slave)
+        os.close(master)
