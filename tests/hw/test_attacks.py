@@ -215,3 +215,40 @@ def test_a_second_program_on_the_same_port_is_refused() -> None:
     finally:
         os.close(slave)
         os.close(master)
+
+
+class _LoopedBack:
+    """A line whose far end is wired back to its near end: it reads what it writes."""
+
+    def __init__(self) -> None:
+        self.pending = bytearray()
+
+    @property
+    def name(self) -> str:
+        return "/dev/looped"
+
+    def fileno(self) -> int:
+        return -1
+
+    def read(self) -> bytes:
+        data = bytes(self.pending)
+        self.pending.clear()
+        return data
+
+    def write(self, data: bytes) -> None:
+        self.pending += data
+
+    def discard_output(self) -> None:
+        pass
+
+    def close(self) -> None:
+        pass
+
+
+def test_a_looped_back_line_is_refused_and_never_read_as_a_board() -> None:
+    bench = _bench("python")
+    ports = [_LoopedBack(), bench.ports[1]]
+    controller = DutyPID(load_gain_set("pid_II"))
+    with pytest.raises(BoardIdentityError, match="echoes what the PC sends"):
+        run_planar6(ports, planar6_walk(2), controller, count_rad(), clock=bench.clock)
+    assert not any(s.applied for s in bench.trace)
