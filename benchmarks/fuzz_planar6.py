@@ -84,6 +84,11 @@ class _Proto:
         other = _Proto(self.version, "down" if self.direction == "up" else "up", self.m)
         return other.frame(rng)
 
+    @property
+    def crc_bytes(self) -> int:
+        """Length of the frame's CRC [bytes]."""
+        return 2 if self.direction == "down" and self.version == 2 else 1
+
     def crc_ok(self, raw: bytes) -> bool:
         """Whether accepted bytes pass their CRC, recomputed here from the definition."""
         if self.direction == "up" or self.version == 1:
@@ -110,7 +115,8 @@ def _fuzz(proto: _Proto, frames: int, seed: int) -> dict[str, float]:
     for kind in ("corrupted", "truncated", "foreign", "garbage"):
         parser = proto.parser()
         sent: set[bytes] = set()
-        false = bad_crc = 0
+        bodies: set[bytes] = set()  # the first bytes of every frame put on the line
+        false = bad_crc = made_up = 0
         distances: list[int] = []
         for _ in range(share):
             good = proto.frame(rng)
@@ -122,6 +128,7 @@ def _fuzz(proto: _Proto, frames: int, seed: int) -> dict[str, float]:
                 chunks = [bytes(bad), good]
             elif kind == "truncated":
                 whole = proto.frame(rng)
+                bodies.add(whole[: -proto.crc_bytes])
                 chunks = [whole[: rng.randrange(1, len(whole))], good]
             elif kind == "foreign":
                 chunks = [proto.foreign(rng)]
@@ -142,6 +149,7 @@ def _fuzz(proto: _Proto, frames: int, seed: int) -> dict[str, float]:
                     if raw not in sent and not any(raw == c for c in chunks):
                         false += 1
                         bad_crc += not proto.crc_ok(raw)
+                        made_up += raw[: -proto.crc_bytes] not in bodies
                     elif kind == "garbage" and not taken:
                         taken = fed - len(chunks[0])
                 if kind == "garbage":
@@ -150,6 +158,9 @@ def _fuzz(proto: _Proto, frames: int, seed: int) -> dict[str, float]:
                 distances.append(taken)
         result[f"{kind}_false"] = false
         result[f"{kind}_bad_crc_accepted"] = bad_crc
+        # False frames whose content (all but the CRC's bytes) no sender ever sent: the
+        # rest are a frame that lost its last byte, read with the next frame's sync.
+        result[f"{kind}_made_up"] = made_up
         if kind == "garbage":
             result["resync_mean_bytes"] = sum(distances) / max(len(distances), 1)
             result["resync_max_bytes"] = max(distances, default=0)
@@ -167,10 +178,11 @@ def main(argv: list[str] | None = None) -> dict[str, dict[str, float]]:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=1_000_000, help="frames per parser")
     parser.add_argument("--before", default=BEFORE, help="git revision of protocol version 1")
+    parser.add_argument("--only", choices=("up", "down"), help="one parser only")
     args = parser.parse_args(argv)
     v1 = _load_v1(args.before)
     out: dict[str, dict[str, float]] = {}
-    for direction in ("up", "down"):
+    for direction in ("up", "down") if args.only is None else (args.only,):
         for version, module in ((1, v1), (2, v2)):
             begin = time.monotonic()
             figures = _fuzz(_Proto(version, direction, module), args.frames, seed=7)
@@ -182,7 +194,8 @@ def main(argv: list[str] | None = None) -> dict[str, dict[str, float]]:
                 f"bad CRC accepted {int(sum(v for k, v in figures.items() if 'bad_crc' in k))}; "
                 f"false per corrupted {figures['corrupted_false'] / n:.2e}, "
                 f"per truncated {figures['truncated_false'] / n:.2e}, "
-                f"per foreign {figures['foreign_false'] / n:.2e}; "
+                f"per foreign {figures['foreign_false'] / n:.2e}; made-up content "
+                f"{int(sum(v for k, v in figures.items() if 'made_up' in k))}; "
                 f"resync mean {figures['resync_mean_bytes']:.1f} B, "
                 f"max {figures['resync_max_bytes']} B ({figures['seconds']:.0f} s)",
                 flush=True,

@@ -8,7 +8,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hw_support import max_error_deg, planar6_walk
+from hw_support import emulator_process, max_error_deg, planar6_walk
 
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.gait.spatial10_walk import Spatial10GaitParams
@@ -17,7 +17,7 @@ from biped.hw.control_program import run_planar6
 from biped.hw.emulator import Planar6Emulator
 from biped.hw.latency import count_rad
 from biped.hw.spatial10_emulator import Spatial10Emulator
-from biped.hw.spatial10_program import run_spatial10
+from biped.hw.spatial10_program import run_spatial10, upload_frames
 from biped.hw.transport import open_serial
 from biped.robots.spatial10 import Spatial10Params
 
@@ -58,6 +58,24 @@ def test_planar6_walks_over_ptys_and_stops_cleanly(tmp_path: Path) -> None:
     assert rows[0][-1] == "event"
 
 
+def test_the_masters_ik_from_the_upload_matches_the_plan() -> None:
+    robot = Spatial10Params.load()
+    gait = Spatial10GaitParams.load(
+        steps=2, step_period_s=1.0, double_support_s=0.4, hold_s=0.5, n_preview=600
+    )
+    walk = plan_spatial10(robot, gait)
+    emulator = Spatial10Emulator(baud=115200)
+    try:
+        for frame in upload_frames(walk):
+            emulator.master.handle(frame.encode(), 0.0)
+        assert emulator.master.uploaded and not emulator.master.error
+        # The master's own IK from the upload matches the PC's plan (COM knots every 10 ms).
+        refs = emulator.master.references(np.arange(walk.joints.t.shape[0]))
+        assert np.degrees(np.abs(refs - walk.joints.q)).max() < 0.05
+    finally:
+        emulator.close()
+
+
 @pytest.mark.slow
 def test_spatial10_uploads_and_walks_over_a_pty() -> None:
     robot = Spatial10Params.load()
@@ -65,22 +83,14 @@ def test_spatial10_uploads_and_walks_over_a_pty() -> None:
         steps=2, step_period_s=1.0, double_support_s=0.4, hold_s=0.5, n_preview=600
     )
     walk = plan_spatial10(robot, gait)
-    emulator = Spatial10Emulator(baud=115200)
-    emulator.start(duration_s=30.0)
-    port = open_serial(emulator.ports[0], 115200)
-    try:
-        result = run_spatial10(port, walk, 115200)
-        time.sleep(0.1)  # the stop frames' wire time and the next burst
-    finally:
-        port.close()
-        emulator.close()
-    assert result.stop_reason == "completed", result.message
-    assert emulator.master.uploaded and emulator.master.done and not emulator.master.error
-    # The master's own IK from the upload matches the PC's plan (COM knots every 10 ms).
-    refs = emulator.master.references(np.arange(walk.joints.t.shape[0]))
-    assert np.degrees(np.abs(refs - walk.joints.q)).max() < 0.05
+    with emulator_process("spatial10", "--baud", "115200", "--duration", "60") as ports:
+        port = open_serial(ports[0], 115200)
+        try:
+            result = run_spatial10(port, walk, 115200)
+        finally:
+            port.close()
+    assert result.stop_reason == "completed", result.message  # the master reported done
     # The slaves' LQ servos track within 3 deg (ADC steps of 0.29 deg, 3 ms old status).
     assert result.q.shape[0] > 0.8 * walk.joints.t[-1] / 0.01
     assert max_error_deg(result.q_ref, result.q).max() < 3.0
     assert result.counters["frames_bad_crc"] == 0
-    assert emulator.master.braked  # STOP reached the master

@@ -8,6 +8,7 @@ sent, byte for byte: a parser that skipped its CRC comparison fails these tests.
 from __future__ import annotations
 
 import random
+import struct
 
 import pytest
 from hypothesis import given, settings
@@ -225,17 +226,21 @@ def test_truncated_frames_and_foreign_frames_give_few_false_frames() -> None:
 
 
 @settings(max_examples=200, deadline=None)
-@given(st.binary(max_size=600), st.lists(st.binary(max_size=200), min_size=2, max_size=4))
+@given(st.binary(max_size=600), st.lists(st.binary(max_size=192), min_size=2, max_size=4))
 def test_message_parser_is_robust(garbage: bytes, payloads: list[bytes]) -> None:
-    frames = [MessageFrame(0x03, i, p) for i, p in enumerate(payloads)]
+    # COM frames of legal lengths (3 + 4 x count bytes), whatever the knots' bytes.
+    frames = [
+        MessageFrame(0x03, i, struct.pack("<HB", 0, len(p) // 4) + p[: len(p) // 4 * 4])
+        for i, p in enumerate(payloads)
+    ]
     parser = MessageParser()
     # An idle line after the frames (a longest frame's worth of zeros) lets a false sync in
-    # the garbage that passed the header check (1 in 256) run into its CRC-16 and fail.
+    # the garbage that passed the header check run into its CRC-16 and fail.
     idle = bytes(MAX_PAYLOAD + 7)
     out = parser.feed(garbage) + parser.feed(b"".join(f.encode() for f in frames) + idle)
-    for frame in out:
+    for frame in out:  # each one checks by the reference CRC-16
         raw = frame.encode()
-        assert crc16(raw[:-2]) == int.from_bytes(raw[-2:], "little")
+        assert _reference_crc(raw[:-2], 16, 0x1021, 0xFFFF) == int.from_bytes(raw[-2:], "little")
     assert out[-(len(frames) - 1) :] == frames[1:]
     assert parser.counters.frames == len(out)
 

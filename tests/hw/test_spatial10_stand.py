@@ -2,11 +2,9 @@
 
 from __future__ import annotations
 
-import time
-
 import numpy as np
 import pytest
-from hw_support import max_error_deg
+from hw_support import emulator_process, max_error_deg
 
 from biped.actuation.motor import load_gear_motor
 from biped.actuation.sensors import Potentiometer
@@ -110,20 +108,15 @@ def test_the_pc_program_walks_the_boards_over_the_mujoco_stand() -> None:
         steps=2, step_period_s=1.0, double_support_s=0.4, hold_s=0.5, n_preview=600
     )
     walk = plan_spatial10(robot, gait)
-    # A watchdog of 1 s: a loaded machine may stall this process beyond the default 100 ms.
-    emulator = Spatial10Emulator(
-        baud=115200, plant=make_plant("spatial10", "mujoco", 1e-3), watchdog_s=1.0
-    )
-    emulator.start(duration_s=30.0)
-    port = open_serial(emulator.ports[0], 115200)
-    try:
-        result = run_spatial10(port, walk, 115200)
-        time.sleep(0.1)
-    finally:
-        port.close()
-        emulator.close()
-    assert result.stop_reason == "completed", result.message
-    assert emulator.master.done and not emulator.master.error
+    # The emulator in a process of its own, as `biped emulate` is run (hw_support).
+    args = ("spatial10", "--plant", "mujoco", "--baud", "115200", "--duration", "60")
+    with emulator_process(*args) as ports:
+        port = open_serial(ports[0], 115200)
+        try:
+            result = run_spatial10(port, walk, 115200)
+        finally:
+            port.close()
+    assert result.stop_reason == "completed", result.message  # the master reported done
     assert result.q.shape[0] > 0.8 * walk.joints.t[-1] / 0.01
     error = max_error_deg(result.q_ref, result.q)
     # Measured 3.3-3.5 deg at a knee over the ptys (telemetry: ADC readings a few samples

@@ -9,6 +9,12 @@ USART is free (33 bytes: 34 ms at 9600 bit/s, so every fourth burst there; every
 The robot starts at rest standing straight: pelvis at z_cd over the middle of the feet, the
 feet l3 apart (the pose every walk of :mod:`biped.gait.spatial10_walk` starts from).
 
+A fault never stops the emulator: the master catches the errors of its own program (see
+:mod:`biped.hw.spatial10_firmware`), and an error anywhere else in a burst (the plant, say)
+is a fault of the master too (code ``FAULT_PLANT``): the slaves and the plant are braked at
+0 V, the plant is no longer stepped if it fails again, and the master goes on answering and
+reporting (its FAULT frame, then telemetry with the fault bit).
+
 The slaves' servos are designed for the joints the plant has
 (:mod:`biped.sim.spatial10_servo`): seed 001's design over the joint-level plant (Table
 5.1's motor driving massless legs directly), the geared design over a plant whose motors
@@ -17,6 +23,8 @@ have a gearhead (the MuJoCo stand of :func:`biped.sim.stand_plant.spatial10_mujo
 
 from __future__ import annotations
 
+import contextlib
+
 import numpy as np
 from numpy.typing import NDArray
 
@@ -24,7 +32,7 @@ from biped.actuation.motor import GearMotor
 from biped.actuation.sensors import Potentiometer
 from biped.errors import ValidationError
 from biped.hw.emulator import Emulator, make_plant
-from biped.hw.spatial10_firmware import Spatial10Master
+from biped.hw.spatial10_firmware import FAULT_PLANT, Spatial10Master
 from biped.hw.transport import WireClock
 from biped.robots import spatial10
 from biped.robots.spatial10 import Spatial10Params
@@ -86,6 +94,7 @@ class Spatial10Emulator(Emulator):
         self.tx_wire = WireClock(baud)
         self._arriving: list[tuple[float, bytes]] = []
         self._measurement: Measurement | None = None
+        self.plant_error = ""  # why the plant is no longer stepped ("" while it runs)
 
     def _codes(self) -> NDArray[np.int64]:
         raw = None if self._measurement is None else self._measurement.raw
@@ -101,16 +110,41 @@ class Spatial10Emulator(Emulator):
 
     def _sample(self, now_s: float) -> list[tuple[int, bytes, float]]:
         out: list[tuple[int, bytes, float]] = []
+        try:
+            self._burst(now_s, out)
+        except Exception as error:  # never the emulator's thread: a braked, reporting master
+            self.master.record_fault(FAULT_PLANT, error)
+        report = self.master.fault_report()
+        if report is not None:
+            out.append((0, report, self.tx_wire.send(len(report), now_s)))
+        if not self.tx_wire.busy(now_s):
+            frame = self.master.telemetry()
+            if frame:
+                out.append((0, frame, self.tx_wire.send(len(frame), now_s)))
+        return out
+
+    def _burst(self, now_s: float, out: list[tuple[int, bytes, float]]) -> None:
+        """The frames that have arrived, then ten samples of master, slaves and plant."""
         ready = [data for when, data in self._arriving if when <= now_s]
         self._arriving = [(when, data) for when, data in self._arriving if when > now_s]
         for answer in self.master.handle(b"".join(ready), now_s):
             out.append((0, answer, self.tx_wire.send(len(answer), now_s)))
         refs = self.master.run_samples(self._codes(), SAMPLES_PER_BURST, now_s)
         for i in range(SAMPLES_PER_BURST):
-            row = refs[i] if refs.shape[0] else refs[:0].reshape(-1)
+            row = refs[i] if i < refs.shape[0] else refs[:0].reshape(-1)
             volts = self.master.slave_voltages(row, self._codes())
+            self._step(volts)
+
+    def _step(self, volts: Array) -> None:
+        """Step the plant; if it fails: a fault and a step at 0 V, and if that fails too, no
+        more steps (the ADC codes stay at the last reading)."""
+        if self.plant_error:
+            return
+        try:
             self._measurement = self.plant.step(volts)
-        if not self.tx_wire.busy(now_s):
-            frame = self.master.telemetry()
-            out.append((0, frame, self.tx_wire.send(len(frame), now_s)))
-        return out
+        except Exception as error:
+            self.plant_error = f"{type(error).__name__}: {error}"
+            self.master.record_fault(FAULT_PLANT, error)
+            with contextlib.suppress(Exception):
+                self._measurement = self.plant.step(np.zeros(len(volts)))
+                self.plant_error = ""  # it runs again, braked (the master sends 0 V now)

@@ -16,10 +16,21 @@ MuJoCo model's).
 Watchdogs (assumed, as on planar6): the master stops the walk and brakes the slaves when
 the PC has sent nothing for 100 ms while walking; a slave brakes (0 V) when no reference
 broadcast came for 10 samples.
+
+The master checks every upload frame before it takes it (:meth:`Spatial10Master.handle_frame`:
+sizes that fit each other, a known controller, swings inside the walk that do not overlap,
+knots inside the arrays, exact payload lengths) and answers a bad one with ACK code 1
+without changing anything; it changes nothing while it walks. An error inside its own
+program (frame handling, a sample burst, the slave bus, telemetry) never escapes: it brakes
+the slaves (0 V), latches a firmware fault (telemetry status bit 5) with a short text
+(:attr:`Spatial10Master.error`) and reports it once in a FAULT frame; the master goes on
+answering and reporting, braked, until a new HEADER starts a new upload.
 """
 
 from __future__ import annotations
 
+import contextlib
+import logging
 import math
 import struct
 from collections.abc import Sequence
@@ -36,11 +47,19 @@ from biped.hw.spatial10_protocol import (
     ARC,
     ARC_SCALE,
     COM,
+    FAULT,
     HEADER,
     KEEPALIVE,
+    MAX_KNOTS_PER_FRAME,
     POSITION_M,
     SLAVES,
     START,
+    STATUS_BRAKED,
+    STATUS_DONE,
+    STATUS_FAULT,
+    STATUS_SLAVE_ERROR,
+    STATUS_UPLOADED,
+    STATUS_WALKING,
     STOP,
     SWING,
     TELEMETRY,
@@ -51,6 +70,7 @@ from biped.hw.spatial10_protocol import (
     WalkHeader,
     decode_slave_refs,
     decode_slave_status,
+    encode_fault,
     encode_slave_refs,
     encode_slave_status,
 )
@@ -59,15 +79,42 @@ from biped.robots.spatial10 import Spatial10Params
 from biped.sim.closed_loop import LQJointController
 from biped.sim.spatial10_servo import spatial10_servo_designs
 
-__all__ = ["Spatial10Master", "Spatial10Slave", "Swing"]
+__all__ = [
+    "ACK_BAD",
+    "ACK_NOT_READY",
+    "ACK_OK",
+    "CONTROLLERS",
+    "FAULT_BURST",
+    "FAULT_BUS",
+    "FAULT_FRAMES",
+    "FAULT_PLANT",
+    "FAULT_TELEMETRY",
+    "Spatial10Master",
+    "Spatial10Slave",
+    "Swing",
+]
 
 Array = NDArray[np.float64]
+LOGGER = logging.getLogger("biped.hw.spatial10")
 
 ACK_OK, ACK_BAD, ACK_NOT_READY = 0, 1, 2
-STATUS_UPLOADED, STATUS_WALKING, STATUS_DONE, STATUS_BRAKED, STATUS_SLAVE_ERROR = 1, 2, 4, 8, 16
+
+CONTROLLERS = (0,)
+"""Joint controllers the slaves know (0: the LQ servo with observer of §5.1)."""
+
+FAULT_FRAMES, FAULT_BURST, FAULT_BUS, FAULT_TELEMETRY, FAULT_PLANT = 1, 2, 3, 4, 5
+_FAULT_WHERE = {
+    FAULT_FRAMES: "frame handling",
+    FAULT_BURST: "sample burst",
+    FAULT_BUS: "slave bus",
+    FAULT_TELEMETRY: "telemetry",
+    FAULT_PLANT: "plant",
+}
+_ERROR_CHARS = 200  # the master keeps this much of a fault's text
 
 _SLAVE_WATCHDOG_SAMPLES = 10
 _BRIDGE_V = 24.0
+_NO_REFS = np.zeros(0)
 
 
 @dataclass(frozen=True)
@@ -137,13 +184,18 @@ class Spatial10Slave:
         decoded = decode_slave_refs(message)
         if decoded is None:
             if message[1:2] == b"\x02":
-                self._refs = None  # brake broadcast
-                self._age = _SLAVE_WATCHDOG_SAMPLES
+                self.brake()  # brake broadcast
             else:
                 self.bad_messages += 1
             return
         self._refs = np.array(decoded[1])[list(self.group.joints)]
         self._age = 0
+
+    def brake(self) -> None:
+        """Drop the references: 0 V from the next sample until a reference broadcast."""
+        self._refs = None
+        self._controllers = None
+        self._age = _SLAVE_WATCHDOG_SAMPLES
 
     def control(self, codes: NDArray[np.int64]) -> Array:
         """Voltages of its joints for this sample (0 V when braked).
@@ -182,6 +234,9 @@ class Spatial10Slave:
 class Spatial10Master:
     """The master board: upload, IK each sample, the slaves, telemetry.
 
+    Its public methods never raise: an error inside them is a firmware fault (see the
+    module notes), which brakes the slaves and is reported.
+
     Args:
         robot: Robot parameters (for the IK).
         potentiometer: The joints' potentiometer (to report angles).
@@ -214,7 +269,9 @@ class Spatial10Master:
         self.swings: dict[int, Swing] = {}
         self._com: Array = np.zeros((0, 2))
         self._arc: Array = np.zeros((0, 2))
-        self._com_seen = self._arc_seen = 0
+        # Which knots have arrived: a walk is uploaded only when every one has.
+        self._com_have = np.zeros(0, dtype=bool)
+        self._arc_have = np.zeros(0, dtype=bool)
         self.walking = False
         self.done = False
         self.braked = False
@@ -225,7 +282,13 @@ class Spatial10Master:
         self._slave_ok = 0
         self._polls = 0
         self.watchdog_trips = 0
+        self.refused = 0
+        self.refusal = ""
+        self.ignored = 0
         self.error: str = ""
+        self.fault_code = 0
+        self.faults = 0
+        self._fault_unreported = False
 
     # -- communication module --------------------------------------------------------------
     def handle(self, data: bytes, now_s: float) -> list[bytes]:
@@ -235,74 +298,205 @@ class Spatial10Master:
             data: Bytes off the line.
             now_s: Time in [s].
         """
+        try:
+            frames = self.parser.feed(data)
+        except Exception as error:  # a fault: brake, start the parser afresh
+            self.record_fault(FAULT_FRAMES, error)
+            self.parser = MessageParser()
+            return []
         answers = []
-        for frame in self.parser.feed(data):
-            self._last_heard_s = now_s
-            code = self._apply(frame)
-            if frame.kind != KEEPALIVE:
-                answers.append(self._frame(ACK, bytes((frame.kind, frame.seq, code))))
+        for frame in frames:
+            answer = self.handle_frame(frame, now_s)
+            if answer is not None:
+                answers.append(answer)
         return answers
+
+    def handle_frame(self, frame: MessageFrame, now_s: float) -> bytes | None:
+        """One frame from the PC: check it, apply it; its acknowledgement (None: no answer).
+
+        A frame that fails a check is answered with ACK code 1 (:data:`ACK_BAD`) and changes
+        nothing (:attr:`refusal` says why); one that cannot be taken now (an upload frame
+        before the HEADER or while walking, START before the whole walk is here or after a
+        fault) with code 2 (:data:`ACK_NOT_READY`). KEEPALIVE is not acknowledged. The
+        master's own frame types (ACK, TELEMETRY, FAULT: a looped-back line) are ignored and
+        do not feed the watchdog.
+
+        Args:
+            frame: The frame (its CRCs checked).
+            now_s: Time in [s].
+        """
+        if frame.kind in (ACK, TELEMETRY, FAULT):
+            self.ignored += 1
+            return None
+        self._last_heard_s = now_s
+        try:
+            code = self._apply(frame)
+        except Exception as error:
+            self.record_fault(FAULT_FRAMES, error)
+            code = ACK_BAD
+        if code == ACK_BAD:
+            self.refused += 1
+        if frame.kind == KEEPALIVE:
+            return None
+        return self._frame(ACK, bytes((frame.kind, frame.seq, code)))
 
     def _frame(self, kind: int, payload: bytes) -> bytes:
         frame = MessageFrame(kind, self._tx_seq, payload).encode()
         self._tx_seq = (self._tx_seq + 1) % 256
         return frame
 
+    def _refuse(self, reason: str) -> int:
+        self.refusal = reason
+        return ACK_BAD
+
     def _apply(self, frame: MessageFrame) -> int:
-        try:
-            if frame.kind == HEADER:
-                self.header = WalkHeader.decode(frame.payload)
-                self._com = np.zeros((self.header.knots, 2))
-                self._arc = np.zeros((self.header.arc_knots, 2))
-                self._com_seen = self._arc_seen = 0
-                self.swings = {}
-                self.walking = self.done = False
-            elif frame.kind in (COM, ARC, SWING) and self.header is None:
-                return ACK_NOT_READY
-            elif frame.kind == SWING:
-                i, foot, start, end, *xy = struct.unpack("<BBII4h", frame.payload)
-                p = [v * POSITION_M for v in xy]
-                self.swings[i] = Swing(foot, start, end, (p[0], p[1]), (p[2], p[3]))
-            elif frame.kind in (COM, ARC):
-                first, count = struct.unpack_from("<HB", frame.payload)
-                fmt = "<hh" if frame.kind == COM else "<Hh"
-                values = np.array(list(struct.iter_unpack(fmt, frame.payload[3:])), float)
-                target = self._com if frame.kind == COM else self._arc
-                if values.shape != (count, 2) or first + count > target.shape[0]:
-                    return ACK_BAD
-                scale = (
-                    (POSITION_M, POSITION_M) if frame.kind == COM else (1 / ARC_SCALE, POSITION_M)
-                )
-                target[first : first + count] = values * np.array(scale)
-                if frame.kind == COM:
-                    self._com_seen = max(self._com_seen, first + count)
-                else:
-                    self._arc_seen = max(self._arc_seen, first + count)
-            elif frame.kind == START:
-                if not self.uploaded:
-                    return ACK_NOT_READY
-                self.walking, self.done, self.braked, self.sample = True, False, False, 0
-            elif frame.kind == STOP:
-                self._brake()
-        except struct.error:
-            return ACK_BAD
+        kind, payload = frame.kind, frame.payload
+        if kind == STOP:
+            self._brake()  # braking is always safe: whatever its payload
+            return ACK_OK
+        if kind == KEEPALIVE:
+            return ACK_OK if len(payload) == 2 else self._refuse("KEEPALIVE of the wrong length")
+        if kind == START:
+            return self._start(payload)
+        if kind not in (HEADER, SWING, COM, ARC):
+            return self._refuse(f"unknown frame type 0x{kind:02X}")
+        if self.walking:
+            return ACK_NOT_READY  # never change the walk under the slaves
+        if kind == HEADER:
+            return self._take_header(payload)
+        if self.header is None:
+            return ACK_NOT_READY
+        if kind == SWING:
+            return self._take_swing(self.header, payload)
+        return self._take_knots(kind, payload)
+
+    def _take_header(self, payload: bytes) -> int:
+        if len(payload) != _HEADER_BYTES:
+            return self._refuse(f"HEADER of {len(payload)} bytes, not {_HEADER_BYTES}")
+        h = WalkHeader.decode(payload)
+        problem = self._header_problem(h)
+        if problem:
+            return self._refuse(f"HEADER: {problem}")
+        self.header = h
+        self._com = np.zeros((h.knots, 2))
+        self._arc = np.zeros((h.arc_knots, 2))
+        self._com_have = np.zeros(h.knots, dtype=bool)
+        self._arc_have = np.zeros(h.arc_knots, dtype=bool)
+        self.swings = {}
+        self.walking = self.done = False
+        # A new upload is a new start: the fault latched by the last one is cleared.
+        self.error, self.fault_code, self._fault_unreported = "", 0, False
+        return ACK_OK
+
+    def _header_problem(self, h: WalkHeader) -> str:
+        """Why a header cannot be a walk this master runs ("" when it can)."""
+        us, own_us = round(h.sample_period_s * 1e6), round(self.sample_s * 1e6)
+        if us <= 0 or us != own_us:
+            return f"sample time {us} us (the master samples every {own_us} us)"
+        if h.knot_samples < 1:
+            return "0 samples per knot"
+        if h.samples < 2:
+            return f"{h.samples} samples (at least 2)"
+        # upload_frames: a knot every knot_samples samples from sample 0, and the last sample.
+        knots = -(-(h.samples - 1) // h.knot_samples) + 1
+        if h.knots != knots:
+            return f"{h.knots} COM knots ({h.samples} samples at {h.knot_samples} need {knots})"
+        if h.arc_knots < 2:
+            return f"{h.arc_knots} arc knots (at least 2)"
+        if h.controller not in CONTROLLERS:
+            return f"unknown controller {h.controller}"
+        if not h.pelvis_height_m > 0.0:
+            return f"pelvis height {h.pelvis_height_m} m (above the ground, > 0)"
+        return ""
+
+    def _take_swing(self, h: WalkHeader, payload: bytes) -> int:
+        if len(payload) != _SWING.size:
+            return self._refuse(f"SWING of {len(payload)} bytes, not {_SWING.size}")
+        i, foot, start, end, *xy = _SWING.unpack(payload)
+        span = (h.arc_knots - 1) * h.knot_samples
+        if i >= h.swings:
+            return self._refuse(f"SWING {i} of {h.swings}")
+        if foot not in (0, 1):
+            return self._refuse(f"SWING {i}: foot {foot} (0 right, 1 left)")
+        if not start < end < h.samples:
+            return self._refuse(f"SWING {i}: samples {start}-{end} outside 0-{h.samples - 1}")
+        if end - start != span:
+            return self._refuse(f"SWING {i}: {end - start} samples, the arc lasts {span}")
+        for j, other in self.swings.items():
+            if j != i and not (other.end < start or end < other.start):
+                return self._refuse(f"SWING {i}: samples {start}-{end} overlap swing {j}")
+        p = [v * POSITION_M for v in xy]
+        self.swings[i] = Swing(foot, start, end, (p[0], p[1]), (p[2], p[3]))
+        return ACK_OK
+
+    def _take_knots(self, kind: int, payload: bytes) -> int:
+        name = "COM" if kind == COM else "ARC"
+        if len(payload) < 3:
+            return self._refuse(f"{name} of {len(payload)} bytes")
+        first, count = struct.unpack_from("<HB", payload)
+        if not 1 <= count <= MAX_KNOTS_PER_FRAME or len(payload) != 3 + 4 * count:
+            return self._refuse(f"{name}: {count} knots in {len(payload)} bytes")
+        target, have = (self._com, self._com_have) if kind == COM else (self._arc, self._arc_have)
+        if first + count > target.shape[0]:
+            return self._refuse(f"{name}: knots {first}-{first + count - 1} of {target.shape[0]}")
+        fmt = "<hh" if kind == COM else "<Hh"
+        values = np.array(list(struct.iter_unpack(fmt, payload[3:])), dtype=float)
+        scale = (POSITION_M, POSITION_M) if kind == COM else (1 / ARC_SCALE, POSITION_M)
+        target[first : first + count] = values * np.array(scale)
+        have[first : first + count] = True
+        return ACK_OK
+
+    def _start(self, payload: bytes) -> int:
+        if payload:
+            return self._refuse("START with a payload")
+        if self.walking:
+            return ACK_OK  # a START resent because its ACK was lost: the walk goes on
+        if self.error or not self.uploaded:
+            return ACK_NOT_READY
+        self.walking, self.done, self.braked, self.sample = True, False, False, 0
         return ACK_OK
 
     @property
     def uploaded(self) -> bool:
-        """Whether the whole walk has been received."""
+        """Whether the whole walk has been received (every knot and every swing)."""
         h = self.header
-        return h is not None and (self._com_seen, self._arc_seen, len(self.swings)) == (
-            h.knots,
-            h.arc_knots,
-            h.swings,
+        return (
+            h is not None
+            and bool(self._com_have.all() and self._arc_have.all())
+            and len(self.swings) == h.swings
         )
 
     def _brake(self) -> None:
         self.walking = False
         self.braked = True
         for slave in self.slaves:
-            slave.hear(bytes((0, 0x02, 0)))
+            with contextlib.suppress(Exception):  # braking must reach every slave it can
+                slave.brake()
+
+    def record_fault(self, code: int, error: BaseException) -> None:
+        """A firmware fault: brake the slaves, keep the first fault's text, report it.
+
+        Args:
+            code: Where it happened (``FAULT_FRAMES`` … ``FAULT_PLANT``).
+            error: The error.
+        """
+        self._brake()
+        self.faults += 1
+        text = f"{_FAULT_WHERE.get(code, 'fault')}: {type(error).__name__}: {error}"
+        if not self.error:
+            self.error, self.fault_code = text[:_ERROR_CHARS], code
+            self._fault_unreported = True
+            LOGGER.error("the master controller braked on a firmware fault: %s", self.error)
+
+    def fault_report(self) -> bytes | None:
+        """The FAULT frame of a fault not reported yet (sent once), else None."""
+        if not self._fault_unreported:
+            return None
+        self._fault_unreported = False
+        try:
+            return self._frame(FAULT, encode_fault(self.fault_code, self.error))
+        except Exception:  # the telemetry's fault bit still tells the PC
+            return None
 
     # -- data processing: the IK of each sample --------------------------------------------
     def references(self, samples: NDArray[np.int64]) -> Array:
@@ -310,6 +504,9 @@ class Spatial10Master:
 
         Args:
             samples: Sample indices.
+
+        Raises:
+            BipedError: No walk has been uploaded.
         """
         h = self.header
         if h is None:
@@ -348,20 +545,22 @@ class Spatial10Master:
             now_s: Time in [s].
 
         Returns:
-            References, shape (count, 10); the caller steps the plant and the slaves with
-            :meth:`slave_voltages` sample by sample.
+            References, shape (count, 10), or (0, 10) when not walking; the caller steps
+            the plant and the slaves with :meth:`slave_voltages` sample by sample.
         """
-        if self.walking and now_s - self._last_heard_s > self.watchdog_s:
-            self.watchdog_trips += 1
-            self._brake()
-        if not self.walking:
-            return np.zeros((0, 10))
-        samples = np.arange(self.sample, self.sample + count)
         try:
+            if self.walking and now_s - self._last_heard_s > self.watchdog_s:
+                self.watchdog_trips += 1
+                self._brake()
+            if not self.walking:
+                return np.zeros((0, 10))
+            samples = np.arange(self.sample, self.sample + count)
             refs = self.references(samples)
-        except BipedError as error:
-            self.error = str(error)
-            self._brake()
+            if refs.shape != (count, 10) or not np.isfinite(refs).all():
+                bad = samples[~np.isfinite(refs).all(axis=1)] if refs.ndim == 2 else samples
+                raise BipedError(f"the IK has no solution at sample {int(bad[0])}")
+        except Exception as error:
+            self.record_fault(FAULT_BURST, error)
             return np.zeros((0, 10))
         return refs
 
@@ -371,8 +570,20 @@ class Spatial10Master:
         Args:
             refs_rad: θ1…θ10 references in [rad] (empty when not walking).
             codes: ADC codes of all ten joints.
+
+        Returns:
+            The slaves' voltages in [V]; 0 V on every joint after a fault.
         """
-        if refs_rad.size:
+        try:
+            return self._slave_voltages(refs_rad, codes)
+        except Exception as error:
+            self.record_fault(FAULT_BUS, error)
+            return np.zeros(10)
+
+    def _slave_voltages(self, refs_rad: Array, codes: NDArray[np.int64]) -> Array:
+        # Only while walking: a burst's later references must not wake the slaves again
+        # after a fault or the watchdog braked them in its middle.
+        if refs_rad.size and self.walking:
             message = encode_slave_refs(self.sample, list(refs_rad))
             for slave in self.slaves:
                 slave.hear(message)
@@ -398,22 +609,41 @@ class Spatial10Master:
                 self.done = True
         return volts
 
+    def status(self) -> int:
+        """The telemetry status bits (``STATUS_*`` of :mod:`biped.hw.spatial10_protocol`)."""
+        return (
+            (STATUS_UPLOADED if self.uploaded else 0)
+            | (STATUS_WALKING if self.walking else 0)
+            | (STATUS_DONE if self.done else 0)
+            | (STATUS_BRAKED if self.braked else 0)
+            | (STATUS_SLAVE_ERROR if self._slave_ok != 0b111 else 0)
+            | (STATUS_FAULT if self.error else 0)
+        )
+
     def telemetry(self) -> bytes:
-        """The telemetry frame of the current sample."""
+        """The telemetry frame of the current sample (angles 0 if they cannot be read)."""
+        try:
+            return self._telemetry()
+        except Exception as error:
+            self.record_fault(FAULT_TELEMETRY, error)
+        try:
+            payload = Telemetry(self.sample, self.status(), 0, (0.0,) * 10).encode()
+            return self._frame(TELEMETRY, payload)
+        except Exception:  # nothing to send this time; the PC's link timeout stops it
+            return b""
+
+    def _telemetry(self) -> bytes:
         angles = np.zeros(10)
         for i, slave in enumerate(self.slaves):
             if i in self._status_codes:
                 angles[list(slave.group.joints)] = self.potentiometer.angle(
                     np.array(self._status_codes[i])
                 )
-        status = (
-            (STATUS_UPLOADED if self.uploaded else 0)
-            | (STATUS_WALKING if self.walking else 0)
-            | (STATUS_DONE if self.done else 0)
-            | (STATUS_BRAKED if self.braked else 0)
-            | (STATUS_SLAVE_ERROR if self._slave_ok != 0b111 else 0)
-        )
         # The angles belong to the last sample run (the counter already points past it).
         last = self.sample if self.done else max(self.sample - 1, 0)
-        payload = Telemetry(last, status, self._slave_ok, tuple(angles)).encode()
+        payload = Telemetry(last, self.status(), self._slave_ok, tuple(angles)).encode()
         return self._frame(TELEMETRY, payload)
+
+
+_HEADER_BYTES = len(WalkHeader(1e-3, 1, 2, 2, 2, 0, 0.1, (0.0, 0.0), (0.0, 0.0)).encode())
+_SWING = struct.Struct("<BBII4h")

@@ -10,9 +10,16 @@ CRC-16``: the CRC-8 of planar6 over the four header bytes, so that a sync byte m
 middle of a frame is rejected at once instead of making the parser wait for the payload
 length it seems to announce; then CRC-16/CCITT (polynomial 0x1021, initial 0xFFFF) over every
 byte before it, little-endian.
-Upload frames are long (up to 206 bytes), so a 16-bit CRC (Hamming distance 4 up to 32 751
+Upload frames are long (up to 202 bytes), so a 16-bit CRC (Hamming distance 4 up to 32 751
 bits) replaces planar6's CRC-8. Every upload frame is acknowledged; the PC resends on a
 missing or negative acknowledgement.
+
+Every type has the payload lengths of :func:`payload_length_ok` (a fixed one, or 3 + 4 × count
+for COM and ARC), so :class:`MessageParser` takes a header only when its type is known, its
+length is one that type can have and its CRC-8 checks; and a header whose payload has not all
+arrived is given up as soon as a complete frame behind it checks (a header-shaped run of bytes
+in garbage would otherwise hold the frames after it back while it waits for the length it
+announces: up to 193 bytes measured, 201 ms at 9600 bit/s, longer than the watchdogs).
 
 - The COM is uploaded at one knot every ``knot_samples`` samples (10 ms at the 1 ms sample
   time) and interpolated linearly by the master: the dsPIC30F6014 has 4 KB of EEPROM, which
@@ -34,6 +41,7 @@ sample in turn (11 bytes, 0.25 ms): 0.81 ms of bus time per 1 ms sample.
 
 from __future__ import annotations
 
+import binascii
 import struct
 from dataclasses import dataclass
 
@@ -44,12 +52,21 @@ __all__ = [
     "ACK",
     "ARC",
     "COM",
+    "FAULT",
+    "FAULT_TEXT_BYTES",
     "GENERAL_CALL",
     "HEADER",
     "KEEPALIVE",
+    "MAX_KNOTS_PER_FRAME",
     "MAX_PAYLOAD",
     "SLAVES",
     "START",
+    "STATUS_BRAKED",
+    "STATUS_DONE",
+    "STATUS_FAULT",
+    "STATUS_SLAVE_ERROR",
+    "STATUS_UPLOADED",
+    "STATUS_WALKING",
     "STOP",
     "SWING",
     "SYNC",
@@ -60,11 +77,14 @@ __all__ = [
     "Telemetry",
     "WalkHeader",
     "crc16",
+    "decode_fault",
     "decode_slave_refs",
     "decode_slave_status",
+    "encode_fault",
     "encode_slave_refs",
     "encode_slave_status",
     "i2c_bus_time_s",
+    "payload_length_ok",
 ]
 
 SYNC = 0xC3
@@ -75,7 +95,26 @@ OVERHEAD = 7
 """Bytes of a frame besides its payload: sync, type, seq, length, header CRC, CRC-16."""
 
 HEADER, SWING, COM, ARC, START, STOP, KEEPALIVE = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x07
-ACK, TELEMETRY = 0x81, 0x82
+ACK, TELEMETRY, FAULT = 0x81, 0x82, 0x83
+
+MAX_KNOTS_PER_FRAME = 48
+"""Most knots a COM or ARC frame carries (3 + 48 × 4 = 195 payload bytes)."""
+FAULT_TEXT_BYTES = 63
+"""Length of a FAULT frame's text [bytes] (ASCII, NUL-padded), after its code byte."""
+
+STATUS_UPLOADED = 0x01
+"""Telemetry status bit 0: the whole walk has been uploaded."""
+STATUS_WALKING = 0x02
+"""Telemetry status bit 1: walking (the master sends references to the slaves)."""
+STATUS_DONE = 0x04
+"""Telemetry status bit 2: the walk's last sample has been reached (the pose is held)."""
+STATUS_BRAKED = 0x08
+"""Telemetry status bit 3: the slaves are braked (0 V): by STOP, the watchdog or a fault."""
+STATUS_SLAVE_ERROR = 0x10
+"""Telemetry status bit 4: a slave did not answer or sent a bad CRC."""
+STATUS_FAULT = 0x20
+"""Telemetry status bit 5: a firmware fault (an error in the master's own program) braked
+the slaves; it stays set until a new HEADER starts a new upload."""
 
 GENERAL_CALL = 0x00
 """I²C general-call address: the reference broadcast."""
@@ -115,30 +154,16 @@ text): at most four motors a board, the PIC18F4431's four PWM generators, in the
 the joints along the legs."""
 
 
-def _crc16_table() -> tuple[int, ...]:
-    table = []
-    for byte in range(256):
-        crc = byte << 8
-        for _ in range(8):
-            crc = ((crc << 1) ^ 0x1021) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
-        table.append(crc)
-    return tuple(table)
-
-
-_CRC16_TABLE = _crc16_table()
-
-
 def crc16(data: bytes | bytearray | memoryview) -> int:
     """CRC-16/CCITT: polynomial 0x1021, initial 0xFFFF, MSB first, no final XOR.
+
+    :func:`binascii.crc_hqx` is this CRC (CRC-16/CCITT-FALSE, check value 0x29B1), in C: the
+    parser runs it over every candidate frame.
 
     Args:
         data: The bytes.
     """
-    crc = 0xFFFF
-    table = _CRC16_TABLE
-    for byte in data:
-        crc = ((crc << 8) & 0xFFFF) ^ table[(crc >> 8) ^ byte]
-    return crc
+    return binascii.crc_hqx(data, 0xFFFF)
 
 
 @dataclass(frozen=True)
@@ -168,13 +193,56 @@ class MessageFrame:
         return body + struct.pack("<H", crc16(body))
 
 
+_FIXED_PAYLOAD = {HEADER: 23, SWING: 18, START: 0, STOP: 0, KEEPALIVE: 2, ACK: 3, TELEMETRY: 26}
+_FIXED_PAYLOAD[FAULT] = 1 + FAULT_TEXT_BYTES
+_KNOT_FRAMES = (COM, ARC)
+# (type << 8 | length) of every legal header: one set look-up per candidate.
+_LEGAL = frozenset(
+    [kind << 8 | n for kind, n in _FIXED_PAYLOAD.items()]
+    + [kind << 8 | (3 + 4 * c) for kind in _KNOT_FRAMES for c in range(MAX_KNOTS_PER_FRAME + 1)]
+)
+
+
+def payload_length_ok(kind: int, length: int) -> bool:
+    """Whether a frame of type ``kind`` can have a payload of ``length`` bytes.
+
+    HEADER 23, SWING 18, START and STOP 0, KEEPALIVE 2, ACK 3, TELEMETRY 26, FAULT 64; COM
+    and ARC 3 + 4 × count with a count of 0-48 (the master refuses a count of 0 itself); no
+    other type exists.
+
+    Args:
+        kind: Message type.
+        length: Payload length in [bytes].
+    """
+    return (kind << 8 | length) in _LEGAL
+
+
 class MessageParser:
-    """Streaming parser of :class:`MessageFrame`; never raises, never accepts a bad CRC."""
+    """Streaming parser of :class:`MessageFrame`; never raises, never accepts a bad CRC.
+
+    A frame is taken when its header (sync, a known type, a length that type can have, a
+    CRC-8 that checks; for COM and ARC a count byte that agrees with the length) and its
+    CRC-16 check. Anything else is skipped one byte at a time to the next sync byte.
+
+    While a header waits for the rest of its payload, the bytes behind it are searched for
+    a complete frame that checks; if one is found the waiting header is given up (counted
+    in ``counters.bytes_skipped``, and in ``counters.bad_crc`` when it stood where a frame
+    was expected) and parsing goes on at that frame. So a frame comes out of the
+    :meth:`feed` that brings its last byte, whatever false header came before it (hold-back
+    0 bytes), unless it lies inside an earlier frame that checks. The price: a long frame
+    whose payload happens to hold a complete, checking frame (a header CRC-8 and a CRC-16
+    both passing by chance, about 1 in 2^24 per sync byte in it, and a legal type and
+    length) is lost to that inner frame when the inner one completes first; the PC resends
+    an upload frame that is not acknowledged.
+    """
 
     def __init__(self) -> None:
         self._buffer = bytearray()
         self.in_sync = False
         self.counters = ParserCounters()
+        # The search behind a header waiting at buffer[0] when the last feed ended: the
+        # next position to look at, and the headers seen behind it that were incomplete.
+        self._hunt: tuple[int, list[int]] | None = None
 
     def feed(self, data: bytes) -> list[MessageFrame]:
         """Add bytes; return the frames they complete, oldest first.
@@ -187,6 +255,7 @@ class MessageParser:
         out: list[MessageFrame] = []
         start = 0
         counters = self.counters
+        hunt, self._hunt = self._hunt, None
         while len(buffer) - start >= OVERHEAD:
             if buffer[start] != SYNC:
                 if self.in_sync:
@@ -197,18 +266,28 @@ class MessageParser:
                 counters.bytes_skipped += stop - start
                 start = stop
                 continue
-            length = buffer[start + 3]
-            if length <= MAX_PAYLOAD and crc8(buffer[start : start + 4]) == buffer[start + 4]:
-                end = start + 5 + length + 2
-                if end > len(buffer):
-                    break  # wait for the rest
-                (crc,) = struct.unpack_from("<H", buffer, end - 2)
-                if crc16(memoryview(buffer)[start : end - 2]) == crc:
-                    kind, seq = buffer[start + 1], buffer[start + 2]
-                    out.append(MessageFrame(kind, seq, bytes(buffer[start + 5 : end - 2])))
-                    counters.frames += 1
-                    self.in_sync = True
-                    start = end
+            if _header_ok(buffer, start):
+                end = start + OVERHEAD + buffer[start + 3]
+                if end <= len(buffer):
+                    if _frame_ok(buffer, start, end):
+                        kind, seq = buffer[start + 1], buffer[start + 2]
+                        out.append(MessageFrame(kind, seq, bytes(buffer[start + 5 : end - 2])))
+                        counters.frames += 1
+                        self.in_sync = True
+                        start = end
+                        continue
+                else:
+                    # Incomplete: is a complete frame that checks already behind it?
+                    scan, pending = (start + 1, list[int]()) if start or hunt is None else hunt
+                    later, scan, pending = _complete_frame_after(buffer, scan, pending)
+                    if later is None:
+                        self._hunt = (scan - start, [p - start for p in pending])
+                        break  # wait for the rest
+                    if self.in_sync:
+                        counters.bad_crc += 1
+                        self.in_sync = False
+                    counters.bytes_skipped += later - start
+                    start = later
                     continue
             if self.in_sync:
                 counters.bad_crc += 1
@@ -217,6 +296,58 @@ class MessageParser:
             start += 1
         del buffer[:start]
         return out
+
+
+def _header_ok(buffer: bytearray, i: int) -> bool:
+    """Whether the 5 bytes at ``i`` (all present) are a legal header; COM/ARC: count too."""
+    if buffer[i + 1] << 8 | buffer[i + 3] not in _LEGAL or crc8(buffer[i : i + 4]) != buffer[i + 4]:
+        return False
+    if buffer[i + 1] in _KNOT_FRAMES and i + 7 < len(buffer):
+        return 3 + 4 * buffer[i + 7] == buffer[i + 3]
+    return True
+
+
+def _frame_ok(buffer: bytearray, i: int, end: int) -> bool:
+    """Whether the complete frame at ``i`` (header checked) passes its CRC-16."""
+    crc = buffer[end - 2] | buffer[end - 1] << 8  # little-endian
+    return crc16(memoryview(buffer)[i : end - 2]) == crc
+
+
+def _complete_frame_after(
+    buffer: bytearray, scan: int, pending: list[int]
+) -> tuple[int | None, int, list[int]]:
+    """The first complete frame that checks, looking at ``pending`` then from ``scan`` on.
+
+    Each position is looked at once, except a header that checks but whose frame has not
+    all arrived: it is kept in the pending list and looked at again in later feeds.
+
+    Returns:
+        The frame's position (or None), where to go on looking, the headers still pending.
+    """
+    n = len(buffer)
+    still: list[int] = []
+    for i in pending:
+        if not _header_ok(buffer, i):  # a COM/ARC count byte that has arrived since
+            continue
+        end = i + OVERHEAD + buffer[i + 3]
+        if end > n:
+            still.append(i)
+        elif _frame_ok(buffer, i, end):
+            return i, scan, still
+    i = scan
+    while True:
+        i = buffer.find(SYNC, i)
+        if i < 0:
+            return None, n, still
+        if i + 5 > n:
+            return None, i, still  # its header is not all here yet
+        if _header_ok(buffer, i):
+            end = i + OVERHEAD + buffer[i + 3]
+            if end > n:
+                still.append(i)
+            elif _frame_ok(buffer, i, end):
+                return i, i + 1, still
+        i += 1
 
 
 _HEADER = struct.Struct("<HBIHHBh4hB")
@@ -297,8 +428,10 @@ class Telemetry:
 
     Attributes:
         sample: Index of the sample the angles belong to.
-        status: Bits: 0 uploaded, 1 walking, 2 walk done, 3 braked by a watchdog, 4 a slave
-            did not answer or sent a bad CRC.
+        status: Bits (``STATUS_*``): 0 uploaded, 1 walking, 2 walk done, 3 braked (0 V: by
+            STOP, by the watchdog or by a fault), 4 a slave did not answer or sent a bad
+            CRC, 5 firmware fault (an error inside the master's program braked the slaves;
+            a FAULT frame says where and why).
         slaves_ok: Bit i set when slave i's last status was valid.
         angles_rad: Measured θ1…θ10 in [rad] (the slaves' ADC readings).
     """
@@ -325,6 +458,29 @@ class Telemetry:
         """
         sample, status, ok, *units = _TELEMETRY.unpack(payload)
         return cls(sample, status, ok, tuple(u * ANGLE_RAD for u in units))
+
+
+def encode_fault(code: int, text: str) -> bytes:
+    """The payload of a FAULT frame: where the master's program failed, and why.
+
+    Args:
+        code: Where (the master's ``FAULT_*`` codes: 1 frame handling, 2 sample burst,
+            3 slave bus, 4 telemetry, 5 the plant behind the emulator).
+        text: A short explanation; cut to :data:`FAULT_TEXT_BYTES` ASCII bytes.
+    """
+    raw = text.encode("ascii", "replace")[:FAULT_TEXT_BYTES]
+    return bytes((code & 0xFF,)) + raw.ljust(FAULT_TEXT_BYTES, b"\0")
+
+
+def decode_fault(payload: bytes) -> tuple[int, str] | None:
+    """Code and text of a FAULT payload; None if it has the wrong length.
+
+    Args:
+        payload: The bytes.
+    """
+    if len(payload) != 1 + FAULT_TEXT_BYTES:
+        return None
+    return payload[0], payload[1:].rstrip(b"\0").decode("ascii", "replace")
 
 
 def encode_slave_refs(sample: int, refs_rad: tuple[float, ...] | list[float]) -> bytes:
