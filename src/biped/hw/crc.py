@@ -1,6 +1,7 @@
 """The two CRCs of the serial frames: CRC-8 (polynomial 0x2F) and CRC-16/CCITT (0x1021).
 
-Both are MSB first, without reflection or final XOR, table-driven here; the C firmware
+Both are MSB first, without reflection or final XOR (CRC-8 table-driven here, CRC-16 by
+:func:`binascii.crc_hqx`); the C firmware
 computes the same bit by bit (``firmware_c/leg_core.c``), and the tests hold the two to each
 other and to published check values ("123456789": CRC-8/0x2F with initial 0xFF gives 0x3E,
 CRC-16/CCITT-FALSE gives 0x29B1).
@@ -12,6 +13,8 @@ CRC-16/CCITT-FALSE gives 0x29B1).
 """
 
 from __future__ import annotations
+
+import binascii
 
 __all__ = ["crc8", "crc16"]
 
@@ -28,7 +31,6 @@ def _table(polynomial: int, width: int) -> tuple[int, ...]:
 
 
 _CRC8_TABLE = _table(0x2F, 8)
-_CRC16_TABLE = _table(0x1021, 16)
 
 
 def crc8(data: bytes | bytearray | memoryview, initial: int = 0xFF) -> int:
@@ -52,8 +54,5 @@ def crc16(data: bytes | bytearray | memoryview, initial: int = 0xFFFF) -> int:
         data: The bytes.
         initial: Register value before the first byte (0xFFFF: CRC-16/CCITT-FALSE).
     """
-    crc = initial
-    table = _CRC16_TABLE
-    for byte in data:
-        crc = ((crc << 8) & 0xFFFF) ^ table[(crc >> 8) ^ byte]
-    return crc
+    # binascii.crc_hqx is this CRC, computed in C: the parsers run it over every candidate.
+    return binascii.crc_hqx(data, initial)

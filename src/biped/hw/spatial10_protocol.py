@@ -41,11 +41,11 @@ sample in turn (11 bytes, 0.25 ms): 0.81 ms of bus time per 1 ms sample.
 
 from __future__ import annotations
 
-import binascii
 import struct
 from dataclasses import dataclass
 
 from biped.errors import ValidationError
+from biped.hw.crc import crc16
 from biped.hw.protocol import ParserCounters, crc8
 
 __all__ = [
@@ -152,18 +152,6 @@ SLAVES: tuple[SlaveGroup, ...] = (
 """Three PIC18F4431 slaves (seed 001 §5.2). The split is assumed (Fig. 5.18 is not in the
 text): at most four motors a board, the PIC18F4431's four PWM generators, in the order of
 the joints along the legs."""
-
-
-def crc16(data: bytes | bytearray | memoryview) -> int:
-    """CRC-16/CCITT: polynomial 0x1021, initial 0xFFFF, MSB first, no final XOR.
-
-    :func:`binascii.crc_hqx` is this CRC (CRC-16/CCITT-FALSE, check value 0x29B1), in C: the
-    parser runs it over every candidate frame.
-
-    Args:
-        data: The bytes.
-    """
-    return binascii.crc_hqx(data, 0xFFFF)
 
 
 @dataclass(frozen=True)
