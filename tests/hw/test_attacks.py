@@ -105,8 +105,9 @@ def test_swapped_duplicated_unknown_or_outdated_boards_are_refused(
     bench = _bench(firmware_kind)
     controller = DutyPID(load_gain_set("pid_II"))
     walk = planar6_walk(2)
-    with pytest.raises(BoardIdentityError, match="ports are in the wrong order"):
+    with pytest.raises(BoardIdentityError, match="ports are in the wrong order") as caught:
         run_planar6(bench.ports[::-1], walk, controller, count_rad(), clock=bench.clock)
+    assert str(caught.value).endswith("--port /dev/virtual0 --port /dev/virtual1")
     assert not any(s.applied or s.driving for s in bench.trace)  # no motor ever moved
     if firmware_kind != "python":
         return  # the boards' identities below are set on the Python boards
@@ -252,3 +253,15 @@ def test_a_looped_back_line_is_refused_and_never_read_as_a_board() -> None:
     with pytest.raises(BoardIdentityError, match="echoes what the PC sends"):
         run_planar6(ports, planar6_walk(2), controller, count_rad(), clock=bench.clock)
     assert not any(s.applied for s in bench.trace)
+
+
+def test_a_second_run_on_boards_braked_after_the_first_one_walks() -> None:
+    # After a run the boards' watchdogs brake them and report WATCHDOG until a command:
+    # that is no trip of the new run, which clears it with its first command.
+    bench = _bench("python", baud=115200)
+    first = _walk(bench, steps=2)
+    bench.clock.sleep(0.5)
+    assert all(b.counters.watchdog_trips == 1 for b in bench.emulator.boards)
+    second = _walk(bench, steps=2)
+    assert first.stop_reason == second.stop_reason == "completed", second.message
+    assert second.ticks == first.ticks

@@ -179,6 +179,7 @@ class BoardLink:
         self.rebooting = False
         self.alive = True
         self.fault = ""
+        self.armed = False  # a frame showed the board driving on this run's commands
         self.watchdog = False
         self.echoed = False
         self.counts = {"dropped": 0, "resets": 0, "no_command": 0, "link_error": 0, "watchdog": 0}
@@ -295,8 +296,12 @@ class BoardLink:
         ):
             if frame.status & bit and self.commanded:
                 self.counts[key] += 1
-        if frame.status & STATUS_WATCHDOG and self.commanded:
-            self.watchdog = True
+        # A WATCHDOG bit counts once this run's commands have driven the board: a board
+        # braked by its watchdog after an earlier run reports it until our first command.
+        if frame.status & STATUS_WATCHDOG:
+            self.watchdog = self.armed
+        elif not booted:
+            self.armed = True
         self.newest = frame
         self.fresh = True
 
@@ -346,7 +351,7 @@ def check_identities(links: list[BoardLink]) -> None:
     Raises:
         BoardIdentityError: One line naming the port and what to change.
     """
-    names = ", ".join(f"{LEG_IDS[link.leg]} ({link.transport.name})" for link in links)
+    names = ", ".join(LEG_IDS[link.leg] for link in links)
     for link in links:
         if link.echoed and link.info is None:
             raise BoardIdentityError(
@@ -384,7 +389,9 @@ def check_identities(links: list[BoardLink]) -> None:
             for link in wrong
             if link.info is not None
         )
+        by_leg = {link.info.leg: link.transport.name for link in links if link.info is not None}
+        order = " ".join(f"--port {by_leg.get(link.leg, '?')}" for link in links)
         raise BoardIdentityError(
             wrong[0].transport.name,
-            f"the ports are in the wrong order: {found}; give them as {names}",
+            f"the ports are in the wrong order: {found}; give them right leg first: {order}",
         )

@@ -347,6 +347,13 @@ def run_planar6(
             for link in links:
                 if link.fault:
                     raise _StopError("board_fault", link.fault + ": stopped", "board_fault")
+                if not link.armed and tick * cfg.period_s > cfg.link_timeout_s:
+                    raise _StopError(
+                        "board_fault",
+                        f"the {link.name} does not take this program's commands (still "
+                        f"braked after {tick * cfg.period_s * 1e3:.0f} ms): stopped",
+                        f"board_fault:{link.name}",
+                    )
                 if link.watchdog:
                     raise _StopError(
                         "board_watchdog",
