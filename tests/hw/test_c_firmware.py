@@ -166,8 +166,8 @@ def _down_bytes(rng: np.random.Generator, counter: int) -> bytes:
         levels = rng.integers(0, 256, 3)
         brake = int(rng.integers(0, 8)) if rng.random() < 0.2 else 0
         lv = (int(levels[0]), int(levels[1]), int(levels[2]))
-        if kind < 0.85:  # a command, mostly fresh (age 1-2), sometimes stale (3) or old
-            age = int(rng.integers(1, 4)) if rng.random() < 0.95 else int(rng.integers(4, 40))
+        if kind < 0.85:  # a command, mostly fresh (age 1-3), sometimes stale (4) or old
+            age = int(rng.integers(1, 5)) if rng.random() < 0.95 else int(rng.integers(5, 40))
             frame = DownFrame((counter - age) % 65536, brake, lv, LEG_RIGHT)
         elif kind < 0.91:
             frame = DownFrame.stop()
@@ -264,7 +264,7 @@ def _scenario(
         stops=counters.stops,
         requests=counters.requests,
     )
-    assert set(counters.delay_periods) <= {1, 2}  # nothing older than two periods applied
+    assert set(counters.delay_periods) <= {1, 2, 3}  # nothing older than 3 periods applied
     return seen
 
 
@@ -283,12 +283,12 @@ def test_random_scenarios_match_byte_for_byte(
 ) -> None:
     seen = _scenario(baud, period_s, watchdog_s, periods=12000, seed=int(baud))
     assert seen["bad_crc"] > 70 and seen["resets"] >= 10 and seen["booting"] > 0
-    assert seen["wraps"] > 5 and seen["stale"] > 20 and seen["stops"] > 40
+    assert seen["wraps"] > 5 and seen["stale"] > 10 and seen["stops"] > 40
     assert seen["requests"] > 30 and seen["info"] > seen["resets"]  # power-ups and requests
     if baud == 4800:
         # Frames longer than a period: every other up frame is skipped, and the commands
-        # queue on the line behind each other until every one arrives too old to apply.
-        assert seen["skipped"] > 5000 and seen["commands"] == 0 and seen["ages"] == 0
+        # queue on the line behind each other until nearly every one arrives too old.
+        assert seen["skipped"] > 5000 and seen["commands"] <= 5 and seen["stale"] > 10
         return
     assert seen["skipped"] == 0
     # The scenario reached every branch: each status bit, the faults, the wrap, resets.
@@ -296,7 +296,7 @@ def test_random_scenarios_match_byte_for_byte(
         STATUS_BOOTED | STATUS_WATCHDOG | STATUS_LINK_ERROR | STATUS_NO_COMMAND
     )
     assert seen["sync_lost"] > 50 and seen["watchdog_trips"] > 5
-    assert seen["commands"] > 1000 and seen["ages"] == 2 and seen["stale"] > 1000
+    assert seen["commands"] > 1000 and seen["ages"] == 3 and seen["stale"] > 700
 
 
 @pytest.mark.parametrize("board_class", [LegFirmware, CLegFirmware])
@@ -340,7 +340,7 @@ def test_status_bits_from_boot_to_watchdog(
     # (a board starts in sync: the first fails its check there and is reported)
     assert status(1.5, other, other) == STATUS_BOOTED | STATUS_LINK_ERROR | STATUS_NO_COMMAND
     assert board.pwm.brake == 0b111
-    assert status(2, command((200, 10, 128), age=3), command((200, 10, 128), age=3)) == (
+    assert status(2, command((200, 10, 128), age=4), command((200, 10, 128), age=4)) == (
         STATUS_BOOTED | STATUS_LINK_ERROR | STATUS_NO_COMMAND
     )
     assert board.pwm.brake == 0b111 and board.counters.stale == 2
@@ -355,8 +355,8 @@ def test_status_bits_from_boot_to_watchdog(
     board.receive(bytes(corrupt), 0.145)
     assert status(15) == STATUS_WATCHDOG | STATUS_LINK_ERROR | STATUS_NO_COMMAND
     # After the trip only a fresh command drives again: played-back old ones do not, those
-    # 3-15 frames old are counted stale, older ones fail their CRC (the hidden high bits).
-    old = [DownFrame((number - age) % 65536, 0, (250,) * 3, LEG_RIGHT) for age in range(3, 16)]
+    # 4-15 frames old are counted stale, older ones fail their CRC (the hidden high bits).
+    old = [DownFrame((number - age) % 65536, 0, (250,) * 3, LEG_RIGHT) for age in range(4, 16)]
     ancient = DownFrame((number - 17) % 65536, 0, (250,) * 3, LEG_RIGHT)
     assert status(16, *old, ancient) == STATUS_WATCHDOG | STATUS_LINK_ERROR | STATUS_NO_COMMAND
     assert board.pwm.brake == 0b111
@@ -373,7 +373,7 @@ def test_status_bits_from_boot_to_watchdog(
     assert isinstance(info, InfoFrame) and info.counter == number - 1
     counters = board.counters
     assert counters.watchdog_trips == 1 and counters.bad_crc == 3 and counters.stops == 1
-    assert counters.stale == 2 + 13 and counters.requests == 1
+    assert counters.stale == 2 + 12 and counters.requests == 1
     # Applied: the first command (age 1), then at 18 the newest of two (ages 2 and 1).
     assert counters.delay_periods == {1: 2} and counters.commands == 3
 

@@ -240,6 +240,15 @@ class BoardLink:
             self.info = frame  # start-up (checked by check_identities)
             self.counter = frame.counter
             return
+        same = frame.leg == self.leg and frame.protocol == PROTOCOL_VERSION
+        if same and self.counter is not None and not self.rebooting:
+            step = (frame.counter - self.counter) % COUNTER_MODULO
+            if 1 <= step <= SEQ_MODULO and frame.counter != 0:
+                # The answer to a request still on its way at the start: the next numbers.
+                if step > 1:
+                    self.counts["dropped"] += step - 1
+                self.counter = frame.counter
+                return
         silence = now_s - self.last_frame_s
         if frame.leg != self.leg or frame.protocol != PROTOCOL_VERSION:
             self._fault(f"answered as board {frame.leg}, protocol {frame.protocol} in mid-run", log)

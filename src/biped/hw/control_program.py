@@ -14,7 +14,7 @@ Its modules, as the thesis lists them:
 - the desired trajectory: the planned joint trajectory, one sample a tick;
 - the joint controllers (PD/PID on duty, eq. 5.4) and PWM generation (duty → compare value),
   each command answering the newest frame of its board (protocol version 2: a board applies
-  only commands that answer one of its last two frames);
+  only commands that answer one of its last three frames);
 - data saving: one log row a tick (:class:`biped.hw.datalog.RunLog`).
 
 The loop runs at 100 Hz on absolute deadlines ``t0 + k T`` (no drift: a late tick does not

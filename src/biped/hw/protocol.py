@@ -112,8 +112,13 @@ SEQ_MODULO = 16
 """Up frames show their number modulo this (4 bits)."""
 COUNTER_MODULO = 1 << 16
 """The boards' period counters wrap at this (16 bits: 655 s at 100 Hz)."""
-MAX_COMMAND_AGE = 2
-"""Oldest command a board applies [periods]: it answers one of the board's last two frames."""
+MAX_COMMAND_AGE = 3
+"""Oldest command a board applies [periods]: it answers one of the board's last three frames.
+
+The 9600-baud link itself takes 1.87 periods (up frame, phase guard, computing, down frame);
+a bound of 2 would leave the PC and its serial adapter 1.3 ms, which a loaded PC (or a USB
+adapter's latency timer) overruns: measured over ptys on a busy 2-core machine, in 40 of 109
+periods the newest command came 3 periods old and was dropped. 3 periods leave 11.3 ms."""
 DOWN_REQUEST = 0x8
 """Bit 3 of a down frame's second byte: a request for an info frame (key 0, no command)."""
 

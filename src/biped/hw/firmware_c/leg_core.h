@@ -54,7 +54,7 @@ extern "C" {
 #define LEG_STOP_LEVEL 128u /* 128 / 255 = 50.2 %, sent with the brake in a stop */
 #define LEG_BRAKE_ALL 0x7u
 #define LEG_DOWN_REQUEST 0x8u /* bit 3 of a down frame's byte 1: send an info frame */
-#define LEG_MAX_AGE 2u        /* oldest command applied [periods] */
+#define LEG_MAX_AGE 3u        /* oldest command applied [periods] (protocol.MAX_COMMAND_AGE) */
 #define LEG_PROTOCOL_VERSION 2u
 #define LEG_FIRMWARE_VERSION 2u
 #define LEG_ID_RIGHT 1u
