@@ -134,3 +134,47 @@ def test_bad_weights_and_heights_are_refused_downstream() -> None:
         plan_walk(ROBOT, GAIT.with_options(q_e=0.0))
     with pytest.raises(ValidationError):
         plan_walk(ROBOT, GAIT.with_options(r=-1.0))
+
+
+def test_the_ankles_and_margins_equal_the_whole_walk_evaluation() -> None:
+    # Planning evaluates each swing over its own window (linear in the walk's length); the
+    # oracle is the earlier rule, every swing evaluated from lift-off to the walk's end and
+    # later swings written over it, and one mask per phase for the margin: the same numbers,
+    # to the last bit.
+    from biped.gait import spatial10_walk as module
+    from biped.gait.footsteps import signed_distance_to_polygon
+    from biped.gait.swing import swing_trajectory
+    from biped.gait.zmp import stability_margin
+
+    walk = plan_walk(spatial10.Spatial10Params.load(), Spatial10GaitParams.load(steps=5))
+    plan, reference, gait = walk.footsteps, walk.reference, walk.gait
+    ankles = module._ankles(plan, reference, gait)
+    t = reference.t
+    for foot in ("right", "left"):
+        first = plan.foot.index(foot)
+        expected = np.tile([plan.x_m[first], plan.y_m[first], 0.0], (t.shape[0], 1))
+        for phase in reference.phases:
+            if len(phase.feet) != 1 or not 0 < phase.feet[0] < plan.count - 1:
+                continue
+            lift, land = phase.feet[0] - 1, phase.feet[0] + 1
+            if plan.foot[lift] != foot:
+                continue
+            during = t >= phase.start_s - 1e-9 * reference.dt_s
+            swing = swing_trajectory(
+                t[during],
+                [plan.x_m[lift], plan.y_m[lift], 0.0],
+                [plan.x_m[land], plan.y_m[land], 0.0],
+                phase.start_s,
+                phase.end_s,
+                gait.swing_profile,
+                gait.swing_height_m,
+            )
+            expected[during] = swing.position_m
+        assert np.array_equal(ankles[foot][0], expected)
+    zmp = walk.com.zmp
+    index = reference.phase_index()
+    margin = np.empty(t.shape[0])
+    for number, phase in enumerate(reference.phases):
+        chosen = index == number
+        margin[chosen] = signed_distance_to_polygon(zmp[chosen], plan.support_polygon(phase.feet))
+    assert np.array_equal(stability_margin(plan, reference, zmp), margin)

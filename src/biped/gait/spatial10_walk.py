@@ -272,6 +272,7 @@ def _ankles(
         position = np.tile([plan.x_m[first], plan.y_m[first], 0.0], (n, 1))
         velocity = np.zeros((n, 3))
         out[foot] = (position, velocity)
+    swings: dict[str, list[tuple[int, int, Array, Array, float, float]]] = {"right": [], "left": []}
     for phase in reference.phases:
         if len(phase.feet) != 1:
             continue
@@ -279,22 +280,26 @@ def _ankles(
         if support - 1 < 0 or support + 1 >= plan.count:
             continue
         lift, land = support - 1, support + 1  # the swinging footprint's before and after
-        foot = plan.foot[lift]
         start = np.array([plan.x_m[lift], plan.y_m[lift], 0.0])
         end = np.array([plan.x_m[land], plan.y_m[land], 0.0])
+        first = int(np.searchsorted(t, phase.start_s - 1e-9 * reference.dt_s))
+        last = min(int(np.searchsorted(t, phase.end_s, side="right")) + 1, n)
+        swings[plan.foot[lift]].append((first, last, start, end, phase.start_s, phase.end_s))
+    for foot, foot_swings in swings.items():
         position, velocity = out[foot]
-        during = t >= phase.start_s - 1e-9 * reference.dt_s
-        swing = swing_trajectory(
-            t[during],
-            start,
-            end,
-            phase.start_s,
-            phase.end_s,
-            gait.swing_profile,
-            gait.swing_height_m,
-        )
-        position[during] = swing.position_m
-        velocity[during] = swing.velocity_m_s
+        # Each swing over its own window and one sample past touchdown; after it the ankle
+        # rests where that sample puts it (the profile is clamped there) until the foot's
+        # next swing. (Evaluating each swing to the end of the walk, as before, gave the
+        # same numbers in a time quadratic in the number of steps.)
+        for k, (first, last, start, end, lift_s, land_s) in enumerate(foot_swings):
+            rest_end = foot_swings[k + 1][0] if k + 1 < len(foot_swings) else n
+            swing = swing_trajectory(
+                t[first:last], start, end, lift_s, land_s, gait.swing_profile, gait.swing_height_m
+            )
+            position[first:last] = swing.position_m
+            velocity[first:last] = swing.velocity_m_s
+            position[last:rest_end] = swing.position_m[-1]
+            velocity[last:rest_end] = swing.velocity_m_s[-1]
     return out
 
 

@@ -215,9 +215,13 @@ def stability_margin(plan: FootstepPlan, reference: ZmpReference, zmp_m: ArrayLi
         raise ValidationError("zmp", zmp.shape, f"shape {reference.zmp.shape}")
     index = reference.phase_index()
     margin = np.empty(zmp.shape[0])
+    # Each phase's samples, in time order, found once (a mask per phase would cost
+    # samples x phases: quadratic in the walk's length).
+    order = np.argsort(index, kind="stable")
+    bounds = np.concatenate([[0], np.cumsum(np.bincount(index, minlength=len(reference.phases)))])
     for number, phase in enumerate(reference.phases):
-        chosen = index == number
-        if np.any(chosen):
+        chosen = order[bounds[number] : bounds[number + 1]]
+        if chosen.size:
             polygon = plan.support_polygon(phase.feet)
             margin[chosen] = signed_distance_to_polygon(zmp[chosen], polygon)
     return margin
