@@ -76,9 +76,18 @@ def test_discretisation_matches_expm_and_the_integral(table51: GearMotor) -> Non
     dt = 1e-3
     phi, gamma = discretize(a, b, dt)
     np.testing.assert_allclose(phi, scipy.linalg.expm(a * dt), rtol=1e-12, atol=1e-15)
-    # Γ = A⁻¹ (Φ - I) B on the invertible part: check by the trapezoid-free identity
-    # A Γ = (Φ - I) B, valid for any A.
-    np.testing.assert_allclose(a @ gamma, (phi - np.eye(3)) @ b, rtol=1e-9, atol=1e-9)
+    # Every row of Φ and Γ from the exponential of the augmented matrix (Van Loan):
+    # expm([[A, B], [0, 0]] T) = [[Φ, Γ], [0, 1]]. (A Γ = (Φ - I) B alone says nothing about
+    # Γ's angle row, since A's first column is zero.)
+    inputs = np.atleast_2d(b.T).T  # (3, m): voltage, and the load torque where given
+    block = np.zeros((3 + inputs.shape[1],) * 2)
+    block[:3, :3], block[:3, 3:] = a, inputs
+    exp = scipy.linalg.expm(block * dt)
+    np.testing.assert_allclose(phi, exp[:3, :3], rtol=1e-12, atol=1e-15)
+    gamma_2d = np.atleast_2d(gamma.T).T
+    for row in range(3):
+        np.testing.assert_allclose(gamma_2d[row], exp[row, 3:], rtol=1e-9, atol=0.0)
+    assert np.all(gamma_2d[0] != 0.0)  # the angle row is checked, not zero on both sides
 
 
 def test_gearhead_reflects_inertia_friction_and_torque() -> None:

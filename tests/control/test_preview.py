@@ -168,3 +168,37 @@ def test_controller_checks_its_window() -> None:
     with pytest.raises(ValidationError):
         controller.step(np.zeros(3), np.zeros(10))
     assert controller.step(np.zeros(3), np.zeros(11)) == 0.0
+
+
+def test_preview_gains_equal_the_lq_gain_of_the_augmented_system() -> None:
+    # An independent derivation of K1 and K2: the error system (3.28) built here from its
+    # definition, the N previewed increments appended to its state as a shift register,
+    # and python-control's dlqr on that plain LQ problem (cost (3.29), the reference states
+    # unweighted). Its gain on the state is K1, on the i-th previewed increment K2(i).
+    import control
+
+    a_d, b_d, c_d = _zmp_plant()
+    q_e, r, n = 0.1, 1.0, 50
+    servo = design_preview_servo(a_d, b_d, c_d, q_e=q_e, r=r, n_preview=n)
+    b, c = np.ravel(b_d), np.ravel(c_d)
+    dim = a_d.shape[0] + 1
+    a_e = np.block([[np.ones((1, 1)), -(c @ a_d)[None, :]], [np.zeros((dim - 1, 1)), a_d]])
+    g = np.concatenate(([-(c @ b)], b))  # e = r - y: e(k+1) = e(k) + Δr(k+1) - C Δx(k+1)
+    g_r = np.eye(dim)[0]
+    for built, used in zip((a_e, g, g_r), servo.error_system, strict=True):
+        np.testing.assert_array_equal(built, used)
+    a_aug = np.zeros((dim + n, dim + n))
+    a_aug[:dim, :dim] = a_e
+    a_aug[:dim, dim] = g_r  # Δr(k+1) enters now; the window shifts one sample a step
+    a_aug[dim:-1, dim + 1 :] = np.eye(n - 1)
+    b_aug = np.concatenate((g, np.zeros(n)))[:, None]
+    q_aug = np.zeros_like(a_aug)
+    q_aug[0, 0] = q_e
+    gain, _, _ = control.dlqr(a_aug, b_aug, q_aug, np.array([[r]]))
+    gain = -np.asarray(gain).ravel()  # Δu = -K ξ; the servo's gains add (3.46)
+    np.testing.assert_allclose(gain[0], servo.k_e, rtol=1e-9)
+    np.testing.assert_allclose(gain[1:dim], servo.k_x, rtol=1e-9)
+    scale = np.max(np.abs(servo.k_preview))
+    np.testing.assert_allclose(gain[dim:], servo.k_preview, rtol=0, atol=1e-9 * scale)
+    # A 1 % change in any K2(i) is far outside that tolerance.
+    assert 0.01 * np.min(np.abs(servo.k_preview[:10])) > 1e3 * 1e-9 * scale
