@@ -34,6 +34,13 @@ def test_bad_input_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
         ["run", "planar6", "--port", "a", "--port", "b", "--controller", "fuzzy"],
         "--controller",
     )
+    # Checked before any port is opened or any walk planned.
+    two = ["run", "planar6", "--port", "/nope/a", "--port", "/nope/b"]
+    _one_line_error(capsys, [*two, "--limit-deg", "1e9"], "in (0, 90.0] deg")
+    _one_line_error(capsys, [*two, "--steps", "100000"], "--steps = 100000")
+    _one_line_error(capsys, [*two, "--log", "/proc/none/run.csv"], "--log")
+    _one_line_error(capsys, ["run", "planar6", "--port", "/x", "--port", "/x"], "one per board")
+    _one_line_error(capsys, ["run", "spatial10", "--port", "/x", "--steps", "8"], "[2, 7]")
 
 
 def test_mujoco_plant_is_there_or_a_clear_error(capsys: pytest.CaptureFixture[str]) -> None:

@@ -150,6 +150,7 @@ BAD_HEADERS = {
     "another sample time": {"sample_period_s": 2e-3},
     "unknown controller": {"controller": 9},
     "pelvis below the ground": {"pelvis_height_m": -0.1},
+    "more than the 4 KB EEPROM holds": {"samples": 20001, "knots": 2001},
 }
 
 

@@ -5,12 +5,18 @@ from __future__ import annotations
 import contextlib
 import json
 import math
+import os
 import time
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
 
 from biped.errors import RunStoppedError, ValidationError
+
+if TYPE_CHECKING:
+    from biped.gait.spatial10_walk import Spatial10Walk
+    from biped.hw.transport import Transport
 
 __all__ = ["emulate_command", "latency_command", "run_command"]
 
@@ -27,6 +33,62 @@ def _baud(baud: int) -> int:
     if baud <= 0:
         raise ValidationError("--baud", baud, "a line rate > 0 bit/s, e.g. 9600 or 115200")
     return baud
+
+
+# Longest walks `biped run` plans [steps]: planar6's default gait, an hour (3600 steps plan in
+# 5 s and 0.33 GB here); spatial10's master holds at most 7 steps of its gait in its EEPROM.
+_MAX_STEPS = {"planar6": 3600, "spatial10": 7}
+
+
+def _check_steps(steps: int, largest: int) -> None:
+    if not 2 <= steps <= largest:
+        raise ValidationError("--steps", steps, f"an integer in [2, {largest}]")
+
+
+def _check_log(log: Path | None) -> None:
+    """A log path that can be written, checked before anything moves or is planned."""
+    if log is None:
+        return
+    if log.is_dir():
+        raise ValidationError("--log", str(log), "a file path (this is a folder)")
+    folder = log.parent if str(log.parent) else Path(".")
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise ValidationError(
+            "--log", str(log), f"a file in a folder that can be made ({error.strerror})"
+        ) from None
+    if not os.access(folder, os.W_OK):
+        raise ValidationError("--log", str(log), f"a file in a writable folder ({folder} is not)")
+
+
+def _open_all(ports: list[str], baud: int) -> list[Transport]:
+    """Open every port, or none: a failure closes the ones already open."""
+    from biped.hw.transport import open_serial
+
+    opened: list[Transport] = []
+    try:
+        for path in ports:
+            opened.append(open_serial(path, baud))
+    except BaseException:
+        for transport in opened:
+            transport.close()
+        raise
+    return opened
+
+
+def _check_fits_the_master(walk: Spatial10Walk, steps: int) -> None:
+    from biped.hw.spatial10_program import upload_frames
+    from biped.hw.spatial10_protocol import EEPROM_BYTES, WalkHeader, upload_bytes
+
+    needed = upload_bytes(WalkHeader.decode(upload_frames(walk)[0].payload))
+    if needed > EEPROM_BYTES:
+        raise ValidationError(
+            "--steps",
+            steps,
+            f"a walk the master's {EEPROM_BYTES}-byte EEPROM holds ({steps} steps need "
+            f"{needed} bytes)",
+        )
 
 
 def _limit_max_deg(robot: str) -> float:
@@ -137,9 +199,11 @@ def run_command(
             raise ValidationError("--controller", controller, f"one of {list(GAIN_SETS)}")
         if len(port) != 2:
             raise ValidationError("--port", port, "two ports for planar6: right leg, left leg")
-        walk = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=steps))
-        transports = [open_serial(p, baud) for p in port]
+        _check_steps(steps, _MAX_STEPS["planar6"])
+        _check_log(log)
+        transports = _open_all(port, baud)  # before planning: a wrong port fails at once
         try:
+            walk = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=steps))
             result = run_planar6(
                 transports,
                 walk.joints,
@@ -161,12 +225,15 @@ def run_command(
             raise ValidationError("--controller", controller, "lq_servo (on the slaves)")
         if len(port) != 1:
             raise ValidationError("--port", port, "one port for spatial10: the master")
+        _check_steps(steps, _MAX_STEPS["spatial10"])
+        _check_log(log)
         gait = Spatial10GaitParams.load(
             steps=steps, step_period_s=1.0, double_support_s=0.4, hold_s=0.5, n_preview=600
         )
-        walk10 = plan_spatial10(Spatial10Params.load(), gait)
-        transport = open_serial(port[0], baud)
+        transport = open_serial(port[0], baud)  # before planning: a wrong port fails at once
         try:
+            walk10 = plan_spatial10(Spatial10Params.load(), gait)
+            _check_fits_the_master(walk10, steps)
             result = run_spatial10(transport, walk10, baud, config, log)
         finally:
             transport.close()

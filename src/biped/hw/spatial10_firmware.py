@@ -47,6 +47,7 @@ from biped.hw.spatial10_protocol import (
     ARC,
     ARC_SCALE,
     COM,
+    EEPROM_BYTES,
     FAULT,
     HEADER,
     KEEPALIVE,
@@ -73,6 +74,7 @@ from biped.hw.spatial10_protocol import (
     encode_fault,
     encode_slave_refs,
     encode_slave_status,
+    upload_bytes,
 )
 from biped.robots import spatial10
 from biped.robots.spatial10 import Spatial10Params
@@ -407,6 +409,8 @@ class Spatial10Master:
             return f"unknown controller {h.controller}"
         if not h.pelvis_height_m > 0.0:
             return f"pelvis height {h.pelvis_height_m} m (above the ground, > 0)"
+        if upload_bytes(h) > EEPROM_BYTES:
+            return f"an upload of {upload_bytes(h)} bytes (the EEPROM holds {EEPROM_BYTES})"
         return ""
 
     def _take_swing(self, h: WalkHeader, payload: bytes) -> int:

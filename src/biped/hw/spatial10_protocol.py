@@ -52,6 +52,7 @@ __all__ = [
     "ACK",
     "ARC",
     "COM",
+    "EEPROM_BYTES",
     "FAULT",
     "FAULT_TEXT_BYTES",
     "GENERAL_CALL",
@@ -85,6 +86,7 @@ __all__ = [
     "encode_slave_status",
     "i2c_bus_time_s",
     "payload_length_ok",
+    "upload_bytes",
 ]
 
 SYNC = 0xC3
@@ -97,6 +99,8 @@ OVERHEAD = 7
 HEADER, SWING, COM, ARC, START, STOP, KEEPALIVE = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x07
 ACK, TELEMETRY, FAULT = 0x81, 0x82, 0x83
 
+EEPROM_BYTES = 4096
+"""The dsPIC30F6014's data EEPROM, where the master keeps the upload [bytes] (§5.2)."""
 MAX_KNOTS_PER_FRAME = 48
 """Most knots a COM or ARC frame carries (3 + 48 × 4 = 195 payload bytes)."""
 FAULT_TEXT_BYTES = 63
@@ -533,3 +537,13 @@ def i2c_bus_time_s(n_bytes: int, bit_rate: float = I2C_BIT_RATE) -> float:
         bit_rate: Bus clock in [bit/s].
     """
     return n_bytes * 9 / bit_rate
+
+
+def upload_bytes(header: WalkHeader) -> int:
+    """EEPROM the master needs for a walk's upload [bytes]: the header, 4 bytes a COM or arc
+    knot (two int16), 17 bytes a swing (foot, two u32 samples, four int16 positions).
+
+    Args:
+        header: The walk's header.
+    """
+    return _HEADER.size + 4 * (header.knots + header.arc_knots) + 17 * header.swings
