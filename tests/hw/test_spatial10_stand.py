@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import struct
+
 import numpy as np
 import pytest
 from hw_support import emulator_process, max_error_deg
@@ -12,7 +14,8 @@ from biped.gait.spatial10_walk import Spatial10GaitParams
 from biped.gait.spatial10_walk import plan_walk as plan_spatial10
 from biped.hw.emulator import make_plant
 from biped.hw.spatial10_emulator import Spatial10Emulator, standing_pose
-from biped.hw.spatial10_program import run_spatial10
+from biped.hw.spatial10_program import run_spatial10, upload_frames
+from biped.hw.spatial10_protocol import KEEPALIVE, START, STOP, MessageFrame
 from biped.hw.transport import open_serial
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.sim.mjcf import spatial10_mjcf, spatial10_motors
@@ -123,3 +126,53 @@ def test_the_pc_program_walks_the_boards_over_the_mujoco_stand() -> None:
     # old), 2.7 deg on the true angles in process; the thesis' servo stops here at 45 deg.
     assert error.max() < 4.5
     assert np.all(error > 0.1)  # a real plant, not a copy of the reference
+
+
+def test_the_stand_holds_the_idle_robot_and_every_walk_starts_standing() -> None:
+    # Idle, braked legs would sag on the stand and the next walk would start far from its
+    # first pose (a 46 deg error at sample 0 after 20 s idle, seen before).
+    robot = Spatial10Params.load()
+    gait = Spatial10GaitParams.load(
+        steps=2, step_period_s=1.0, double_support_s=0.4, hold_s=0.5, n_preview=600
+    )
+    frames = [f.encode() for f in upload_frames(plan_spatial10(robot, gait))]
+    emulator = Spatial10Emulator(plant=make_plant("spatial10", "mujoco", 1e-3))
+    try:
+        t = 0.0
+
+        def bursts(count: int, *data: bytes) -> None:
+            nonlocal t
+            for k in range(count):
+                t += 0.01
+                # Keep-alives feed the master's watchdog while it walks.
+                emulator._receive(0, b"".join(data) if k == 0 else _keepalive(k), t - 0.005)
+                emulator._sample(t)
+
+        emulator._start(t)
+        standing = _angles(emulator)
+        bursts(30)  # idle for 0.3 s: held still
+        assert np.array_equal(_angles(emulator), standing)
+        bursts(5, *frames)
+        bursts(60, MessageFrame(START, len(frames) % 256).encode())  # 0.6 s of walking
+        assert emulator.master.walking and not np.array_equal(_angles(emulator), standing)
+        bursts(5, MessageFrame(STOP, 1).encode())
+        stopped = _angles(emulator)
+        bursts(200)  # 2 s idle after the stop: held where it stopped
+        assert emulator.master.braked and np.array_equal(_angles(emulator), stopped)
+        bursts(1, MessageFrame(START, 2).encode())  # a new walk: from standing, at rest
+        assert emulator.master.walking
+        # 10 ms into the new walk the joints are next to the standing pose, not where they
+        # stopped (the first ten entries are the angles).
+        moved = np.abs(_angles(emulator) - standing)[:10].max()
+        assert moved < 0.1 * np.abs(stopped - standing)[:10].max()
+    finally:
+        emulator.close()
+
+
+def _keepalive(k: int) -> bytes:
+    return MessageFrame(KEEPALIVE, k % 256, struct.pack("<H", k)).encode()
+
+
+def _angles(emulator: Spatial10Emulator) -> np.ndarray:
+    plant = emulator.plant
+    return np.concatenate([plant.q_rad, plant.dq_rad_s])  # type: ignore[attr-defined]

@@ -62,6 +62,10 @@ def standing_pose(robot: Spatial10Params) -> Array:
 class Spatial10Emulator(Emulator):
     """The master and its three slaves over one plant, one pty.
 
+    The robot is on a stand: while the master is idle (nothing started, or braked) the stand
+    holds the legs still (the plant is not stepped), and each walk starts from the standing
+    pose at rest, as if placed there by hand, however long the emulator has waited.
+
     Args:
         baud: Line rate in [bit/s].
         plant: A voltage-driven plant of the ten joints read through potentiometers; the
@@ -127,13 +131,20 @@ class Spatial10Emulator(Emulator):
         """The frames that have arrived, then ten samples of master, slaves and plant."""
         ready = [data for when, data in self._arriving if when <= now_s]
         self._arriving = [(when, data) for when, data in self._arriving if when > now_s]
+        was_walking = self.master.walking
         for answer in self.master.handle(b"".join(ready), now_s):
             out.append((0, answer, self.tx_wire.send(len(answer), now_s)))
+        if self.master.walking and not was_walking:
+            # Every walk starts as the first: the robot placed on the stand at its standing
+            # pose, at rest (as by hand; braked legs would have sagged while it waited).
+            self._measurement = self.plant.reset(standing_pose(self.robot))
         refs = self.master.run_samples(self._codes(), SAMPLES_PER_BURST, now_s)
+        idle = self.master.braked or not (self.master.walking or self.master.done)
         for i in range(SAMPLES_PER_BURST):
             row = refs[i] if i < refs.shape[0] else refs[:0].reshape(-1)
             volts = self.master.slave_voltages(row, self._codes())
-            self._step(volts)
+            if not idle:
+                self._step(volts)  # idle, the stand holds the braked legs still
 
     def _step(self, volts: Array) -> None:
         """Step the plant; if it fails: a fault and a step at 0 V, and if that fails too, no
