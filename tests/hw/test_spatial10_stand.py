@@ -17,6 +17,7 @@ from biped.hw.spatial10_emulator import Spatial10Emulator, standing_pose
 from biped.hw.spatial10_program import run_spatial10, upload_frames
 from biped.hw.spatial10_protocol import KEEPALIVE, START, STOP, MessageFrame
 from biped.hw.transport import open_serial
+from biped.hw.virtual import VirtualBench
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.sim.mjcf import spatial10_mjcf, spatial10_motors
 from biped.sim.spatial10_servo import (
@@ -104,14 +105,39 @@ def test_the_mujoco_plant_gets_the_geared_servo_and_the_joint_plant_the_thesis_o
         joint.close()
 
 
-@pytest.mark.slow
 def test_the_pc_program_walks_the_boards_over_the_mujoco_stand() -> None:
+    # In virtual time (biped.hw.virtual): the same run on any machine.
     robot = Spatial10Params.load()
     gait = Spatial10GaitParams.load(
         steps=2, step_period_s=1.0, double_support_s=0.4, hold_s=0.5, n_preview=600
     )
     walk = plan_spatial10(robot, gait)
-    # The emulator in a process of its own, as `biped emulate` is run (hw_support).
+    plant = make_plant("spatial10", "mujoco", 1e-3)
+    emulator = Spatial10Emulator(baud=115200, plant=plant, open_ptys=False)
+    bench = VirtualBench(emulator)
+    result = run_spatial10(bench.ports[0], walk, 115200, clock=bench.clock)
+    bench.clock.sleep(0.1)
+    assert result.stop_reason == "completed", result.message
+    assert emulator.master.done and not emulator.master.error and emulator.master.braked
+    assert result.q.shape[0] > 0.8 * walk.joints.t[-1] / 0.01
+    error = max_error_deg(result.q_ref, result.q)
+    # 0.46-3.45 deg per joint on the bench (telemetry: ADC readings a few samples old),
+    # 2.7 deg on the true angles in process; the thesis' servo stops here at 45 deg.
+    assert error.max() < 4.0
+    assert np.all(error > 0.1)  # a real plant, not a copy of the reference
+
+
+@pytest.mark.slow
+def test_the_mujoco_stand_over_a_pty_in_real_time() -> None:
+    # The emulator in a process of its own, as `biped emulate` is run (hw_support). A smoke
+    # test: the MuJoCo stand costs about 9 ms of CPU per 10 ms burst here, so on a slow or
+    # busy machine the master may fall behind real time; the PC then says so
+    # ("incomplete", never "completed"), and that is the outcome accepted besides success.
+    robot = Spatial10Params.load()
+    gait = Spatial10GaitParams.load(
+        steps=2, step_period_s=1.0, double_support_s=0.4, hold_s=0.5, n_preview=600
+    )
+    walk = plan_spatial10(robot, gait)
     args = ("spatial10", "--plant", "mujoco", "--baud", "115200", "--duration", "60")
     with emulator_process(*args) as ports:
         port = open_serial(ports[0], 115200)
@@ -119,13 +145,9 @@ def test_the_pc_program_walks_the_boards_over_the_mujoco_stand() -> None:
             result = run_spatial10(port, walk, 115200)
         finally:
             port.close()
-    assert result.stop_reason == "completed", result.message  # the master reported done
-    assert result.q.shape[0] > 0.8 * walk.joints.t[-1] / 0.01
-    error = max_error_deg(result.q_ref, result.q)
-    # Measured 3.3-3.5 deg at a knee over the ptys (telemetry: ADC readings a few samples
-    # old), 2.7 deg on the true angles in process; the thesis' servo stops here at 45 deg.
-    assert error.max() < 4.5
-    assert np.all(error > 0.1)  # a real plant, not a copy of the reference
+    assert result.stop_reason in ("completed", "incomplete"), result.message
+    assert result.counters["frames_received"] > 100 and result.counters["frames_bad_crc"] == 0
+    assert max_error_deg(result.q_ref, result.q).max() < 45.0
 
 
 def test_the_stand_holds_the_idle_robot_and_every_walk_starts_standing() -> None:

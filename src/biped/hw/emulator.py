@@ -163,6 +163,14 @@ class Emulator:
     def _start(self, now_s: float) -> None:
         """Called once when the loop starts."""
 
+    def discard_pending(self, link: int, now_s: float) -> None:
+        """The PC's driver drops what it has not sent on ``link`` yet (virtual bench only).
+
+        Args:
+            link: Index of the link.
+            now_s: Time of the flush in [s].
+        """
+
     def run(self, duration_s: float | None = None) -> None:
         """Serve the links until :meth:`stop` or ``duration_s`` [s] (None: until stopped).
 
@@ -336,6 +344,15 @@ class Planar6Emulator(Emulator):
         pulses = self._pulses()
         for board, (_, joints, _) in zip(self.boards, PLANAR6_BOARDS, strict=True):
             board.power_up(pulses[joints], now_s)
+
+    def discard_pending(self, link: int, now_s: float) -> None:
+        """The PC's driver drops what it has not sent to board ``link`` yet.
+
+        Args:
+            link: Index of the board.
+            now_s: Time of the flush in [s].
+        """
+        self.boards[link].discard_pending(now_s)
 
     def _fail(self, board: int, error: Exception) -> None:
         """A board's program raised: it brakes and falls silent, the others go on."""

@@ -73,6 +73,7 @@ class Spatial10Emulator(Emulator):
         watchdog_s: The master's watchdog in [s].
         servo: The slaves' servo design (:data:`biped.sim.spatial10_servo.SERVO_DESIGNS`);
             when None, ``"geared"`` if the plant's motors have a gearhead, else ``"thesis"``.
+        open_ptys: Open the pty (False for the virtual-time bench, :mod:`biped.hw.virtual`).
     """
 
     def __init__(
@@ -81,6 +82,7 @@ class Spatial10Emulator(Emulator):
         plant: Plant | None = None,
         watchdog_s: float = 0.1,
         servo: str | None = None,
+        open_ptys: bool = True,
     ) -> None:
         self.plant = plant or make_plant("spatial10", "joint", 1e-3)
         if self.plant.command_kind != "voltage" or len(self.plant.joints) != 10:
@@ -92,7 +94,7 @@ class Spatial10Emulator(Emulator):
         self.master = Spatial10Master(
             self.robot, Potentiometer.load(), self.plant.dt_s, watchdog_s, servo
         )
-        super().__init__(("master controller",), SAMPLES_PER_BURST * self.plant.dt_s)
+        super().__init__(("master controller",), SAMPLES_PER_BURST * self.plant.dt_s, open_ptys)
         self.baud = float(baud)
         self.rx_wire = WireClock(baud)
         self.tx_wire = WireClock(baud)
@@ -111,6 +113,16 @@ class Spatial10Emulator(Emulator):
 
     def _receive(self, link: int, data: bytes, now_s: float) -> None:
         self._arriving.append((self.rx_wire.send(len(data), now_s), data))
+
+    def discard_pending(self, link: int, now_s: float) -> None:
+        """The PC's driver drops the frames not wholly on the wire yet (virtual bench).
+
+        Args:
+            link: Index of the link (0: the master's).
+            now_s: Time of the flush in [s].
+        """
+        self._arriving = [(when, data) for when, data in self._arriving if when <= now_s]
+        self.rx_wire.free_at_s = max(now_s, self._arriving[-1][0]) if self._arriving else now_s
 
     def _sample(self, now_s: float) -> list[tuple[int, bytes, float]]:
         out: list[tuple[int, bytes, float]] = []

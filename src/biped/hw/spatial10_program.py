@@ -40,7 +40,7 @@ import numpy as np
 from biped.errors import ValidationError
 from biped.gait.spatial10_walk import Spatial10Walk
 from biped.gait.swing import swing_trajectory
-from biped.hw.board_link import DeadlineClock
+from biped.hw.board_link import SYSTEM_CLOCK, Clock, DeadlineClock
 from biped.hw.control_program import ProgramConfig, RunResult
 from biped.hw.datalog import RunLog
 from biped.hw.spatial10_protocol import (
@@ -164,7 +164,8 @@ def upload_frames(walk: Spatial10Walk, knot_samples: int = 10) -> list[MessageFr
 
 
 class _Link:
-    def __init__(self, transport: Transport, baud: float) -> None:
+    def __init__(self, transport: Transport, baud: float, clock: Clock) -> None:
+        self.clock = clock
         self.transport = transport
         self.baud = baud
         self.parser = MessageParser()
@@ -174,7 +175,7 @@ class _Link:
         self.fault: str | None = None
         self.last_seq: int | None = None
         self.dropped = 0
-        self.last_heard_s = time.monotonic()
+        self.last_heard_s = clock.monotonic()
         self.fresh = False
         # The acknowledgement after which telemetry and faults count (START's): what the
         # master sent before it took START describes the time before the walk.
@@ -182,7 +183,7 @@ class _Link:
 
     def poll(self) -> None:
         for frame in self.parser.feed(self.transport.read()):
-            now = time.monotonic()
+            now = self.clock.monotonic()
             self.last_heard_s = now
             if self.last_seq is not None:
                 self.dropped += (frame.seq - self.last_seq - 1) % 256
@@ -212,14 +213,14 @@ class _Link:
         for _ in range(_TRIES):
             self.acks.pop(key, None)
             self.transport.write(encoded)
-            deadline = time.monotonic() + wait
-            while time.monotonic() < deadline:
+            deadline = self.clock.monotonic() + wait
+            while self.clock.monotonic() < deadline:
                 self.poll()
                 code = self.acks.get(key)
                 if code == 0:
                     return
                 answered = answered if code is None else code
-                time.sleep(0.001)
+                self.clock.sleep(0.001)
         if answered is None:
             hint = "is the emulator running?"
         else:
@@ -237,6 +238,7 @@ def run_spatial10(
     baud: float,
     config: ProgramConfig | None = None,
     log_path: Path | None = None,
+    clock: Clock = SYSTEM_CLOCK,
 ) -> RunResult:
     """Upload a walk to the master, run it and watch it (see the module notes).
 
@@ -246,6 +248,7 @@ def run_spatial10(
         baud: Line rate in [bit/s] (for the acknowledgement timeouts).
         config: Settings (period 10 ms, limits); defaults when None.
         log_path: CSV log file; None for no file.
+        clock: Time source and sleep (the system's; a virtual one in tests).
 
     Returns:
         The run; ``stop_reason`` is ``completed`` only when the master reported the walk
@@ -257,7 +260,7 @@ def run_spatial10(
     """
     cfg = config or ProgramConfig()
     frames = upload_frames(walk)  # before anything is sent: a walk that cannot go up raises
-    link = _Link(transport, baud)
+    link = _Link(transport, baud, clock)
     joints = list(walk.joints.joints)
     columns = ["tick", "t_s", "unix_s", "tick_ms", "sample"]
     columns += [f"q_ref_{j}" for j in joints] + [f"q_{j}" for j in joints]
@@ -267,7 +270,7 @@ def run_spatial10(
     rows_ref, rows_q, tick_ms, late_ms = [], [], [], []
     # Nothing is a success until the master says the walk is done.
     reason, message = "incomplete", ""
-    clock: DeadlineClock | None = None
+    deadlines: DeadlineClock | None = None
     seq = 0
     timeout_ms = 1e3 * cfg.link_timeout_s
     try:
@@ -283,12 +286,12 @@ def run_spatial10(
         except LinkTimeoutError as lost:
             reason, message = "link_timeout", str(lost)
             raise
-        clock = DeadlineClock(cfg.period_s, time.monotonic())
-        last_sample, last_advance_s = -1, time.monotonic()
+        deadlines = DeadlineClock(cfg.period_s, clock.monotonic(), clock)
+        last_sample, last_advance_s = -1, clock.monotonic()
         while True:
-            due = clock.t0_s + (clock.k + 1) * clock.period_s
-            tick, late = clock.wait()
-            begin = time.monotonic()
+            due = deadlines.t0_s + (deadlines.k + 1) * deadlines.period_s
+            tick, late = deadlines.wait()
+            begin = clock.monotonic()
             behind = begin - due
             if behind > cfg.link_timeout_s:
                 # Paused or starved: no keep-alive went out for that long, so the master's
@@ -356,7 +359,7 @@ def run_spatial10(
                 MessageFrame(KEEPALIVE, seq % 256, struct.pack("<H", tick & 0xFFFF)).encode()
             )
             seq += 1
-            tick_ms.append(1e3 * (time.monotonic() - begin))
+            tick_ms.append(1e3 * (clock.monotonic() - begin))
             late_ms.append(1e3 * late)
             if log.error is not None:
                 reason, message = "log_error", log.error
@@ -406,7 +409,7 @@ def run_spatial10(
             "bytes_skipped": link.parser.counters.bytes_skipped,
             "frames_received": link.parser.counters.frames,
             "upload_frames": seq,
-            "overruns": 0 if clock is None else clock.overruns,
+            "overruns": 0 if deadlines is None else deadlines.overruns,
         },
         events=tuple(log.events),
         log_path=log_path,

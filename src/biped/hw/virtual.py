@@ -30,7 +30,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from biped.errors import ValidationError
-from biped.hw.emulator import Planar6Emulator
+from biped.hw.emulator import Emulator, Planar6Emulator
 from biped.hw.transport import TransportError
 
 __all__ = ["BoardSample", "VirtualBench", "VirtualClock", "VirtualPort"]
@@ -133,7 +133,7 @@ class VirtualPort:
         """Drop the bytes not yet on the wire."""
         if self.closed:
             raise TransportError(self.name, f"port {self.name} is closed")
-        self._bench.emulator.boards[self._link].discard_pending(self._bench.t)
+        self._bench.emulator.discard_pending(self._link, self._bench.t)
 
     def close(self) -> None:
         """Close (idempotent)."""
@@ -141,10 +141,13 @@ class VirtualPort:
 
 
 class VirtualBench:
-    """planar6's two boards and their plant, stepped on a virtual clock.
+    """Emulated boards and their plant, stepped on a virtual clock.
 
     Args:
-        emulator: A :class:`~biped.hw.emulator.Planar6Emulator` made with ``open_ptys=False``.
+        emulator: An emulator made with ``open_ptys=False``: planar6's two leg boards
+            (:class:`~biped.hw.emulator.Planar6Emulator`, whose outputs :attr:`trace`
+            records) or spatial10's master (:class:`~biped.hw.spatial10_emulator.
+            Spatial10Emulator`).
         corrupt_down: Chance that a byte the PC writes has one bit flipped, in [0, 1].
         drop_up: Chance that a board's frame never reaches the PC, in [0, 1].
         seed: Seed of the random faults (runs are repeatable).
@@ -152,7 +155,7 @@ class VirtualBench:
 
     def __init__(
         self,
-        emulator: Planar6Emulator,
+        emulator: Emulator,
         corrupt_down: float = 0.0,
         drop_up: float = 0.0,
         seed: int = 0,
@@ -169,7 +172,7 @@ class VirtualBench:
         self._random = random.Random(seed)
         self.t = 0.0
         self._k = 0
-        self.ports = [VirtualPort(self, i) for i in range(len(emulator.boards))]
+        self.ports = [VirtualPort(self, i) for i in range(len(emulator.names))]
         self.clock = VirtualClock(self)
         self._events: list[tuple[float, int, Callable[[], None]]] = []
         self._order = itertools.count()
@@ -213,7 +216,10 @@ class VirtualBench:
             link: The board.
             t_s: When, in [s].
         """
-        self.at(t_s, lambda: self.emulator.boards[link].reset(self.t))
+        emulator = self.emulator
+        if not isinstance(emulator, Planar6Emulator):
+            raise ValidationError("emulator", type(emulator).__name__, "planar6's leg boards")
+        self.at(t_s, lambda: emulator.boards[link].reset(self.t))
 
     def pause_pc(self, at_s: float, duration_s: float) -> None:
         """The PC program stops for ``duration_s`` the first time it reads the clock after
@@ -262,6 +268,11 @@ class VirtualBench:
 
     def _sample(self) -> None:
         emulator = self.emulator
+        if not isinstance(emulator, Planar6Emulator):
+            for link, frame, when in emulator._sample(self.t):
+                self.ports[link].inbox.append((when, frame))
+            self._k += 1
+            return
         before = [sum(b.counters.delay_periods.values()) for b in emulator.boards]
         for link, frame, when in emulator._sample(self.t):
             if self.drop_up > 0.0 and self._random.random() < self.drop_up:
