@@ -158,7 +158,11 @@ def run_command(
         "--controller",
         help="planar6: a chapter-6 gain set (pid_II); spatial10: lq_servo (on the slaves).",
     ),
-    steps: int = typer.Option(3, "--steps", help="Steps of the walk."),
+    steps: int = typer.Option(
+        3,
+        "--steps",
+        help="Steps of the walk: planar6 2-3600, spatial10 2-7 (the master's 4 KB EEPROM).",
+    ),
     log: Path | None = typer.Option(None, "--log", help="CSV log of every tick."),
     limit_deg: float = typer.Option(
         45.0,
@@ -168,7 +172,11 @@ def run_command(
     ),
     as_json: bool = typer.Option(False, "--json", help="Print the figures as JSON."),
 ) -> None:
-    """Walk the robot through its microcontrollers (real ports or ``biped emulate``)."""
+    """Walk the robot through its microcontrollers (real ports or ``biped emulate``).
+
+    The boards are checked first (which leg on which port, protocol version); exit status 0
+    when the walk completed, 3 when the robot was stopped safely part-way, 2 on bad input.
+    """
     from biped.hw.control_program import ProgramConfig, RunResult
     from biped.hw.transport import open_serial
 
