@@ -438,8 +438,9 @@ def test_the_emulator_survives_a_failing_plant(
         assert emulator.master.error == "plant: FloatingPointError: the plant diverged"
         telemetry = Telemetry.decode(frames[len(kinds) - 1 - kinds[::-1].index(TELEMETRY)].payload)
         assert telemetry.status & STATUS_FAULT and telemetry.status & STATUS_BRAKED
-        # Braked: one step at 0 V right after the failure, and 0 V from then on.
-        assert len(stepped) == 6 * SAMPLES_PER_BURST + 1
+        # Braked: one step at 0 V right after the failure and the rest of that burst at 0 V;
+        # then the master is braked, idle, and the stand holds the legs (no more steps).
+        assert len(stepped) == SAMPLES_PER_BURST + 1
         assert all(not np.any(v) for v in stepped[1:])
         assert not emulator.plant_error  # the plant runs on, braked
     finally:
