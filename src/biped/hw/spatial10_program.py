@@ -41,6 +41,7 @@ from biped.errors import ValidationError
 from biped.gait.spatial10_walk import Spatial10Walk
 from biped.gait.swing import swing_trajectory
 from biped.hw.board_link import SYSTEM_CLOCK, Clock, DeadlineClock
+from biped.hw.control_program import STOP_REASONS as PROGRAM_STOP_REASONS
 from biped.hw.control_program import ProgramConfig, RunResult
 from biped.hw.datalog import RunLog
 from biped.hw.spatial10_protocol import (
@@ -70,20 +71,10 @@ from biped.hw.transport import LinkTimeoutError, Transport, TransportError, wire
 
 __all__ = ["STOP_REASONS", "run_spatial10", "upload_frames"]
 
-STOP_REASONS = (
-    "completed",
-    "board_fault",
-    "board_braked",
-    "board_stalled",
-    "incomplete",
-    "stalled",
-    "log_error",
-    "tracking_error",
-    "link_timeout",
-    "port_lost",
-    "interrupted",
-)
-"""Every stop reason of :func:`run_spatial10` (the module notes say when each is given)."""
+STOP_REASONS = tuple(r for r in PROGRAM_STOP_REASONS if r != "board_watchdog")
+"""Every stop reason of :func:`run_spatial10` (the module notes say when each is given): the
+control programs' one vocabulary, less ``board_watchdog`` (a leg board's report; the
+master's watchdog shows as ``board_braked``)."""
 
 _CHUNK = MAX_KNOTS_PER_FRAME  # knots a frame: 3 + 48 × 4 = 195 payload bytes
 _TRIES = 5
