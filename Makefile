@@ -17,7 +17,7 @@ $(STAMP): pyproject.toml
 	touch $(STAMP)
 
 demo: $(STAMP)
-	MPLBACKEND=Agg $(BIN)/biped walk --out out/walk
+	MPLBACKEND=Agg $(BIN)/biped walk
 
 lint: $(STAMP)
 	$(BIN)/ruff check src tests benchmarks examples

@@ -2,8 +2,9 @@
 
 The library call behind ``biped walk``: the planned joint trajectories of seed 001 are
 tracked by joint servos driving motor models (voltage, current limit, gearhead) inside a
-MuJoCo simulation with foot contacts; the result says whether the robot stayed up and how
-close the measured centre of pressure came to the planned ZMP.
+MuJoCo simulation with foot contacts; the verdict says whether the robot fell, whether it was
+stable (its centre of pressure inside the soles' actual contact polygon) and whether it
+tracked its plan, each from measured figures against their thresholds.
 Run: ``python examples/mujoco_walk.py [OUT_DIR]``.
 """
 
@@ -25,9 +26,14 @@ def main(out: Path) -> None:
         "steps_completed",
         "max_tracking_error_deg",
         "zmp_rms_error_m",
-        "min_stability_margin_m",
+        "min_support_margin_m",
     )
     print(json.dumps({key: summary[key] for key in keys}, indent=1))
+    if outcome.verdict is not None:
+        verdict = outcome.verdict
+        print(f"verdict: {verdict.status} (stable: {verdict.stable}, tracked: {verdict.tracked})")
+        for check in verdict.checks:
+            print(f"  {check.question}: {check.describe()}")
     print(f"report: {len(outcome.report)} files in {out}")
 
 

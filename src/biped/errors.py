@@ -8,6 +8,7 @@ from __future__ import annotations
 
 __all__ = [
     "BipedError",
+    "InfeasiblePlanError",
     "JointLimitError",
     "RunStoppedError",
     "UnreachableError",
@@ -16,7 +17,13 @@ __all__ = [
 
 
 class BipedError(Exception):
-    """Base class of every error raised on purpose by biped."""
+    """Base class of every error raised on purpose by biped.
+
+    Attributes:
+        exit_status: The command line's exit status for it (2: bad input, the default).
+    """
+
+    exit_status: int = 2
 
 
 class RunStoppedError(BipedError):
@@ -25,6 +32,8 @@ class RunStoppedError(BipedError):
     Attributes:
         reason: The stop reason (e.g. ``"board_watchdog"``, ``"link_timeout"``).
     """
+
+    exit_status = 3
 
     def __init__(self, reason: str, message: str) -> None:
         self.reason = reason
@@ -91,6 +100,27 @@ class JointLimitError(BipedError):
         super().__init__(
             f"joint {joint} leaves its range at t = {time_s:.4f} s: "
             f"{_deg(value_rad):.2f} deg not in [{_deg(lower_rad):.2f}, {_deg(upper_rad):.2f}] deg"
+        )
+
+
+class InfeasiblePlanError(BipedError):
+    """A walking plan whose own ZMP leaves its own support: no controller walks it stably.
+
+    Attributes:
+        robot: Robot name.
+        margin_m: The plan's smallest ZMP margin in its support in [m] (negative: outside).
+        time_s: When the plan reaches it in [s].
+    """
+
+    def __init__(self, robot: str, margin_m: float, time_s: float) -> None:
+        self.robot = robot
+        self.margin_m = margin_m
+        self.time_s = time_s
+        super().__init__(
+            f"{robot}'s plan puts its ZMP {-1000.0 * margin_m:.1f} mm outside its own support "
+            f"polygon at t = {time_s:.2f} s, a walk no controller can keep stable; plan a "
+            "slower or shorter step (or, for planar6, --hip zmp), or pass --force to simulate "
+            "it anyway"
         )
 
 

@@ -30,6 +30,9 @@ def test_spatial10_json_has_the_main_keys(
     ):
         assert key in data
     assert data["fell"] is False
+    assert data["verdict"]["status"] == "ok"
+    assert data["verdict"]["stable"] is True and data["verdict"]["tracked"] is True
+    assert data["min_support_margin_m"] > 0.005  # the CoP well inside the soles' contacts
     assert data["steps_completed"] == 4
     assert data["zmp_passes"] == 1  # the default: the plan corrected for the leg masses
     assert data["real_time_factor"] > 1.0
@@ -88,17 +91,33 @@ def test_planar6_free_json_has_the_main_keys(
     assert (tmp_path / "zmp.png").is_file()
 
 
-def test_planar6_free_with_the_thesis_hip_reports_its_fall(
+def test_planar6_free_with_the_thesis_hip_is_refused_before_simulating(
     tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    code = main(
-        ["walk", "--robot", "planar6", "--hip", "thesis", "--no-video", "--out", str(tmp_path)]
-    )
+    # The thesis' x_sd, x_ed put the planned ZMP far outside the planned support.
+    out = tmp_path / "walk"
+    code = main(["walk", "--robot", "planar6", "--hip", "thesis", "--no-video", "--out", str(out)])
     assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
-    assert err[0].startswith("biped: error: planar6 fell at t = 1.9")
+    assert err[0].startswith("biped: error: planar6's plan puts its ZMP ")
+    assert "mm outside its own support polygon" in err[0] and "--force" in err[0]
+    assert not out.exists()  # nothing simulated, nothing written
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_planar6_free_with_the_thesis_hip_forced_reports_its_fall(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "walk"
+    args = ["walk", "--robot", "planar6", "--hip", "thesis", "--force", "--no-video"]
+    code = main([*args, "--out", str(out)])
+    assert code == 4
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1
+    assert err[0].startswith("biped: planar6 fell at t = 1.9")
     assert "after 1 of 10 steps" in err[0]
+    assert (out / "summary.json").is_file()  # a fall is a result: its report is written
 
 
 def test_a_fall_ends_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
@@ -111,15 +130,16 @@ def test_a_fall_ends_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[s
             "6",
             "--preview",
             "0",
+            "--force",
             "--no-video",
             "--out",
             str(tmp_path),
         ]
     )
-    assert code == 2
+    assert code == 4
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
-    assert err[0].startswith("biped: error: spatial10 fell at t = ")
+    assert err[0].startswith("biped: spatial10 fell at t = ")
     assert "most saturated joint" in err[0]
 
 
@@ -133,6 +153,15 @@ def test_a_fall_ends_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[s
         (["--controller", "magic"], "--controller"),
         (["--zmp-passes", "-1"], "--zmp-passes"),
         (["--zmp-passes", "9"], "--zmp-passes"),
+        (["--drive", "thesis"], "--drive"),
+        (["--hip", "zmp"], "--hip"),
+        (["--robot", "planar6", "--preview", "600"], "--preview"),
+        (["--robot", "planar6", "--gait", "brisk"], "--gait"),
+        (["--robot", "planar6", "--zmp-passes", "0"], "--zmp-passes"),
+        (["--robot", "planar6", "--hung", "--step-length", "0.3"], "--step-length"),
+        (["--robot", "planar6", "--hung", "--drive", "geared"], "--drive"),
+        (["--step-length", "-0.1"], "--step-length"),
+        (["--step-period", "nan"], "--step-period"),
     ],
 )
 def test_bad_input_ends_in_one_line(

@@ -18,7 +18,7 @@ def test_table_4_1_walk_of_ten_steps_completes() -> None:
     # Measured: 0.54 deg, 12.4 mm, 64 mm, 20.8 mm, 2.3 mm, 0.09 mm.
     assert s["max_tracking_error_deg"] < 1.0
     assert s["zmp_rms_error_m"] < 0.02
-    assert s["min_stability_margin_m"] > 0.04
+    assert s["min_margin_in_planned_support_m"] > 0.04
     assert s["com_max_error_m"] < 0.03
     assert s["foot_slip_m"] < 0.005
     assert s["sinking_m"] < 0.001
@@ -36,7 +36,8 @@ def test_brisk_walk_of_twenty_steps_completes() -> None:
     # Measured: 0.05 deg, 9.2 mm, 31 mm, 11.3 mm.
     assert s["max_tracking_error_deg"] < 0.5
     assert s["zmp_rms_error_m"] < 0.015
-    assert s["min_stability_margin_m"] > 0.015
+    assert s["min_margin_in_planned_support_m"] > 0.015
+    assert s["min_support_margin_m"] > 0.03  # measured 48 mm: in the actual contact polygon
     assert s["com_max_error_m"] < 0.02
 
 
@@ -62,4 +63,6 @@ def test_correcting_the_plan_for_the_leg_masses_brings_the_measured_zmp_to_it() 
     # 31.2 -> 40.2 mm.
     assert float(corrected["zmp_rms_error_m"]) < 0.3 * float(thesis["zmp_rms_error_m"])
     assert float(corrected["zmp_max_error_m"]) < 0.5 * float(thesis["zmp_max_error_m"])
-    assert float(corrected["min_stability_margin_m"]) > float(thesis["min_stability_margin_m"])
+    assert float(corrected["min_margin_in_planned_support_m"]) > float(
+        thesis["min_margin_in_planned_support_m"]
+    )

@@ -7,7 +7,7 @@ import sys
 import typer
 
 from biped import __version__
-from biped.errors import BipedError, RunStoppedError
+from biped.errors import BipedError
 
 __all__ = ["app", "main"]
 
@@ -84,13 +84,21 @@ def main(argv: list[str] | None = None) -> int:
         message = error.format_message() if hasattr(error, "format_message") else str(error)
         print(f"biped: error: {message}", file=sys.stderr)
         return 2
-    except RunStoppedError as error:
-        # Not bad input: the robot was stopped safely part-way (docs/protocol.md).
-        print(f"biped: {error}", file=sys.stderr)
-        return 3
     except BipedError as error:
-        print(f"biped: error: {error}", file=sys.stderr)
-        return 2
+        # Bad input is an error (2); a safe stop (3) or a walk's verdict (4-6) is a result.
+        if error.exit_status == 2:
+            print(f"biped: error: {error}", file=sys.stderr)
+        else:
+            print(f"biped: {error}", file=sys.stderr)
+        return error.exit_status
+    except OSError as error:
+        # The file system or a device refused (full disk, no permission, a vanished port).
+        where = f"{error.filename}: " if error.filename else ""
+        print(f"biped: error: {where}{error.strerror or error}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print("biped: interrupted", file=sys.stderr)
+        return 130
     return int(result) if isinstance(result, int) else 0
 
 

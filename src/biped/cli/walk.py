@@ -1,7 +1,9 @@
-"""``biped walk``: the main job — plan, simulate in MuJoCo, report.
+"""``biped walk``: the main job — plan, simulate in MuJoCo, report, give a verdict.
 
-The default (spatial10, Table 4.1's walk of 10 steps, computed torque, report in
-``out/walk``) finishes in well under a minute on a 2-core machine.
+The default: spatial10, Table 4.1's walk of 10 steps, computed torque, report in a fresh
+folder under ``out/walk``. Exit status 0 only for a walk that did not fall, was stable and
+tracked its plan; 4 for a fall, 5 for a walk that was not stable, 6 for one that left its
+plan, 2 for bad input (an infeasible plan included, unless ``--force``).
 """
 
 from __future__ import annotations
@@ -20,7 +22,7 @@ from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from biped.jobs.walk import WalkFailedError, WalkOptions, WalkOutcome, run_walk
-from biped.report.files import output_folder
+from biped.report.files import RunFolder, fresh_run_folder
 
 __all__ = ["walk_command"]
 
@@ -48,35 +50,54 @@ def walk_command(
     hung: bool = typer.Option(
         False, "--hung", help="Hang planar6 from its track (Fig. 6.1); free without it."
     ),
-    hip: str = typer.Option(
-        "zmp", "--hip", help="Free planar6: x_sd, x_ed for ZMP margin (zmp) or 0.45/0.45 (thesis)."
+    hip: str | None = typer.Option(
+        None,
+        "--hip",
+        help="Free planar6: x_sd, x_ed for ZMP margin (zmp, default) or 0.45/0.45 (thesis).",
     ),
-    drive: str = typer.Option(
-        "geared",
+    drive: str | None = typer.Option(
+        None,
         "--drive",
-        help="Free planar6: geared (100:1, 24 V / 5 A, assumed) or thesis (seed 000's drive).",
+        help="Free planar6: geared (default; 100:1, 24 V / 5 A, assumed) or thesis (seed "
+        "000's drive).",
     ),
     steps: int | None = typer.Option(
         None, "--steps", help="Number of steps (10; 20 for --gait brisk)."
     ),
-    gait: str = typer.Option(
-        "table_4_1", "--gait", help="spatial10: table_4_1 (10 s steps) or brisk (1 s steps)."
+    gait: str | None = typer.Option(
+        None,
+        "--gait",
+        help="spatial10: table_4_1 (default, 10 s steps) or brisk (1 s steps).",
     ),
-    step_period: float | None = typer.Option(None, "--step-period", help="Step period [s]."),
-    step_length: float | None = typer.Option(None, "--step-length", help="Step length [m]."),
+    step_period: float | None = typer.Option(
+        None, "--step-period", help="Step period [s] (spatial10, free planar6)."
+    ),
+    step_length: float | None = typer.Option(
+        None, "--step-length", help="Step length [m] (spatial10, free planar6)."
+    ),
     double_support: float | None = typer.Option(
-        None, "--double-support", help="Double-support time [s]."
+        None, "--double-support", help="Double-support time [s] (spatial10, free planar6)."
     ),
     preview: int | None = typer.Option(
-        None, "--preview", help="Preview samples N of the COM pattern (1200; 0 = none)."
+        None, "--preview", help="spatial10: preview samples N of the COM pattern (0 = none)."
     ),
-    zmp_passes: int = typer.Option(
-        1,
+    zmp_passes: int | None = typer.Option(
+        None,
         "--zmp-passes",
         help="spatial10: second-stage preview passes correcting the COM for the legs' masses "
-        "(0 = the thesis' plan, massless legs).",
+        "(default 1; 0 = the thesis' plan, massless legs).",
     ),
-    out: Path = typer.Option(Path("out/walk"), "--out", help="Report folder."),
+    force: bool = typer.Option(
+        False, "--force", help="Simulate a plan whose own ZMP leaves its support polygon."
+    ),
+    out: Path | None = typer.Option(
+        None,
+        "--out",
+        help="Report folder, new or empty (default: a fresh folder under out/walk).",
+    ),
+    overwrite: bool = typer.Option(
+        False, "--overwrite", help="Replace a non-empty --out folder whole."
+    ),
     video: bool = typer.Option(True, "--video/--no-video", help="Write the animation."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
@@ -94,8 +115,11 @@ def walk_command(
         hip=hip,
         drive=drive,
         zmp_passes=zmp_passes,
+        force=force,
     )
-    folder = output_folder(out)
+    target = out if out is not None else fresh_run_folder(Path("out/walk"), robot)
+    run = RunFolder(target, overwrite)
+    folder = run.target
     console = Console(stderr=True)
     started = time.perf_counter()
     failure: WalkFailedError | None = None
@@ -112,18 +136,26 @@ def walk_command(
         task = bar.add_task(robot, total=1.0)
         try:
             outcome = run_walk(
-                options, folder, video, lambda f: bar.update(task, completed=min(f, 1.0))
+                options, run.path, video, lambda f: bar.update(task, completed=min(f, 1.0))
             )
         except WalkFailedError as error:
-            failure = error
+            failure = error  # a result: its report is complete
+        except BaseException:
+            kept = run.abandon()
+            if kept is not None:
+                console.print(f"biped: the unfinished report is kept in {kept}")
+            raise
+    run.commit()
     elapsed = time.perf_counter() - started
     if failure is not None:
         if as_json:
             report = {
                 "fell": True,
+                "verdict": {"status": "fell", "fell": True, "stable": False, "tracked": False},
                 "error": str(failure),
                 "fall_time_s": failure.time_s,
                 "steps_completed": failure.steps_completed,
+                "report": str(folder),
             }
             print(json.dumps(report))
         raise failure
@@ -134,8 +166,9 @@ def walk_command(
     summary["report"] = str(folder)
     if as_json:
         print(json.dumps(_clean(summary), indent=2))
-        return
-    _print_summary(summary, outcome, elapsed)
+    else:
+        _print_summary(summary, outcome, elapsed)
+    outcome.raise_unless_ok()
 
 
 def _print_summary(summary: dict[str, object], outcome: WalkOutcome, elapsed: float) -> None:
@@ -147,7 +180,9 @@ def _print_summary(summary: dict[str, object], outcome: WalkOutcome, elapsed: fl
             f"in {r.sim_time_s:.1f} s simulated ({r.real_time_factor:.0f}x real time); "
             f"joints within {r.max_tracking_error_deg:.2f} deg, ZMP RMS "
             f"{1000 * r.zmp_rms_error_m:.1f} mm, COM within "
-            f"{1000 * float(r.com_error_m.max()):.1f} mm, foot slip {1000 * r.slip_m:.1f} mm"
+            f"{1000 * float(r.com_error_m.max()):.1f} mm, foot slip {1000 * r.slip_m:.1f} mm, "
+            f"CoP at least {1000 * r.min_support_margin_m:.1f} mm inside the "
+            "contact polygon"
         )
     elif outcome.planar6 is not None:
         p = outcome.planar6
@@ -156,7 +191,9 @@ def _print_summary(summary: dict[str, object], outcome: WalkOutcome, elapsed: fl
             f"{summary['x_ed_ratio']:.2f}): walked {p.steps_completed} of {p.steps_planned} "
             f"steps, {p.distance_m:.2f} m, in {p.sim_time_s:.1f} s simulated "
             f"({p.real_time_factor:.0f}x real time); joints within "
-            f"{p.max_tracking_error_deg:.2f} deg, ZMP RMS {1000 * p.zmp_rms_error_m:.1f} mm"
+            f"{p.max_tracking_error_deg:.2f} deg, ZMP RMS {1000 * p.zmp_rms_error_m:.1f} mm, "
+            f"CoP at least {1000 * p.min_support_margin_m:.1f} mm inside the "
+            "contact polygon"
         )
     else:
         errors = dict(outcome.hung[0].steady_errors_deg()) if len(outcome.hung) == 1 else {}
@@ -169,3 +206,10 @@ def _print_summary(summary: dict[str, object], outcome: WalkOutcome, elapsed: fl
             + ", ".join(f"{k} {v:.2f}" for k, v in errors.items())
         )
     console.print(f"report in {summary['report']} ({len(outcome.report)} files, {elapsed:.1f} s)")
+    if outcome.verdict is not None:
+        v = outcome.verdict
+        stable = "n/a (hung)" if v.stable is None else ("yes" if v.stable else "NO")
+        console.print(
+            f"verdict: {v.status} (fell: {'yes' if v.fell else 'no'}, stable: {stable}, "
+            f"tracked the plan: {'yes' if v.tracked else 'NO'})"
+        )

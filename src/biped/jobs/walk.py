@@ -22,6 +22,7 @@ A fall, or a walk the joints cannot follow, is written to the report and then ra
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -35,9 +36,11 @@ from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS
 from biped.robots.planar6 import Planar6Params
 from biped.sim import hung_planar6, planar6_free, spatial10_free
 from biped.sim.hung_planar6 import HungResult
+from biped.sim.mjcf_parts import PhysicsParams
 from biped.sim.planar6_free import Planar6FreeResult
 from biped.sim.planar6_zmp import THESIS_RATIOS, choose_hip_ratios
 from biped.sim.spatial10_free import FreeWalkResult
+from biped.sim.walk_verdict import VerdictLimits, WalkVerdict, free_walk_verdict, hung_verdict
 
 __all__ = [
     "GAITS",
@@ -46,8 +49,10 @@ __all__ = [
     "WalkFailedError",
     "WalkOptions",
     "WalkOutcome",
+    "WalkVerdictError",
     "raise_failure",
     "run_walk",
+    "verdict_limits",
 ]
 
 ROBOTS: tuple[str, ...] = ("spatial10", "planar6")
@@ -60,7 +65,7 @@ _LOST_TRACK_DEG = 45.0
 
 
 class WalkFailedError(BipedError):
-    """The robot fell, or could not follow its gait.
+    """The robot fell, or could not follow its gait (exit status 4).
 
     Attributes:
         robot: Robot name.
@@ -71,6 +76,8 @@ class WalkFailedError(BipedError):
         joint: The joint most often saturated.
         saturated_pct: Its share of time at the limit in [%].
     """
+
+    exit_status = 4
 
     def __init__(
         self,
@@ -96,6 +103,48 @@ class WalkFailedError(BipedError):
         )
 
 
+class WalkVerdictError(BipedError):
+    """The robot walked without falling, but was not stable (exit 5) or left its plan (6).
+
+    Attributes:
+        outcome: The finished walk, its report written.
+        verdict: Its verdict.
+    """
+
+    def __init__(self, outcome: WalkOutcome, verdict: WalkVerdict) -> None:
+        self.outcome = outcome
+        self.verdict = verdict
+        self.exit_status = 5 if verdict.status == "unstable" else 6
+        what = "walked but was not stable" if self.exit_status == 5 else "left its plan"
+        failed = "; ".join(c.describe() for c in verdict.failed())
+        super().__init__(f"{outcome.options.robot} {what}: {failed}")
+
+
+# The options that only some experiments take, with the option names the CLI gives them.
+_OPTION_NAMES: dict[str, str] = {
+    "gait": "--gait",
+    "step_period_s": "--step-period",
+    "step_length_m": "--step-length",
+    "double_support_s": "--double-support",
+    "n_preview": "--preview",
+    "zmp_passes": "--zmp-passes",
+    "hip": "--hip",
+    "drive": "--drive",
+}
+_TAKES: dict[str, tuple[str, ...]] = {
+    "spatial10": (
+        "gait",
+        "step_period_s",
+        "step_length_m",
+        "double_support_s",
+        "n_preview",
+        "zmp_passes",
+    ),
+    "planar6 free": ("step_period_s", "step_length_m", "double_support_s", "hip", "drive"),
+    "planar6 hung": (),
+}
+
+
 @dataclass(frozen=True)
 class WalkOptions:
     """What to walk.
@@ -107,47 +156,75 @@ class WalkOptions:
         hung: Hang planar6 from its track (seed 000's experiment); free in the sagittal
             plane without it.
         steps: Number of steps; 10 (Table 4.1's walk), 20 (brisk) or 10 (planar6) when None.
-        gait: spatial10's gait, one of :data:`GAITS`.
-        step_period_s: Override of the spatial10 step period in [s].
-        step_length_m: Override of the spatial10 step length in [m].
-        double_support_s: Override of the spatial10 double-support time in [s].
-        n_preview: Override of the preview length N (0: no preview, a gait that falls).
-        hip: Free planar6's x_sd, x_ed, one of :data:`HIPS`.
-        drive: Free planar6's drive, one of :data:`biped.sim.planar6_free.DRIVES`.
+        gait: spatial10's gait, one of :data:`GAITS` (``"table_4_1"`` when None).
+        step_period_s: Override of the step period in [s] (spatial10, free planar6).
+        step_length_m: Override of the step length in [m] (spatial10, free planar6).
+        double_support_s: Override of the double-support time in [s] (spatial10, free
+            planar6).
+        n_preview: spatial10: override of the preview length N (0: no preview).
+        hip: Free planar6's x_sd, x_ed, one of :data:`HIPS` (``"zmp"`` when None).
+        drive: Free planar6's drive, one of :data:`biped.sim.planar6_free.DRIVES`
+            (``"geared"`` when None).
         zmp_passes: spatial10: second-stage preview passes that correct the COM pattern for
-            the model's leg masses (0: the thesis' plan, legs massless).
+            the model's leg masses (0: the thesis' plan, legs massless; 1 when None).
+        force: Simulate a plan whose own ZMP leaves its support (refused without it).
+
+    An option that the chosen robot and experiment do not take is refused, never ignored.
     """
 
     robot: str = "spatial10"
     controller: str | None = None
     hung: bool = False
     steps: int | None = None
-    gait: str = "table_4_1"
+    gait: str | None = None
     step_period_s: float | None = None
     step_length_m: float | None = None
     double_support_s: float | None = None
     n_preview: int | None = None
-    hip: str = "zmp"
-    drive: str = "geared"
-    zmp_passes: int = 1
+    hip: str | None = None
+    drive: str | None = None
+    zmp_passes: int | None = None
+    force: bool = False
+
+    @property
+    def experiment(self) -> str:
+        """``"spatial10"``, ``"planar6 free"`` or ``"planar6 hung"``."""
+        if self.robot == "planar6":
+            return "planar6 hung" if self.hung else "planar6 free"
+        return self.robot
 
     def __post_init__(self) -> None:
         if self.robot not in ROBOTS:
             raise ValidationError("--robot", self.robot, f"one of {list(ROBOTS)}")
-        if self.gait not in GAITS:
+        if self.robot == "spatial10" and self.hung:
+            raise ValidationError("--hung", True, "used with --robot planar6 only")
+        for name, option in _OPTION_NAMES.items():
+            value = getattr(self, name)
+            if value is not None and name not in _TAKES[self.experiment]:
+                takers = [e for e, names in _TAKES.items() if name in names]
+                raise ValidationError(
+                    option,
+                    value,
+                    f"left out for {self.experiment}: only {' and '.join(takers)} take it",
+                )
+        if self.gait is not None and self.gait not in GAITS:
             raise ValidationError("--gait", self.gait, f"one of {list(GAITS)}")
-        if self.hip not in HIPS:
+        if self.hip is not None and self.hip not in HIPS:
             raise ValidationError("--hip", self.hip, f"one of {list(HIPS)}")
         passes = self.zmp_passes
-        if isinstance(passes, bool) or not isinstance(passes, int) or not 0 <= passes <= 5:
+        if passes is not None and (
+            isinstance(passes, bool) or not isinstance(passes, int) or not 0 <= passes <= 5
+        ):
             raise ValidationError("--zmp-passes", passes, "an integer from 0 to 5")
-        if self.drive not in planar6_free.DRIVES:
+        if self.drive is not None and self.drive not in planar6_free.DRIVES:
             raise ValidationError("--drive", self.drive, f"one of {list(planar6_free.DRIVES)}")
+        for name in ("step_period_s", "step_length_m", "double_support_s"):
+            value = getattr(self, name)
+            if value is not None and not (math.isfinite(value) and value > 0.0):
+                raise ValidationError(_OPTION_NAMES[name], value, "a finite number > 0")
         if self.robot == "planar6":
             valid = (*hung_planar6.CONTROLLERS, "all") if self.hung else (planar6_free.CONTROLLER,)
         else:
-            if self.hung:
-                raise ValidationError("--hung", True, "used with --robot planar6 only")
             valid = spatial10_free.CONTROLLERS
         if self.controller is not None and self.controller not in valid:
             hint = " (the others run with --hung)" if self.robot == "planar6" else ""
@@ -168,6 +245,8 @@ class WalkOutcome:
         hung: The planar6 results (one per controller), if it was hung.
         planar6: The free planar6 result, if that was the walk.
         report: Files written.
+        verdict: Fell, stable, tracked, with the figures behind them (None for a comparison
+            of every hung controller, which has no single verdict).
     """
 
     options: WalkOptions
@@ -176,6 +255,15 @@ class WalkOutcome:
     hung: tuple[HungResult, ...] = ()
     planar6: Planar6FreeResult | None = None
     report: list[Path] = field(default_factory=list)
+    verdict: WalkVerdict | None = None
+
+    def raise_unless_ok(self) -> None:
+        """Raise :class:`WalkVerdictError` unless the walk was stable and tracked its plan.
+
+        (A fall was raised already, as :class:`WalkFailedError`.)
+        """
+        if self.verdict is not None and self.verdict.status != "ok":
+            raise WalkVerdictError(self, self.verdict)
 
 
 def _spatial10_gait(options: WalkOptions) -> Spatial10GaitParams:
@@ -219,6 +307,11 @@ def _hung_summary(results: tuple[HungResult, ...]) -> dict[str, object]:
     }
 
 
+def verdict_limits() -> VerdictLimits:
+    """The verdict's thresholds of the shipped ``physics.toml`` (section ``[verdict]``)."""
+    return VerdictLimits.from_section(PhysicsParams.load().sections["verdict"])
+
+
 def run_walk(
     options: WalkOptions,
     out: Path | None = None,
@@ -234,30 +327,39 @@ def run_walk(
         progress: Called now and then with the fraction simulated, in [0, 1].
 
     Returns:
-        The outcome.
+        The outcome, with its verdict (fell, stable, tracked). A walk that did not fall but
+        was unstable or left its plan is returned; :meth:`WalkOutcome.raise_unless_ok`
+        turns that into an error.
 
     Raises:
         ValidationError: Bad options.
+        InfeasiblePlanError: The plan's own ZMP leaves its support (unless ``force``),
+            before anything is simulated.
         WalkFailedError: The robot fell or lost its gait (after the report is written).
     """
     from biped.report.walk_report import write_free_report, write_hung_report
 
+    limits = verdict_limits()
+    check = None if options.force else 0.0
     if options.robot == "spatial10":
         gait = _spatial10_gait(options)
+        passes = options.zmp_passes if options.zmp_passes is not None else 1
         result = spatial10_free.run_free_walk(
             gait,
             options.controller or spatial10_free.CONTROLLERS[0],
             progress,
-            options.zmp_passes,
+            passes,
+            min_planned_margin_m=check,
         )
-        summary = {**result.summary(), "zmp_passes": options.zmp_passes}
-        files = write_free_report(result, out, video) if out is not None else []
-        outcome = WalkOutcome(options, summary, free=result, report=files)
+        verdict = free_walk_verdict(result, limits)
+        summary = {**result.summary(), "zmp_passes": passes, "verdict": verdict.summary()}
+        files = write_free_report(result, out, video, verdict) if out is not None else []
+        outcome = WalkOutcome(options, summary, free=result, report=files, verdict=verdict)
         if result.fell:
             raise_failure(outcome)
         return outcome
     if not options.hung:
-        return _run_planar6_free(options, out, video, progress)
+        return _run_planar6_free(options, out, video, progress, limits)
     names = (
         hung_planar6.CONTROLLERS
         if options.controller == "all"
@@ -274,12 +376,31 @@ def run_walk(
         results.append(hung_planar6.run_hung(name, steps, part))
     summary = _hung_summary(tuple(results))
     summary["steps_completed"] = steps
-    files = write_hung_report(tuple(results), out, video) if out is not None else []
-    outcome = WalkOutcome(options, summary, hung=tuple(results), report=files)
+    single = len(results) == 1
+    hung_v = hung_verdict(float(results[0].max_steady_error_deg.max()), limits) if single else None
+    if hung_v is not None:
+        summary["verdict"] = hung_v.summary()
+    files = write_hung_report(tuple(results), out, video, hung_v) if out is not None else []
+    outcome = WalkOutcome(options, summary, hung=tuple(results), report=files, verdict=hung_v)
     worst = max(results, key=lambda r: float(r.max_steady_error_deg.max()))
-    if len(results) == 1 and float(worst.max_steady_error_deg.max()) > _LOST_TRACK_DEG:
+    if single and float(worst.max_steady_error_deg.max()) > _LOST_TRACK_DEG:
         raise_failure(outcome)
     return outcome
+
+
+def _planar6_gait(options: WalkOptions) -> Planar6GaitParams:
+    """Table 4.1's planar6 walk with the step options applied."""
+    gait = Planar6GaitParams.load(steps=options.steps if options.steps is not None else 10)
+    changes: dict[str, float] = {}
+    if options.step_length_m is not None:
+        changes["step_length_m"] = options.step_length_m
+    if options.step_period_s is not None:
+        changes["period_s"] = options.step_period_s
+    if options.double_support_s is not None:
+        changes["double_support_ratio"] = options.double_support_s / (
+            options.step_period_s or gait.period_s
+        )
+    return gait.with_options(**changes) if changes else gait
 
 
 def _run_planar6_free(
@@ -287,13 +408,15 @@ def _run_planar6_free(
     out: Path | None,
     video: bool,
     progress: Callable[[float], None] | None,
+    limits: VerdictLimits,
 ) -> WalkOutcome:
     """Free planar6: choose the hip (unless the thesis' is asked for), walk, report."""
     from biped.report.planar6_free_report import write_planar6_free_report
 
-    gait = Planar6GaitParams.load(steps=options.steps if options.steps is not None else 10)
-    extra: dict[str, object] = {"hip": options.hip, "thesis_x_sd_x_ed_ratio": THESIS_RATIOS}
-    if options.hip == "zmp":
+    gait = _planar6_gait(options)
+    hip = options.hip or "zmp"
+    extra: dict[str, object] = {"hip": hip, "thesis_x_sd_x_ed_ratio": THESIS_RATIOS}
+    if hip == "zmp":
         choice = choose_hip_ratios(Planar6Params.load(), gait)
         gait = choice.gait(gait)
         extra |= {
@@ -302,10 +425,17 @@ def _run_planar6_free(
         }
     else:
         gait = gait.with_options(x_sd_ratio=THESIS_RATIOS[0], x_ed_ratio=THESIS_RATIOS[1])
-    result = planar6_free.run_planar6_free(gait, options.drive, progress=progress)
+    result = planar6_free.run_planar6_free(
+        gait,
+        options.drive or "geared",
+        progress=progress,
+        min_planned_margin_m=None if options.force else 0.0,
+    )
+    verdict = free_walk_verdict(result, limits)
+    extra["verdict"] = verdict.summary()
     summary = {**result.summary(), **extra}
-    files = write_planar6_free_report(result, out, video, extra) if out is not None else []
-    outcome = WalkOutcome(options, summary, planar6=result, report=files)
+    files = write_planar6_free_report(result, out, video, extra, verdict) if out is not None else []
+    outcome = WalkOutcome(options, summary, planar6=result, report=files, verdict=verdict)
     if result.fell:
         raise_failure(outcome)
     return outcome

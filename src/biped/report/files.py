@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import tempfile
+import time
 from collections.abc import Callable, Sequence
 from pathlib import Path
 from typing import IO
@@ -17,7 +19,9 @@ from biped.errors import ValidationError
 from biped.gait.trajectory import JointTrajectory
 
 __all__ = [
+    "RunFolder",
     "atomic_write",
+    "fresh_run_folder",
     "output_folder",
     "write_csv",
     "write_gif",
@@ -112,6 +116,108 @@ def output_folder(folder: Path) -> Path:
     if folder.exists() and not folder.is_dir():
         raise ValidationError("--out", str(folder), "a folder (this is a file)")
     return folder
+
+
+def _reason(error: OSError) -> str:
+    return error.strerror or type(error).__name__
+
+
+def fresh_run_folder(parent: Path, name: str) -> Path:
+    """A folder under ``parent`` that does not exist yet: ``name-YYYYmmdd-HHMMSS[-n]``.
+
+    Args:
+        parent: Where runs go (e.g. ``out/walk``).
+        name: What ran (e.g. the robot's name).
+    """
+    stamp = time.strftime("%Y%m%d-%H%M%S")
+    candidate = parent / f"{name}-{stamp}"
+    number = 2
+    while candidate.exists():
+        candidate = parent / f"{name}-{stamp}-{number}"
+        number += 1
+    return candidate
+
+
+class RunFolder:
+    """A run's output folder, written whole or not at all.
+
+    The run writes into a hidden folder beside the target (:attr:`path`);
+    :meth:`commit` renames it into place, :meth:`abandon` removes it (or, when the run got
+    as far as writing files, keeps them as ``<target>.incomplete-<time>`` and says so). The
+    checks run when it is made, before any work: the target must be a folder that is empty,
+    missing, or (with ``overwrite``) replaced whole; its parent must be writable.
+
+    Attributes:
+        target: The folder asked for.
+        path: The folder the run writes into until it is committed.
+        overwrite: Whether an existing, non-empty target is replaced.
+    """
+
+    def __init__(self, target: Path, overwrite: bool = False, option: str = "--out") -> None:
+        """Check the target and make the temporary folder beside it.
+
+        Args:
+            target: The folder asked for.
+            overwrite: Replace an existing, non-empty target whole.
+            option: The option that named it, for error messages.
+
+        Raises:
+            ValidationError: The target is a file, is not empty (without ``overwrite``), or
+                cannot be written.
+        """
+        self.target = target
+        self.overwrite = overwrite
+        self._option = option
+        try:
+            if target.exists() and not target.is_dir():
+                raise ValidationError(option, str(target), "a folder (this is a file)")
+            if target.is_dir() and any(target.iterdir()) and not overwrite:
+                raise ValidationError(
+                    option,
+                    str(target),
+                    "an empty or new folder (this one holds files of an earlier run; pass "
+                    "--overwrite to replace it whole, or name another folder)",
+                )
+            target.parent.mkdir(parents=True, exist_ok=True)
+            self.path = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
+            os.chmod(self.path, 0o777 & ~_umask())
+        except OSError as error:
+            raise ValidationError(
+                option, str(target), f"a folder this user can write ({_reason(error)})"
+            ) from None
+
+    def commit(self) -> Path:
+        """Rename the finished run into place (replacing the old target when asked).
+
+        Returns:
+            The target.
+        """
+        old: Path | None = None
+        if self.target.exists():
+            old = Path(tempfile.mkdtemp(prefix=f".{self.target.name}.old.", dir=self.target.parent))
+            os.replace(self.target, old / self.target.name)
+        os.replace(self.path, self.target)
+        if old is not None:
+            shutil.rmtree(old, ignore_errors=True)
+        return self.target
+
+    def abandon(self) -> Path | None:
+        """Remove an unfinished run; keep what it wrote under a name that says so.
+
+        Returns:
+            Where the partial files are kept, or None when there were none.
+        """
+        try:
+            if not any(self.path.iterdir()):
+                self.path.rmdir()
+                return None
+            kept = self.target.with_name(
+                f"{self.target.name}.incomplete-{time.strftime('%Y%m%d-%H%M%S')}"
+            )
+            os.replace(self.path, kept)
+            return kept
+        except OSError:
+            return self.path if self.path.exists() else None
 
 
 def write_joints_csv(path: Path, joints: JointTrajectory) -> Path:

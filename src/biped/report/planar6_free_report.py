@@ -15,9 +15,10 @@ import numpy as np
 
 from biped.report.figures import figure_axes
 from biped.report.files import atomic_write, write_csv, write_json
-from biped.report.walk_report import save_gif
+from biped.report.walk_report import save_gif, verdict_rows
 from biped.robots.planar6 import JOINTS
 from biped.sim.planar6_free import Planar6FreeResult
+from biped.sim.walk_verdict import WalkVerdict
 
 __all__ = ["write_planar6_free_report"]
 
@@ -29,7 +30,11 @@ def _number(value: object) -> str:
 
 
 def write_planar6_free_report(
-    result: Planar6FreeResult, folder: Path, video: bool = True, extra: dict[str, Any] | None = None
+    result: Planar6FreeResult,
+    folder: Path,
+    video: bool = True,
+    extra: dict[str, Any] | None = None,
+    verdict: WalkVerdict | None = None,
 ) -> list[Path]:
     """Write the report of a free planar6 walk; returns the files written.
 
@@ -38,11 +43,14 @@ def write_planar6_free_report(
         folder: Destination folder (created if missing).
         video: Write ``walk.gif``.
         extra: More JSON-ready figures for the summary (the hip choice).
+        verdict: The walk's verdict, written into the summaries.
     """
     folder.mkdir(parents=True, exist_ok=True)
     summary: dict[str, Any] = {**result.summary(), **(extra or {})}
+    if verdict is not None:
+        summary["verdict"] = verdict.summary()
     files = [write_json(folder / "summary.json", summary)]
-    rows = [
+    rows = (verdict_rows(verdict) if verdict is not None else []) + [
         (key, _number(value))
         for key, value in summary.items()
         if not isinstance(value, dict | list | tuple)
@@ -58,7 +66,7 @@ def write_planar6_free_report(
     files.append(atomic_write(folder / "summary.md", write_text))
     header = ["t_s", *(f"{j}_ref_rad" for j in JOINTS), *(f"{j}_rad" for j in JOINTS)]
     header += ["trunk_x_m", "hip_z_m", "trunk_pitch_rad", "zmp_x_m", "zmp_plan_x_m"]
-    header += ["margin_m", "margin_plan_m"]
+    header += ["margin_m", "margin_plan_m", "support_margin_m"]
     table = np.column_stack(
         [
             result.t,
@@ -69,6 +77,7 @@ def write_planar6_free_report(
             result.zmp_plan_m,
             result.margin_m,
             result.margin_plan_m,
+            result.support_margin_m,
         ]
     )
     files.append(write_csv(folder / "log.csv", header, table))

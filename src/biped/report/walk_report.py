@@ -34,8 +34,9 @@ from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS
 from biped.robots.spatial10 import JOINTS as SPATIAL10_JOINTS
 from biped.sim.hung_planar6 import HungResult, error_table
 from biped.sim.spatial10_free import FreeWalkResult
+from biped.sim.walk_verdict import WalkVerdict
 
-__all__ = ["save_gif", "write_free_report", "write_hung_report"]
+__all__ = ["save_gif", "verdict_rows", "write_free_report", "write_hung_report"]
 
 Array = NDArray[np.float64]
 
@@ -168,23 +169,47 @@ def _markdown_table(rows: list[tuple[str, str]]) -> str:
     return "| quantity | value |\n|---|---|\n" + "".join(f"| {k} | {v} |\n" for k, v in rows)
 
 
-def write_free_report(result: FreeWalkResult, folder: Path, video: bool = True) -> list[Path]:
+def verdict_rows(verdict: WalkVerdict) -> list[tuple[str, str]]:
+    """Rows of a summary table: the verdict, then each figure against its limit.
+
+    Args:
+        verdict: The walk's verdict.
+    """
+    rows = [("verdict", verdict.status)]
+    rows += [
+        (
+            f"{c.question}: {c.name}",
+            f"{c.value:.4g} (limit {'>=' if c.at_least else '<='} "
+            f"{c.limit:.4g}: {'pass' if c.passed else 'FAIL'})",
+        )
+        for c in verdict.checks
+    ]
+    return rows
+
+
+def write_free_report(
+    result: FreeWalkResult, folder: Path, video: bool = True, verdict: WalkVerdict | None = None
+) -> list[Path]:
     """Write the report of a free spatial10 walk; returns the files written.
 
     Args:
         result: The walk.
         folder: Destination folder (created if missing).
         video: Write ``walk.gif``.
+        verdict: The walk's verdict, written into the summaries.
     """
     from biped.sim.mjcf import spatial10_mjcf
 
     summary: dict[str, Any] = result.summary()
+    if verdict is not None:
+        summary["verdict"] = verdict.summary()
     t = result.t
     files = [write_json(folder / "summary.json", summary)]
     header = ["t_s"]
     header += [f"{j}_ref_rad" for j in SPATIAL10_JOINTS] + [f"{j}_rad" for j in SPATIAL10_JOINTS]
     header += ["com_x_m", "com_y_m", "com_z_m", "com_plan_x_m", "com_plan_y_m"]
     header += ["zmp_x_m", "zmp_y_m", "zmp_plan_x_m", "zmp_plan_y_m", "margin_m", "margin_plan_m"]
+    header += ["support_margin_m"]
     table = np.column_stack(
         [
             t,
@@ -196,6 +221,7 @@ def write_free_report(result: FreeWalkResult, folder: Path, video: bool = True) 
             result.zmp_plan_m,
             result.margin_m,
             result.margin_plan_m,
+            result.support_margin_m,
         ]
     )
     files.append(write_csv(folder / "log.csv", header, table))
@@ -215,10 +241,19 @@ def write_free_report(result: FreeWalkResult, folder: Path, video: bool = True) 
     axes[1].set_xlabel("t [s]")
     files.append(_save(figure, folder / "zmp.png"))
     figure, ax = figure_axes(figsize=(8.0, 3.0))
-    ax.plot(t, result.margin_plan_m, "k--", label="planned ZMP")
-    ax.plot(t, result.margin_m, color="tab:blue", linewidth=0.8, label="measured ZMP")
+    ax.plot(t, result.margin_plan_m, "k--", label="planned ZMP in planned support")
+    ax.plot(
+        t, result.margin_m, color="tab:blue", linewidth=0.8, label="measured in planned support"
+    )
+    ax.plot(
+        t,
+        result.support_margin_m,
+        color="tab:red",
+        linewidth=0.8,
+        label="measured in actual contact polygon",
+    )
     ax.set_xlabel("t [s]")
-    ax.set_ylabel("stability margin [m]")
+    ax.set_ylabel("ZMP margin [m]")
     ax.grid(alpha=0.3)
     ax.legend(loc="best", fontsize=8)
     files.append(_save(figure, folder / "margin.png"))
@@ -244,8 +279,12 @@ def write_free_report(result: FreeWalkResult, folder: Path, video: bool = True) 
         ("ZMP RMS error (CoP vs pattern)", f"{1000 * result.zmp_rms_error_m:.2f} mm"),
         ("ZMP max error", f"{1000 * float(summary['zmp_max_error_m']):.2f} mm"),
         (
-            "min stability margin, measured",
-            f"{1000 * float(summary['min_stability_margin_m']):.1f} mm",
+            "min stability margin (CoP in the actual contact polygon)",
+            f"{1000 * float(summary['min_support_margin_m']):.1f} mm",
+        ),
+        (
+            "min margin of the CoP in the planned support",
+            f"{1000 * float(summary['min_margin_in_planned_support_m']):.1f} mm",
         ),
         (
             "min stability margin, planned",
@@ -262,6 +301,8 @@ def write_free_report(result: FreeWalkResult, folder: Path, video: bool = True) 
             f"{result.most_saturated_joint} ({float(result.saturated_pct.max()):.1f} %)",
         ),
     ]
+    if verdict is not None:
+        rows = verdict_rows(verdict) + rows
     text = "# spatial10 walk\n\n" + _markdown_table(rows)
     files.append(_write_text(folder / "summary.md", text))
     if video:
@@ -287,7 +328,10 @@ def _free_qpos(result: FreeWalkResult) -> Array | None:
 
 
 def write_hung_report(
-    results: tuple[HungResult, ...], folder: Path, video: bool = True
+    results: tuple[HungResult, ...],
+    folder: Path,
+    video: bool = True,
+    verdict: WalkVerdict | None = None,
 ) -> list[Path]:
     """Write the report of hung planar6 runs; returns the files written.
 
@@ -295,6 +339,7 @@ def write_hung_report(
         results: One run per controller, on the same gait.
         folder: Destination folder (created if missing).
         video: Write ``walk.gif`` of the best run.
+        verdict: The verdict of a single controller's run, written into the summaries.
     """
     from biped.sim.mjcf import planar6_mjcf
 
@@ -303,7 +348,8 @@ def write_hung_report(
     best = min(results, key=lambda r: float(r.max_steady_error_deg.max()))
     text = (
         "# planar6 hung from its track (seed 000, chapter 6)\n\n"
-        "Maximum steady-state tracking errors [deg], layout of Tables 6.1-6.2; the thesis' "
+        + (_markdown_table(verdict_rows(verdict)) + "\n" if verdict is not None else "")
+        + "Maximum steady-state tracking errors [deg], layout of Tables 6.1-6.2; the thesis' "
         "values in brackets where it reports the gain set.\n\n"
         f"Steady window: {best.steady_window_s[0]:.1f}-{best.steady_window_s[1]:.1f} s.\n\n"
         + table
@@ -325,7 +371,8 @@ def write_hung_report(
     files.append(
         write_json(
             folder / "summary.json",
-            {r.controller: r.steady_errors_deg() for r in results},
+            {r.controller: r.steady_errors_deg() for r in results}
+            | ({"verdict": verdict.summary()} if verdict is not None else {}),
         )
     )
     for r in results:

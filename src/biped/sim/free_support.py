@@ -1,7 +1,8 @@
 """Helpers shared by the free walks (spatial10, planar6): floor contacts and the stance wrench.
 
-- :func:`sole_contacts`: centre of pressure of the floor's normal forces on the soles, the
-  deepest sole penetration, and whether anything but a sole touches the floor;
+- :func:`sole_contacts`: centre of pressure of the floor's normal forces on the soles, its
+  margin inside the actual contact polygon, the deepest sole penetration, and whether
+  anything but a sole touches the floor;
 - :func:`foot_slip_m`: horizontal drift of a foot while the plan has it on the ground;
 - :func:`joint_torques_on_stance`: the joint torques of a planned floating-base motion once
   the floor, through the stance feet, supplies the base's share of the generalised force.
@@ -16,34 +17,103 @@ the joints supply the rest: ``τ = f_joints - J_jointsᵀ F``.
 
 from __future__ import annotations
 
+import math
+from typing import NamedTuple
+
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
+from scipy.spatial import ConvexHull, QhullError
 
-__all__ = ["foot_slip_m", "joint_torques_on_stance", "sole_contacts"]
+from biped.gait.footsteps import signed_distance_to_polygon
+
+__all__ = [
+    "SoleContacts",
+    "foot_slip_m",
+    "joint_torques_on_stance",
+    "sole_contacts",
+    "support_margin_m",
+]
 
 Array = NDArray[np.float64]
 
 
+class SoleContacts(NamedTuple):
+    """The floor's contacts with the soles at one instant.
+
+    Attributes:
+        cop: Centre of pressure (x, y) in [m]; NaN in the air.
+        support_margin_m: Signed distance of the centre of pressure to the boundary of the
+            actual contact polygon in [m] (positive inside; NaN in the air). See
+            :func:`support_margin_m`.
+        depth_m: Deepest sole penetration in [m].
+        other: Whether a geom other than a sole touches the floor.
+    """
+
+    cop: Array
+    support_margin_m: float
+    depth_m: float
+    other: bool
+
+
+def support_margin_m(points: Array, cop: Array, along_x: bool = False) -> float:
+    """Signed distance of a centre of pressure to the boundary of the contact polygon.
+
+    The contact polygon is the convex hull of the points where a sole touches the floor with
+    a positive normal force: the support the robot actually has, not the one its plan assumed.
+    A foot on one edge gives a polygon of no area, and a margin of at most zero.
+
+    Args:
+        points: Contact points (x, y) in [m], shape (k, 2), k >= 1.
+        cop: Centre of pressure (x, y) in [m], shape (2,).
+        along_x: Measure along x alone (a robot that cannot fall sideways): the margin is
+            the distance to the nearer end of the contacts' x range.
+
+    Returns:
+        The margin in [m], positive inside.
+    """
+    if along_x:
+        x = points[:, 0]
+        return float(min(cop[0] - x.min(), x.max() - cop[0]))
+    if points.shape[0] >= 3:
+        try:
+            hull = ConvexHull(points)
+        except QhullError:  # collinear: the soles touch along one edge
+            pass
+        else:
+            return float(signed_distance_to_polygon(cop, points[hull.vertices]))
+    # A segment (or a point): the two contacts farthest apart; on it the margin is zero.
+    gaps = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
+    i, j = np.unravel_index(int(np.argmax(gaps)), gaps.shape)
+    if gaps[i, j] < 1e-12:
+        return -float(np.linalg.norm(cop - points[0]))
+    return float(signed_distance_to_polygon(cop, points[[i, j]]))
+
+
 def sole_contacts(
-    model: mujoco.MjModel, data: mujoco.MjData, soles: tuple[int, ...], floor: int
-) -> tuple[Array, float, bool]:
-    """Centre of pressure on the floor, deepest sole penetration, other body on the floor.
+    model: mujoco.MjModel,
+    data: mujoco.MjData,
+    soles: tuple[int, ...],
+    floor: int,
+    along_x: bool = False,
+) -> SoleContacts:
+    """Centre of pressure on the floor and its margin, deepest penetration, other contacts.
 
     Args:
         model: The compiled model.
         data: Its state, after a step or ``mj_forward``.
         soles: Geom ids of the soles.
         floor: Geom id of the floor.
+        along_x: The margin along x alone (see :func:`support_margin_m`).
 
     Returns:
-        (centre of pressure (x, y) in [m], NaN in the air; deepest penetration in [m]; whether
-        a geom other than a sole touches the floor).
+        The contacts at this instant.
     """
     wrench = np.zeros(6)
     total, moment = 0.0, np.zeros(2)
     deepest = 0.0
     other = False
+    points: list[Array] = []
     for i in range(data.ncon):
         contact = data.contact[i]
         pair = (contact.geom1, contact.geom2)
@@ -57,8 +127,14 @@ def sole_contacts(
         total += normal
         moment += normal * contact.pos[:2]
         deepest = max(deepest, -float(contact.dist))
-    cop = moment / total if total > 1e-6 else np.full(2, np.nan)
-    return cop, deepest, other
+        if normal > 0.0:
+            points.append(np.array(contact.pos[:2]))
+    if total > 1e-6 and points:
+        cop = moment / total
+        margin = support_margin_m(np.array(points), cop, along_x)
+    else:
+        cop, margin = np.full(2, np.nan), math.nan
+    return SoleContacts(cop, margin, deepest, other)
 
 
 def foot_slip_m(feet: Array, on_ground: NDArray[np.bool_] | Array) -> float:

@@ -37,7 +37,10 @@ class FreeWalkMetrics:
         t: Log times in [s], shape (m,).
         q_ref: Planned joint angles in [rad], shape (m, k).
         q: Joint angles in [rad], shape (m, k).
-        margin_m: Stability margin of the measured ZMP in [m], shape (m,).
+        margin_m: Margin of the measured ZMP in the planned support in [m], shape (m,).
+        support_margin_m: Stability margin of the measured ZMP in the actual contact polygon
+            in [m], shape (m,).
+        slip_m: Largest foot slip while planned down in [m].
         fell: Whether the robot fell.
         fall_time_s: When it fell in [s]; None when it did not.
         fall_reason: What the fall detector saw ("" when it did not fall).
@@ -53,6 +56,8 @@ class FreeWalkMetrics:
     q_ref: Array
     q: Array
     margin_m: Array
+    support_margin_m: Array
+    slip_m: float
     fell: bool
     fall_time_s: float | None
     fall_reason: str
@@ -85,6 +90,27 @@ class FreeWalkMetrics:
         return float(np.sqrt(np.mean(d**2))) if d.size else math.nan
 
     @property
+    def min_support_margin_m(self) -> float:
+        """Smallest stability margin of the measured ZMP in the actual contact polygon in [m]
+        (after :data:`SETTLE_S`, on the ground); NaN when never on the ground."""
+        support = self.support_margin_m[self.t >= SETTLE_S]
+        support = support[np.isfinite(support)]
+        return float(support.min()) if support.size else math.nan
+
+    def longest_edge_time_s(self, within_m: float) -> float:
+        """Longest stretch of time the measured ZMP stayed within ``within_m`` of the edge of
+        the actual contact polygon (or outside it), in [s] (after :data:`SETTLE_S`).
+
+        Args:
+            within_m: How near the edge counts as on it, in [m].
+        """
+        margin = self.support_margin_m[self.t >= SETTLE_S]
+        near = np.concatenate([[0], (np.isfinite(margin) & (margin < within_m)).astype(int), [0]])
+        edges = np.flatnonzero(np.diff(near))
+        longest = int((edges[1::2] - edges[::2]).max()) if edges.size else 0
+        return longest * LOG_PERIOD_S
+
+    @property
     def most_saturated_joint(self) -> str:
         """The joint most often at its limit."""
         return self.joint_names[int(np.argmax(self.saturated_pct))]
@@ -112,7 +138,8 @@ class FreeWalkMetrics:
             "max_tracking_error_deg": self.max_tracking_error_deg,
             "zmp_rms_error_m": self.zmp_rms_error_m,
             "zmp_max_error_m": float(np.nanmax(error)) if np.isfinite(error).any() else math.nan,
-            "min_stability_margin_m": float(finite.min()) if finite.size else math.nan,
+            "min_support_margin_m": self.min_support_margin_m,
+            "min_margin_in_planned_support_m": float(finite.min()) if finite.size else math.nan,
         }
 
     def _saturation_entries(self) -> dict[str, object]:

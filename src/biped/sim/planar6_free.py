@@ -39,7 +39,7 @@ from numpy.typing import NDArray
 
 from biped.actuation.drive import HBridge
 from biped.actuation.motor import GearMotor
-from biped.errors import ValidationError
+from biped.errors import InfeasiblePlanError, ValidationError
 from biped.gait.planar6_pattern import Planar6GaitParams
 from biped.gait.planar6_walk import Planar6Walk, plan_walk
 from biped.robots.planar6 import JOINTS, Planar6Params
@@ -113,6 +113,8 @@ class Planar6FreeResult(FreeWalkMetrics):
         zmp_plan_m: Planned ZMP x in [m], shape (m,).
         margin_m: Margin of the measured ZMP in the planned support in [m], shape (m,).
         margin_plan_m: Margin of the planned ZMP in [m], shape (m,).
+        support_margin_m: Stability margin of the measured ZMP in the actual contact polygon
+            (the soles' contacts' x range) in [m], shape (m,); NaN in the air.
         bodies_m: World positions of every body (for drawing) in [m], shape (m, nbody, 3).
         fell: Whether the robot fell.
         fall_time_s: When it fell in [s]; None when it did not.
@@ -140,6 +142,7 @@ class Planar6FreeResult(FreeWalkMetrics):
     zmp_plan_m: Array
     margin_m: Array
     margin_plan_m: Array
+    support_margin_m: Array
     bodies_m: Array
     fell: bool
     fall_time_s: float | None
@@ -239,6 +242,7 @@ def run_planar6_free(
     drive: str = "geared",
     current_limit_a: float | None = None,
     progress: Callable[[float], None] | None = None,
+    min_planned_margin_m: float | None = None,
 ) -> Planar6FreeResult:
     """Walk planar6 free in the sagittal plane in MuJoCo.
 
@@ -248,6 +252,8 @@ def run_planar6_free(
         current_limit_a: Override of the bridges' current limit in [A] (the drive's own:
             3 A of seed 000 for ``"thesis"``, [planar6_free_drive] for ``"geared"``).
         progress: Called now and then with the fraction of the walk simulated.
+        min_planned_margin_m: Refuse, before simulating, a plan whose ZMP comes closer than
+            this to the end of its planned support in [m] (no check when None).
 
     Returns:
         The log and figures of merit; a fall is reported in it, never raised.
@@ -255,6 +261,7 @@ def run_planar6_free(
     Raises:
         ValidationError: An unknown drive, or a gait the legs cannot follow.
         JointLimitError: The plan leaves a joint's range.
+        InfeasiblePlanError: The plan's ZMP leaves its support (``min_planned_margin_m``).
     """
     physics = PhysicsParams.load()
     robot = Planar6Params.load()
@@ -275,6 +282,9 @@ def run_planar6_free(
         bridge = replace(bridge, current_limit_a=current_limit_a)
     plant = MujocoPlant(model, JOINTS, motors, dt_s, "voltage", bridge)
     planned = planned_zmp(walk, xml)
+    if min_planned_margin_m is not None and planned.min_margin_m < min_planned_margin_m:
+        worst = int(np.argmin(planned.margin_m))
+        raise InfeasiblePlanError("planar6", planned.min_margin_m, float(planned.t[worst]))
     joints = walk.joints
     v_ff = feedforward_voltage(motors, _feedforward(walk, xml, planned, plant.dof_index), joints.dq)
     gains = physics.sections["planar6_free_control"]
@@ -297,6 +307,7 @@ def run_planar6_free(
     log_q = np.full((m, len(JOINTS)), np.nan)
     log_trunk = np.full((m, 3), np.nan)
     log_zmp = np.full(m, np.nan)
+    log_support = np.full(m, np.nan)
     log_feet = np.full((m, 2, 3), np.nan)
     log_bodies = np.full((m, model.nbody, 3), np.nan)
     saturated = np.zeros(len(JOINTS))
@@ -312,7 +323,7 @@ def run_planar6_free(
         if k % every == 0:
             hip_z = float(data.xpos[trunk_id, 2])
             pitch = float(data.qpos[base[2]])
-            cop, _, other = sole_contacts(model, data, soles, floor)
+            cop, log_support[row], _, other = sole_contacts(model, data, soles, floor, along_x=True)
             log_q[row] = q
             log_trunk[row] = (data.qpos[base[0]], hip_z, pitch)
             log_zmp[row] = cop[0]
@@ -355,6 +366,7 @@ def run_planar6_free(
         zmp_plan_m=planned.zmp_x_m[idx],
         margin_m=margin,
         margin_plan_m=planned.margin_m[idx],
+        support_margin_m=log_support[:row],
         bodies_m=log_bodies[:row],
         fell=fell,
         fall_time_s=fall_time,

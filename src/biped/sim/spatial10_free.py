@@ -33,7 +33,7 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from biped.errors import ValidationError
+from biped.errors import InfeasiblePlanError, ValidationError
 from biped.gait.footsteps import signed_distance_to_polygon
 from biped.gait.spatial10_walk import Spatial10GaitParams, plan_walk
 from biped.robots.spatial10 import JOINTS, Spatial10Params
@@ -66,6 +66,7 @@ def run_free_walk(
     controller: str = "computed_torque",
     progress: Callable[[float], None] | None = None,
     zmp_passes: int = 0,
+    min_planned_margin_m: float | None = None,
 ) -> FreeWalkResult:
     """Walk spatial10 free on flat ground in MuJoCo.
 
@@ -76,6 +77,8 @@ def run_free_walk(
         zmp_passes: Second-stage preview passes that correct the COM pattern for the
             model's leg masses (:class:`biped.sim.spatial10_mass_model.Spatial10MassModel`);
             0 walks the thesis' plan, which takes the legs as massless.
+        min_planned_margin_m: Refuse, before simulating, a plan whose ZMP comes closer than
+            this to the edge of its planned support polygon in [m] (no check when None).
 
     Returns:
         The log and figures of merit; a fall is reported in it, never raised.
@@ -85,6 +88,7 @@ def run_free_walk(
             timestep.
         UnreachableError: The plan asks a leg for more than it reaches.
         JointLimitError: The plan leaves a joint's range.
+        InfeasiblePlanError: The plan's ZMP leaves its support (``min_planned_margin_m``).
     """
     if controller not in CONTROLLERS:
         raise ValidationError("controller", controller, f"one of {list(CONTROLLERS)}")
@@ -102,6 +106,12 @@ def run_free_walk(
         walk = plan_walk(robot, gait, masses.zmp_m, zmp_passes)
     else:
         walk = plan_walk(robot, gait)
+    margin_plan = walk.stability_margin_m
+    if min_planned_margin_m is not None and float(margin_plan.min()) < min_planned_margin_m:
+        worst = int(np.argmin(margin_plan))
+        raise InfeasiblePlanError(
+            "spatial10", float(margin_plan[worst]), float(walk.joints.t[worst])
+        )
     motors = spatial10_motors(physics)
     bound = motors[0].motor.rated_voltage_v
     base = np.array(model.qpos0)
@@ -135,6 +145,7 @@ def run_free_walk(
     log_q = np.full((m, len(JOINTS)), np.nan)
     log_com = np.full((m, 3), np.nan)
     log_zmp = np.full((m, 2), np.nan)
+    log_support = np.full(m, np.nan)
     log_feet = np.full((m, 2, 3), np.nan)
     log_bodies = np.full((m, model.nbody, 3), np.nan)
     log_v = np.zeros((m, len(JOINTS)))
@@ -155,7 +166,7 @@ def run_free_walk(
         if k % every == 0:
             log_q[row] = q
             log_com[row] = data.subtree_com[pelvis_id]
-            cop, depth, other = sole_contacts(model, data, sole_ids, floor)
+            cop, log_support[row], depth, other = sole_contacts(model, data, sole_ids, floor)
             log_zmp[row] = cop
             deepest = max(deepest, depth)
             log_feet[row] = data.xpos[foot_ids]
@@ -206,6 +217,7 @@ def run_free_walk(
         zmp_plan_m=zmp_plan,
         margin_m=margin,
         margin_plan_m=walk.stability_margin_m[idx],
+        support_margin_m=log_support[:row],
         feet_m=feet,
         bodies_m=log_bodies[:row],
         voltage_v=log_v[:row],

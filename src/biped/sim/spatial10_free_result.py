@@ -4,7 +4,10 @@ Measurements (every :data:`biped.sim.free_walk_metrics.LOG_PERIOD_S`):
 
 - measured ZMP: the centre of pressure of the floor's normal forces on the soles
   (:func:`biped.sim.free_support.sole_contacts`), against the pattern's ZMP;
-- stability margin: signed distance of the measured ZMP to the planned support polygon;
+- stability margin: signed distance of the measured ZMP to the boundary of the actual contact
+  polygon (the convex hull of the soles' contact points);
+- planned-support margin: the same distance to the planned support polygon, a measure of how
+  well the walk kept to its plan;
 - COM tracking error: the model's whole-body COM against the planned COM in x-y;
 - foot slip: horizontal drift of each sole while the plan has it on the ground;
 - sinking: deepest penetration of a sole into the floor.
@@ -40,8 +43,11 @@ class FreeWalkResult(FreeWalkMetrics):
         com_plan_m: Planned COM (x, y) in [m], shape (m, 2).
         zmp_m: Measured ZMP (centre of pressure) (x, y) in [m], shape (m, 2); NaN in the air.
         zmp_plan_m: The pattern's ZMP (x, y) in [m], shape (m, 2).
-        margin_m: Stability margin of the measured ZMP in [m], shape (m,).
+        margin_m: Margin of the measured ZMP in the planned support polygon in [m], shape
+            (m,): how far the walk kept to its plan's support, not a stability margin.
         margin_plan_m: Stability margin of the planned ZMP in [m], shape (m,).
+        support_margin_m: Stability margin of the measured ZMP in the actual contact polygon
+            in [m], shape (m,); NaN in the air.
         feet_m: Right and left ankle positions in [m], shape (m, 2, 3).
         bodies_m: World positions of every body (for drawing) in [m], shape (m, nbody, 3).
         voltage_v: Voltages in [V], shape (m, 10).
@@ -70,6 +76,7 @@ class FreeWalkResult(FreeWalkMetrics):
     zmp_plan_m: Array
     margin_m: Array
     margin_plan_m: Array
+    support_margin_m: Array
     feet_m: Array
     bodies_m: Array
     voltage_v: Array
