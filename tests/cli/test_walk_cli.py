@@ -162,12 +162,14 @@ def test_a_fall_ends_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[s
         (["--robot", "planar6", "--hung", "--drive", "geared"], "--drive"),
         (["--step-length", "-0.1"], "--step-length"),
         (["--step-period", "nan"], "--step-period"),
+        (["--robot", "planar6", "--step-length", "0.9"], "--step-length = 0.9"),
     ],
 )
 def test_bad_input_ends_in_one_line(
     args: list[str], needle: str, tmp_path: Path, capsys: pytest.CaptureFixture[str]
 ) -> None:
-    code = main(["walk", *args, "--out", str(tmp_path)])
+    code = main(["walk", *args, "--out", str(tmp_path / "walk")])
     assert code == 2
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and needle in err[0]
+    assert list(tmp_path.iterdir()) == []  # refused: no folder, no temporary left

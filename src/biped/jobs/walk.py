@@ -31,6 +31,7 @@ import numpy as np
 
 from biped.errors import BipedError, ValidationError
 from biped.gait.planar6_pattern import Planar6GaitParams
+from biped.gait.planar6_walk import plan_walk
 from biped.gait.spatial10_walk import Spatial10GaitParams
 from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS
 from biped.robots.planar6 import Planar6Params
@@ -403,6 +404,26 @@ def _planar6_gait(options: WalkOptions) -> Planar6GaitParams:
     return gait.with_options(**changes) if changes else gait
 
 
+def _step_length_error(
+    robot: Planar6Params, gait: Planar6GaitParams, step_length_m: float
+) -> ValidationError:
+    """The error for a --step-length no hip placement reaches, with the longest that fits."""
+    try:
+        plan_walk(robot, gait)  # with the thesis' hip: says the longest step that fits
+    except ValidationError as reach:
+        return ValidationError(
+            "--step-length",
+            step_length_m,
+            f"a step these legs reach (with the thesis' x_sd, x_ed: {reach.valid})",
+        )
+    return ValidationError(
+        "--step-length",
+        step_length_m,
+        "a step these legs reach with some x_sd, x_ed (none searched does; --hip thesis "
+        "reaches it)",
+    )
+
+
 def _run_planar6_free(
     options: WalkOptions,
     out: Path | None,
@@ -417,7 +438,13 @@ def _run_planar6_free(
     hip = options.hip or "zmp"
     extra: dict[str, object] = {"hip": hip, "thesis_x_sd_x_ed_ratio": THESIS_RATIOS}
     if hip == "zmp":
-        choice = choose_hip_ratios(Planar6Params.load(), gait)
+        robot = Planar6Params.load()
+        try:
+            choice = choose_hip_ratios(robot, gait)
+        except ValidationError:
+            if options.step_length_m is None:
+                raise
+            raise _step_length_error(robot, gait, options.step_length_m) from None
         gait = choice.gait(gait)
         extra |= {
             "planned_min_margin_m_chosen": choice.min_margin_m,
