@@ -25,6 +25,7 @@ WALKS: tuple[tuple[str, WalkOptions], ...] = (
     ("planar6 free, hip for margin", WalkOptions(robot="planar6")),
     ("planar6 free, thesis hip", WalkOptions(robot="planar6", hip="thesis")),
     ("planar6 hung, pid_II", WalkOptions(robot="planar6", hung=True, controller="pid_II")),
+    ("planar6 hung, pd_I", WalkOptions(robot="planar6", hung=True, controller="pd_I")),
 )
 
 
