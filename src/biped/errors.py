@@ -6,13 +6,31 @@ print it as one line.
 
 from __future__ import annotations
 
+import math
+import os
+import reprlib
+
 __all__ = [
     "BipedError",
     "JointLimitError",
     "RunStoppedError",
+    "UnitError",
     "UnreachableError",
     "ValidationError",
+    "excerpt",
 ]
+
+EXCERPT_CHARS = 100
+"""Longest quote of a value in a message, "…" included; the value itself is kept whole.
+
+Long enough for the diagnoses some checks give as the value (``"mode z = … of the error
+system (3.28) is not reachable"``, up to about 80 characters) and for most paths."""
+
+PATH_CHARS = 4096
+"""Longest quote of a path (``PATH_MAX`` of Linux)."""
+
+# Units whose name reads badly after a number ("1.5 count"): messages leave them out.
+_UNWRITTEN_UNITS = frozenset({"1", "count", "ratio"})
 
 
 class BipedError(Exception):
@@ -34,17 +52,51 @@ class RunStoppedError(BipedError):
 class ValidationError(BipedError, ValueError):
     """A parameter is outside its valid range.
 
+    The message quotes at most :data:`EXCERPT_CHARS` characters of the value, so that a
+    10 MB string in a file gives a one-line error; :attr:`value` keeps the value whole.
+
     Attributes:
         field: Name of the parameter, as the user spells it (file key or option).
-        value: The offending value.
+        value: The offending value, as the user wrote it.
         valid: Human-readable description of the valid range.
+        unit: Unit the user wrote the value in, None where it has none.
     """
 
-    def __init__(self, field: str, value: object, valid: str) -> None:
+    def __init__(self, field: str, value: object, valid: str, unit: str | None = None) -> None:
         self.field = field
         self.value = value
         self.valid = valid
-        super().__init__(f"{field} = {value!r} is invalid: must be {valid}")
+        self.unit = unit
+        written = excerpt(value)
+        if unit and unit not in _UNWRITTEN_UNITS:
+            written = f"{written} {unit}"
+        super().__init__(f"{field} = {written} is invalid: must be {valid}")
+
+
+class UnitError(ValidationError):
+    """A value is given in a unit that is unknown or of another kind than its entry's.
+
+    Attributes:
+        kind: Kind of the unit given (``"angle"`` for ``deg``), None for an unknown unit.
+        expected: Kind of quantity the entry holds (``"length"``).
+        units: The units of that kind.
+    """
+
+    def __init__(
+        self,
+        field: str,
+        value: object,
+        unit: object,
+        kind: str | None,
+        expected: str,
+        units: tuple[str, ...],
+    ) -> None:
+        self.kind = kind
+        self.expected = expected
+        self.units = units
+        given = f"{excerpt(unit)} is a unit of {kind}" if kind else f"unknown unit {excerpt(unit)}"
+        valid = f"a {expected} in {_either(units)} ({given})"
+        super().__init__(field, value, valid, unit if isinstance(unit, str) else None)
 
 
 class UnreachableError(BipedError):
@@ -92,6 +144,50 @@ class JointLimitError(BipedError):
             f"joint {joint} leaves its range at t = {time_s:.4f} s: "
             f"{_deg(value_rad):.2f} deg not in [{_deg(lower_rad):.2f}, {_deg(upper_rad):.2f}] deg"
         )
+
+
+def excerpt(value: object, limit: int = EXCERPT_CHARS) -> str:
+    """A short ``repr`` of ``value`` for a message: at most ``limit`` characters.
+
+    Long strings, numbers and deep or long containers are cut, the cut marked with "…"; the
+    cost does not grow with the size of ``value``. A path is quoted whole up to
+    :data:`PATH_CHARS` characters, so that the user can tell which file is meant.
+
+    Args:
+        value: Any value.
+        limit: Longest result in characters (at least 2).
+    """
+    if isinstance(value, os.PathLike):
+        return excerpt(os.fspath(value), max(limit, PATH_CHARS))
+    text = _ShortRepr(limit).repr(value)
+    return text if len(text) <= limit else text[: limit - 1] + "…"
+
+
+class _ShortRepr(reprlib.Repr):
+    """``reprlib`` with limits that keep a repr near ``limit`` characters."""
+
+    def __init__(self, limit: int) -> None:
+        super().__init__()
+        self.maxlevel = 3
+        self.maxstring = self.maxlong = self.maxother = limit + 2
+
+    def repr_str(self, x: str, level: int) -> str:
+        # Quote the start only (repr of the whole of a 10 MB string costs 10 MB); excerpt()
+        # then cuts it and marks the cut.
+        return repr(x[: self.maxstring])
+
+    def repr_bytes(self, x: bytes, level: int) -> str:
+        return repr(x[: self.maxstring])
+
+    def repr_int(self, x: int, level: int) -> str:
+        # str() of an int over 4300 digits raises; its size says enough.
+        if x.bit_length() > 4 * self.maxlong:
+            return f"<integer of {math.floor(x.bit_length() * math.log10(2)) + 1} digits>"
+        return super().repr_int(x, level)
+
+
+def _either(units: tuple[str, ...]) -> str:
+    return units[0] if len(units) == 1 else ", ".join(units[:-1]) + " or " + units[-1]
 
 
 def _deg(angle_rad: float) -> float:
