@@ -7,7 +7,9 @@ A parameter file holds sections of entries written as inline tables::
 
 Values are converted to SI on load (``deg`` becomes rad, ``mm`` becomes m), so code never
 sees degrees. An override file uses the same layout and may give a bare number instead of an
-inline table; its number is read in the unit of the entry it overrides.
+inline table; its number is read in the unit of the entry it overrides. Files named by the
+user are read by :func:`load_toml` (:mod:`biped.param_file`), which refuses anything but a
+small regular UTF-8 TOML file.
 """
 
 from __future__ import annotations
@@ -16,10 +18,10 @@ import math
 import tomllib
 from dataclasses import dataclass
 from importlib import resources
-from pathlib import Path
 from typing import Any
 
 from biped.errors import ValidationError
+from biped.param_file import load_toml
 
 __all__ = ["Quantity", "load_data_file", "load_toml", "merge_overrides"]
 
@@ -79,17 +81,6 @@ class Quantity:
 
 
 Section = dict[str, Quantity]
-
-
-def load_toml(path: Path) -> dict[str, Any]:
-    """Read a TOML file, turning syntax errors into a :class:`ValidationError`."""
-    try:
-        with path.open("rb") as stream:
-            return tomllib.load(stream)
-    except FileNotFoundError:
-        raise ValidationError("parameter file", str(path), "an existing TOML file") from None
-    except tomllib.TOMLDecodeError as error:
-        raise ValidationError("parameter file", str(path), f"valid TOML ({error})") from None
 
 
 def load_data_file(name: str) -> dict[str, Section]:
