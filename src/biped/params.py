@@ -7,57 +7,34 @@ A parameter file holds sections of entries written as inline tables::
 
 Values are converted to SI on load (``deg`` becomes rad, ``mm`` becomes m), so code never
 sees degrees. An override file uses the same layout and may give a bare number instead of an
-inline table; its number is read in the unit of the entry it overrides. Files named by the
-user are read by :func:`load_toml` (:mod:`biped.param_file`), which refuses anything but a
-small regular UTF-8 TOML file.
+inline table; its number is read in the unit of the entry it overrides.
+
+Every value is checked on load, those of the shipped files as those of an override: its unit
+must be of the kind of the entry (:mod:`biped.units`: a length in m, mm or cm, never in deg),
+its value finite and within the range of that kind, and a count a whole number. Errors name
+the key and quote the value and unit as written. Files named by the user are read by
+:func:`load_toml` (:mod:`biped.param_file`), which refuses anything but a small regular
+UTF-8 TOML file. docs/parameters.md describes the format for users.
 """
 
 from __future__ import annotations
 
-import math
 import tomllib
-from dataclasses import dataclass
+from collections.abc import Mapping
+from dataclasses import dataclass, field
 from importlib import resources
 from typing import Any
 
 from biped.errors import ValidationError
 from biped.param_file import load_toml
+from biped.units import UNIT_KINDS, kind_of_unit, to_si
 
-__all__ = ["Quantity", "load_data_file", "load_toml", "merge_overrides"]
+__all__ = ["Quantity", "in_file_terms", "load_data_file", "load_toml", "merge_overrides"]
 
 # Factor from the unit as written to SI.
-_TO_SI: dict[str, float] = {
-    "m": 1.0,
-    "mm": 1e-3,
-    "cm": 1e-2,
-    "rad": 1.0,
-    "deg": math.pi / 180.0,
-    "s": 1.0,
-    "ms": 1e-3,
-    "kg": 1.0,
-    "g": 1e-3,
-    "Hz": 1.0,
-    "m/s^2": 1.0,
-    "ratio": 1.0,
-    "count": 1.0,
-    "1": 1.0,
-    "ohm": 1.0,
-    "H": 1.0,
-    "mH": 1e-3,
-    "V": 1.0,
-    "A": 1.0,
-    "N*m": 1.0,
-    "N*m/A": 1.0,
-    "N*m*s/rad": 1.0,
-    "kg*m^2": 1.0,
-    "%": 1e-2,
-    "%/rad": 1e-2,
-    "%*s/rad": 1e-2,
-    "%/(rad*s)": 1e-2,
-    "V/rad": 1.0,
-    "V*s/rad": 1.0,
-    "V/(rad*s)": 1.0,
-}
+_TO_SI: dict[str, float] = {unit: factor for kind in UNIT_KINDS for unit, factor in kind.units}
+# Fields of an entry written as a table.
+_ENTRY_FIELDS = frozenset({"value", "unit", "source"})
 
 
 @dataclass(frozen=True)
@@ -68,15 +45,20 @@ class Quantity:
         value: Value in SI units (angles in [rad]).
         unit: Unit the file wrote the value in (``deg`` for angles given in degrees).
         source: Where the number comes from (thesis, table, equation, or "assumed: why").
+        written: The number exactly as the file wrote it, None if not known (then
+            :attr:`value_as_written` converts back); not compared.
     """
 
     value: float
     unit: str
     source: str
+    written: float | None = field(default=None, compare=False, repr=False)
 
     @property
     def value_as_written(self) -> float:
         """The value in the unit of the file."""
+        if self.written is not None:
+            return self.written
         return self.value / _TO_SI[self.unit]
 
 
@@ -107,20 +89,19 @@ def _parse_section(section: str, entries: dict[str, Any]) -> Section:
         where = f"{section}.{key}"
         if not isinstance(entry, dict) or not {"value", "unit", "source"} <= entry.keys():
             raise ValidationError(where, entry, "an inline table with value, unit and source")
-        unit = entry["unit"]
-        if unit not in _TO_SI:
-            raise ValidationError(f"{where}.unit", unit, f"one of {sorted(_TO_SI)}")
-        value = entry["value"]
-        if not isinstance(value, int | float) or isinstance(value, bool):
-            raise ValidationError(f"{where}.value", value, "a number")
-        parsed[key] = Quantity(float(value) * _TO_SI[unit], unit, str(entry["source"]))
+        value, unit = entry["value"], entry["unit"]
+        parsed[key] = Quantity(to_si(where, value, unit), unit, str(entry["source"]), value)
     return parsed
 
 
 def merge_overrides(
-    base: dict[str, Section], overrides: dict[str, Any], origin: str
+    base: dict[str, Section], overrides: Mapping[str, Any], origin: str
 ) -> dict[str, Section]:
     """Return ``base`` with the entries of an override table replaced.
+
+    An entry is a bare number, read in the unit of the entry it replaces, or a table with
+    ``value`` and optionally ``unit`` (of the same kind as the entry's: a length in m, mm or
+    cm) and ``source`` (not kept: the entry's source becomes ``origin``).
 
     Args:
         base: Parsed parameter file.
@@ -128,15 +109,21 @@ def merge_overrides(
         origin: Where the overrides come from, recorded as their source.
 
     Raises:
-        ValidationError: An unknown section or key, a unit that does not convert, or a value
-            that is not a number.
+        UnitError: A unit that is unknown or of another kind than the entry's.
+        ValidationError: An unknown section or key, or a value that is not a number, not
+            finite, outside the range of its kind, or not whole where the entry is a count;
+            the error names the key and quotes the value and unit as written.
     """
+    if not isinstance(overrides, Mapping):
+        raise ValidationError("overrides", overrides, "tables of sections")
     merged = {section: dict(entries) for section, entries in base.items()}
     for section, entries in overrides.items():
         if section == "meta":
             continue
-        if section not in merged or not isinstance(entries, dict):
+        if section not in merged:
             raise ValidationError("section", section, f"one of {sorted(merged)}")
+        if not isinstance(entries, Mapping):
+            raise ValidationError(section, entries, f"a table of [{section}] entries")
         for key, entry in entries.items():
             where = f"{section}.{key}"
             if key not in merged[section]:
@@ -144,14 +131,42 @@ def merge_overrides(
                     where, entry, f"a key of [{section}]: {sorted(merged[section])}"
                 )
             old = merged[section][key]
-            if isinstance(entry, dict):
-                unit = entry.get("unit", old.unit)
-                value = entry.get("value")
+            if isinstance(entry, Mapping):
+                unknown = sorted(str(name) for name in entry.keys() - _ENTRY_FIELDS)
+                if unknown or "value" not in entry:
+                    problem = f"unknown {unknown}" if unknown else "no value"
+                    raise ValidationError(
+                        where, entry, f"a number or a table of value, unit, source ({problem})"
+                    )
+                unit, value = entry.get("unit", old.unit), entry["value"]
             else:
                 unit, value = old.unit, entry
-            if unit not in _TO_SI:
-                raise ValidationError(f"{where}.unit", unit, f"one of {sorted(_TO_SI)}")
-            if not isinstance(value, int | float) or isinstance(value, bool):
-                raise ValidationError(where, value, "a number")
-            merged[section][key] = Quantity(float(value) * _TO_SI[unit], unit, origin)
+            si = to_si(where, value, unit, kind_of_unit(old.unit))
+            merged[section][key] = Quantity(si, unit, origin, value)
     return merged
+
+
+def in_file_terms(
+    error: ValidationError, sections: Mapping[str, Section], keys: Mapping[str, str] | None = None
+) -> ValidationError:
+    """An error about one entry restated with the file's key and the value as written.
+
+    A record built from parameter sections checks its fields in SI and names them as it
+    spells them (``z_cd_m = 0.56``); the user wrote ``posture.z_cd = 56 cm``.
+
+    Args:
+        error: Raised by the record.
+        sections: The sections the record was built from.
+        keys: The file key (``"section.key"``) of each field name the record uses in its
+            errors, where the two differ; a field already spelt ``section.key`` needs none.
+
+    Returns:
+        The restated error, or ``error`` itself when it is not about one entry of
+        ``sections``.
+    """
+    key = (keys or {}).get(error.field, error.field)
+    section, _, name = key.partition(".")
+    quantity = sections.get(section, {}).get(name)
+    if quantity is None:
+        return error
+    return ValidationError(key, quantity.value_as_written, error.valid, quantity.unit)

@@ -97,10 +97,22 @@ def test_bad_parameters_are_rejected(
     assert raised.value.field == field
 
 
-def test_bad_override_value_names_the_key() -> None:
+@pytest.mark.parametrize(
+    ("overrides", "field", "value", "unit"),
+    [
+        ({"geometry": {"l2": -0.1}}, "geometry.l2", -0.1, "m"),  # below the range of a length
+        ({"geometry": {"l2": {"value": 0, "unit": "mm"}}}, "geometry.l2", 0, "mm"),  # l2 > 0
+        ({"posture": {"z_cd": {"value": 56, "unit": "cm"}}}, "posture.z_cd", 56, "cm"),
+        ({"posture": {"theta03": 140}}, "posture.theta03", 140, "deg"),
+    ],
+)
+def test_bad_override_value_names_the_key(
+    overrides: dict[str, object], field: str, value: float, unit: str
+) -> None:
     with pytest.raises(ValidationError) as raised:
-        Spatial10Params.load({"geometry": {"l2": -0.1}})
-    assert raised.value.field == "l2_m"
+        Spatial10Params.load(overrides)
+    assert (raised.value.field, raised.value.value, raised.value.unit) == (field, value, unit)
+    assert str(raised.value).startswith(f"{field} = {value} {unit} is invalid")
 
 
 def test_standing_pose_from_table_angles(params: Spatial10Params) -> None:

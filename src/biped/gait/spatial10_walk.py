@@ -148,7 +148,11 @@ class Spatial10GaitParams:
         for key, attr in _GAIT_KEYS.items():
             if key in gait:
                 value = gait[key].value
-                values[attr] = round(value) if attr == "n_preview" else value
+                if attr == "n_preview":  # a count: whole, never rounded (1.5 is refused)
+                    if not float(value).is_integer():
+                        raise ValidationError("gait.n_preview", value, "a whole number N >= 0")
+                    value = int(value)
+                values[attr] = value
         sources = {f"gait.{key}": gait[key].source for key in _GAIT_KEYS if key in gait}
         values.update(options)
         return cls(**values, sources=sources)

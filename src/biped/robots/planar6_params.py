@@ -13,7 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import JointLimitError, ValidationError
-from biped.params import Quantity, Section, load_data_file, merge_overrides
+from biped.params import Quantity, Section, in_file_terms, load_data_file, merge_overrides
 
 __all__ = ["JOINTS", "Planar6Params", "Planar6Pose", "check_joint_limits"]
 
@@ -81,7 +81,23 @@ class Planar6Params:
 
     @classmethod
     def from_sections(cls, sections: dict[str, Section]) -> Planar6Params:
-        """Build from parsed parameter-file sections (``geometry`` and ``limits``)."""
+        """Build from parsed parameter-file sections (``geometry`` and ``limits``).
+
+        Args:
+            sections: Output of :func:`biped.params.load_data_file` (or of
+                :func:`biped.params.merge_overrides`) for ``planar6.toml``.
+
+        Raises:
+            ValidationError: A value out of range, named by its file key and quoted as
+                written.
+        """
+        try:
+            return cls._from_sections(sections)
+        except ValidationError as error:
+            raise in_file_terms(error, sections) from None
+
+    @classmethod
+    def _from_sections(cls, sections: dict[str, Section]) -> Planar6Params:
         geometry, limits = sections["geometry"], sections["limits"]
 
         def get(section: dict[str, Quantity], key: str) -> float:
@@ -93,9 +109,12 @@ class Planar6Params:
         ranges = (ankle, knee, hip, hip, knee, ankle)
         sources = {f"geometry.{k}": q.source for k, q in geometry.items()}
         sources.update({f"limits.{k}": q.source for k, q in limits.items()})
+        knee_sign = get(geometry, "knee_sign")
+        if knee_sign not in (1.0, -1.0):  # int() would turn 1.5 into 1 and NaN into an error
+            raise ValidationError("geometry.knee_sign", knee_sign, "+1 or -1")
         return cls(
             **{name: get(geometry, name) for name in (*cls._LENGTHS, "l3", "l6")},
-            knee_sign=int(get(geometry, "knee_sign")),
+            knee_sign=int(knee_sign),
             lower=tuple(r[0] for r in ranges),
             upper=tuple(r[1] for r in ranges),
             sources=sources,

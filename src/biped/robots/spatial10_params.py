@@ -46,7 +46,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import JointLimitError, ValidationError
-from biped.params import Section, load_data_file, merge_overrides
+from biped.params import Section, in_file_terms, load_data_file, merge_overrides
 
 __all__ = [
     "JOINTS",
@@ -115,6 +115,18 @@ _LIMIT_KINDS: tuple[str, ...] = (
     "ankle_roll",
     "ankle_pitch",
 )
+
+# File key of each field that the checks name by its field name.
+_FILE_KEYS: dict[str, str] = {
+    **{f"l{i}_m": f"geometry.l{i}" for i in range(1, 6)},
+    "foot_width_m": "geometry.foot_width",
+    "foot_length_m": "geometry.foot_length",
+    "z_cd_m": "posture.z_cd",
+    **{
+        f"initial angle of {joint}": f"posture.{key}"
+        for joint, key in zip(JOINTS, _INITIAL_KEYS, strict=True)
+    },
+}
 
 
 @dataclass(frozen=True)
@@ -228,8 +240,16 @@ class Spatial10Params:
                 mass and limits of ``spatial10.toml``.
 
         Raises:
-            ValidationError: A section or key is missing, or a value is out of range.
+            ValidationError: A section or key is missing, or a value is out of range (named
+                by its file key and quoted as written where it is one entry's).
         """
+        try:
+            return cls._from_sections(sections)
+        except ValidationError as error:
+            raise in_file_terms(error, sections, _FILE_KEYS) from None
+
+    @classmethod
+    def _from_sections(cls, sections: dict[str, Section]) -> Spatial10Params:
         try:
             geometry, posture = sections["geometry"], sections["posture"]
             mass, limits = sections["mass"], sections["limits"]
