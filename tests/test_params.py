@@ -10,6 +10,7 @@ from typing import Any
 import pytest
 
 from biped.errors import EXCERPT_CHARS, UnitError, ValidationError
+from biped.gait.planar6_pattern import Planar6GaitParams
 from biped.gait.spatial10_walk import Spatial10GaitParams
 from biped.params import Quantity, in_file_terms, load_data_file, merge_overrides
 from biped.robots.planar6 import Planar6Params
@@ -321,3 +322,65 @@ def test_a_10_mb_string_gives_a_short_message_and_keeps_the_value() -> None:
     quoted = message.split(" = ", 1)[1].split(" m is invalid", 1)[0]
     assert len(quoted) == EXCERPT_CHARS and quoted.endswith("…")
     assert len(message) < 2 * EXCERPT_CHARS
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        ({"period": 0}, "gait.period = 0 s is invalid: must be a finite number > 0 s"),
+        ({"step_length": {"value": 0, "unit": "cm"}}, "gait.step_length = 0 cm is invalid"),
+        ({"apex_height": {"value": 0, "unit": "mm"}}, "gait.apex_height = 0 mm is invalid"),
+        ({"hip_height": 0.0}, "gait.hip_height = 0.0 m is invalid"),
+        ({"double_support_ratio": 0.6}, "gait.double_support_ratio = 0.6 is invalid"),
+        ({"apex_time_ratio": 1.5}, "gait.apex_time_ratio = 1.5 is invalid: must be in ("),
+        ({"apex_forward_ratio": 2.5}, "gait.apex_forward_ratio = 2.5 is invalid: must be in (0"),
+        ({"x_sd_ratio": 1}, "gait.x_sd_ratio = 1 is invalid: must be in [0, 1)"),
+        ({"x_ed_ratio": 1.0}, "gait.x_ed_ratio = 1.0 is invalid: must be in [0, 1)"),
+        ({"toe_off_angle": 95}, "gait.toe_off_angle = 95 deg is invalid: must be in (0, 90) deg"),
+        (
+            {"heel_strike_angle": {"value": 2, "unit": "rad"}},
+            "gait.heel_strike_angle = 2 rad is invalid: must be in (0, 90) deg",
+        ),
+    ],
+)
+def test_planar6_gait_checks_name_the_file_key_of_an_override(
+    entry: dict[str, Any], message: str
+) -> None:
+    with pytest.raises(ValidationError) as caught:
+        Planar6GaitParams.load({"gait": entry})
+    assert str(caught.value).startswith(message)
+    (key,) = entry
+    assert caught.value.field == f"gait.{key}"
+
+
+def test_planar6_gait_options_are_named_as_options() -> None:
+    # The option wins over the file, and its error names the option's field in SI.
+    assert Planar6GaitParams.load({"gait": {"period": 0}}, period_s=0.8).period_s == 0.8
+    with pytest.raises(ValidationError) as caught:
+        Planar6GaitParams.load({"gait": {"period": 0.9}}, period_s=-1.0)
+    assert (caught.value.field, caught.value.value, caught.value.unit) == ("period", -1.0, None)
+    # A shipped value that an option makes invalid is not blamed on a file.
+    with pytest.raises(ValidationError) as caught:
+        Planar6GaitParams.load({"gait": {"period": 0.9}}, apex_time_ratio=0.1)
+    assert caught.value.field == "double_support_ratio (T_d/T_c)"
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        ({"step_period": 0}, "gait.step_period = 0 s is invalid: must be a finite number > 0 s"),
+        ({"dt": 0}, "gait.dt = 0 ms is invalid: must be a finite number > 0 s"),
+        ({"g": 0}, "gait.g = 0 m/s^2 is invalid: must be a finite number > 0 m/s²"),
+        ({"double_support": 10}, "gait.double_support = 10 s is invalid: must be in [0, step_"),
+        ({"dt": {"value": 6, "unit": "s"}}, "gait.dt = 6 s is invalid: must be at most the sin"),
+    ],
+)
+def test_spatial10_gait_checks_name_the_file_key_of_an_override(
+    entry: dict[str, Any], message: str
+) -> None:
+    with pytest.raises(ValidationError) as caught:
+        Spatial10GaitParams.load({"gait": entry})
+    assert str(caught.value).startswith(message)
+    with pytest.raises(ValidationError) as caught:
+        Spatial10GaitParams.load({"gait": {"dt": 2}}, dt_s=0.0)
+    assert (caught.value.field, caught.value.value) == ("dt_s", 0.0)

@@ -33,7 +33,7 @@ from scipy.interpolate import PPoly
 
 from biped.errors import ValidationError
 from biped.gait import spline
-from biped.params import Section, load_data_file, merge_overrides
+from biped.params import Section, in_file_terms, load_data_file, merge_overrides
 from biped.robots.planar6 import Planar6Params, Planar6Pose
 
 __all__ = ["FootKnots", "Planar6GaitParams", "Planar6Pattern", "evaluate_pose", "plan_pattern"]
@@ -160,11 +160,27 @@ class Planar6GaitParams:
 
     @classmethod
     def load(cls, overrides: dict[str, Any] | None = None, **options: Any) -> Planar6GaitParams:
-        """Table 4.1's gait from the shipped file, with override tables and options applied."""
+        """Table 4.1's gait from the shipped file, with override tables and options applied.
+
+        Args:
+            overrides: Raw TOML tables overriding entries of ``planar6.toml``.
+            options: Field values that take precedence (``steps=4``, ``period_s=0.8``, …).
+
+        Raises:
+            ValidationError: A value out of range; one that came from ``overrides`` is
+                named by its file key (``gait.period``) and quoted as written.
+        """
         sections = load_data_file("planar6.toml")
         if overrides:
             sections = merge_overrides(sections, overrides, "override file")
-        return cls.from_section(sections["gait"], **options)
+        try:
+            return cls.from_section(sections["gait"], **options)
+        except ValidationError as error:
+            # The checks name a field by its key, some with a note: "x_sd_ratio (/D_s)".
+            key = error.field.partition(" (")[0]
+            if key not in (overrides or {}).get("gait", {}) or _GAIT_KEYS[key] in options:
+                raise
+            raise in_file_terms(error, sections, {error.field: f"gait.{key}"}) from None
 
     def with_options(self, **options: Any) -> Planar6GaitParams:
         """A copy with some fields replaced (validated again)."""

@@ -39,7 +39,7 @@ from biped.gait.multibody_zmp import correct_com
 from biped.gait.swing import SwingProfile, swing_trajectory
 from biped.gait.trajectory import JointTrajectory
 from biped.gait.zmp import ZmpReference, stability_margin, zmp_reference
-from biped.params import Section, load_data_file, merge_overrides
+from biped.params import Section, in_file_terms, load_data_file, merge_overrides
 from biped.robots import spatial10
 from biped.robots.spatial10 import Spatial10Params
 
@@ -70,6 +70,9 @@ _GAIT_KEYS: dict[str, str] = {
     "g": "g",
     "hold": "hold_s",
 }
+
+# The checks name a field by its attribute; the file key of each.
+_FILE_KEY_OF: dict[str, str] = {attr: key for key, attr in _GAIT_KEYS.items()}
 
 
 @dataclass(frozen=True)
@@ -164,11 +167,21 @@ class Spatial10GaitParams:
         Args:
             overrides: Raw TOML tables overriding entries of ``spatial10.toml``.
             options: Field values that take precedence (``steps=4``, ``dt_s=0.005``, …).
+
+        Raises:
+            ValidationError: A value out of range; one that came from ``overrides`` is
+                named by its file key (``gait.dt``) and quoted as written.
         """
         sections = load_data_file("spatial10.toml")
         if overrides:
             sections = merge_overrides(sections, overrides, "override file")
-        return cls.from_section(sections["gait"], **options)
+        try:
+            return cls.from_section(sections["gait"], **options)
+        except ValidationError as error:
+            key = _FILE_KEY_OF.get(error.field, "")
+            if key not in (overrides or {}).get("gait", {}) or error.field in options:
+                raise
+            raise in_file_terms(error, sections, {error.field: f"gait.{key}"}) from None
 
     def with_options(self, **options: Any) -> Spatial10GaitParams:
         """A copy with some fields replaced (validated again).
