@@ -101,7 +101,11 @@ def walk_command(
     video: bool = typer.Option(True, "--video/--no-video", help="Write the animation."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
-    """Walk a robot in MuJoCo with motor-driven joints and write a report folder."""
+    """Walk a robot in MuJoCo with motor-driven joints, write a report folder, give a verdict.
+
+    Exit status: 0 walked (did not fall, stable, tracked its plan), 4 fell, 5 walked but
+    not stable, 6 walked but left its plan, 2 bad input or a plan refused before simulating.
+    """
     options = WalkOptions(
         robot=robot,
         controller=controller,
