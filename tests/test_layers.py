@@ -1,7 +1,7 @@
 """Imports point one way only: each layer imports from the layers above it, never below.
 
 Order (docs: README "Layout"): robots, control, gait, actuation, sim, hw, report, jobs, cli;
-the top-level modules (errors, units, param_file, params) serve every layer.
+the top-level modules (errors, units, param_file, params, resources) serve every layer.
 """
 
 from __future__ import annotations

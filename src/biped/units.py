@@ -104,6 +104,7 @@ UNIT_KINDS: tuple[UnitKind, ...] = (
     UnitKind("voltage per angle", (("V/rad", 1.0),), 0.0, 1e6),
     UnitKind("voltage per angular speed", (("V*s/rad", 1.0),), 0.0, 1e6),
     UnitKind("voltage per angle-time", (("V/(rad*s)", 1.0),), 0.0, 1e9),
+    UnitKind("memory", (("B", 1.0), ("MB", 1e6)), 0.0, 1e15),
 )
 
 _KIND_OF: dict[str, UnitKind] = {unit: kind for kind in UNIT_KINDS for unit in kind.unit_names}
