@@ -24,6 +24,7 @@ __all__ = [
     "fresh_run_folder",
     "output_folder",
     "write_csv",
+    "write_csv_columns",
     "write_gif",
     "write_joints_csv",
     "write_json",
@@ -248,5 +249,59 @@ def write_gif(path: Path, frames: Sequence[Image.Image], frame_ms: int, colors: 
         images[0].save(
             stream, format="GIF", save_all=True, append_images=images[1:], duration=frame_ms, loop=0
         )
+
+    return atomic_write(path, write)
+
+
+def write_csv_columns(
+    path: Path,
+    header: Sequence[str],
+    columns: Sequence[NDArray[np.float64]],
+    every: int = 1,
+    chunk_rows: int = 8192,
+) -> Path:
+    """Write a numeric table from its columns, streamed to disk a chunk of rows at a time.
+
+    The bytes are those :func:`write_csv` writes for ``np.column_stack(columns)[::every]``
+    (``%.17g``, full float precision), but the table is never built whole: each chunk of
+    rows is stacked, formatted and written, so memory stays bounded by ``chunk_rows``
+    however long the table. The file appears only when complete (:func:`atomic_write`).
+
+    Args:
+        path: Destination file.
+        header: Column names.
+        columns: Arrays of one length n, each of shape (n,) or (n, k); their widths add up
+            to ``len(header)``.
+        every: Keep every ``every``-th row: rows 0, every, 2·every, … (1: all).
+        chunk_rows: Rows formatted at once.
+
+    Raises:
+        ValidationError: ``every`` or ``chunk_rows`` is not an integer >= 1.
+        ValueError: The columns differ in length or do not match the header.
+    """
+    for name, value in (("every", every), ("chunk_rows", chunk_rows)):
+        if isinstance(value, bool) or not isinstance(value, int) or value < 1:
+            raise ValidationError(name, value, "an integer >= 1")
+    arrays = [np.asarray(column) for column in columns]
+    if not arrays or any(a.ndim not in (1, 2) for a in arrays):
+        raise ValueError("columns must be one or more arrays of shape (n,) or (n, k)")
+    rows = arrays[0].shape[0]
+    if any(a.shape[0] != rows for a in arrays):
+        raise ValueError(f"columns of different lengths: {[a.shape[0] for a in arrays]}")
+    width = sum(1 if a.ndim == 1 else a.shape[1] for a in arrays)
+    if width != len(header):
+        raise ValueError(f"{len(header)} header names for a table of {width} columns")
+    kept = -(-rows // every)  # rows written: ceil(rows / every)
+    row_format = ",".join(["%.17g"] * width) + "\n"
+
+    def write(stream: IO[bytes]) -> None:
+        stream.write((",".join(header) + "\n").encode("latin1"))
+        for first in range(0, kept, chunk_rows):
+            last = min(first + chunk_rows, kept)
+            part = slice(first * every, (last - 1) * every + 1, every)
+            chunk = np.column_stack([a[part] for a in arrays])
+            # One % over the whole chunk: the same text np.savetxt makes row by row.
+            text = (row_format * chunk.shape[0]) % tuple(chunk.ravel().tolist())
+            stream.write(text.encode("latin1"))
 
     return atomic_write(path, write)
