@@ -217,8 +217,12 @@ def plan_walk(
     return Planar6Walk(robot, pattern, joints, summarize(robot, pattern, joints))
 
 
-def stick_points(robot: Planar6Params, walk: Planar6Walk) -> dict[str, Array]:
-    """World (x, z) of the points a side-view stick figure joins, each (n, 2) in [m].
+def stick_points(
+    robot: Planar6Params,
+    walk: Planar6Walk,
+    samples: slice | NDArray[np.intp] | None = None,
+) -> dict[str, Array]:
+    """World (x, z) of the points a side-view stick figure joins, each (m, 2) in [m].
 
     Computed by the D-H forward kinematics from the right toe, so a drawing shows what the
     joint trajectories do, not what the pattern asked for.
@@ -226,10 +230,13 @@ def stick_points(robot: Planar6Params, walk: Planar6Walk) -> dict[str, Array]:
     Args:
         robot: Robot parameters.
         walk: The planned walk.
+        samples: The samples to compute (a slice or indices); all n when None.
     """
+    rows = slice(None) if samples is None else samples
     pose = walk.pattern.pose
-    right_toe, right_heel = sole_points(robot, pose.right_ankle_xz, pose.right_foot_pitch)
-    frames = forward_kinematics(robot, walk.joints.q, pose.right_foot_pitch, right_toe)
+    pitch = pose.right_foot_pitch[rows]
+    right_toe, right_heel = sole_points(robot, pose.right_ankle_xz[rows], pitch)
+    frames = forward_kinematics(robot, walk.joints.q[rows], pitch, right_toe)
     xz = [0, 2]
     left_ankle = frames.origin(8)[:, xz]
     left_toe, left_heel = sole_points(robot, left_ankle, frames.left_foot_pitch)

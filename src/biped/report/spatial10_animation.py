@@ -13,10 +13,13 @@ from biped.gait.spatial10_walk import Spatial10Walk
 from biped.report.files import write_gif
 from biped.robots.spatial10 import forward_kinematics
 
-__all__ = ["save_walk_gif"]
+__all__ = ["FRAMES", "save_walk_gif"]
+
+FRAMES = 120
+"""Frames of the animation: the walk is subsampled evenly to them, however long."""
 
 
-def save_walk_gif(walk: Spatial10Walk, path: Path, frames: int = 120, dpi: int = 72) -> Path:
+def save_walk_gif(walk: Spatial10Walk, path: Path, frames: int = FRAMES, dpi: int = 72) -> Path:
     """Render the walk as an animated GIF of about ``frames`` frames, sped up to fit.
 
     The skeleton is drawn from the forward kinematics of the joint trajectories, starting at
