@@ -1,9 +1,10 @@
 """What the ``biped gait`` commands share: overrides, options given, data files, summary.
 
 Each ``biped gait <robot>`` command reads an optional ``--params`` file, keeps the options
-given on the command line, writes ``joints.csv``, its own tables and ``summary.json`` to
-``--out``, and prints the summary as JSON or as a table; the robot's module says what goes
-in the tables and the plots.
+given on the command line, checks that the walk fits in memory before planning it, writes
+``joints.csv``, its own tables (streamed, every ``--decimate``-th sample) and
+``summary.json`` to ``--out``, and prints the summary as JSON or as a table; the robot's
+module says what goes in the tables and the plots.
 """
 
 from __future__ import annotations
@@ -20,12 +21,13 @@ from rich.table import Table
 
 from biped.gait.trajectory import JointTrajectory
 from biped.params import load_toml
-from biped.report.files import output_folder, write_csv, write_joints_csv, write_json
+from biped.report.files import output_folder, write_csv_columns, write_json
 
 __all__ = ["CsvTable", "given_options", "load_overrides", "show_summary", "write_plan_data"]
 
-CsvTable = tuple[str, Sequence[str], NDArray[np.float64]]
-"""A table of the plan folder: file name, column names, columns (rows, len(header))."""
+CsvTable = tuple[str, Sequence[str], Sequence[NDArray[np.float64]]]
+"""A table of the plan folder: file name, column names, columns (arrays (n,) or (n, k)
+whose widths add up to len(header))."""
 
 
 def load_overrides(params: Path | None) -> tuple[dict[str, Any] | None, str]:
@@ -52,15 +54,23 @@ def given_options(**options: Any) -> dict[str, Any]:
 
 
 def write_plan_data(
-    folder: Path, joints: JointTrajectory, tables: Sequence[CsvTable], summary: object
+    folder: Path,
+    joints: JointTrajectory,
+    tables: Sequence[CsvTable],
+    summary: object,
+    decimate: int = 1,
 ) -> list[Path]:
     """Write ``joints.csv``, the robot's tables and ``summary.json`` to the plan folder.
+
+    ``joints.csv`` holds ``t``, then ``q_<joint>`` [rad] and ``dq_<joint>`` [rad/s] for every
+    joint. Each table is streamed to disk in chunks (no table is held whole in memory).
 
     Args:
         folder: The folder named by ``--out`` (created if missing).
         joints: The planned joint trajectories.
         tables: The robot's own tables, written in this order after ``joints.csv``.
-        summary: JSON-ready summary of the plan.
+        summary: JSON-ready summary of the plan (of every sample, whatever ``decimate``).
+        decimate: Write every ``decimate``-th sample to the CSV files (1: all).
 
     Returns:
         The paths written, in order.
@@ -69,9 +79,11 @@ def write_plan_data(
         ValidationError: ``folder`` exists and is not a folder.
     """
     output_folder(folder)
-    written = [write_joints_csv(folder / "joints.csv", joints)]
-    for name, header, columns in tables:
-        written.append(write_csv(folder / name, header, columns))
+    header = ["t"] + [f"q_{j}" for j in joints.joints] + [f"dq_{j}" for j in joints.joints]
+    every = [("joints.csv", header, (joints.t, joints.q, joints.dq)), *tables]
+    written = [
+        write_csv_columns(folder / name, names, columns, decimate) for name, names, columns in every
+    ]
     written.append(write_json(folder / "summary.json", summary))
     return written
 

@@ -6,20 +6,26 @@ import math
 from pathlib import Path
 from typing import Any
 
-import numpy as np
 import typer
 from rich.table import Table
 
+from biped.cli.budget import check_decimate, note_long
 from biped.cli.gait_common import given_options, load_overrides, show_summary, write_plan_data
 from biped.gait.planar6_pattern import Planar6GaitParams
 from biped.gait.planar6_walk import Planar6Walk, plan_walk
+from biped.jobs.budget import planar6_gait_estimate
+from biped.resources import check_size
 from biped.robots.planar6 import JOINTS, Planar6Params
 
 __all__ = ["planar6_command", "write_walk"]
 
 
 def planar6_command(
-    steps: int = typer.Option(10, "--steps", help="Number of steps K (>= 2)."),
+    steps: int = typer.Option(
+        10,
+        "--steps",
+        help="Number of steps K (>= 2); a walk that would not fit in memory is refused.",
+    ),
     step_length: float | None = typer.Option(
         None, "--step-length", help="Step size D_s [m] (Table 4.1: 0.4)."
     ),
@@ -45,7 +51,12 @@ def planar6_command(
         None, "--params", help="TOML file overriding [geometry], [limits] or [gait] entries."
     ),
     out: Path | None = typer.Option(None, "--out", help="Folder for CSV, plots and GIF."),
-    gif: bool = typer.Option(True, "--gif/--no-gif", help="Write the stick-figure animation."),
+    decimate: int = typer.Option(
+        1, "--decimate", help="Write every N-th sample to the CSV files (1: all)."
+    ),
+    gif: bool = typer.Option(
+        True, "--gif/--no-gif", help="Write the stick-figure animation (at most 300 frames)."
+    ),
     plots: bool = typer.Option(True, "--plots/--no-plots", help="Write the PNG plots."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
@@ -73,13 +84,39 @@ def planar6_command(
             foot_spline=foot_spline,
         ),
     )
+    check_decimate(decimate)
+    note_long(
+        check_size(
+            "--steps",
+            gait.steps,
+            lambda k: planar6_gait_estimate(
+                gait.with_options(steps=k), out is not None, plots, gif, decimate
+            ),
+            2,
+            "steps",
+            "lower --rate",
+        )
+    )
     walk = plan_walk(robot, gait)
-    written = write_walk(walk, out, plots=plots, gif=gif) if out is not None else []
+    written = write_walk(walk, out, plots, gif, decimate) if out is not None else []
     show_summary(walk.summary.as_dict(), written, as_json, lambda: _describe(walk))
 
 
-def write_walk(walk: Planar6Walk, folder: Path, plots: bool = True, gif: bool = True) -> list[Path]:
-    """Write joints.csv, task_space.csv, summary.json and, if asked, plots and a GIF."""
+def write_walk(
+    walk: Planar6Walk, folder: Path, plots: bool = True, gif: bool = True, decimate: int = 1
+) -> list[Path]:
+    """Write joints.csv, task_space.csv, summary.json and, if asked, plots and a GIF.
+
+    Args:
+        walk: The planned walk.
+        folder: Destination folder.
+        plots: Write the PNG plots.
+        gif: Write the animation.
+        decimate: Write every ``decimate``-th sample to the CSV files.
+
+    Returns:
+        The paths written.
+    """
     pose, vel = walk.pattern.pose, walk.pattern.velocity
     task_names = [
         "hip_x",
@@ -101,10 +138,10 @@ def write_walk(walk: Planar6Walk, folder: Path, plots: bool = True, gif: bool = 
             p.left_foot_pitch,
         ]
 
-    task = np.column_stack([walk.joints.t, *columns(pose), *columns(vel)])
+    task = [walk.joints.t, *columns(pose), *columns(vel)]
     task_header = ["t"] + task_names + [f"d_{name}" for name in task_names]
     tables = [("task_space.csv", task_header, task)]
-    written = write_plan_data(folder, walk.joints, tables, walk.summary.as_dict())
+    written = write_plan_data(folder, walk.joints, tables, walk.summary.as_dict(), decimate)
     if plots:
         from biped.report.planar6_plots import save_walk_plots
 

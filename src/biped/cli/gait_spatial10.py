@@ -4,19 +4,25 @@ from __future__ import annotations
 
 from pathlib import Path
 
-import numpy as np
 import typer
 from rich.table import Table
 
+from biped.cli.budget import check_decimate, note_long
 from biped.cli.gait_common import given_options, load_overrides, show_summary, write_plan_data
 from biped.gait.spatial10_walk import Spatial10GaitParams, Spatial10Walk, plan_walk
+from biped.jobs.budget import spatial10_gait_estimate
+from biped.resources import check_size
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 
 __all__ = ["spatial10_command", "write_walk"]
 
 
 def spatial10_command(
-    steps: int = typer.Option(10, "--steps", help="Number of steps (swings), >= 2."),
+    steps: int = typer.Option(
+        10,
+        "--steps",
+        help="Number of steps (swings), >= 2; a walk that would not fit in memory is refused.",
+    ),
     step_length: float | None = typer.Option(
         None, "--step-length", help="Distance between successive footprints [m] (0.2)."
     ),
@@ -36,6 +42,12 @@ def spatial10_command(
         None, "--params", help="TOML file overriding spatial10.toml entries."
     ),
     out: Path | None = typer.Option(None, "--out", help="Folder for CSV, plots and GIF."),
+    decimate: int = typer.Option(
+        1,
+        "--decimate",
+        help="Write every N-th sample to the CSV files (1: all; 10 writes 100 Hz of the 1 kHz "
+        "plan, a tenth of the size).",
+    ),
     gif: bool = typer.Option(True, "--gif/--no-gif", help="Write the 3D animation."),
     plots: bool = typer.Option(True, "--plots/--no-plots", help="Write the PNG plots."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
@@ -56,13 +68,26 @@ def spatial10_command(
             swing_profile=swing_profile,
         ),
     )
+    check_decimate(decimate)
+    note_long(
+        check_size(
+            "--steps",
+            gait.steps,
+            lambda k: spatial10_gait_estimate(
+                gait.with_options(steps=k), out is not None, plots, gif, decimate
+            ),
+            2,
+            "steps",
+            "raise --dt",
+        )
+    )
     walk = plan_walk(robot, gait)
-    written = write_walk(walk, out, plots=plots, gif=gif) if out is not None else []
+    written = write_walk(walk, out, plots, gif, decimate) if out is not None else []
     show_summary(walk.summary.as_dict(), written, as_json, lambda: _describe(walk))
 
 
 def write_walk(
-    walk: Spatial10Walk, folder: Path, plots: bool = True, gif: bool = True
+    walk: Spatial10Walk, folder: Path, plots: bool = True, gif: bool = True, decimate: int = 1
 ) -> list[Path]:
     """Write joints.csv, com_zmp.csv, feet.csv, summary.json and, if asked, plots and a GIF.
 
@@ -71,6 +96,7 @@ def write_walk(
         folder: Destination folder.
         plots: Write the PNG plots.
         gif: Write the animation.
+        decimate: Write every ``decimate``-th sample to the CSV files.
 
     Returns:
         The paths written.
@@ -79,23 +105,21 @@ def write_walk(
     com = walk.com
     com_header = ["t", "zmp_ref_x", "zmp_ref_y", "zmp_x", "zmp_y", "com_x", "com_y"]
     com_header += ["com_vx", "com_vy", "com_ax", "com_ay", "u_x", "u_y", "stability_margin"]
-    table = np.column_stack(
-        [
-            com.t,
-            com.zmp_reference,
-            com.zmp,
-            com.com,
-            com.com_velocity,
-            com.com_acceleration,
-            com.jerk,
-            walk.stability_margin_m,
-        ]
-    )
+    table = [
+        com.t,
+        com.zmp_reference,
+        com.zmp,
+        com.com,
+        com.com_velocity,
+        com.com_acceleration,
+        com.jerk,
+        walk.stability_margin_m,
+    ]
     feet_header = ["t"] + [f"{side}_ankle_{c}" for side in ("r", "l") for c in "xyz"]
     feet_header += [f"pelvis_{c}" for c in "xyz"]
-    feet = np.column_stack([joints.t, walk.r_ankle_m, walk.l_ankle_m, walk.pelvis_m])
+    feet = [joints.t, walk.r_ankle_m, walk.l_ankle_m, walk.pelvis_m]
     tables = [("com_zmp.csv", com_header, table), ("feet.csv", feet_header, feet)]
-    written = write_plan_data(folder, joints, tables, walk.summary.as_dict())
+    written = write_plan_data(folder, joints, tables, walk.summary.as_dict(), decimate)
     if plots:
         from biped.report.spatial10_plots import save_walk_plots
 

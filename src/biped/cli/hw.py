@@ -179,6 +179,8 @@ def run_command(
     """
     from biped.hw.control_program import ProgramConfig, RunResult
     from biped.hw.transport import open_serial
+    from biped.jobs.budget import planar6_gait_estimate, spatial10_gait_estimate
+    from biped.resources import check_size
 
     _robot(robot)
     _baud(baud)
@@ -209,9 +211,18 @@ def run_command(
             raise ValidationError("--port", port, "two ports for planar6: right leg, left leg")
         _check_steps(steps, _MAX_STEPS["planar6"])
         _check_log(log)
+        gait6 = Planar6GaitParams(steps=steps)
+        check_size(
+            "--steps",
+            steps,
+            lambda k: planar6_gait_estimate(gait6.with_options(steps=k)),
+            2,
+            "steps",
+            "free memory first",
+        )
         transports = _open_all(port, baud)  # before planning: a wrong port fails at once
         try:
-            walk = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=steps))
+            walk = plan_walk(Planar6Params.load(), gait6)
             result = run_planar6(
                 transports,
                 walk.joints,
@@ -237,6 +248,14 @@ def run_command(
         _check_log(log)
         gait = Spatial10GaitParams.load(
             steps=steps, step_period_s=1.0, double_support_s=0.4, hold_s=0.5, n_preview=600
+        )
+        check_size(
+            "--steps",
+            steps,
+            lambda k: spatial10_gait_estimate(gait.with_options(steps=k)),
+            2,
+            "steps",
+            "free memory first",
         )
         transport = open_serial(port[0], baud)  # before planning: a wrong port fails at once
         try:

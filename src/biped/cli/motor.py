@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import math
+from dataclasses import replace
 from pathlib import Path
 
 import typer
@@ -10,7 +12,10 @@ from rich.console import Console
 from rich.table import Table
 
 from biped.actuation.study import CONTROLLERS, StudyConfig, StudyResult, run_study
+from biped.cli.budget import note_long
+from biped.jobs.budget import motor_study_estimate
 from biped.report.files import output_folder
+from biped.resources import check_memory, largest_fitting
 
 __all__ = ["compare_command", "motor_app"]
 
@@ -53,7 +58,9 @@ def compare_command(
     }
     if out is not None:
         output_folder(out)
-    result = run_study(StudyConfig.load(**changes))
+    config = StudyConfig.load(**changes)
+    _check_budget(config, plots=out is not None)
+    result = run_study(config)
     written: list[Path] = []
     if out is not None:
         from biped.report.motor_plots import save_study_plots
@@ -65,6 +72,39 @@ def compare_command(
         print(json.dumps(data, indent=2))
         return
     _print(result, written)
+
+
+def _check_budget(config: StudyConfig, plots: bool) -> None:
+    """Refuse sampling times so short that the runs would not fit in memory; note long runs.
+
+    The finer of the two sampling times sets the size of the study; the refusal names it and
+    the shortest value that fits.
+    """
+    estimate = motor_study_estimate(config, plots)
+    pid_finer = config.pid_sample_time_s <= config.sample_time_s
+    option = "--pid-dt-ms" if pid_finer else "--dt-ms"
+    dt_s = config.pid_sample_time_s if pid_finer else config.sample_time_s
+
+    def what_fits(limit_bytes: float) -> str:
+        def memory_of(samples: int) -> float:
+            dt = config.duration_s / samples
+            coarser = (
+                replace(config, pid_sample_time_s=dt)
+                if pid_finer
+                else replace(config, sample_time_s=dt)
+            )
+            return motor_study_estimate(coarser, plots).memory_bytes
+
+        samples = max(10, round(config.duration_s / dt_s))
+        largest = largest_fitting(memory_of, 10, samples, limit_bytes)
+        if largest is None:
+            return f"not even {option} {1e3 * config.duration_s / 10:g} (10 samples) fits"
+        shortest_ms = 1e3 * config.duration_s / largest
+        digits = 2 - math.floor(math.log10(shortest_ms))  # three significant digits, rounded up
+        return f"{option} {math.ceil(shortest_ms * 10**digits) / 10**digits:g} or more fits"
+
+    check_memory(option, f"{1e3 * dt_s:g}", estimate.memory_bytes, what_fits)
+    note_long(estimate)
 
 
 def _print(result: StudyResult, written: list[Path]) -> None:

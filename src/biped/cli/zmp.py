@@ -10,7 +10,10 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
+from biped.cli.budget import note_long
 from biped.gait.zmp_study import ZmpStudy, run_zmp_study
+from biped.jobs.budget import zmp_study_estimate
+from biped.resources import check_memory
 
 __all__ = ["compare_command", "study_summary", "zmp_app"]
 
@@ -49,6 +52,14 @@ def compare_command(
     ),
 ) -> None:
     """Compare the servos of §3.5 on the rectangular reference of Figs. 3.3-3.4."""
+    estimate = zmp_study_estimate(plots=out is not None)
+    check_memory(
+        "biped zmp compare",
+        "",
+        estimate.memory_bytes,
+        lambda limit: "the study has a fixed size: free memory first",
+    )
+    note_long(estimate)
     study = run_zmp_study()
     written = []
     if out is not None:

@@ -148,6 +148,11 @@ class Planar6GaitParams:
         """Length of the whole walk in [s]: K·T_c + T_d."""
         return self.steps * self.period_s + self.double_support_s
 
+    @property
+    def samples(self) -> int:
+        """Number of samples of the pattern: t = 0, 1/rate, … up to :attr:`duration_s`."""
+        return math.floor(self.duration_s * self.rate_hz + 1e-9) + 1
+
     @classmethod
     def from_section(cls, gait: Section, **options: Any) -> Planar6GaitParams:
         """Build from a parsed ``[gait]`` section plus keyword options (steps, rate_hz, …)."""
@@ -424,7 +429,7 @@ def plan_pattern(robot: Planar6Params, gait: Planar6GaitParams) -> Planar6Patter
 
     right, left = foot("right"), foot("left")
     hip_x, hip_t, hip_xs = _hip_spline(gait)
-    n = math.floor(gait.duration_s * gait.rate_hz + 1e-9) + 1
+    n = gait.samples
     t = np.arange(n) / gait.rate_hz
     splines = {
         "hip_x": hip_x,

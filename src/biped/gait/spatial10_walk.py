@@ -144,6 +144,16 @@ class Spatial10GaitParams:
         """Single-support (swing) time in [s]."""
         return self.step_period_s - self.double_support_s
 
+    @property
+    def duration_s(self) -> float:
+        """Length of the walk in [s]: the holds, the steps and the closing double support."""
+        return 2.0 * self.hold_s + self.steps * self.step_period_s + self.double_support_s
+
+    @property
+    def samples(self) -> int:
+        """Number of samples of the walk: t = 0, dt, … up to :attr:`duration_s`."""
+        return math.floor(self.duration_s / self.dt_s + 1e-9) + 1
+
     @classmethod
     def from_section(cls, gait: Section, **options: Any) -> Spatial10GaitParams:
         """Build from a parsed ``[gait]`` section plus keyword options."""

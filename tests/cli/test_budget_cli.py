@@ -1,0 +1,148 @@
+"""Every command refuses, before any work, what would not fit in memory, and says what fits;
+``--decimate`` keeps every N-th sample of the CSV files."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import pytest
+
+from biped import resources
+from biped.cli import gait_planar6, gait_spatial10
+from biped.cli.app import main
+from biped.gait.planar6_pattern import Planar6GaitParams
+from biped.gait.spatial10_walk import Spatial10GaitParams
+from biped.jobs.budget import planar6_gait_estimate, spatial10_gait_estimate
+
+GIB = 2**30
+
+
+@pytest.fixture
+def machine_of_8_gib(monkeypatch: pytest.MonkeyPatch) -> int:
+    """A machine with 8 GiB available: one run may take 4 GiB."""
+    monkeypatch.setattr(resources, "available_memory_bytes", lambda: 8 * GIB)
+    return 4 * GIB
+
+
+def _no_planning(*args: object, **kwargs: object) -> object:
+    raise AssertionError("planned although the run does not fit")
+
+
+def test_planar6_refuses_a_billion_steps_and_names_the_largest_that_fits(
+    machine_of_8_gib: int, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setattr(gait_planar6, "plan_walk", _no_planning)
+    assert main(["gait", "planar6", "--steps", "1000000000"]) == 2
+    message = capsys.readouterr().err.strip()
+    gait = Planar6GaitParams.load()
+
+    def memory(steps: int) -> float:
+        return planar6_gait_estimate(gait.with_options(steps=steps)).memory_bytes
+
+    largest = int(message.split("at most ")[1].split()[0])
+    assert memory(largest) <= machine_of_8_gib < memory(largest + 1)
+    assert message.startswith("biped: error: --steps 1000000000 needs about ")
+    assert "TiB of memory; this machine can give 4 GiB (50% of the 8 GiB available)" in message
+    assert message.endswith(f"at most {largest} steps fit")
+    # The line of the estimate: 100 samples a step at 100 Hz, about 0.9 kB each.
+    assert 30_000 < largest < 60_000
+
+
+def test_planar6_writing_its_files_fits_fewer_steps(
+    machine_of_8_gib: int, capsys: pytest.CaptureFixture[str], tmp_path: Path
+) -> None:
+    assert main(["gait", "planar6", "--steps", "1000000", "--out", str(tmp_path / "o")]) == 2
+    with_files = int(capsys.readouterr().err.split("at most ")[1].split()[0])
+    assert main(["gait", "planar6", "--steps", "1000000"]) == 2
+    plan_only = int(capsys.readouterr().err.split("at most ")[1].split()[0])
+    assert with_files < plan_only / 2  # the plots take more than the plan
+    assert not (tmp_path / "o").exists()
+
+
+def test_a_rate_too_high_for_any_walk_names_the_smallest_and_what_else_to_change(
+    machine_of_8_gib: int, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["gait", "planar6", "--steps", "3", "--rate", "1e9"]) == 2
+    assert capsys.readouterr().err.strip().endswith("not even --steps 2 fits; lower --rate")
+
+
+def test_spatial10_refuses_a_million_steps_before_planning(
+    machine_of_8_gib: int, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setattr(gait_spatial10, "plan_walk", _no_planning)
+    assert main(["gait", "spatial10", "--steps", "1000000"]) == 2
+    message = capsys.readouterr().err.strip()
+    largest = int(message.split("at most ")[1].split()[0])
+    gait = Spatial10GaitParams.load()
+    memory = [
+        spatial10_gait_estimate(gait.with_options(steps=k)).memory_bytes
+        for k in (largest, largest + 1)
+    ]
+    assert memory[0] <= machine_of_8_gib < memory[1]
+    assert message.startswith("biped: error: --steps 1000000 needs about ")
+    assert "this machine can give 4 GiB" in message
+
+
+def test_motor_refuses_a_sampling_time_too_short_and_names_the_shortest_that_fits(
+    machine_of_8_gib: int, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["motor", "compare", "--pid-dt-ms", "1e-7"]) == 2
+    message = capsys.readouterr().err.strip()
+    assert message.startswith("biped: error: --pid-dt-ms 1e-07 needs about ")
+    shortest = float(message.split("; --pid-dt-ms ")[1].split()[0])
+    assert message.endswith("or more fits")
+    assert 1e-7 < shortest < 1e-3
+
+
+def test_zmp_and_run_refuse_on_a_machine_without_room(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setattr(resources, "available_memory_bytes", lambda: 2**20)
+    assert main(["zmp", "compare"]) == 2
+    assert capsys.readouterr().err.startswith("biped: error: biped zmp compare needs about ")
+    # Refused before the ports are opened: these do not exist.
+    ports = ["--port", "/nonexistent/a", "--port", "/nonexistent/b"]
+    assert main(["run", "planar6", *ports, "--steps", "3600"]) == 2
+    message = capsys.readouterr().err
+    assert message.startswith("biped: error: --steps 3600 needs about ")
+    assert message.strip().endswith("not even --steps 2 fits; free memory first")
+
+
+def test_decimate_keeps_every_nth_row_and_the_summary_of_every_sample(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    base = ["gait", "planar6", "--steps", "2", "--no-plots", "--no-gif", "--json"]
+    assert main([*base, "--out", str(tmp_path / "all")]) == 0
+    assert main([*base, "--out", str(tmp_path / "third"), "--decimate", "3"]) == 0
+    capsys.readouterr()
+    for name in ("joints.csv", "task_space.csv"):
+        full = (tmp_path / "all" / name).read_text().splitlines()
+        third = (tmp_path / "third" / name).read_text().splitlines()
+        assert third == [full[0], *full[1:][::3]]
+        assert len(full) - 1 == Planar6GaitParams.load(steps=2).samples
+    summary = [json.loads((tmp_path / f / "summary.json").read_text()) for f in ("all", "third")]
+    assert summary[0] == summary[1]
+
+
+def test_spatial10_decimate_keeps_every_nth_row(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    base = ["gait", "spatial10", "--steps", "2", "--dt", "0.01", "--preview", "120"]
+    base += ["--no-plots", "--no-gif", "--json"]
+    assert main([*base, "--out", str(tmp_path / "all")]) == 0
+    assert main([*base, "--out", str(tmp_path / "tenth"), "--decimate", "10"]) == 0
+    capsys.readouterr()
+    for name in ("joints.csv", "com_zmp.csv", "feet.csv"):
+        full = (tmp_path / "all" / name).read_text().splitlines()
+        tenth = (tmp_path / "tenth" / name).read_text().splitlines()
+        assert tenth == [full[0], *full[1:][::10]]
+
+
+@pytest.mark.parametrize("value", ["0", "-3"])
+def test_a_bad_decimate_is_refused_before_planning(
+    value: str, monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setattr(gait_planar6, "plan_walk", _no_planning)
+    assert main(["gait", "planar6", "--decimate", value]) == 2
+    assert f"--decimate = {value}" in capsys.readouterr().err
