@@ -31,11 +31,11 @@ def merged(overrides: dict[str, Any], base: dict[str, Any] | None = None) -> dic
 
 def test_each_unit_belongs_to_one_kind_and_the_shipped_files_use_only_known_units() -> None:
     units = [unit for kind in UNIT_KINDS for unit in kind.unit_names]
-    assert len(units) == len(set(units)) == 30
+    assert len(units) == len(set(units)) == 32
     used = set()
     for path in (Path(__file__).parents[1] / "src/biped/robots/data").glob("*.toml"):
         used |= set(re.findall(r'unit = "([^"]*)"', path.read_text(encoding="utf-8")))
-    assert len(used) == 26 and used <= set(units)
+    assert len(used) == 28 and used <= set(units)
     assert kind_of_unit("deg") is kind_of_unit("rad") is UNIT_KINDS[1]
     assert kind_of_unit("furlong") is None and kind_of_unit(["m"]) is None
 

@@ -4,7 +4,7 @@
 ranges and counts were checked: every entry of every shipped file (value in SI, unit, source)
 and the fields of the four records the reference robots start from. The checks must refuse
 bad input only; the reference robots must not change by a bit. (``physics.toml``'s
-[verdict] section, added later, was recorded when it was added.)
+[verdict] section and ``budget.toml``, added later, were recorded when they were added.)
 """
 
 from __future__ import annotations
