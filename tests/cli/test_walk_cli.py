@@ -173,3 +173,43 @@ def test_bad_input_ends_in_one_line(
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and needle in err[0]
     assert list(tmp_path.iterdir()) == []  # refused: no folder, no temporary left
+
+
+def test_a_walk_too_big_for_the_memory_is_refused_before_anything(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # 100,000 steps of 10 s: about 1e9 samples, terabytes; refused in a moment.
+    code = main(["walk", "--steps", "100000", "--no-video", "--out", str(tmp_path / "walk")])
+    assert code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("biped: error: --steps 100000 needs about ")
+    fits = int(err[0].rsplit("at most ", 1)[1].split()[0])
+    assert 2 <= fits < 100000
+    assert list(tmp_path.iterdir()) == []
+
+
+@pytest.mark.slow
+def test_a_terminated_walk_leaves_no_folder(tmp_path: Path) -> None:
+    # SIGTERM while it simulates: exit 143, nothing under the name asked for, no temporary.
+    import os
+    import signal
+    import subprocess
+    import sys
+    import time
+
+    out = tmp_path / "walk"
+    command = [sys.executable, "-m", "biped.cli.app", "walk", "--gait", "brisk"]
+    command += ["--steps", "40", "--no-video", "--out", str(out)]
+    env = {**os.environ, "MPLBACKEND": "Agg"}
+    process = subprocess.Popen(command, env=env, stderr=subprocess.PIPE, text=True)
+    deadline = time.monotonic() + 120.0
+    while not any(p.name.startswith(".walk.") for p in tmp_path.iterdir()):
+        assert process.poll() is None and time.monotonic() < deadline
+        time.sleep(0.05)
+    time.sleep(1.0)  # planning or simulating by now
+    process.send_signal(signal.SIGTERM)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == 143, err
+    assert err.strip().splitlines()[-1] == "biped: terminated"
+    left = [p.name for p in tmp_path.iterdir()]
+    assert "walk" not in left and not any(name.startswith(".walk.") for name in left)

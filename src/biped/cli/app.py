@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
+import signal
 import sys
+import threading
+from types import FrameType
 
 import typer
 
@@ -70,8 +73,36 @@ def _register() -> None:
 _register()
 
 
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised where the program is, so that it stops as on Ctrl-C: motors braked,
+    unfinished output folders removed."""
+
+
+_terminated: list[int] = []  # the SIGTERMs received (Typer turns the exception into exit 130)
+
+
+def _terminate(signum: int, frame: FrameType | None) -> None:
+    _terminated.append(signum)
+    raise _Terminated
+
+
 def main(argv: list[str] | None = None) -> int:
     """Run the command line; print bad input as one line and return a non-zero status."""
+    in_main = threading.current_thread() is threading.main_thread()
+    previous = signal.signal(signal.SIGTERM, _terminate) if in_main else None
+    _terminated.clear()
+    try:
+        status = _main(argv)
+        if _terminated:
+            print("biped: terminated", file=sys.stderr)
+            return 143
+        return status
+    finally:
+        if in_main:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _main(argv: list[str] | None) -> int:
     try:
         result = app(args=argv, standalone_mode=False, prog_name="biped")
     except typer.Exit as stop:

@@ -21,7 +21,14 @@ import typer
 from rich.console import Console
 from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-from biped.jobs.walk import WalkFailedError, WalkOptions, WalkOutcome, run_walk
+from biped.cli.budget import note_long
+from biped.jobs.walk import (
+    WalkFailedError,
+    WalkOptions,
+    WalkOutcome,
+    check_walk_resources,
+    run_walk,
+)
 from biped.report.files import RunFolder, fresh_run_folder
 
 __all__ = ["walk_command"]
@@ -121,6 +128,7 @@ def walk_command(
         zmp_passes=zmp_passes,
         force=force,
     )
+    note_long(check_walk_resources(options))  # before anything is made or planned
     target = out if out is not None else fresh_run_folder(Path("out/walk"), robot)
     run = RunFolder(target, overwrite)
     folder = run.target

@@ -32,6 +32,7 @@ __all__ = [
     "motor_study_estimate",
     "planar6_gait_estimate",
     "spatial10_gait_estimate",
+    "walk_estimate",
     "walk_plan_estimate",
     "zmp_study_estimate",
 ]
@@ -195,6 +196,24 @@ def walk_plan_estimate(
         return _run(("planar6_plan", gait.samples))
     part = "spatial10_model_plan" if zmp_passes >= 1 else "spatial10_plan"
     return _run((part, gait.samples))
+
+
+def walk_estimate(
+    gait: Planar6GaitParams | Spatial10GaitParams, zmp_passes: int, physics_steps: int
+) -> Estimate:
+    """What a whole ``biped walk`` takes: its plan, then the closed loop and report on top.
+
+    Args:
+        gait: The gait as the walk plans it (see :func:`walk_plan_estimate`).
+        zmp_passes: spatial10's second-stage passes (0: none).
+        physics_steps: Physics steps the walk simulates.
+    """
+    plan = walk_plan_estimate(gait, zmp_passes)
+    simulation = costs()["walk_simulation"]
+    return Estimate(
+        plan.memory_bytes + _margin() * simulation.memory_bytes(physics_steps),
+        plan.time_s + simulation.time_s(physics_steps),
+    )
 
 
 def zmp_study_estimate(plots: bool = False) -> Estimate:

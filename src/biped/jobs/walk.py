@@ -33,6 +33,8 @@ from biped.errors import BipedError, ValidationError
 from biped.gait.planar6_pattern import Planar6GaitParams
 from biped.gait.planar6_walk import plan_walk
 from biped.gait.spatial10_walk import Spatial10GaitParams
+from biped.jobs.budget import walk_estimate
+from biped.resources import Estimate, check_size
 from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS
 from biped.robots.planar6 import Planar6Params
 from biped.sim import hung_planar6, planar6_free, spatial10_free
@@ -51,6 +53,7 @@ __all__ = [
     "WalkOptions",
     "WalkOutcome",
     "WalkVerdictError",
+    "check_walk_resources",
     "raise_failure",
     "run_walk",
     "verdict_limits",
@@ -308,6 +311,51 @@ def _hung_summary(results: tuple[HungResult, ...]) -> dict[str, object]:
     }
 
 
+def check_walk_resources(options: WalkOptions) -> Estimate:
+    """Refuse, before any work, a walk whose plan and simulation would not fit in memory.
+
+    Args:
+        options: What to walk.
+
+    Returns:
+        The walk's estimate (peak memory, time on the machine the costs were measured on).
+
+    Raises:
+        ResourceError: It would need more memory than this machine can give one run; the
+            message says how many steps fit.
+    """
+    physics = PhysicsParams.load()
+    dt_s = physics.timestep_s
+    if options.robot == "spatial10":
+        spatial = _spatial10_gait(options)
+        passes = options.zmp_passes if options.zmp_passes is not None else 1
+
+        def estimate(steps: int) -> Estimate:
+            gait = spatial.with_options(steps=steps)
+            return walk_estimate(gait, passes, gait.samples)
+
+        return check_size("--steps", spatial.steps, estimate, 2, "steps", "shorten the step")
+    if not options.hung:
+        free = _planar6_gait(options).with_options(rate_hz=1.0 / dt_s)
+
+        def estimate_free(steps: int) -> Estimate:
+            gait = free.with_options(steps=steps)
+            return walk_estimate(gait, 0, gait.samples)
+
+        return check_size("--steps", free.steps, estimate_free, 3, "steps", "shorten the step")
+    period_s = physics.value("planar6_experiment", "control_period")
+    runs = len(hung_planar6.CONTROLLERS) if options.controller == "all" else 1
+    hung = Planar6GaitParams.load(steps=options.steps if options.steps is not None else 10)
+    hung = hung.with_options(rate_hz=1.0 / period_s)
+
+    def estimate_hung(steps: int) -> Estimate:
+        gait = hung.with_options(steps=steps)
+        one = walk_estimate(gait, 0, round(gait.samples * period_s / dt_s))
+        return Estimate(one.memory_bytes * runs, one.time_s * runs)
+
+    return check_size("--steps", hung.steps, estimate_hung, 3, "steps", "shorten the step")
+
+
 def verdict_limits() -> VerdictLimits:
     """The verdict's thresholds of the shipped ``physics.toml`` (section ``[verdict]``)."""
     return VerdictLimits.from_section(PhysicsParams.load().sections["verdict"])
@@ -340,6 +388,7 @@ def run_walk(
     """
     from biped.report.walk_report import write_free_report, write_hung_report
 
+    check_walk_resources(options)
     limits = verdict_limits()
     check = None if options.force else 0.0
     if options.robot == "spatial10":
