@@ -113,3 +113,32 @@ def test_out_that_is_a_file_is_refused(tmp_path: Path, capsys: pytest.CaptureFix
     assert main(["gait", "planar6", "--steps", "2", "--out", str(blocker)]) == 2
     assert "--out" in capsys.readouterr().err
     assert blocker.read_text() == "not a folder"
+
+
+@pytest.mark.parametrize("command", [["gait", "planar6", "--steps", "3"], ["zmp", "compare"]])
+def test_an_output_folder_is_written_whole_or_refused(
+    command: list[str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "plan"
+    out.mkdir()
+    (out / "from_an_earlier_run.csv").write_text("1\n")
+    extra = ["--no-plots", "--no-gif"] if command[0] == "gait" else []
+    assert main([*command, *extra, "--out", str(out)]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and "--overwrite" in err[0]
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan"]
+    assert main([*command, *extra, "--out", str(out), "--overwrite"]) == 0
+    names = sorted(p.name for p in out.iterdir())
+    assert "from_an_earlier_run.csv" not in names and names  # replaced whole
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["plan"]  # no temporary left
+
+
+def test_an_output_folder_that_cannot_be_made_is_one_line(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    assert main(["gait", "planar6", "--steps", "3", "--out", "/proc/biped-plan"]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert err == [
+        "biped: error: --out = '/proc/biped-plan' is invalid: must be a folder this user can "
+        "write (No such file or directory)"
+    ]

@@ -11,7 +11,7 @@ import sys
 from biped.errors import ValidationError
 from biped.resources import Estimate, format_bytes, format_duration
 
-__all__ = ["LONG_S", "check_decimate", "note_long"]
+__all__ = ["LONG_S", "check_decimate", "note_kept", "note_long"]
 
 LONG_S = 120.0
 """A run estimated to take longer than this [s] says so on stderr before it starts."""
@@ -34,3 +34,8 @@ def note_long(estimate: Estimate) -> Estimate:
             flush=True,
         )
     return estimate
+
+
+def note_kept(folder: object) -> None:
+    """Say on stderr where an interrupted command's partial output is kept."""
+    print(f"biped: the unfinished output is kept in {folder}", file=sys.stderr, flush=True)

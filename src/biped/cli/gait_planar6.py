@@ -9,11 +9,12 @@ from typing import Any
 import typer
 from rich.table import Table
 
-from biped.cli.budget import check_decimate, note_long
+from biped.cli.budget import check_decimate, note_kept, note_long
 from biped.cli.gait_common import given_options, load_overrides, show_summary, write_plan_data
 from biped.gait.planar6_pattern import Planar6GaitParams
 from biped.gait.planar6_walk import Planar6Walk, plan_walk
 from biped.jobs.budget import planar6_gait_estimate
+from biped.report.files import run_folder
 from biped.resources import check_size
 from biped.robots.planar6 import JOINTS, Planar6Params
 
@@ -50,7 +51,10 @@ def planar6_command(
     params: Path | None = typer.Option(
         None, "--params", help="TOML file overriding [geometry], [limits] or [gait] entries."
     ),
-    out: Path | None = typer.Option(None, "--out", help="Folder for CSV, plots and GIF."),
+    out: Path | None = typer.Option(
+        None, "--out", help="Folder for CSV, plots and GIF (new or empty)."
+    ),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Replace a non-empty --out whole."),
     decimate: int = typer.Option(
         1, "--decimate", help="Write every N-th sample to the CSV files (1: all)."
     ),
@@ -97,8 +101,9 @@ def planar6_command(
             "lower --rate",
         )
     )
-    walk = plan_walk(robot, gait)
-    written = write_walk(walk, out, plots, gif, decimate) if out is not None else []
+    with run_folder(out, overwrite, note_kept) as run:
+        walk = plan_walk(robot, gait)
+        written = run.final(write_walk(walk, run.path, plots, gif, decimate)) if run else []
     show_summary(walk.summary.as_dict(), written, as_json, lambda: _describe(walk))
 
 

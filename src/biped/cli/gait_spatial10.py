@@ -7,10 +7,11 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from biped.cli.budget import check_decimate, note_long
+from biped.cli.budget import check_decimate, note_kept, note_long
 from biped.cli.gait_common import given_options, load_overrides, show_summary, write_plan_data
 from biped.gait.spatial10_walk import Spatial10GaitParams, Spatial10Walk, plan_walk
 from biped.jobs.budget import spatial10_gait_estimate
+from biped.report.files import run_folder
 from biped.resources import check_size
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 
@@ -41,7 +42,10 @@ def spatial10_command(
     params: Path | None = typer.Option(
         None, "--params", help="TOML file overriding spatial10.toml entries."
     ),
-    out: Path | None = typer.Option(None, "--out", help="Folder for CSV, plots and GIF."),
+    out: Path | None = typer.Option(
+        None, "--out", help="Folder for CSV, plots and GIF (new or empty)."
+    ),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Replace a non-empty --out whole."),
     decimate: int = typer.Option(
         1,
         "--decimate",
@@ -81,8 +85,9 @@ def spatial10_command(
             "raise --dt",
         )
     )
-    walk = plan_walk(robot, gait)
-    written = write_walk(walk, out, plots, gif, decimate) if out is not None else []
+    with run_folder(out, overwrite, note_kept) as run:
+        walk = plan_walk(robot, gait)
+        written = run.final(write_walk(walk, run.path, plots, gif, decimate)) if run else []
     show_summary(walk.summary.as_dict(), written, as_json, lambda: _describe(walk))
 
 

@@ -12,9 +12,9 @@ from rich.console import Console
 from rich.table import Table
 
 from biped.actuation.study import CONTROLLERS, StudyConfig, StudyResult, run_study
-from biped.cli.budget import note_long
+from biped.cli.budget import note_kept, note_long
 from biped.jobs.budget import motor_study_estimate
-from biped.report.files import output_folder
+from biped.report.files import run_folder
 from biped.resources import check_memory, largest_fitting
 
 __all__ = ["compare_command", "motor_app"]
@@ -41,7 +41,10 @@ def compare_command(
     q_e: float | None = typer.Option(None, "--q-e", help="LQ weight on e² (assumed 1)."),
     r: float | None = typer.Option(None, "--r", help="LQ weight on ΔV² (assumed 1/24²)."),
     step: float | None = typer.Option(None, "--step", help="Step amplitude [rad] (assumed 1)."),
-    out: Path | None = typer.Option(None, "--out", help="Folder for the plots (PNG)."),
+    out: Path | None = typer.Option(
+        None, "--out", help="Folder for the plots (PNG), new or empty."
+    ),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Replace a non-empty --out whole."),
     as_json: bool = typer.Option(False, "--json", help="Print the figures as JSON."),
 ) -> None:
     """Compare the LQ servo with observer against the PID, unbounded and bounded to ±24 V."""
@@ -56,16 +59,15 @@ def compare_command(
         )
         if value is not None
     }
-    if out is not None:
-        output_folder(out)
     config = StudyConfig.load(**changes)
     _check_budget(config, plots=out is not None)
-    result = run_study(config)
     written: list[Path] = []
-    if out is not None:
-        from biped.report.motor_plots import save_study_plots
+    with run_folder(out, overwrite, note_kept) as run:
+        result = run_study(config)
+        if run is not None:
+            from biped.report.motor_plots import save_study_plots
 
-        written = save_study_plots(result, out)
+            written = run.final(save_study_plots(result, run.path))
     if as_json:
         data = result.as_dict()
         data["files"] = [str(path) for path in written]

@@ -10,9 +10,10 @@ import typer
 from rich.console import Console
 from rich.table import Table
 
-from biped.cli.budget import note_long
+from biped.cli.budget import note_kept, note_long
 from biped.gait.zmp_study import ZmpStudy, run_zmp_study
 from biped.jobs.budget import zmp_study_estimate
+from biped.report.files import run_folder
 from biped.resources import check_memory
 
 __all__ = ["compare_command", "study_summary", "zmp_app"]
@@ -48,8 +49,9 @@ def study_summary(study: ZmpStudy) -> dict[str, object]:
 def compare_command(
     as_json: bool = typer.Option(False, "--json", help="Print the table as JSON."),
     out: Path | None = typer.Option(
-        None, "--out", help="Folder for PNG plots like Figs. 3.8-3.13 and 3.32."
+        None, "--out", help="Folder (new or empty) for PNG plots like Figs. 3.8-3.13 and 3.32."
     ),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Replace a non-empty --out whole."),
 ) -> None:
     """Compare the servos of §3.5 on the rectangular reference of Figs. 3.3-3.4."""
     estimate = zmp_study_estimate(plots=out is not None)
@@ -60,12 +62,13 @@ def compare_command(
         lambda limit: "the study has a fixed size: free memory first",
     )
     note_long(estimate)
-    study = run_zmp_study()
-    written = []
-    if out is not None:
-        from biped.report.zmp_plots import save_study_plots
+    written: list[Path] = []
+    with run_folder(out, overwrite, note_kept) as run:
+        study = run_zmp_study()
+        if run is not None:
+            from biped.report.zmp_plots import save_study_plots
 
-        written = save_study_plots(study, out)
+            written = run.final(save_study_plots(study, run.path))
     if as_json:
         summary = study_summary(study)
         summary["plots"] = [str(path) for path in written]

@@ -7,7 +7,8 @@ import os
 import shutil
 import tempfile
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
 from typing import IO
 
@@ -23,6 +24,7 @@ __all__ = [
     "atomic_write",
     "fresh_run_folder",
     "output_folder",
+    "run_folder",
     "write_csv",
     "write_csv_columns",
     "write_gif",
@@ -187,6 +189,14 @@ class RunFolder:
                 option, str(target), f"a folder this user can write ({_reason(error)})"
             ) from None
 
+    def final(self, paths: Sequence[Path]) -> list[Path]:
+        """Where files written under :attr:`path` will be once committed.
+
+        Args:
+            paths: Files written into :attr:`path`.
+        """
+        return [self.target / p.relative_to(self.path) for p in paths]
+
     def commit(self) -> Path:
         """Rename the finished run into place (replacing the old target when asked).
 
@@ -219,6 +229,33 @@ class RunFolder:
             return kept
         except OSError:
             return self.path if self.path.exists() else None
+
+
+@contextmanager
+def run_folder(
+    target: Path | None,
+    overwrite: bool = False,
+    on_abandon: Callable[[Path], None] | None = None,
+) -> Iterator[RunFolder | None]:
+    """A :class:`RunFolder` for the block: committed when it ends, abandoned if it raises.
+
+    Args:
+        target: The folder asked for; None when the command writes nothing (yields None).
+        overwrite: Replace an existing, non-empty target whole.
+        on_abandon: Told where the partial files of a failed block are kept.
+    """
+    if target is None:
+        yield None
+        return
+    run = RunFolder(target, overwrite)
+    try:
+        yield run
+    except BaseException:
+        kept = run.abandon()
+        if kept is not None and on_abandon is not None:
+            on_abandon(kept)
+        raise
+    run.commit()
 
 
 def write_joints_csv(path: Path, joints: JointTrajectory) -> Path:
