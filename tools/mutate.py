@@ -22,9 +22,15 @@ shows up as surviving), and it changes a number by adding one rather than by 1 %
 
 How it runs: this process imports biped and its dependencies once, then forks one child per
 mutant; the child forgets the ``biped`` modules, imports the mutated module from its
-mutated syntax tree (under the real file name) and runs pytest on the mapped test files,
-fastest test first, stopping at the first failure. Numba's on-disk cache is redirected to
-a fresh folder when the kernels themselves are mutated.
+mutated syntax tree (under the real file name) and runs pytest, fastest test first, stopping
+at the first failure. A clean run first records, with a line tracer, which tests run which
+lines of the module; a mutant then runs only the tests that reach its lines (all of them for
+lines run at import; each test using a module-scoped fixture for lines the fixture runs), and
+one that no test reaches survives without a run. The numba kernels are not traced (they run compiled), so every kernel mutant
+runs all the tests, with numba's on-disk cache redirected to a fresh folder.
+
+Each module's outcomes are kept in ``.mutate/``; ``--survivors-only`` reruns just the mutants
+the last run of the unchanged module did not kill (tests were added, none taken away).
 
 Usage::
 
@@ -32,16 +38,20 @@ Usage::
     python tools/mutate.py biped.gait.spline    # one or more modules
     python tools/mutate.py --list biped.hw.crc  # the mutants, without running them
     python tools/mutate.py --survivors          # also print each surviving mutant
+    python tools/mutate.py --survivors-only     # after adding tests: rerun the survivors
 """
 
 from __future__ import annotations
 
 import argparse
 import ast
+import contextlib
 import copy
+import hashlib
 import importlib
 import importlib.abc
 import importlib.machinery
+import json
 import os
 import pkgutil
 import signal
@@ -56,6 +66,7 @@ from types import ModuleType
 
 ROOT = Path(__file__).resolve().parent.parent
 CONFIG = ROOT / "tools" / "mutate.toml"
+RESULTS = ROOT / ".mutate"  # each module's last outcomes, for --survivors-only
 PACKAGE = "biped"
 
 _SWAP: dict[type[ast.operator], type[ast.operator]] = {
@@ -145,11 +156,12 @@ def _skipped_nodes(tree: ast.Module) -> set[int]:
                 skip(deco)
         elif isinstance(node, ast.AnnAssign):
             skip(node.annotation)
-        elif isinstance(node, ast.Assign) and any(
-            isinstance(target, ast.Name) and target.id == "__all__" for target in node.targets
-        ):
-            skip(node)
-        elif isinstance(node, ast.Raise | ast.Assert | ast.JoinedStr):
+        elif (
+            isinstance(node, ast.Assign)
+            and any(
+                isinstance(target, ast.Name) and target.id == "__all__" for target in node.targets
+            )
+        ) or isinstance(node, ast.Raise | ast.Assert | ast.JoinedStr):
             skip(node)
     return skipped
 
@@ -263,10 +275,7 @@ def mutated_tree(source: str, mutant: Mutant) -> ast.Module:
     tree = ast.parse(source)
     for parent in ast.walk(tree):
         for name, value in ast.iter_fields(parent):
-            if isinstance(value, list):
-                children = list(enumerate(value))
-            else:
-                children = [(-1, value)]
+            children = list(enumerate(value)) if isinstance(value, list) else [(-1, value)]
             for position, child in children:
                 if not isinstance(child, ast.AST):
                     continue
@@ -311,7 +320,7 @@ def _warm_up() -> None:
     for info in pkgutil.walk_packages(package.__path__, f"{PACKAGE}."):
         try:
             importlib.import_module(info.name)
-        except Exception:  # noqa: BLE001, S112 - a module with a missing extra stays cold
+        except Exception:
             continue
     import hypothesis  # noqa: F401 - warmed for the children
     import pytest  # noqa: F401
@@ -373,10 +382,8 @@ def _run_child(
         if done:
             break
         if elapsed > timeout_s:
-            try:
+            with contextlib.suppress(ProcessLookupError):
                 os.killpg(pid, signal.SIGKILL)
-            except ProcessLookupError:
-                pass
             os.waitpid(pid, 0)
             return _Outcome("timeout", elapsed)
         time.sleep(0.02)
@@ -478,8 +485,6 @@ class CleanRun:
 
 def _clean_run(module: str, path: Path, files: list[str], traced: bool) -> CleanRun:
     """Run the tests of ``files`` on the clean module once, tracing the lines they run."""
-    import json
-
     with tempfile.TemporaryDirectory() as folder:
         plugin = Path(folder) / "mutate_clean_run.py"
         plugin.write_text(_CLEAN_RUN_PLUGIN)
@@ -543,12 +548,26 @@ def run_module(
     equivalent: dict[str, str],
     max_seconds: float,
     progress: bool,
+    confirm: bool = False,
+    survivors_only: bool = False,
 ) -> Tally:
-    """Run every mutant of ``module`` against ``files``; stop starting new ones after max."""
+    """Run every mutant of ``module`` against ``files``; stop starting new ones after max.
+
+    With ``survivors_only``, a mutant that the last run (of this same source) killed counts
+    as killed without running again: tests were added, none taken away.
+    """
     path = module_path(module)
     source = path.read_text()
     mutants = mutants_of(source)
     tally = Tally(module, mutants=len(mutants))
+    digest = hashlib.sha256(source.encode()).hexdigest()
+    record = RESULTS / f"{module}.json"
+    before: dict[str, str] = {}
+    if survivors_only and record.exists():
+        saved = json.loads(record.read_text())
+        if saved.get("source_sha256") == digest:
+            before = saved["outcomes"]
+    outcomes: dict[str, str] = {}
     compiled = "numba" in source
     clean = _clean_run(module, path, files, traced=not compiled)
     timeout_s = 3.0 * clean.seconds + 10.0
@@ -557,6 +576,11 @@ def run_module(
         for number, mutant in enumerate(mutants):
             if mutant.key in equivalent:
                 tally.equivalent += 1
+                continue
+            if before.get(mutant.key) in ("killed", "timeout"):
+                status = before[mutant.key]
+                setattr(tally, status, getattr(tally, status) + 1)
+                outcomes[mutant.key] = status
                 continue
             if time.monotonic() - start > max_seconds:
                 tally.skipped += 1
@@ -568,11 +592,12 @@ def run_module(
             else:
                 cache = tempfile.mkdtemp(dir=cache_root) if compiled else None
                 outcome = _run_child(module, path, tree, tests, timeout_s, cache)
-                if outcome.status == "survived" and len(tests) < len(clean.tests):
+                if confirm and outcome.status == "survived" and len(tests) < len(clean.tests):
                     # A test outside the chosen ones may still see it (state kept between
                     # tests): confirm on all of them.
                     outcome = _run_child(module, path, tree, clean.tests, timeout_s, cache)
             setattr(tally, outcome.status, getattr(tally, outcome.status) + 1)
+            outcomes[mutant.key] = outcome.status
             if outcome.status == "survived":
                 tally.survivors.append(mutant)
             if progress:
@@ -583,6 +608,8 @@ def run_module(
                     flush=True,
                 )
     tally.seconds = time.monotonic() - start
+    RESULTS.mkdir(exist_ok=True)
+    record.write_text(json.dumps({"source_sha256": digest, "outcomes": outcomes}, indent=1))
     return tally
 
 
@@ -608,6 +635,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--survivors", action="store_true", help="print each survivor")
     parser.add_argument("--progress", action="store_true", help="print each mutant's outcome")
     parser.add_argument(
+        "--survivors-only",
+        action="store_true",
+        help="rerun only the mutants the last run of an unchanged module did not kill",
+    )
+    parser.add_argument(
+        "--confirm", action="store_true", help="rerun each survivor on all the module's tests"
+    )
+    parser.add_argument(
         "--max-seconds", type=float, default=900.0, help="time cap per module [s] (default 900)"
     )
     options = parser.parse_args(argv)
@@ -632,8 +667,13 @@ def main(argv: list[str] | None = None) -> int:
     for module in modules:
         print(f"== {module} against {' '.join(mapping[module])}", flush=True)
         tally = run_module(
-            module, mapping[module], equivalent.get(module, {}), options.max_seconds,
+            module,
+            mapping[module],
+            equivalent.get(module, {}),
+            options.max_seconds,
             options.progress,
+            options.confirm,
+            options.survivors_only,
         )
         print(
             f"   {tally.mutants} mutants, {tally.survived} survived, {tally.seconds:.0f} s",

@@ -8,7 +8,7 @@ import pytest
 from biped.actuation.lq_servo import LQServoController, LQServoDesign, design_lq_servo
 from biped.actuation.motor import DCMotor, Gearhead, GearMotor, discretize, load_gear_motor
 from biped.actuation.observer import UnobservableError, design_observer
-from biped.actuation.pid import GAIN_SETS, DiscretePID, DutyPID, load_gain_set
+from biped.actuation.pid import GAIN_SETS, DiscretePID, DutyPID, DutyPIDGains, load_gain_set
 from biped.actuation.study import overshoot_pct, settling_time_s
 from biped.errors import ValidationError
 
@@ -200,3 +200,132 @@ def test_a_bad_voltage_bound_is_named(bound: float) -> None:
     with pytest.raises(ValidationError) as caught:
         LQServoController(design, bound_v=bound)
     assert caught.value.field == "bound_v"
+
+
+def test_a_one_state_observer_has_the_closed_form_gain() -> None:
+    # x(k+1) = 0.9 x(k), y = 2 x: Φ - L C = 0.9 - 2 L = 0.5 gives L = 0.2.
+    observer = design_observer([[0.9]], [1.0], [2.0], [0.5])
+    np.testing.assert_allclose(observer.gain, [0.2], rtol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("phi", "gamma", "c", "field"),
+    [
+        (np.eye(3)[:2], np.ones(3), np.ones(3), "phi"),
+        (np.ones(3), np.ones(3), np.ones(3), "phi"),
+        (np.zeros((0, 0)), np.ones(0), np.ones(0), "phi"),
+        (0.5 * np.eye(3), np.ones(2), np.ones(3), "gamma, c"),
+        (0.5 * np.eye(3), np.ones(3), np.ones(4), "gamma, c"),
+    ],
+)
+def test_observer_shapes_are_checked(
+    phi: np.ndarray, gamma: np.ndarray, c: np.ndarray, field: str
+) -> None:
+    with pytest.raises(ValidationError) as error:
+        design_observer(phi, gamma, c, (0.1, 0.2, 0.3))
+    assert error.value.field == field
+
+
+@pytest.mark.parametrize("scale", [1e-6, 1.0, 1e6])
+def test_unobservable_is_judged_relative_to_the_largest_singular_value(scale: float) -> None:
+    # Mode 0.7 is not seen, and mode 0.8 only faintly: the observability matrix has singular
+    # values ~ scale·(1, 1e-6, 1e-16) in rotated coordinates (the last one is rounding). The
+    # rank test is relative to the largest one, so no scale of C, and no faint second mode,
+    # makes the pair look observable.
+    rotation, _ = np.linalg.qr(np.random.default_rng(5).normal(size=(3, 3)))
+    phi = rotation @ np.diag([0.9, 0.8, 0.7]) @ rotation.T
+    c = scale * np.array([1.0, 1e-5, 0.0]) @ rotation.T
+    with pytest.raises(UnobservableError, match="rank 2 of 3") as error:
+        design_observer(phi, np.ones(3), c, (0.1, 0.2, 0.3))
+    singular = error.value.singular_values
+    assert singular[1] > 1e-9 * singular[0]  # the faint mode counts: rank 2, not 1
+
+
+def test_an_lq_controller_is_for_one_joint_by_default(sampled: tuple[np.ndarray, ...]) -> None:
+    design = design_lq_servo(*sampled, 1.0, 1.0 / 24**2, POLES, 1e-3)
+    controller = LQServoController(design)
+    assert controller.estimate.shape == (1, 3)
+    assert controller.step([1.0], [0.0]).shape == (1,)
+    with pytest.raises(ValidationError, match="joints"):
+        LQServoController(design, joints=0)
+
+
+def _position_form_pid(
+    kp: float, ki: float, kd: float, dt: float, errors: np.ndarray
+) -> np.ndarray:
+    """V(k) = k_p e(k) + k_i T Σ_{j<=k} e(j) + k_d (e(k) - e(k-1)) / T, e(-1) = 0 (5.14)."""
+    previous = np.concatenate(([0.0], errors[:-1]))
+    return kp * errors + ki * dt * np.cumsum(errors) + kd * (errors - previous) / dt
+
+
+def test_discrete_pid_and_its_state_space_are_the_position_form() -> None:
+    pid = DiscretePID(417.7, 21915.4, 0.6, 1e-3)
+    rng = np.random.default_rng(7)
+    reference, measured = rng.normal(size=30), rng.normal(size=30)
+    expected = _position_form_pid(417.7, 21915.4, 0.6, 1e-3, reference - measured)
+    ctrl = pid.controller()
+    stepped = [ctrl.step(reference[k : k + 1], measured[k : k + 1]) for k in range(30)]
+    assert all(v.shape == (1,) for v in stepped)  # one joint by default
+    np.testing.assert_allclose(np.concatenate(stepped), expected, rtol=1e-9, atol=1e-9)
+    a, b, c, d = pid.state_space()
+    z, lti = np.zeros(3), []
+    for e in reference - measured:
+        lti.append(c @ z + d * e)
+        z = a @ z + b * e
+    np.testing.assert_allclose(lti, expected, rtol=1e-9, atol=1e-9)
+
+
+def test_a_bounded_pid_clips_both_ways() -> None:
+    ctrl = DiscretePID(417.7, 21915.4, 0.6, 1e-3, voltage_bound_v=24.0).controller(joints=2)
+    np.testing.assert_array_equal(ctrl.step(np.array([1.0, -1.0]), np.zeros(2)), [24.0, -24.0])
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"kp": -1.0}, {"ki": float("nan")}, {"kd": -0.1}, {"dt_s": -1e-3}, {"dt_s": float("inf")}],
+)
+def test_bad_discrete_pid_values_are_named(kwargs: dict[str, float]) -> None:
+    values = {"kp": 417.7, "ki": 21915.4, "kd": 0.6, "dt_s": 1e-3}
+    values.update(kwargs)
+    with pytest.raises(ValidationError) as error:
+        DiscretePID(**values)
+    assert error.value.field == next(iter(kwargs))
+
+
+def test_duty_pid_defaults_and_checks() -> None:
+    gains = load_gain_set("pid_II")
+    assert DutyPID(gains).dt_s == 0.01  # seed 000: 100 Hz
+    for kwargs, field in (
+        ({"dt_s": -0.01}, "dt_s"),
+        ({"dt_s": float("nan")}, "dt_s"),
+        ({"u0": 1.005}, "u0"),
+        ({"u0": -0.1}, "u0"),
+    ):
+        with pytest.raises(ValidationError) as error:
+            DutyPID(gains, **kwargs)
+        assert error.value.field == field
+    with pytest.raises(ValidationError) as error:
+        DutyPIDGains(np.array([1.0, -1.0]), np.zeros(2), np.zeros(2))
+    assert error.value.field == "kp"
+
+
+def test_duty_pid_speed_is_the_backward_difference_of_the_angle() -> None:
+    gains = DutyPIDGains(np.zeros(1), np.array([0.1]), np.zeros(1))
+    pid = DutyPID(gains, 0.01)
+    pid.step([0.3], [0.0], [0.3])  # the first sample has no previous angle
+    # From 0.3 to 0.32 rad in 10 ms: 2 rad/s, against a desired 0: duty 0.5 - 0.1 · 2.
+    np.testing.assert_allclose(pid.step([0.32], [0.0], [0.32]), [0.5 - 0.1 * 2.0], rtol=1e-12)
+
+
+@pytest.mark.parametrize("sign", [1.0, -1.0])
+def test_anti_windup_does_not_integrate_an_error_that_would_saturate(sign: float) -> None:
+    # Integral action only (k_i = 50 /(rad·s)), u0 = 0.5, T = 0.01 s: an error e adds
+    # k_i e T to the duty. With k_i e T = ±0.505 the duty would leave [0, 1] by 0.005, so the
+    # guarded PID keeps its integral at 0 and gives u0; small errors it integrates.
+    gains = DutyPIDGains(np.zeros(1), np.zeros(1), np.array([50.0]))
+    guarded = DutyPID(gains, 0.01, anti_windup=True)
+    error = sign * 0.505 / (50.0 * 0.01)
+    np.testing.assert_allclose(guarded.step([error], [0.0], [0.0]), [0.5], atol=1e-12)
+    small = sign * 0.1 / (50.0 * 0.01)
+    guarded.step([small], [0.0], [0.0])
+    np.testing.assert_allclose(guarded.step([small], [0.0], [0.0]), [0.5 + sign * 0.2], atol=1e-12)

@@ -134,3 +134,57 @@ def test_non_positive_gear_ratio_is_rejected(ratio: float) -> None:
 def test_unknown_motor_name() -> None:
     with pytest.raises(ValidationError, match="nema17"):
         load_gear_motor("nema17")
+
+
+def test_without_a_gearhead_the_model_is_the_bare_motor_of_eqs_5_3_5_4() -> None:
+    # The defaults: no friction, 12 V, and a direct drive (N = 1, η = 1, no gear inertia).
+    r, l_h, k, j = 2.0, 1e-3, 0.02, 3e-6
+    motor = DCMotor(r, l_h, k, j)
+    assert (motor.viscous_friction_nms, motor.coulomb_friction_nm) == (0.0, 0.0)
+    assert motor.rated_voltage_v == 12.0
+    a, b, _ = GearMotor(motor).state_space()
+    # J dω/dt = K i and L di/dt = V - R i - K ω, written out.
+    np.testing.assert_allclose(a[1], [0.0, 0.0, k / j], rtol=1e-15, atol=0.0)
+    np.testing.assert_allclose(a[2], [0.0, -k / l_h, -r / l_h], rtol=1e-15, atol=0.0)
+    np.testing.assert_allclose(b[1:], [[0.0, 1.0 / j], [1.0 / l_h, 0.0]], rtol=1e-15, atol=0.0)
+
+
+def test_a_load_torque_accelerates_the_joint_inertia_and_settles_against_the_back_emf() -> None:
+    motor = DCMotor(2.0, 1e-3, 0.02, 3e-6, 1e-6, 0.0, 12.0)
+    geared = GearMotor(motor, Gearhead(19.5, 0.73, 1e-7))
+    load_kgm2, torque_nm = 2e-3, 0.05
+    a, b, _ = geared.state_space(load_kgm2)
+    # From rest, with no current, Newton at the joint: dω/dt = τ / J_eq, with
+    # J_eq = N² (J + J_g) + J_load.
+    j_eq = 19.5**2 * (3e-6 + 1e-7) + load_kgm2
+    assert (a @ np.zeros(3) + b[:, 1] * torque_nm)[1] == pytest.approx(torque_nm / j_eq, rel=1e-14)
+    # At V = 0 the steady state has R i = -K_e ω and K_t i - N² b ω + τ = 0, so
+    # ω = τ / (N² b + K_t K_e / R), whatever the inertia. 20 s is > 100 time constants.
+    k_t, k_e = 0.73 * 19.5 * 0.02, 19.5 * 0.02
+    speed = torque_nm / (19.5**2 * 1e-6 + k_t * k_e / 2.0)
+    _, gamma = discretize(a, b, 20.0)
+    np.testing.assert_allclose(
+        (gamma[:, 1] * torque_nm)[1:], [speed, -k_e * speed / 2.0], rtol=1e-9
+    )
+
+
+@pytest.mark.parametrize(
+    "kwargs",
+    [{"viscous_friction_nms": -1e-6}, {"coulomb_friction_nm": -0.01}],
+)
+def test_negative_friction_is_rejected(kwargs: dict[str, float]) -> None:
+    with pytest.raises(ValidationError) as error:
+        DCMotor(2.7, 1.4e-3, 0.053, 4.9e-6, **kwargs)
+    assert str(next(iter(kwargs.values()))) in str(error.value)
+
+
+def test_negative_load_inertia_is_rejected(table51: GearMotor) -> None:
+    with pytest.raises(ValidationError, match="load_inertia_kgm2"):
+        table51.state_space(-1e-4)
+
+
+@pytest.mark.parametrize("efficiency", [0.0, -0.5, float("nan"), float(np.nextafter(1.0, 2.0))])
+def test_gear_efficiency_outside_0_1_is_rejected(efficiency: float) -> None:
+    with pytest.raises(ValidationError, match="gear efficiency"):
+        Gearhead(19.5, efficiency)
+    assert Gearhead(19.5, 1.0).efficiency == 1.0  # the closed end of (0, 1]

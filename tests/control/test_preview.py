@@ -202,3 +202,89 @@ def test_preview_gains_equal_the_lq_gain_of_the_augmented_system() -> None:
     np.testing.assert_allclose(gain[dim:], servo.k_preview, rtol=0, atol=1e-9 * scale)
     # A 1 % change in any K2(i) is far outside that tolerance.
     assert 0.01 * np.min(np.abs(servo.k_preview[:10])) > 1e3 * 1e-9 * scale
+
+
+def test_reset_starts_again_from_sample_0() -> None:
+    servo = design_preview_servo(*_zmp_plant(), q_e=0.1, r=1.0, n_preview=5)
+    x, refs = np.array([0.01, 0.02, 0.0]), np.linspace(0.0, 0.05, 6)
+    controller = PreviewController(servo, u_prev=0.3)
+    first = controller.step(x, refs)
+    controller.step(2.0 * x, refs)
+    controller.reset()  # keeps u(-1) = 0.3
+    assert controller.step(x, refs) == first
+    controller.reset(u_prev=-0.2)
+    assert controller.step(x, refs) == PreviewController(servo, u_prev=-0.2).step(x, refs)
+    controller.reset()  # the new u(-1) stays
+    assert controller.step(x, refs) == PreviewController(servo, u_prev=-0.2).step(x, refs)
+
+
+@pytest.mark.parametrize(
+    ("reference", "x0", "u_prev", "field"),
+    [
+        (np.array([0.0, np.nan, 0.0]), None, 0.0, "reference"),
+        (np.zeros(0), None, 0.0, "reference"),
+        (np.zeros((4, 2, 1)), None, 0.0, "reference"),
+        (np.zeros(4), np.array([0.0, np.inf, 0.0]), 0.0, "x0, u_prev"),
+        (np.zeros(4), None, np.nan, "x0, u_prev"),
+    ],
+)
+def test_run_preview_checks_its_input(
+    reference: np.ndarray, x0: np.ndarray | None, u_prev: float, field: str
+) -> None:
+    servo = design_preview_servo(*_zmp_plant(), q_e=0.1, r=1.0, n_preview=5)
+    with pytest.raises(ValidationError) as raised:
+        run_preview(servo, reference, x0=x0, u_prev=u_prev)
+    assert raised.value.field == field
+
+
+def test_one_and_two_sample_references_run_as_the_controller_steps() -> None:
+    servo = design_preview_servo(*_zmp_plant(), q_e=0.1, r=1.0, n_preview=5)
+    x0 = np.array([0.01, 0.02, 0.0])
+    one = run_preview(servo, [0.05], x0=x0, u_prev=0.3)
+    # Sample 0 has Δx(0) = 0 and, the reference holding its value, no previewed increment.
+    expected = 0.3 + servo.k_e * (0.05 - servo.c_d @ x0)
+    np.testing.assert_allclose(one.u, [expected], rtol=1e-14)
+    step = np.array([0.0, 0.05])
+    states, inputs = _online(servo, step, x0, u_prev=0.3)
+    two = run_preview(servo, step, x0=x0, u_prev=0.3)
+    _agree(two.x, states)
+    _agree(two.u, inputs)
+    assert abs(inputs[0] - expected) > 1e-3 * abs(servo.k_preview[0] * 0.05)  # previewed
+    empty = run_preview(servo, np.zeros((4, 0)))
+    assert empty.u.shape == (4, 0)
+
+
+def test_a_one_state_plant_and_column_shaped_b_c_are_designed_like_the_flat_ones() -> None:
+    # x(k+1) = 0.9 x + 0.1 u, y = x: the error system's LQ gain by python-control's dlqr.
+    import control
+
+    servo = design_preview_servo([[0.9]], [0.1], [1.0], q_e=1.0, r=0.1, n_preview=0)
+    a_e = np.array([[1.0, -0.9], [0.0, 0.9]])
+    g = np.array([-0.1, 0.1])
+    gain, _, _ = control.dlqr(a_e, g[:, None], np.diag([1.0, 0.0]), np.array([[0.1]]))
+    np.testing.assert_allclose([servo.k_e, *servo.k_x], -np.ravel(gain), rtol=1e-9)
+    a, b, c = _zmp_plant()
+    flat = design_preview_servo(a, b, c, q_e=0.1, r=1.0, n_preview=20)
+    column = design_preview_servo(a, b[:, None], c[None, :], q_e=0.1, r=1.0, n_preview=20)
+    np.testing.assert_array_equal(column.k_preview, flat.k_preview)
+    np.testing.assert_array_equal(column.k_x, flat.k_x)
+
+
+def test_a_mode_within_round_off_of_the_unit_circle_must_be_reachable() -> None:
+    # |z| = 1 - 1e-10 counts as on the circle: B does not reach it, so the plant is refused
+    # (read as stable, the Riccati equation would have a solution).
+    a = np.diag([-(1.0 - 1e-10), 0.5])
+    with pytest.raises(ValidationError) as raised:
+        design_preview_servo(a, [0.0, 1.0], [1.0, 1.0], q_e=1.0, r=1.0, n_preview=5)
+    assert "not reachable" in str(raised.value)
+
+
+def test_reachability_is_judged_relative_to_the_plant_s_scale() -> None:
+    # An unstable mode B does not reach, in rotated coordinates and with B of size 1e6: the
+    # rounding left in the PBH pencil (~1e-10) is tiny against its scale, and still refused.
+    rotation, _ = np.linalg.qr(np.random.default_rng(2).normal(size=(2, 2)))
+    a = rotation @ np.diag([-1.2, 0.5]) @ rotation.T
+    b, c = rotation @ np.array([0.0, 1e6]), np.array([1.0, 1.0]) @ rotation.T
+    with pytest.raises(ValidationError) as raised:
+        design_preview_servo(a, b, c, q_e=1.0, r=1.0, n_preview=5)
+    assert "not reachable" in str(raised.value)

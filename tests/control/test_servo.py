@@ -80,3 +80,81 @@ def test_plant_without_dc_gain_is_refused() -> None:
         simulate_servo(
             continuous_lq_servo(*ZmpModel(0.6).continuous(), q_e=1.0, r=1.0), [0.0, 1.0], 0.0
         )
+
+
+def test_closed_loop_is_the_augmented_system_under_its_lq_feedback() -> None:
+    # d²/dt² of the closed-loop state [x, ∫e, ∬e] is the augmented state [ẍ, ė, e] of (3.17)
+    # (for a ramp, r̈ = 0), so the two matrices are one: A_a - B_a K_c, with K_c the LQ gain
+    # of (3.18) that python-control's lqr gives (R_c = 2, not 1, so that R_c⁻¹ is seen).
+    import control
+
+    servo = continuous_lq_servo(*ZmpModel(0.6, 9.81).continuous(), q_e=1e8, r=2.0)
+    a_a, b_a = servo.augmented
+    weight = np.zeros((5, 5))
+    weight[-1, -1] = 1e8
+    k_c = np.ravel(control.lqr(a_a, b_a[:, None], weight, np.array([[2.0]]))[0])
+    np.testing.assert_allclose(-k_c, [*servo.k1, servo.k2, servo.k3], rtol=1e-7)
+    a_cl, b_cl = servo.closed_loop
+    np.testing.assert_allclose(a_cl, a_a - np.outer(b_a, k_c), rtol=1e-7, atol=1e-9)
+    # The reference enters only d/dt ∫e = r - y.
+    np.testing.assert_array_equal(b_cl, [0.0, 0.0, 0.0, 1.0, 0.0])
+
+
+@pytest.mark.parametrize(("name", "value"), [("q_e", 0.0), ("r", float("nan")), ("r", -1.0)])
+def test_a_servo_with_a_bad_weight_is_refused(name: str, value: float) -> None:
+    import dataclasses
+
+    servo = continuous_lq_servo(*ZmpModel(0.6).continuous(), q_e=1.0, r=1.0)
+    with pytest.raises(ValidationError) as raised:
+        dataclasses.replace(servo, **{name: value})
+    assert raised.value.field == name
+
+
+def test_simulate_servo_takes_one_sample_and_checks_its_reference() -> None:
+    servo = continuous_lq_servo(*ZmpModel(0.6).continuous(), q_e=1e5, r=1.0)
+    x0 = np.array([0.01, 0.02, 0.0])
+    one = simulate_servo(servo, [0.3], 1e-3, x0=x0)
+    # At t = 0 the integrals of the error are zero: u = K1c x(0) (3.21).
+    np.testing.assert_allclose(one.u, [servo.k1 @ x0], rtol=1e-14)
+    np.testing.assert_array_equal(one.x, [x0])
+    assert simulate_servo(servo, np.zeros((4, 0)), 1e-3).u.shape == (4, 0)
+    for bad in ([0.0, np.nan], np.zeros(0), np.zeros((3, 2, 1))):
+        with pytest.raises(ValidationError) as raised:
+            simulate_servo(servo, bad, 1e-3)
+        assert raised.value.field == "reference"
+
+
+@pytest.mark.parametrize("n_samples", [2, 3, 400])
+def test_simulation_matches_lsim_from_a_moving_start(n_samples: int) -> None:
+    # The reference moves from its first sample on and the plant starts off rest, so the
+    # first step (r(0), r(1), x(0)) is seen.
+    servo = continuous_lq_servo(*ZmpModel(0.6, 9.81).continuous(), q_e=1e8, r=1.0)
+    dt_s = 1e-3
+    t = np.arange(n_samples) * dt_s
+    reference = 0.1 + 0.5 * t + 0.2 * np.sin(40.0 * t)
+    x0 = np.array([0.02, -0.1, 0.5])
+    run = simulate_servo(servo, reference, dt_s, x0=x0)
+    a_cl, b_cl = servo.closed_loop
+    system = scipy.signal.StateSpace(a_cl, b_cl[:, None], np.eye(5), np.zeros((5, 1)))
+    _, _, states = scipy.signal.lsim(
+        system, reference, t, X0=np.concatenate((x0, [0.0, 0.0])), interp=True
+    )
+    np.testing.assert_allclose(run.x, states[:, :3], rtol=0, atol=1e-10)
+
+
+def test_an_unstable_mode_that_b_does_not_reach_is_named() -> None:
+    a = np.diag([2.0, -1.0])  # s = 2 is unstable and B does not reach it
+    with pytest.raises(ValidationError) as raised:
+        continuous_lq_servo(a, [0.0, 1.0], [1.0, 1.0], q_e=1.0, r=1.0)
+    assert "mode s = 2" in str(raised.value) and "not reachable" in str(raised.value)
+
+
+def test_reachability_is_judged_relative_to_the_plant_s_scale() -> None:
+    # The same plant in rotated coordinates with B of size 1e6: the rounding left in the PBH
+    # pencil is tiny against its scale, and the mode is still refused.
+    rotation, _ = np.linalg.qr(np.random.default_rng(2).normal(size=(2, 2)))
+    a = rotation @ np.diag([2.0, -1.0]) @ rotation.T
+    b, c = rotation @ np.array([0.0, 1e6]), np.array([1.0, 1.0]) @ rotation.T
+    with pytest.raises(ValidationError) as raised:
+        continuous_lq_servo(a, b, c, q_e=1.0, r=1.0)
+    assert "not reachable" in str(raised.value)

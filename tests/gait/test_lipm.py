@@ -94,3 +94,44 @@ def test_bad_input_names_the_value(build: object, field: str) -> None:
     with pytest.raises(ValidationError) as raised:
         build()  # type: ignore[operator]
     assert raised.value.field == field
+
+
+def test_vertical_acceleration_is_the_second_derivative_of_the_height() -> None:
+    # Along x = sin t, y = t² on the plane, z̈ by a central difference of z(t) (2.39).
+    plane = ConstraintPlane(0.5, k_x=0.2, k_y=-0.1)
+    t, h = 0.7, 1e-4
+    times = np.array([t - h, t, t + h])
+    z = plane.height(np.sin(times), times**2)
+    second = (z[0] - 2.0 * z[1] + z[2]) / h**2
+    assert float(plane.vertical_acceleration(-np.sin(t), 2.0)) == pytest.approx(second, abs=1e-6)
+
+
+def test_time_constant_is_the_one_of_the_free_motion() -> None:
+    # From rest at c0 = 1 above p = 0, c(T_c) = cosh(1) (2.42).
+    plane = ConstraintPlane(0.4, g=10.0)
+    assert plane.time_constant_s == pytest.approx(0.2, rel=1e-15)
+    position, *_ = lipm_free_motion([plane.time_constant_s], 1.0, 0.0, 0.4, 10.0)
+    assert float(position[0]) == pytest.approx(np.cosh(1.0), rel=1e-14)
+
+
+def test_torques_are_per_kilogram_by_default_and_the_mass_is_checked() -> None:
+    plane = ConstraintPlane(0.6, k_x=0.15, k_y=0.1)
+    per_kg = sloped_plane_acceleration(plane, 0.04, -0.07, 3.0, -2.0)
+    np.testing.assert_array_equal(
+        per_kg, sloped_plane_acceleration(plane, 0.04, -0.07, 3.0, -2.0, 1.0)
+    )
+    for mass in (0.0, -1.0, float("nan")):
+        with pytest.raises(ValidationError) as raised:
+            sloped_plane_acceleration(plane, 0.0, 0.0, mass_kg=mass)
+        assert raised.value.field == "mass_kg"
+
+
+def test_free_motion_of_several_starts_is_each_start_s_motion() -> None:
+    t = np.linspace(0.0, 1.0, 11)
+    c0, v0, p = np.array([0.02, -0.03]), np.array([0.3, 0.1]), np.array([0.05, 0.0])
+    together = lipm_free_motion(t, c0, v0, 0.8, 9.81, p)
+    for k in range(2):
+        alone = lipm_free_motion(t, c0[k], v0[k], 0.8, 9.81, p[k])
+        for both, one in zip(together, alone, strict=True):
+            assert both.shape == (11, 2)
+            np.testing.assert_allclose(both[:, k], one, rtol=0, atol=1e-15)

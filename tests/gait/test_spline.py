@@ -114,3 +114,68 @@ def test_concatenate_joins_pieces_and_refuses_gaps() -> None:
 def test_knots_must_increase() -> None:
     with pytest.raises(ValidationError, match="strictly increasing"):
         spline.clamped_spline([0.0, 1.0, 1.0], [0.0, 1.0, 2.0])
+
+
+@pytest.mark.parametrize("x", [[0.5, 0.9, 1.3], [2.0, 2.3, 4.5]])
+def test_drifting_periodic_spline_off_the_unit_interval(x: list[float]) -> None:
+    # The thesis' hip spline on intervals that neither start at 0 nor last 1 s.
+    knots = np.array(x)
+    y = np.array([0.18, 0.22, 0.58])
+    poly = spline.drifting_periodic_spline(knots, y)
+    np.testing.assert_allclose(
+        ppoly_coefficients(poly), thesis_hip_coefficients(knots, y), rtol=1e-10, atol=1e-12
+    )
+    np.testing.assert_allclose(poly(knots), y, atol=1e-12)
+
+
+def test_two_knot_quintic_is_the_minimum_jerk_polynomial() -> None:
+    # Zero slope and curvature at both ends of one interval: y0 + Δy (10 s³ - 15 s⁴ + 6 s⁵).
+    poly = spline.quintic_clamped_spline([1.0, 3.0], [0.2, -0.4])
+    t = np.linspace(1.0, 3.0, 9)
+    s = (t - 1.0) / 2.0
+    np.testing.assert_allclose(poly(t), 0.2 - 0.6 * (10 * s**3 - 15 * s**4 + 6 * s**5), atol=1e-12)
+
+
+def test_splines_of_several_columns_are_the_splines_of_each_column() -> None:
+    x = np.array([0.0, 0.2, 0.55, 1.0, 1.2])
+    y = np.column_stack(([0.0, 0.03, 0.38, 0.77, 0.8], [0.1, -0.2, 0.0, 0.4, 0.3]))
+    t = np.linspace(0.0, 1.2, 25)
+    for build in (spline.clamped_spline, spline.quintic_clamped_spline):
+        both = build(x, y)
+        assert both(t).shape == (25, 2)
+        for j, column in enumerate(spline.split(both)):
+            np.testing.assert_allclose(column(t), build(x, y[:, j])(t), rtol=0, atol=1e-12)
+
+
+@pytest.mark.parametrize(
+    ("build", "t", "y"),
+    [
+        (spline.clamped_spline, [0.0, 1.0, 2.0], [0.0, 1.0]),
+        (spline.clamped_spline, [[0.0, 1.0], [2.0, 3.0]], [[0.0, 1.0], [2.0, 3.0]]),
+        (spline.clamped_spline, [0.0], [1.0]),
+        (spline.quintic_clamped_spline, [0.0], [1.0]),
+        (spline.drifting_periodic_spline, [0.0, 1.0], [0.0, 1.0]),
+    ],
+)
+def test_knots_need_matching_times_and_enough_of_them(
+    build: object, t: list[float], y: list[float]
+) -> None:
+    with pytest.raises(ValidationError, match="spline knots"):
+        build(t, y)  # type: ignore[operator]
+
+
+def test_concatenate_keeps_every_break_of_every_piece() -> None:
+    first = spline.clamped_spline([0.0, 0.5, 1.0], [0.0, 1.0, 2.0])
+    joined = spline.concatenate([first, spline.constant(1.0, 2.0, 2.0)])
+    np.testing.assert_array_equal(joined.x, [0.0, 0.5, 1.0, 2.0])
+    np.testing.assert_allclose(joined([0.25, 0.5, 1.5]), [first(0.25), 1.0, 2.0], atol=1e-12)
+    with pytest.raises(ValidationError, match="contiguous"):
+        spline.concatenate([first, spline.constant(0.5, 2.0, 2.0)])  # starts at an inner break
+
+
+def test_shifted_is_the_same_curve_later_and_offset() -> None:
+    poly = spline.clamped_spline([0.0, 0.4, 1.0], [0.0, 0.3, -0.1])
+    later = spline.shifted(poly, 0.75, dy=0.2)
+    t = np.linspace(0.0, 1.0, 11)
+    np.testing.assert_allclose(later(t + 0.75), poly(t) + 0.2, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(later(t + 0.75, 1), poly(t, 1), rtol=0, atol=1e-12)

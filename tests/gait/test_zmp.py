@@ -2,12 +2,15 @@
 
 from __future__ import annotations
 
+import itertools
+from fractions import Fraction
+
 import numpy as np
 import pytest
 
 from biped.errors import ValidationError
 from biped.gait.footsteps import FootstepPlan, signed_distance_to_polygon, straight_walk
-from biped.gait.zmp import stability_margin, zmp_reference
+from biped.gait.zmp import SupportPhase, ZmpReference, stability_margin, zmp_reference
 
 
 def _plan() -> FootstepPlan:
@@ -105,3 +108,98 @@ def test_bad_input_names_the_value(build: object, field: str) -> None:
         build()  # type: ignore[operator]
     assert raised.value.field == field
     assert "must be" in str(raised.value)
+
+
+def _exact_phase_starts(
+    count: int, period: Fraction, share: Fraction, hold: Fraction
+) -> list[Fraction]:
+    """Phase starts of the module's timeline, in exact arithmetic."""
+    t_ds = share * period
+    starts, now = [Fraction(0), hold], hold
+    for _ in range(1, count - 1):
+        now += t_ds
+        starts.append(now)
+        now += period - t_ds
+        starts.append(now)
+    starts.append(now + t_ds)
+    return starts
+
+
+def test_every_sample_is_in_the_phase_that_holds_it_exactly() -> None:
+    # With T = 0.7 s, 30 % double support, a 0.1 s hold and dt = 0.1 s, the sample 36 · 0.1
+    # rounds to 3.6 while the phase it starts, summed in floating point, starts at
+    # 3.6000000000000005: it belongs to that phase all the same.
+    plan = _plan()
+    reference = zmp_reference(plan, 0.7, 0.3, 0.1, "zigzag", hold_s=0.1)
+    starts = _exact_phase_starts(plan.count, Fraction("0.7"), Fraction("0.3"), Fraction("0.1"))
+    expected = [
+        min(sum(start <= k * Fraction("0.1") for start in starts) - 1, len(starts) - 1)
+        for k in range(reference.t.size)
+    ]
+    np.testing.assert_array_equal(reference.phase_index(), expected)
+    assert reference.t[36] < reference.phases[expected[36]].start_s  # the case above
+    # Samples run to the end of the last hold, that instant included.
+    end = starts[-1] + Fraction("0.1")
+    assert reference.t.size == end / Fraction("0.1") + 1
+
+
+def test_phases_tile_the_walk_with_their_durations() -> None:
+    plan = _plan()
+    reference = zmp_reference(plan, 0.8, 0.25, 0.01, "rectangular")  # default hold: 1 s
+    phases = reference.phases
+    durations = [phase.end_s - phase.start_s for phase in phases]
+    np.testing.assert_allclose(
+        durations, [1.0] + [0.2, 0.6] * (plan.count - 2) + [0.2, 1.0], rtol=0, atol=1e-12
+    )
+    for before, after in itertools.pairwise(phases):
+        assert before.end_s == after.start_s
+    assert [len(phase.feet) for phase in phases[1:-2]] == [2, 1] * (plan.count - 2)
+    assert reference.t[-1] == pytest.approx(phases[-1].end_s, abs=1e-9)
+
+
+def test_one_step_and_a_moved_plan() -> None:
+    # The smallest plan: standing, one step, nothing more. Moving every footprint moves the
+    # reference by as much.
+    x, y = np.array([0.0, 0.0, 0.2]), np.array([-0.15, 0.15, -0.15])
+    one = FootstepPlan(x, y, ("right", "left", "right"), 0.25, 0.2)
+    moved = FootstepPlan(x + 0.4, y + 0.1, one.foot, 0.25, 0.2)
+    for pattern in ("rectangular", "zigzag"):
+        base = zmp_reference(one, 0.8, 0.25, 0.01, pattern, hold_s=0.3)
+        shifted = zmp_reference(moved, 0.8, 0.25, 0.01, pattern, hold_s=0.3)
+        np.testing.assert_allclose(shifted.zmp - base.zmp, [[0.4, 0.1]], rtol=0, atol=1e-15)
+        np.testing.assert_allclose(shifted.zmp[0], [0.4, 0.1], atol=1e-15)  # midway, 0 and 1
+        np.testing.assert_allclose(shifted.zmp[-1], [0.5, 0.1], atol=1e-15)  # midway, 1 and 2
+
+
+@pytest.mark.parametrize("hold_s", [-0.1, float("nan")])
+def test_a_bad_hold_is_named(hold_s: float) -> None:
+    with pytest.raises(ValidationError) as raised:
+        zmp_reference(_plan(), 1.0, 0.5, 1e-3, hold_s=hold_s)
+    assert raised.value.field == "hold_s"
+
+
+def test_corners_of_a_brisk_rectangular_reference() -> None:
+    # Segments shorter than 1 s: x ramps in single support and holds in double support, so its
+    # corners are the ends of every single support; y moves only in double support.
+    plan = _plan()
+    reference = zmp_reference(plan, 0.8, 0.25, 0.01, "rectangular", hold_s=0.5)
+    ss = [p for p in reference.phases if len(p.feet) == 1]
+    ds = [p for p in reference.phases[1:-1] if len(p.feet) == 2]
+    x_corners = sorted({p.start_s for p in ss} | {p.end_s for p in ss})
+    np.testing.assert_allclose(reference.corner_times_s(0), x_corners, atol=1e-12)
+    # y: the standing centre is y = 0 and the last footprints pair at the end, so y moves in
+    # every double support.
+    y_corners = sorted({p.start_s for p in ds} | {p.end_s for p in ds})
+    np.testing.assert_allclose(reference.corner_times_s(1), y_corners, atol=1e-12)
+
+
+def test_a_jump_between_ramps_of_its_own_slope_is_a_corner() -> None:
+    # x ramps at 0.5 m/s, jumps by 0.5 m at t = 1 s and ramps on at 0.5 m/s: a jump's rise
+    # over "1 s" equals the slopes beside it, and it is still a corner.
+    times = np.array([0.0, 1.0, 1.0, 2.0])
+    knots = np.column_stack(([0.0, 0.5, 1.0, 1.5], np.zeros(4)))
+    t = np.linspace(0.0, 2.0, 5)
+    reference = ZmpReference(
+        t, np.zeros((5, 2)), times, knots, (SupportPhase(0.0, 2.0, (0, 1)),), 0.5
+    )
+    np.testing.assert_array_equal(reference.corner_times_s(0), [1.0])

@@ -215,3 +215,8 @@ def test_joint_limits_name_the_first_offender(params: Spatial10Params) -> None:
     assert raised.value.upper_rad == pytest.approx(135 * DEG, abs=1e-15)
     with pytest.raises(ValidationError):
         spatial10.check_joint_limits(params, q, t[:4])
+
+
+def test_a_pose_has_one_entry_per_sample(params: Spatial10Params) -> None:
+    assert len(spatial10.forward_kinematics(params, np.zeros((4, 10)))) == 4
+    assert len(spatial10.forward_kinematics(params, np.zeros(10))) == 1
