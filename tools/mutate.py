@@ -26,8 +26,9 @@ mutated syntax tree (under the real file name) and runs pytest, fastest test fir
 at the first failure. A clean run first records, with a line tracer, which tests run which
 lines of the module; a mutant then runs only the tests that reach its lines (all of them for
 lines run at import; each test using a module-scoped fixture for lines the fixture runs), and
-one that no test reaches survives without a run. The numba kernels are not traced (they run compiled), so every kernel mutant
-runs all the tests, with numba's on-disk cache redirected to a fresh folder.
+one that no test reaches survives without a run. The numba kernels are not traced (they run
+compiled), so every kernel mutant runs all the tests, with numba's on-disk cache redirected
+to a fresh folder.
 
 Each module's outcomes are kept in ``.mutate/``; ``--survivors-only`` reruns just the mutants
 the last run of the unchanged module did not kill (tests were added, none taken away).
