@@ -7,7 +7,7 @@ import pytest
 
 from biped.control import kernels
 from biped.control.kernels import lti_states, preview_loop
-from biped.control.preview import design_preview_servo
+from biped.control.preview import PreviewController, design_preview_servo
 from biped.errors import ValidationError
 from biped.gait.lipm import ZmpModel
 
@@ -77,3 +77,52 @@ def test_lti_states_names_the_bad_argument(
     with pytest.raises(ValidationError) as caught:
         lti_states(a, b, forcing, x0)
     assert caught.value.field == field
+
+
+def test_lti_kernel_is_the_recursion_it_names() -> None:
+    # X(j+1) = a X(j) + b v(j), written out with numpy matrix products, for two runs.
+    rng = np.random.default_rng(11)
+    a = 0.4 * rng.standard_normal((4, 4))
+    b = rng.standard_normal((4, 2))
+    forcing = rng.standard_normal((60, 2, 2))
+    x0 = rng.standard_normal((2, 4))
+    result = lti_states(a, b, forcing, x0)
+    x = x0.copy()
+    for j in range(60):
+        np.testing.assert_allclose(result[j], x, rtol=1e-12, atol=1e-12)
+        x = x @ a.T + forcing[j] @ b.T
+
+
+def test_preview_kernel_is_the_controller_stepped_on_its_plant() -> None:
+    # The online controller of biped.control.preview, stepped on the plant with its window of
+    # N + 1 references, against the kernel fed the preview term p(j) = Σ K2(i) Δr(j+i)
+    # summed here directly (the reference holds its last value past its end).
+    servo = design_preview_servo(*ZmpModel(0.5).discrete(1e-3), 0.1, 1.0, 5)
+    rng = np.random.default_rng(5)
+    reference = np.cumsum(rng.standard_normal(200) * 1e-3)
+    padded = np.concatenate((reference, np.full(5, reference[-1])))
+    preview = np.array([servo.k_preview @ np.diff(padded[j : j + 6]) for j in range(200)])
+    x0 = np.array([[0.01, -0.02, 0.3]])
+    x, u, y = np.empty((200, 1, 3)), np.empty((200, 1)), np.empty((200, 1))
+    preview_loop(
+        servo.a_d,
+        servo.b_d,
+        servo.c_d,
+        servo.k_e,
+        servo.k_x,
+        reference[:, None],
+        preview[:, None],
+        x0,
+        0.2,
+        x,
+        u,
+        y,
+    )
+    controller = PreviewController(servo, u_prev=0.2)
+    state = x0[0].copy()
+    for j in range(200):
+        np.testing.assert_allclose(x[j, 0], state, rtol=0, atol=1e-12)
+        expected = controller.step(state, padded[j : j + 6])
+        assert u[j, 0] == pytest.approx(expected, abs=1e-12)
+        assert y[j, 0] == pytest.approx(servo.c_d @ state, abs=1e-15)
+        state = servo.a_d @ state + servo.b_d * expected

@@ -24,6 +24,8 @@ from biped.robots.planar6 import (
 
 ROBOT = Planar6Params.load()
 ROBOT_THESIS_KNEE = dataclasses.replace(ROBOT, knee_sign=-1, lower=(-1.6,) * 6, upper=(1.6,) * 6)
+# Legs of different links, so that a swap of the right and left leg's numbers shows.
+ROBOT_UNEQUAL_LEGS = dataclasses.replace(ROBOT, l4=0.32, l5=0.28)
 
 
 def random_pose(n: int, seed: int = 0) -> Planar6Pose:
@@ -128,7 +130,11 @@ def test_zero_angles_stand_straight_with_the_feet_flat() -> None:
     assert frames.left_foot_pitch[0] == pytest.approx(0.0, abs=1e-15)
 
 
-@pytest.mark.parametrize("robot", [ROBOT, ROBOT_THESIS_KNEE], ids=["knee forward", "knee behind"])
+@pytest.mark.parametrize(
+    "robot",
+    [ROBOT, ROBOT_THESIS_KNEE, ROBOT_UNEQUAL_LEGS],
+    ids=["knee forward", "knee behind", "unequal legs"],
+)
 def test_fk_of_ik_reproduces_hip_ankles_and_pitches(robot: Planar6Params) -> None:
     pose = random_pose(400)
     q = inverse_kinematics(robot, pose)
@@ -217,7 +223,8 @@ def test_leg_jacobian_matches_finite_differences(leg: str) -> None:
     np.testing.assert_allclose(leg_jacobian(ROBOT, leg, q_leg, trunk), numeric, atol=1e-6)
 
 
-def test_joint_rates_match_finite_differences_of_the_ik() -> None:
+@pytest.mark.parametrize("robot", [ROBOT, ROBOT_UNEQUAL_LEGS], ids=["robot", "unequal legs"])
+def test_joint_rates_match_finite_differences_of_the_ik(robot: Planar6Params) -> None:
     """q̇, q̈ of moving poses (pitching trunk too) against central differences of IK(pose(t))."""
     t = np.linspace(0.0, 2.0, 201)
 
@@ -236,13 +243,13 @@ def test_joint_rates_match_finite_differences_of_the_ik() -> None:
             wave(0.3, 1.7, 0.9, 0.0),
         )
 
-    q = inverse_kinematics(ROBOT, pose_at(t, 0))
-    dq = joint_velocities(ROBOT, q, pose_at(t, 1), pose_at(t, 0).trunk_pitch)
-    ddq = joint_accelerations(ROBOT, q, dq, pose_at(t, 1), pose_at(t, 2), pose_at(t, 0).trunk_pitch)
+    q = inverse_kinematics(robot, pose_at(t, 0))
+    dq = joint_velocities(robot, q, pose_at(t, 1), pose_at(t, 0).trunk_pitch)
+    ddq = joint_accelerations(robot, q, dq, pose_at(t, 1), pose_at(t, 2), pose_at(t, 0).trunk_pitch)
     h = 1e-5
     plus, minus = (
-        inverse_kinematics(ROBOT, pose_at(t + h, 0)),
-        inverse_kinematics(ROBOT, pose_at(t - h, 0)),
+        inverse_kinematics(robot, pose_at(t + h, 0)),
+        inverse_kinematics(robot, pose_at(t - h, 0)),
     )
     np.testing.assert_allclose(dq, (plus - minus) / (2 * h), rtol=1e-4, atol=1e-6)
     np.testing.assert_allclose(ddq, (plus - 2 * q + minus) / h**2, rtol=1e-3, atol=1e-3)
@@ -313,3 +320,21 @@ def test_overrides_keep_units_and_record_their_origin() -> None:
     assert "Table 4.1" in robot.sources["geometry.l2"]
     assert ROBOT.l0 == pytest.approx(math.hypot(0.1, 0.13), abs=1e-15)
     assert math.degrees(ROBOT.alpha_r) == pytest.approx(37.568592, abs=1e-6)
+
+
+def test_a_fully_stretched_or_folded_leg_is_solved_without_rounding_trouble() -> None:
+    # The hip-ankle line at exactly thigh + shank (0.6 m) in 181 directions: the rounded
+    # distance may exceed the reach by an ulp and the knee's cosine pass 1, and each leg is
+    # still straight. Folded to |thigh - shank| (the unequal left leg: 0.04 m) the knee is
+    # at ±π.
+    pitch = np.linspace(-0.9, 0.9, 181)
+    n = pitch.size
+    hip = np.tile([0.0, 0.6], (n, 1))
+    line = np.column_stack([-np.sin(pitch), -np.cos(pitch)])
+    flat = np.zeros(n)
+    pose = Planar6Pose(hip, flat, hip + 0.6 * line, flat, hip + 0.04 * line, flat)
+    q = inverse_kinematics(ROBOT_UNEQUAL_LEGS, pose)
+    np.testing.assert_allclose(q[:, 1], 0.0, atol=1e-7)  # right knee straight
+    np.testing.assert_allclose(np.abs(q[:, 4]), np.pi, atol=1e-7)  # left knee folded
+    # The straight right leg's thigh pitch is the line's: hip angle = pitch (trunk upright).
+    np.testing.assert_allclose(q[:, 2], pitch, atol=1e-7)

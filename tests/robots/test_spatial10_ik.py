@@ -178,6 +178,7 @@ def test_straight_knee_has_no_joint_rate(params: Spatial10Params) -> None:
     with pytest.raises(UnreachableError) as raised:
         spatial10.joint_velocities(params, t, q, (0.0, 0.0, -0.1), (0, 0, 0), (0, 0, 0))
     assert raised.value.available_m == pytest.approx(0.56, abs=1e-15)
+    assert raised.value.required_m == pytest.approx(0.56, abs=1e-12)  # l1 + l2: straight
 
 
 def test_bad_shapes_are_rejected(params: Spatial10Params) -> None:
@@ -211,3 +212,34 @@ def test_round_trip_for_reachable_poses(
     pose = spatial10.forward_kinematics(params, q, r_ankle)
     np.testing.assert_allclose(pose.pelvis_m[0], pelvis, atol=1e-9)
     np.testing.assert_allclose(pose.l_ankle_m[0], l_ankle, atol=1e-9)
+
+
+def test_a_fully_stretched_leg_points_along_the_hip_ankle_line() -> None:
+    # Unequal links (0.30 m shank, 0.25 m thigh): at h = l1 + l2 the cosines of the triangle
+    # round past ±1 in most directions, and the leg is still straight, pointing at the hip.
+    params = Spatial10Params.load({"geometry": {"l1": 0.30, "l2": 0.25}})
+    rng = np.random.default_rng(0)
+    d = rng.normal(size=(400, 3))
+    d[:, 2] = np.abs(d[:, 2]) + 0.5
+    d *= 0.55 / np.linalg.norm(d, axis=1)[:, None]
+    hip_offset = np.array([0.0, -0.1, 0.0])  # the right hip, l3 / 2 to the right
+    pelvis = d - hip_offset
+    d = pelvis + hip_offset  # the hip-ankle vector as the IK sees it
+    reach = np.sqrt(np.sum(d * d, axis=1)) <= 0.55  # the ones that round to full reach
+    pelvis, d = pelvis[reach], d[reach]
+    assert len(d) > 300
+    q = spatial10.support_leg_ik(params, "right", pelvis, np.zeros(len(d)))
+    np.testing.assert_allclose(q[:, 2], 0.0, atol=1e-7)  # θ3: knee straight
+    np.testing.assert_allclose(q[:, 1], np.arctan2(d[:, 1], d[:, 2]), atol=1e-12)  # roll
+    np.testing.assert_allclose(  # pitch: the hip-ankle line's angle from the leg plane's z
+        q[:, 0], np.arctan2(d[:, 0], np.hypot(d[:, 1], d[:, 2])), atol=1e-7
+    )
+
+
+def test_joint_rates_vanish_when_everything_moves_together(params: Spatial10Params) -> None:
+    # The legs' rates depend on the ankles' velocities relative to the pelvis only.
+    t = np.linspace(0.05, STEP_S - 0.05, 7)
+    q = spatial10.inverse_kinematics(params, t, *_ik_inputs(t))
+    velocity = np.array([0.3, -0.2, 0.1])
+    dq = spatial10.joint_velocities(params, t, q, velocity, velocity, velocity)
+    np.testing.assert_allclose(dq, 0.0, atol=1e-12)
