@@ -389,6 +389,10 @@ def _run_child(
             return _Outcome("timeout", elapsed)
         time.sleep(0.02)
     code = os.waitstatus_to_exitcode(status)
+    if code in (4, 5):
+        # pytest's usage error / nothing collected: the named tests are gone (the test files
+        # changed since the clean run), which says nothing about the mutant.
+        raise SystemExit(f"{module}: pytest found none of the tests to run (exit {code})")
     return _Outcome("survived" if code == 0 else "killed", elapsed)
 
 

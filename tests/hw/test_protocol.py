@@ -18,8 +18,15 @@ from biped.errors import ValidationError
 from biped.hw.latency import link_delay_periods
 from biped.hw.protocol import (
     DOWN_FRAME_BYTES,
+    FIRMWARE_VERSION,
     LEG_LEFT,
     LEG_RIGHT,
+    MAX_COMMAND_AGE,
+    PROTOCOL_VERSION,
+    STATUS_BOOTED,
+    STATUS_LINK_ERROR,
+    STATUS_NO_COMMAND,
+    STATUS_WATCHDOG,
     UP_FRAME_BYTES,
     DownFrame,
     InfoFrame,
@@ -257,3 +264,44 @@ def test_slave_messages_and_the_i2c_budget() -> None:
     # One broadcast and one status read fit a 1 ms sample at 400 kbit/s.
     status_bytes = 3 + 2 * max(len(s.joints) for s in SLAVES)
     assert i2c_bus_time_s(len(message)) + i2c_bus_time_s(status_bytes) < 1e-3
+
+
+def test_frames_are_the_bytes_of_docs_protocol_md() -> None:
+    # Protocol version 2, byte by byte as docs/protocol.md lays it out (and as the C firmware
+    # reads it); CRCs by the bit-by-bit reference above.
+    up = UpFrame(7, 0b1010, (-2, 300, 0)).encode()
+    body = bytes((0xA5, 0x7A, 0xFE, 0xFF, 0x2C, 0x01, 0x00, 0x00))
+    assert up == body + bytes((_reference_crc(body, 8, 0x2F, 0xFF),))
+    info = InfoFrame(LEG_LEFT, PROTOCOL_VERSION, FIRMWARE_VERSION, 0xBEEF, 0b01).encode()
+    body = bytes((0xA5, 0xF3, 2, 2, 2, 0xEF, 0xBE, 0x01))  # left leg id 2, versions 2 and 2
+    assert info == body + bytes((_reference_crc(body, 8, 0x2F, 0xFF),))
+    # A command for the right board (key 1) answering frame 0x4A37: bits 12-15 (0x4) and
+    # 4-11 (0xA3) of the number are covered by the CRC but not sent.
+    down = DownFrame(0x4A37, 0b101, (10, 20, 30), LEG_RIGHT).encode()
+    sent = bytes((0x5A, 0x75, 10, 20, 30))
+    crc = _reference_crc(bytes((1, 0x5A, 0x4, 0xA3)) + sent[1:], 16, 0x1021, 0xFFFF)
+    assert down == sent + struct.pack("<H", crc)
+    # A request: key 0, bit 3 set, every brake on, duties 128.
+    request = DownFrame.info_request().encode()
+    assert request[:5] == bytes((0x5A, 0x0F, 128, 128, 128))
+    crc = _reference_crc(bytes((0, 0x5A, 0, 0)) + request[1:5], 16, 0x1021, 0xFFFF)
+    assert request[5:] == struct.pack("<H", crc)
+    # The counters are 16 bits.
+    assert InfoFrame(LEG_RIGHT, 2, 2, 0xFFFF, 0).counter == 0xFFFF
+    with pytest.raises(ValidationError, match="counter"):
+        InfoFrame(LEG_RIGHT, 2, 2, 0x10000, 0)
+
+
+def test_status_bits_command_age_and_count_range_of_the_spec() -> None:
+    # docs/protocol.md: status bits 0-3 BOOTED, WATCHDOG, LINK_ERROR, NO_COMMAND; a board
+    # applies a command answering one of its last 3 frames; counts are int16.
+    assert (STATUS_BOOTED, STATUS_WATCHDOG, STATUS_LINK_ERROR, STATUS_NO_COMMAND) == (1, 2, 4, 8)
+    assert MAX_COMMAND_AGE == 3
+    assert check_up(UpFrame(0, 0, (-32768, 0, 32767)).encode()) is not None
+    for counts in ((32768, 0, 0), (0, -32769, 0)):
+        with pytest.raises(ValidationError, match="counts"):
+            UpFrame(0, 0, counts)
+    # A command names the up frame it answers by 4 bits; the board, at counter n, reads the
+    # full number back modulo 2^16, across the wrap.
+    raw = DownFrame(0xFFFE, 0, (1, 2, 3), LEG_LEFT).encode()
+    assert check_down(raw, LEG_LEFT, 0x0001) == DownFrame(0xFFFE, 0, (1, 2, 3), LEG_LEFT)
