@@ -305,3 +305,60 @@ def test_status_bits_command_age_and_count_range_of_the_spec() -> None:
     # full number back modulo 2^16, across the wrap.
     raw = DownFrame(0xFFFE, 0, (1, 2, 3), LEG_LEFT).encode()
     assert check_down(raw, LEG_LEFT, 0x0001) == DownFrame(0xFFFE, 0, (1, 2, 3), LEG_LEFT)
+
+
+@pytest.mark.parametrize(
+    ("build", "field"),
+    [
+        (lambda: UpFrame(16, 0, (0, 0, 0)), "seq"),
+        (lambda: UpFrame(0, 16, (0, 0, 0)), "status"),
+        (lambda: InfoFrame(256, 2, 2, 0, 0), "leg"),
+        (lambda: InfoFrame(LEG_LEFT, 2, 2, 0, 256), "flags"),
+        (lambda: DownFrame(0x10000, 0, (0, 0, 0), LEG_LEFT), "answers"),
+        (lambda: DownFrame(1, 8, (0, 0, 0), LEG_LEFT), "brake"),
+        (lambda: DownFrame(1, 0, (0, 0, 256), LEG_LEFT), "levels"),
+        (lambda: DownFrame(1, 0, (0, 0, 0), 256), "leg"),
+    ],
+)
+def test_a_field_one_past_its_bits_is_refused(build: object, field: str) -> None:
+    with pytest.raises(ValidationError) as raised:
+        build()  # type: ignore[operator]
+    assert raised.value.field == field
+
+
+def test_every_field_at_its_largest_value_round_trips() -> None:
+    up = UpFrame(15, 15, (32767, -32768, 0))
+    assert check_up(up.encode()) == up
+    info = InfoFrame(255, 255, 255, 0xFFFF, 255)
+    assert check_up(info.encode()) == info
+    down = DownFrame(0xFFFF, 7, (255, 255, 255), LEG_RIGHT)
+    assert check_down(down.encode(), LEG_RIGHT, 0x0000) == down
+
+
+def test_spatial10_frames_types_and_lengths_are_those_of_docs_protocol_md() -> None:
+    from biped.hw import spatial10_protocol as s10
+
+    codes = [s10.HEADER, s10.SWING, s10.COM, s10.ARC, s10.START, s10.STOP, s10.KEEPALIVE]
+    assert codes == [0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x07]
+    assert [s10.ACK, s10.TELEMETRY, s10.FAULT] == [0x81, 0x82, 0x83]
+    bits = [s10.STATUS_UPLOADED, s10.STATUS_WALKING, s10.STATUS_DONE, s10.STATUS_BRAKED]
+    assert [*bits, s10.STATUS_SLAVE_ERROR, s10.STATUS_FAULT] == [1, 2, 4, 8, 16, 32]
+    lengths = {s10.HEADER: 23, s10.SWING: 18, s10.START: 0, s10.STOP: 0, s10.KEEPALIVE: 2}
+    lengths |= {s10.ACK: 3, s10.TELEMETRY: 26, s10.FAULT: 64}
+    for kind in [*codes, s10.ACK, s10.TELEMETRY, s10.FAULT]:
+        legal = [n for n in range(256) if s10.payload_length_ok(kind, n)]
+        if kind in (s10.COM, s10.ARC):
+            assert legal == [3 + 4 * count for count in range(49)]  # count 0-48
+        else:
+            assert legal == [lengths[kind]]
+    assert not any(s10.payload_length_ok(0x08, n) for n in range(256))
+    # A KEEPALIVE with PC tick 0x1234, sequence 9, byte by byte.
+    raw = MessageFrame(s10.KEEPALIVE, 9, b"\x34\x12").encode()
+    head = bytes((0xC3, 0x07, 9, 2))
+    body = head + bytes((_reference_crc(head, 8, 0x2F, 0xFF),)) + b"\x34\x12"
+    assert raw == body + struct.pack("<H", _reference_crc(body, 16, 0x1021, 0xFFFF))
+    assert len(MessageFrame(s10.COM, 0, bytes(200)).encode()) == 207  # 7 bytes of overhead
+    with pytest.raises(ValidationError, match="payload"):
+        MessageFrame(s10.COM, 0, bytes(201))
+    with pytest.raises(ValidationError, match="kind/seq"):
+        MessageFrame(s10.COM, 256)
