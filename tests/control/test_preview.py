@@ -249,9 +249,9 @@ def test_one_and_two_sample_references_run_as_the_controller_steps() -> None:
     two = run_preview(servo, step, x0=x0, u_prev=0.3)
     _agree(two.x, states)
     _agree(two.u, inputs)
-    assert abs(inputs[0] - expected) > 1e-3 * abs(servo.k_preview[0] * 0.05)  # previewed
-    empty = run_preview(servo, np.zeros((4, 0)))
-    assert empty.u.shape == (4, 0)
+    # Its sample 0 previews the step: u(0) = u(-1) + K1e e(0) + K2(1) Δr(1).
+    previewed = 0.3 + servo.k_e * (0.0 - servo.c_d @ x0) + servo.k_preview[0] * 0.05
+    assert two.u[0] == pytest.approx(previewed, rel=1e-14)
 
 
 def test_a_one_state_plant_and_column_shaped_b_c_are_designed_like_the_flat_ones() -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import itertools
+import math
 from fractions import Fraction
 
 import numpy as np
@@ -138,9 +139,9 @@ def test_every_sample_is_in_the_phase_that_holds_it_exactly() -> None:
     ]
     np.testing.assert_array_equal(reference.phase_index(), expected)
     assert reference.t[36] < reference.phases[expected[36]].start_s  # the case above
-    # Samples run to the end of the last hold, that instant included.
+    # Samples run to the end of the last hold (3.91 s): t = 0, 0.1, ..., 3.9.
     end = starts[-1] + Fraction("0.1")
-    assert reference.t.size == end / Fraction("0.1") + 1
+    assert reference.t.size == math.floor(end / Fraction("0.1")) + 1 == 40
 
 
 def test_phases_tile_the_walk_with_their_durations() -> None:
@@ -166,7 +167,8 @@ def test_one_step_and_a_moved_plan() -> None:
     for pattern in ("rectangular", "zigzag"):
         base = zmp_reference(one, 0.8, 0.25, 0.01, pattern, hold_s=0.3)
         shifted = zmp_reference(moved, 0.8, 0.25, 0.01, pattern, hold_s=0.3)
-        np.testing.assert_allclose(shifted.zmp - base.zmp, [[0.4, 0.1]], rtol=0, atol=1e-15)
+        offset = np.broadcast_to([0.4, 0.1], base.zmp.shape)
+        np.testing.assert_allclose(shifted.zmp - base.zmp, offset, rtol=0, atol=1e-15)
         np.testing.assert_allclose(shifted.zmp[0], [0.4, 0.1], atol=1e-15)  # midway, 0 and 1
         np.testing.assert_allclose(shifted.zmp[-1], [0.5, 0.1], atol=1e-15)  # midway, 1 and 2
 

@@ -360,5 +360,17 @@ def test_spatial10_frames_types_and_lengths_are_those_of_docs_protocol_md() -> N
     assert len(MessageFrame(s10.COM, 0, bytes(200)).encode()) == 207  # 7 bytes of overhead
     with pytest.raises(ValidationError, match="payload"):
         MessageFrame(s10.COM, 0, bytes(201))
-    with pytest.raises(ValidationError, match="kind/seq"):
-        MessageFrame(s10.COM, 256)
+    for kind, seq in ((s10.COM, 256), (256, 0), (-1, 0)):
+        with pytest.raises(ValidationError, match="kind/seq"):
+            MessageFrame(kind, seq)
+
+
+def test_spatial10_bus_messages_byte_by_byte() -> None:
+    # docs/protocol.md: the reference broadcast goes to the general-call address 0 with
+    # command 1, sample (low 16 bits) and θ1…θ10 as int16 in 1e-4 rad, then CRC-8.
+    refs = [0.1234, -0.5, 0.0, 1.0, -1.0, 0.25, 0.0001, -0.0001, 3.2767, -3.2768]
+    raw = encode_slave_refs(0x12345, refs)
+    units = [1234, -5000, 0, 10000, -10000, 2500, 1, -1, 32767, -32768]
+    body = struct.pack("<BBH10h", 0x00, 0x01, 0x2345, *units)
+    assert raw == body + bytes((_reference_crc(body, 8, 0x2F, 0xFF),))
+    assert decode_slave_refs(raw) == (0x2345, tuple(u * 1e-4 for u in units))
