@@ -518,6 +518,9 @@ def _clean_run(module: str, path: Path, files: list[str], traced: bool) -> Clean
     return CleanRun(tests, clean.seconds, lines_by_test, traced)
 
 
+_DETECTED = ("killed", "timeout")
+
+
 @dataclass
 class Tally:
     """Counts of one module's run."""
@@ -574,15 +577,17 @@ def run_module(
             before = saved["outcomes"]
     outcomes: dict[str, str] = {}
     compiled = "numba" in source
-    clean = _clean_run(module, path, files, traced=not compiled)
-    timeout_s = 3.0 * clean.seconds + 10.0
+    to_run = [m for m in mutants if m.key not in equivalent and before.get(m.key) not in _DETECTED]
+    # The clean run (which also checks that the tests pass) only when a mutant needs it.
+    clean = _clean_run(module, path, files, traced=not compiled) if to_run else None
+    timeout_s = 3.0 * clean.seconds + 10.0 if clean else 0.0
     start = time.monotonic()
     with tempfile.TemporaryDirectory() as cache_root:
         for number, mutant in enumerate(mutants):
             if mutant.key in equivalent:
                 tally.equivalent += 1
                 continue
-            if before.get(mutant.key) in ("killed", "timeout"):
+            if before.get(mutant.key) in _DETECTED:
                 status = before[mutant.key]
                 setattr(tally, status, getattr(tally, status) + 1)
                 outcomes[mutant.key] = status
@@ -590,6 +595,7 @@ def run_module(
             if time.monotonic() - start > max_seconds:
                 tally.skipped += 1
                 continue
+            assert clean is not None
             tests = clean.tests_for(mutant.line, mutant.last_line)
             tree = mutated_tree(source, mutant)
             if tests is None:
