@@ -8,7 +8,14 @@ import pytest
 from biped.actuation.lq_servo import LQServoController, LQServoDesign, design_lq_servo
 from biped.actuation.motor import DCMotor, Gearhead, GearMotor, discretize, load_gear_motor
 from biped.actuation.observer import UnobservableError, design_observer
-from biped.actuation.pid import GAIN_SETS, DiscretePID, DutyPID, DutyPIDGains, load_gain_set
+from biped.actuation.pid import (
+    GAIN_SETS,
+    DiscretePID,
+    DiscretePIDController,
+    DutyPID,
+    DutyPIDGains,
+    load_gain_set,
+)
 from biped.actuation.study import overshoot_pct, settling_time_s
 from biped.errors import ValidationError
 
@@ -266,6 +273,7 @@ def test_discrete_pid_and_its_state_space_are_the_position_form() -> None:
     ctrl = pid.controller()
     stepped = [ctrl.step(reference[k : k + 1], measured[k : k + 1]) for k in range(30)]
     assert all(v.shape == (1,) for v in stepped)  # one joint by default
+    assert DiscretePIDController(pid).step([1.0], [0.0]).shape == (1,)
     np.testing.assert_allclose(np.concatenate(stepped), expected, rtol=1e-9, atol=1e-9)
     a, b, c, d = pid.state_space()
     z, lti = np.zeros(3), []
