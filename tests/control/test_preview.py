@@ -280,11 +280,12 @@ def test_a_mode_within_round_off_of_the_unit_circle_must_be_reachable() -> None:
 
 
 def test_reachability_is_judged_relative_to_the_plant_s_scale() -> None:
-    # An unstable mode B does not reach, in rotated coordinates and with B of size 1e6: the
-    # rounding left in the PBH pencil (~1e-10) is tiny against its scale, and still refused.
+    # An unstable mode B does not reach, in rotated coordinates and with B of size 1e8: the
+    # rounding left in the PBH pencil (~1e-8) is tiny against its largest singular value
+    # (~1e8, the next one is ~1), and the mode is still refused.
     rotation, _ = np.linalg.qr(np.random.default_rng(2).normal(size=(2, 2)))
     a = rotation @ np.diag([-1.2, 0.5]) @ rotation.T
-    b, c = rotation @ np.array([0.0, 1e6]), np.array([1.0, 1.0]) @ rotation.T
+    b, c = rotation @ np.array([0.0, 1e8]), np.array([1.0, 1.0]) @ rotation.T
     with pytest.raises(ValidationError) as raised:
         design_preview_servo(a, b, c, q_e=1.0, r=1.0, n_preview=5)
     assert "not reachable" in str(raised.value)

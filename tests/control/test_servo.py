@@ -150,11 +150,12 @@ def test_an_unstable_mode_that_b_does_not_reach_is_named() -> None:
 
 
 def test_reachability_is_judged_relative_to_the_plant_s_scale() -> None:
-    # The same plant in rotated coordinates with B of size 1e6: the rounding left in the PBH
-    # pencil is tiny against its scale, and the mode is still refused.
+    # The same plant in rotated coordinates with B of size 1e8: the rounding left in the PBH
+    # pencil (~1e-8) is tiny against its largest singular value (~1e8, the next one is ~1),
+    # and the mode is still refused.
     rotation, _ = np.linalg.qr(np.random.default_rng(2).normal(size=(2, 2)))
     a = rotation @ np.diag([2.0, -1.0]) @ rotation.T
-    b, c = rotation @ np.array([0.0, 1e6]), np.array([1.0, 1.0]) @ rotation.T
+    b, c = rotation @ np.array([0.0, 1e8]), np.array([1.0, 1.0]) @ rotation.T
     with pytest.raises(ValidationError) as raised:
         continuous_lq_servo(a, b, c, q_e=1.0, r=1.0)
     assert "not reachable" in str(raised.value)

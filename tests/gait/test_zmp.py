@@ -205,3 +205,31 @@ def test_a_jump_between_ramps_of_its_own_slope_is_a_corner() -> None:
         t, np.zeros((5, 2)), times, knots, (SupportPhase(0.0, 2.0, (0, 1)),), 0.5
     )
     np.testing.assert_array_equal(reference.corner_times_s(0), [1.0])
+
+
+def _reference_through(times: list[float], x: list[float]) -> ZmpReference:
+    knots = np.column_stack((x, np.zeros(len(x))))
+    t = np.linspace(0.0, times[-1], 5)
+    phase = (SupportPhase(0.0, times[-1], (0, 1)),)
+    return ZmpReference(t, np.zeros((5, 2)), np.array(times), knots, phase, t[1])
+
+
+def test_a_knot_on_a_straight_line_is_no_corner() -> None:
+    # 0.5 m/s for 1 s, then 0.5 m/s for 0.5 s: one line, whatever the segments' lengths.
+    straight = _reference_through([0.0, 1.0, 1.5], [0.0, 0.5, 0.75])
+    assert straight.corner_times_s(0).size == 0
+
+
+def test_a_jump_at_the_start_is_a_corner_and_only_it() -> None:
+    # No hold and no double support: the reference jumps at t = 0, then ramps at 0.5 m/s
+    # over two segments.
+    jumping = _reference_through([0.0, 0.0, 1.0, 2.0], [0.0, 0.5, 1.0, 1.5])
+    np.testing.assert_array_equal(jumping.corner_times_s(0), [0.0])
+
+
+def test_the_last_sample_is_the_end_of_the_walk_despite_rounding() -> None:
+    # T = 0.7 s, 10 % double support, no hold: the walk ends at 3.57 s, which summed in
+    # floating point is 356.99999999999994 samples of 10 ms; sample 357 is still taken.
+    reference = zmp_reference(_plan(), 0.7, 0.1, 0.01, "zigzag", hold_s=0.0)
+    assert reference.phases[-1].end_s / 0.01 < 357
+    assert reference.t.size == 358
