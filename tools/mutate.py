@@ -568,6 +568,9 @@ def run_module(
     source = path.read_text()
     mutants = mutants_of(source)
     tally = Tally(module, mutants=len(mutants))
+    stale = sorted(set(equivalent) - {m.key for m in mutants})
+    for key in stale:
+        print(f"   warning: [[equivalent]] names no mutant of {module}: {key}", flush=True)
     digest = hashlib.sha256(source.encode()).hexdigest()
     record = RESULTS / f"{module}.json"
     before: dict[str, str] = {}
