@@ -374,3 +374,32 @@ def test_spatial10_bus_messages_byte_by_byte() -> None:
     body = struct.pack("<BBH10h", 0x00, 0x01, 0x2345, *units)
     assert raw == body + bytes((_reference_crc(body, 8, 0x2F, 0xFF),))
     assert decode_slave_refs(raw) == (0x2345, tuple(u * 1e-4 for u in units))
+
+
+def test_parser_counters_of_a_known_stream() -> None:
+    # Three stray bytes, two frames, a frame with a bad CRC, two frames, a stray byte in
+    # sync, two frames, read by a parser fed byte by byte (not strict, as a board's).
+    # No 0xA5 inside any frame, so every sync byte starts one.
+    from biped.hw.protocol import FrameParser
+
+    good = [UpFrame(seq, 0, (seq, 2 * seq, -seq)) for seq in range(1, 7)]
+    raw = [frame.encode() for frame in good]
+    bad = bytearray(UpFrame(9, 0, (9, 9, 9)).encode())
+    bad[-1] ^= 0x01
+    assert not any(0xA5 in frame[1:] for frame in [*raw, bytes(bad)])
+    stream = b"\x01\x02\x03" + raw[0] + raw[1] + bytes(bad) + raw[2] + raw[3]
+    stream += b"\x00" + raw[4] + raw[5]
+    parser = FrameParser(0xA5, UP_FRAME_BYTES, check_up)
+    assert [frame for byte in stream for frame in parser.feed(bytes((byte,)))] == good
+    counters = parser.counters
+    assert (counters.frames, counters.bad_crc, counters.sync_lost) == (6, 1, 1)
+    assert counters.bytes_skipped == 3 + 9 + 1  # the strays and the bad frame
+    assert counters.unconfirmed == 0
+
+
+def test_a_frame_needs_a_sync_byte_and_a_check() -> None:
+    from biped.hw.protocol import FrameParser
+
+    assert FrameParser(0xA5, 3, lambda raw: raw).length == 3
+    with pytest.raises(ValidationError, match="length"):
+        FrameParser(0xA5, 2, lambda raw: raw)
