@@ -18,8 +18,15 @@ from biped.errors import ValidationError
 from biped.hw.latency import link_delay_periods
 from biped.hw.protocol import (
     DOWN_FRAME_BYTES,
+    FIRMWARE_VERSION,
     LEG_LEFT,
     LEG_RIGHT,
+    MAX_COMMAND_AGE,
+    PROTOCOL_VERSION,
+    STATUS_BOOTED,
+    STATUS_LINK_ERROR,
+    STATUS_NO_COMMAND,
+    STATUS_WATCHDOG,
     UP_FRAME_BYTES,
     DownFrame,
     InfoFrame,
@@ -257,3 +264,142 @@ def test_slave_messages_and_the_i2c_budget() -> None:
     # One broadcast and one status read fit a 1 ms sample at 400 kbit/s.
     status_bytes = 3 + 2 * max(len(s.joints) for s in SLAVES)
     assert i2c_bus_time_s(len(message)) + i2c_bus_time_s(status_bytes) < 1e-3
+
+
+def test_frames_are_the_bytes_of_docs_protocol_md() -> None:
+    # Protocol version 2, byte by byte as docs/protocol.md lays it out (and as the C firmware
+    # reads it); CRCs by the bit-by-bit reference above.
+    up = UpFrame(7, 0b1010, (-2, 300, 0)).encode()
+    body = bytes((0xA5, 0x7A, 0xFE, 0xFF, 0x2C, 0x01, 0x00, 0x00))
+    assert up == body + bytes((_reference_crc(body, 8, 0x2F, 0xFF),))
+    info = InfoFrame(LEG_LEFT, PROTOCOL_VERSION, FIRMWARE_VERSION, 0xBEEF, 0b01).encode()
+    body = bytes((0xA5, 0xF3, 2, 2, 2, 0xEF, 0xBE, 0x01))  # left leg id 2, versions 2 and 2
+    assert info == body + bytes((_reference_crc(body, 8, 0x2F, 0xFF),))
+    # A command for the right board (key 1) answering frame 0x4A37: bits 12-15 (0x4) and
+    # 4-11 (0xA3) of the number are covered by the CRC but not sent.
+    down = DownFrame(0x4A37, 0b101, (10, 20, 30), LEG_RIGHT).encode()
+    sent = bytes((0x5A, 0x75, 10, 20, 30))
+    crc = _reference_crc(bytes((1, 0x5A, 0x4, 0xA3)) + sent[1:], 16, 0x1021, 0xFFFF)
+    assert down == sent + struct.pack("<H", crc)
+    # A request: key 0, bit 3 set, every brake on, duties 128.
+    request = DownFrame.info_request().encode()
+    assert request[:5] == bytes((0x5A, 0x0F, 128, 128, 128))
+    crc = _reference_crc(bytes((0, 0x5A, 0, 0)) + request[1:5], 16, 0x1021, 0xFFFF)
+    assert request[5:] == struct.pack("<H", crc)
+    # The counters are 16 bits.
+    assert InfoFrame(LEG_RIGHT, 2, 2, 0xFFFF, 0).counter == 0xFFFF
+    with pytest.raises(ValidationError, match="counter"):
+        InfoFrame(LEG_RIGHT, 2, 2, 0x10000, 0)
+
+
+def test_status_bits_command_age_and_count_range_of_the_spec() -> None:
+    # docs/protocol.md: status bits 0-3 BOOTED, WATCHDOG, LINK_ERROR, NO_COMMAND; a board
+    # applies a command answering one of its last 3 frames; counts are int16.
+    assert (STATUS_BOOTED, STATUS_WATCHDOG, STATUS_LINK_ERROR, STATUS_NO_COMMAND) == (1, 2, 4, 8)
+    assert MAX_COMMAND_AGE == 3
+    assert check_up(UpFrame(0, 0, (-32768, 0, 32767)).encode()) is not None
+    for counts in ((32768, 0, 0), (0, -32769, 0)):
+        with pytest.raises(ValidationError, match="counts"):
+            UpFrame(0, 0, counts)
+    # A command names the up frame it answers by 4 bits; the board, at counter n, reads the
+    # full number back modulo 2^16, across the wrap.
+    raw = DownFrame(0xFFFE, 0, (1, 2, 3), LEG_LEFT).encode()
+    assert check_down(raw, LEG_LEFT, 0x0001) == DownFrame(0xFFFE, 0, (1, 2, 3), LEG_LEFT)
+
+
+@pytest.mark.parametrize(
+    ("build", "field"),
+    [
+        (lambda: UpFrame(16, 0, (0, 0, 0)), "seq"),
+        (lambda: UpFrame(0, 16, (0, 0, 0)), "status"),
+        (lambda: InfoFrame(256, 2, 2, 0, 0), "leg"),
+        (lambda: InfoFrame(LEG_LEFT, 2, 2, 0, 256), "flags"),
+        (lambda: DownFrame(0x10000, 0, (0, 0, 0), LEG_LEFT), "answers"),
+        (lambda: DownFrame(1, 8, (0, 0, 0), LEG_LEFT), "brake"),
+        (lambda: DownFrame(1, 0, (0, 0, 256), LEG_LEFT), "levels"),
+        (lambda: DownFrame(1, 0, (0, 0, 0), 256), "leg"),
+    ],
+)
+def test_a_field_one_past_its_bits_is_refused(build: object, field: str) -> None:
+    with pytest.raises(ValidationError) as raised:
+        build()  # type: ignore[operator]
+    assert raised.value.field == field
+
+
+def test_every_field_at_its_largest_value_round_trips() -> None:
+    up = UpFrame(15, 15, (32767, -32768, 0))
+    assert check_up(up.encode()) == up
+    info = InfoFrame(255, 255, 255, 0xFFFF, 255)
+    assert check_up(info.encode()) == info
+    down = DownFrame(0xFFFF, 7, (255, 255, 255), LEG_RIGHT)
+    assert check_down(down.encode(), LEG_RIGHT, 0x0000) == down
+
+
+def test_spatial10_frames_types_and_lengths_are_those_of_docs_protocol_md() -> None:
+    from biped.hw import spatial10_protocol as s10
+
+    codes = [s10.HEADER, s10.SWING, s10.COM, s10.ARC, s10.START, s10.STOP, s10.KEEPALIVE]
+    assert codes == [0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x07]
+    assert [s10.ACK, s10.TELEMETRY, s10.FAULT] == [0x81, 0x82, 0x83]
+    bits = [s10.STATUS_UPLOADED, s10.STATUS_WALKING, s10.STATUS_DONE, s10.STATUS_BRAKED]
+    assert [*bits, s10.STATUS_SLAVE_ERROR, s10.STATUS_FAULT] == [1, 2, 4, 8, 16, 32]
+    lengths = {s10.HEADER: 23, s10.SWING: 18, s10.START: 0, s10.STOP: 0, s10.KEEPALIVE: 2}
+    lengths |= {s10.ACK: 3, s10.TELEMETRY: 26, s10.FAULT: 64}
+    for kind in [*codes, s10.ACK, s10.TELEMETRY, s10.FAULT]:
+        legal = [n for n in range(256) if s10.payload_length_ok(kind, n)]
+        if kind in (s10.COM, s10.ARC):
+            assert legal == [3 + 4 * count for count in range(49)]  # count 0-48
+        else:
+            assert legal == [lengths[kind]]
+    assert not any(s10.payload_length_ok(0x08, n) for n in range(256))
+    # A KEEPALIVE with PC tick 0x1234, sequence 9, byte by byte.
+    raw = MessageFrame(s10.KEEPALIVE, 9, b"\x34\x12").encode()
+    head = bytes((0xC3, 0x07, 9, 2))
+    body = head + bytes((_reference_crc(head, 8, 0x2F, 0xFF),)) + b"\x34\x12"
+    assert raw == body + struct.pack("<H", _reference_crc(body, 16, 0x1021, 0xFFFF))
+    assert len(MessageFrame(s10.COM, 0, bytes(200)).encode()) == 207  # 7 bytes of overhead
+    with pytest.raises(ValidationError, match="payload"):
+        MessageFrame(s10.COM, 0, bytes(201))
+    for kind, seq in ((s10.COM, 256), (256, 0), (-1, 0)):
+        with pytest.raises(ValidationError, match="kind/seq"):
+            MessageFrame(kind, seq)
+
+
+def test_spatial10_bus_messages_byte_by_byte() -> None:
+    # docs/protocol.md: the reference broadcast goes to the general-call address 0 with
+    # command 1, sample (low 16 bits) and θ1…θ10 as int16 in 1e-4 rad, then CRC-8.
+    refs = [0.1234, -0.5, 0.0, 1.0, -1.0, 0.25, 0.0001, -0.0001, 3.2767, -3.2768]
+    raw = encode_slave_refs(0x12345, refs)
+    units = [1234, -5000, 0, 10000, -10000, 2500, 1, -1, 32767, -32768]
+    body = struct.pack("<BBH10h", 0x00, 0x01, 0x2345, *units)
+    assert raw == body + bytes((_reference_crc(body, 8, 0x2F, 0xFF),))
+    assert decode_slave_refs(raw) == (0x2345, tuple(u * 1e-4 for u in units))
+
+
+def test_parser_counters_of_a_known_stream() -> None:
+    # Three stray bytes, two frames, a frame with a bad CRC, two frames, a stray byte in
+    # sync, two frames, read by a parser fed byte by byte (not strict, as a board's).
+    # No 0xA5 inside any frame, so every sync byte starts one.
+    from biped.hw.protocol import FrameParser
+
+    good = [UpFrame(seq, 0, (seq, 2 * seq, -seq)) for seq in range(1, 7)]
+    raw = [frame.encode() for frame in good]
+    bad = bytearray(UpFrame(9, 0, (9, 9, 9)).encode())
+    bad[-1] ^= 0x01
+    assert not any(0xA5 in frame[1:] for frame in [*raw, bytes(bad)])
+    stream = b"\x01\x02\x03" + raw[0] + raw[1] + bytes(bad) + raw[2] + raw[3]
+    stream += b"\x00" + raw[4] + raw[5]
+    parser = FrameParser(0xA5, UP_FRAME_BYTES, check_up)
+    assert [frame for byte in stream for frame in parser.feed(bytes((byte,)))] == good
+    counters = parser.counters
+    assert (counters.frames, counters.bad_crc, counters.sync_lost) == (6, 1, 1)
+    assert counters.bytes_skipped == 3 + 9 + 1  # the strays and the bad frame
+    assert counters.unconfirmed == 0
+
+
+def test_a_frame_needs_a_sync_byte_and_a_check() -> None:
+    from biped.hw.protocol import FrameParser
+
+    assert FrameParser(0xA5, 3, lambda raw: raw).length == 3
+    with pytest.raises(ValidationError, match="length"):
+        FrameParser(0xA5, 2, lambda raw: raw)
