@@ -389,10 +389,12 @@ def _run_child(
             return _Outcome("timeout", elapsed)
         time.sleep(0.02)
     code = os.waitstatus_to_exitcode(status)
-    if code in (4, 5):
-        # pytest's usage error / nothing collected: the named tests are gone (the test files
-        # changed since the clean run), which says nothing about the mutant.
-        raise SystemExit(f"{module}: pytest found none of the tests to run (exit {code})")
+    if code in (4, 5) and tree is not None:
+        # pytest did not find the named tests: the mutant broke the test module's import, or
+        # the test files changed since the clean run. The clean module tells which.
+        clean = _run_child(module, path, None, tests, timeout_s, numba_cache)
+        if clean.status != "survived":
+            raise SystemExit(f"{module}: the tests of the clean run are gone (exit {code})")
     return _Outcome("survived" if code == 0 else "killed", elapsed)
 
 

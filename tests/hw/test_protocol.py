@@ -395,6 +395,10 @@ def test_parser_counters_of_a_known_stream() -> None:
     assert (counters.frames, counters.bad_crc, counters.sync_lost) == (6, 1, 1)
     assert counters.bytes_skipped == 3 + 9 + 1  # the strays and the bad frame
     assert counters.unconfirmed == 0
+    # Fed all at once, the same frames and counts.
+    whole = FrameParser(0xA5, UP_FRAME_BYTES, check_up)
+    assert whole.feed(stream) == good
+    assert whole.counters == counters
 
 
 def test_a_frame_needs_a_sync_byte_and_a_check() -> None:
@@ -403,3 +407,29 @@ def test_a_frame_needs_a_sync_byte_and_a_check() -> None:
     assert FrameParser(0xA5, 3, lambda raw: raw).length == 3
     with pytest.raises(ValidationError, match="length"):
         FrameParser(0xA5, 2, lambda raw: raw)
+
+
+def test_spatial10_header_and_bus_constants_of_docs_protocol_md() -> None:
+    from biped.hw import spatial10_protocol as s10
+
+    # HEADER: sample time [µs] u16, samples per knot u8, samples u32, COM knots u16, arc
+    # knots u16, swings u8, pelvis height and the two first footprints i16 in 0.1 mm,
+    # controller u8: 23 bytes.
+    header = s10.WalkHeader(1e-3, 10, 5001, 501, 61, 4, 0.4915, (0.0, -0.1), (0.0123, 0.1), 0)
+    payload = header.encode()
+    fields = (1000, 10, 5001, 501, 61, 4, 4915, 0, -1000, 123, 1000, 0)
+    assert payload == struct.pack("<HBIHHBhhhhhB", *fields)
+    decoded = s10.WalkHeader.decode(payload)
+    assert decoded.sample_period_s == pytest.approx(1e-3, abs=1e-15)
+    assert decoded.pelvis_height_m == pytest.approx(0.4915, abs=1e-12)
+    assert decoded.left_foot_m == pytest.approx((0.0123, 0.1), abs=1e-12)
+    # Slaves 0x10 (θ1-θ4), 0x11 (θ5-θ7), 0x12 (θ8-θ10) on a 400 kbit/s bus at 9 bits a
+    # byte: the 25-byte broadcast takes 0.5625 ms; the master's EEPROM is 4 KB.
+    assert [(g.address, g.joints) for g in SLAVES] == [
+        (0x10, (0, 1, 2, 3)),
+        (0x11, (4, 5, 6)),
+        (0x12, (7, 8, 9)),
+    ]
+    assert i2c_bus_time_s(25) == pytest.approx(0.5625e-3, rel=1e-15)
+    assert s10.EEPROM_BYTES == 4096
+    assert s10.ARC_SCALE == 65535  # ARC: s as u16 in 1/65535 of the step
