@@ -433,3 +433,45 @@ def test_spatial10_header_and_bus_constants_of_docs_protocol_md() -> None:
     assert i2c_bus_time_s(25) == pytest.approx(0.5625e-3, rel=1e-15)
     assert s10.EEPROM_BYTES == 4096
     assert s10.ARC_SCALE == 65535  # ARC: s as u16 in 1/65535 of the step
+
+
+def test_spatial10_parser_counters_of_a_known_stream() -> None:
+    # Three stray bytes, two KEEPALIVE frames, one whose CRC-16 fails, one frame, a stray
+    # byte in sync, one frame. No 0xC3 inside any frame, so every sync byte starts one.
+    from biped.hw import spatial10_protocol as s10
+
+    good = [MessageFrame(s10.KEEPALIVE, seq, bytes((seq, 0x10))) for seq in range(1, 5)]
+    raw = [frame.encode() for frame in good]
+    bad = bytearray(MessageFrame(s10.KEEPALIVE, 9, b"\x09\x10").encode())
+    bad[-1] ^= 0x01
+    assert not any(0xC3 in frame[1:] for frame in [*raw, bytes(bad)])
+    stream = b"\x01\x02\x03" + raw[0] + raw[1] + bytes(bad) + raw[2] + b"\x00" + raw[3]
+    parser = MessageParser()
+    assert parser.feed(stream) == good
+    counters = parser.counters
+    assert (counters.frames, counters.bad_crc, counters.sync_lost) == (4, 1, 1)
+    assert counters.bytes_skipped == 3 + 9 + 1  # the strays and the bad frame
+    assert MessageFrame(0x00, 0).kind == 0  # any type byte can be built (the parser skips it)
+
+
+def test_a_header_waiting_for_its_payload_gives_way_to_a_complete_frame() -> None:
+    # A HEADER-shaped run of 5 bytes (its CRC-8 checks) announces 23 payload bytes; a
+    # KEEPALIVE follows whole. The parser gives the false header up at once (docs/protocol.md,
+    # "The parser"), also when the frame behind it comes in pieces over several feeds.
+    from biped.hw import spatial10_protocol as s10
+
+    head = bytes((0xC3, s10.HEADER, 0, 23))
+    fake = head + bytes((crc8(head),))
+    first = MessageFrame(s10.KEEPALIVE, 1, b"\x01\x10")
+    keepalive = MessageFrame(s10.KEEPALIVE, 2, b"\x02\x10")
+    parser = MessageParser()
+    assert parser.feed(first.encode() + fake) == [first]  # waits: 23 bytes announced
+    raw = keepalive.encode()
+    assert parser.feed(raw[:4]) == []
+    assert parser.feed(raw[4:]) == [keepalive]
+    counters = parser.counters
+    # In sync when the false header came: a frame that failed where one was expected.
+    assert (counters.frames, counters.bad_crc, counters.bytes_skipped) == (2, 1, 5)
+    alone = MessageParser()
+    assert alone.feed(fake + raw) == [keepalive]
+    assert (alone.counters.bad_crc, alone.counters.bytes_skipped) == (0, 5)
