@@ -126,7 +126,7 @@ class Mutant:
     key: str = ""
 
 
-def _mutated_value(value: object) -> object | None:
+def _mutated_value(value: object) -> int | float | None:
     if isinstance(value, bool) or not isinstance(value, int | float):
         return None
     if isinstance(value, int):
@@ -282,14 +282,14 @@ def mutated_tree(source: str, mutant: Mutant) -> ast.Module:
                     continue
                 child._mutate_parent = (parent, name, position)  # type: ignore[attr-defined]
     target = next(node for i, node in enumerate(ast.walk(tree)) if i == mutant.index)
-    parent, name, position = getattr(target, "_mutate_parent", (None, "", -1))
+    owner, name, position = getattr(target, "_mutate_parent", (None, "", -1))
     replacement = _apply(target, mutant.kind, mutant.slot)
     if replacement is not target:
-        assert parent is not None
+        assert owner is not None
         if position < 0:
-            setattr(parent, name, replacement)
+            setattr(owner, name, replacement)
         else:
-            getattr(parent, name)[position] = replacement
+            getattr(owner, name)[position] = replacement
     return ast.fix_missing_locations(tree)
 
 
@@ -338,7 +338,7 @@ def _child(
     if numba_cache is not None:
         from numba.core import config as numba_config
 
-        numba_config.CACHE_DIR = numba_cache
+        numba_config.CACHE_DIR = numba_cache  # type: ignore[attr-defined]
     from hypothesis import settings
 
     # No example database (a mutant's failure would be replayed on the clean code) and the
