@@ -475,3 +475,43 @@ def test_a_header_waiting_for_its_payload_gives_way_to_a_complete_frame() -> Non
     alone = MessageParser()
     assert alone.feed(fake + raw) == [keepalive]
     assert (alone.counters.bad_crc, alone.counters.bytes_skipped) == (0, 5)
+
+
+def test_spatial10_slave_status_fault_telemetry_and_upload_size() -> None:
+    from biped.hw import spatial10_protocol as s10
+
+    # Status read of slave 0x11: address << 1 | 1 (read), status, 3 ADC codes u16, CRC-8.
+    raw = s10.encode_slave_status(0x11, 0b101, (1, 512, 1023))
+    body = struct.pack("<BB3H", 0x23, 0b101, 1, 512, 1023)
+    assert raw == body + bytes((_reference_crc(body, 8, 0x2F, 0xFF),))
+    assert s10.decode_slave_status(raw, 0x11, 3) == (0b101, (1, 512, 1023))
+    assert s10.decode_slave_status(raw, 0x12, 3) is None  # another slave's answer
+    assert s10.decode_slave_status(raw, 0x11, 4) is None  # the wrong length
+    assert s10.decode_slave_status(raw[:-1] + bytes((raw[-1] ^ 1,)), 0x11, 3) is None
+    assert s10.decode_slave_status(bytes((0x22,)) + raw[1:], 0x11, 3) is None  # a write
+    # The reference broadcast saturates at the int16 range.
+    refs = s10.decode_slave_refs(s10.encode_slave_refs(0, [4.0, -4.0] + [0.0] * 8))
+    assert refs is not None and refs[1][:2] == pytest.approx((3.2767, -3.2768), abs=1e-12)
+    # FAULT: where u8, then 63 bytes of ASCII, NUL-padded.
+    payload = s10.encode_fault(3, "slave 0x11 silent")
+    assert payload == bytes((3,)) + b"slave 0x11 silent".ljust(63, b"\0")
+    assert s10.decode_fault(payload) == (3, "slave 0x11 silent")
+    assert s10.decode_fault(payload[:-1]) is None
+    # TELEMETRY: sample u32, status u8, slaves-ok u8, 10 angles i16 in 1e-4 rad (saturated).
+    angles = (0.1234, -0.5, 4.0, -4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0001)
+    telemetry = s10.Telemetry(70000, 0b11, 0b111, angles).encode()
+    units = (1234, -5000, 32767, -32768, 0, 0, 0, 0, 0, 1)
+    assert telemetry == struct.pack("<IBB10h", 70000, 0b11, 0b111, *units)
+    back = s10.Telemetry.decode(telemetry)
+    assert back.angles_rad == pytest.approx([u * 1e-4 for u in units], abs=1e-12)
+    # Positions are int16 in 0.1 mm: ±3.2767 m fits, 3.2768 m does not.
+    header = s10.WalkHeader(1e-3, 10, 5001, 501, 61, 4, 0.49, (3.2767, -3.2768), (0.0, 0.1))
+    assert s10.WalkHeader.decode(header.encode()).right_foot_m == pytest.approx(
+        (3.2767, -3.2768), abs=1e-12
+    )
+    for x in (3.2768, -3.2769):
+        with pytest.raises(ValidationError, match="position"):
+            s10.WalkHeader(1e-3, 10, 5001, 501, 61, 4, 0.49, (x, 0.0), (0.0, 0.1)).encode()
+    assert header.controller == 0  # the LQ servo with observer unless told otherwise
+    # EEPROM of an upload: 23 bytes of header, 4 a COM or arc knot, 17 a swing.
+    assert s10.upload_bytes(header) == 23 + 4 * (501 + 61) + 17 * 4
