@@ -395,6 +395,10 @@ def test_parser_counters_of_a_known_stream() -> None:
     assert (counters.frames, counters.bad_crc, counters.sync_lost) == (6, 1, 1)
     assert counters.bytes_skipped == 3 + 9 + 1  # the strays and the bad frame
     assert counters.unconfirmed == 0
+    # Fed all at once, the same frames and counts.
+    whole = FrameParser(0xA5, UP_FRAME_BYTES, check_up)
+    assert whole.feed(stream) == good
+    assert whole.counters == counters
 
 
 def test_a_frame_needs_a_sync_byte_and_a_check() -> None:
@@ -403,3 +407,111 @@ def test_a_frame_needs_a_sync_byte_and_a_check() -> None:
     assert FrameParser(0xA5, 3, lambda raw: raw).length == 3
     with pytest.raises(ValidationError, match="length"):
         FrameParser(0xA5, 2, lambda raw: raw)
+
+
+def test_spatial10_header_and_bus_constants_of_docs_protocol_md() -> None:
+    from biped.hw import spatial10_protocol as s10
+
+    # HEADER: sample time [µs] u16, samples per knot u8, samples u32, COM knots u16, arc
+    # knots u16, swings u8, pelvis height and the two first footprints i16 in 0.1 mm,
+    # controller u8: 23 bytes.
+    header = s10.WalkHeader(1e-3, 10, 5001, 501, 61, 4, 0.4915, (0.0, -0.1), (0.0123, 0.1), 0)
+    payload = header.encode()
+    fields = (1000, 10, 5001, 501, 61, 4, 4915, 0, -1000, 123, 1000, 0)
+    assert payload == struct.pack("<HBIHHBhhhhhB", *fields)
+    decoded = s10.WalkHeader.decode(payload)
+    assert decoded.sample_period_s == pytest.approx(1e-3, abs=1e-15)
+    assert decoded.pelvis_height_m == pytest.approx(0.4915, abs=1e-12)
+    assert decoded.left_foot_m == pytest.approx((0.0123, 0.1), abs=1e-12)
+    # Slaves 0x10 (θ1-θ4), 0x11 (θ5-θ7), 0x12 (θ8-θ10) on a 400 kbit/s bus at 9 bits a
+    # byte: the 25-byte broadcast takes 0.5625 ms; the master's EEPROM is 4 KB.
+    assert [(g.address, g.joints) for g in SLAVES] == [
+        (0x10, (0, 1, 2, 3)),
+        (0x11, (4, 5, 6)),
+        (0x12, (7, 8, 9)),
+    ]
+    assert i2c_bus_time_s(25) == pytest.approx(0.5625e-3, rel=1e-15)
+    assert s10.EEPROM_BYTES == 4096
+    assert s10.ARC_SCALE == 65535  # ARC: s as u16 in 1/65535 of the step
+
+
+def test_spatial10_parser_counters_of_a_known_stream() -> None:
+    # Three stray bytes, two KEEPALIVE frames, one whose CRC-16 fails, one frame, a stray
+    # byte in sync, one frame. No 0xC3 inside any frame, so every sync byte starts one.
+    from biped.hw import spatial10_protocol as s10
+
+    good = [MessageFrame(s10.KEEPALIVE, seq, bytes((seq, 0x10))) for seq in range(1, 5)]
+    raw = [frame.encode() for frame in good]
+    bad = bytearray(MessageFrame(s10.KEEPALIVE, 9, b"\x09\x10").encode())
+    bad[-1] ^= 0x01
+    assert not any(0xC3 in frame[1:] for frame in [*raw, bytes(bad)])
+    stream = b"\x01\x02\x03" + raw[0] + raw[1] + bytes(bad) + raw[2] + b"\x00" + raw[3]
+    parser = MessageParser()
+    assert parser.feed(stream) == good
+    counters = parser.counters
+    assert (counters.frames, counters.bad_crc, counters.sync_lost) == (4, 1, 1)
+    assert counters.bytes_skipped == 3 + 9 + 1  # the strays and the bad frame
+    assert MessageFrame(0x00, 0).kind == 0  # any type byte can be built (the parser skips it)
+
+
+def test_a_header_waiting_for_its_payload_gives_way_to_a_complete_frame() -> None:
+    # A HEADER-shaped run of 5 bytes (its CRC-8 checks) announces 23 payload bytes; a
+    # KEEPALIVE follows whole. The parser gives the false header up at once (docs/protocol.md,
+    # "The parser"), also when the frame behind it comes in pieces over several feeds.
+    from biped.hw import spatial10_protocol as s10
+
+    head = bytes((0xC3, s10.HEADER, 0, 23))
+    fake = head + bytes((crc8(head),))
+    first = MessageFrame(s10.KEEPALIVE, 1, b"\x01\x10")
+    keepalive = MessageFrame(s10.KEEPALIVE, 2, b"\x02\x10")
+    parser = MessageParser()
+    assert parser.feed(first.encode() + fake) == [first]  # waits: 23 bytes announced
+    raw = keepalive.encode()
+    assert parser.feed(raw[:4]) == []
+    assert parser.feed(raw[4:]) == [keepalive]
+    counters = parser.counters
+    # In sync when the false header came: a frame that failed where one was expected.
+    assert (counters.frames, counters.bad_crc, counters.bytes_skipped) == (2, 1, 5)
+    alone = MessageParser()
+    assert alone.feed(fake + raw) == [keepalive]
+    assert (alone.counters.bad_crc, alone.counters.bytes_skipped) == (0, 5)
+
+
+def test_spatial10_slave_status_fault_telemetry_and_upload_size() -> None:
+    from biped.hw import spatial10_protocol as s10
+
+    # Status read of slave 0x11: address << 1 | 1 (read), status, 3 ADC codes u16, CRC-8.
+    raw = s10.encode_slave_status(0x11, 0b101, (1, 512, 1023))
+    body = struct.pack("<BB3H", 0x23, 0b101, 1, 512, 1023)
+    assert raw == body + bytes((_reference_crc(body, 8, 0x2F, 0xFF),))
+    assert s10.decode_slave_status(raw, 0x11, 3) == (0b101, (1, 512, 1023))
+    assert s10.decode_slave_status(raw, 0x12, 3) is None  # another slave's answer
+    assert s10.decode_slave_status(raw, 0x11, 4) is None  # the wrong length
+    assert s10.decode_slave_status(raw[:-1] + bytes((raw[-1] ^ 1,)), 0x11, 3) is None
+    assert s10.decode_slave_status(bytes((0x22,)) + raw[1:], 0x11, 3) is None  # a write
+    # The reference broadcast saturates at the int16 range.
+    refs = s10.decode_slave_refs(s10.encode_slave_refs(0, [4.0, -4.0] + [0.0] * 8))
+    assert refs is not None and refs[1][:2] == pytest.approx((3.2767, -3.2768), abs=1e-12)
+    # FAULT: where u8, then 63 bytes of ASCII, NUL-padded.
+    payload = s10.encode_fault(3, "slave 0x11 silent")
+    assert payload == bytes((3,)) + b"slave 0x11 silent".ljust(63, b"\0")
+    assert s10.decode_fault(payload) == (3, "slave 0x11 silent")
+    assert s10.decode_fault(payload[:-1]) is None
+    # TELEMETRY: sample u32, status u8, slaves-ok u8, 10 angles i16 in 1e-4 rad (saturated).
+    angles = (0.1234, -0.5, 4.0, -4.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0001)
+    telemetry = s10.Telemetry(70000, 0b11, 0b111, angles).encode()
+    units = (1234, -5000, 32767, -32768, 0, 0, 0, 0, 0, 1)
+    assert telemetry == struct.pack("<IBB10h", 70000, 0b11, 0b111, *units)
+    back = s10.Telemetry.decode(telemetry)
+    assert back.angles_rad == pytest.approx([u * 1e-4 for u in units], abs=1e-12)
+    # Positions are int16 in 0.1 mm: ±3.2767 m fits, 3.2768 m does not.
+    header = s10.WalkHeader(1e-3, 10, 5001, 501, 61, 4, 0.49, (3.2767, -3.2768), (0.0, 0.1))
+    assert s10.WalkHeader.decode(header.encode()).right_foot_m == pytest.approx(
+        (3.2767, -3.2768), abs=1e-12
+    )
+    for x in (3.2768, -3.2769):
+        with pytest.raises(ValidationError, match="position"):
+            s10.WalkHeader(1e-3, 10, 5001, 501, 61, 4, 0.49, (x, 0.0), (0.0, 0.1)).encode()
+    assert header.controller == 0  # the LQ servo with observer unless told otherwise
+    # EEPROM of an upload: 23 bytes of header, 4 a COM or arc knot, 17 a swing.
+    assert s10.upload_bytes(header) == 23 + 4 * (501 + 61) + 17 * 4
