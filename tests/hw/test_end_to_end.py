@@ -13,7 +13,7 @@ from hw_support import emulator_process, max_error_deg, planar6_walk
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.gait.spatial10_walk import Spatial10GaitParams
 from biped.gait.spatial10_walk import plan_walk as plan_spatial10
-from biped.hw.control_program import run_planar6
+from biped.hw.control_program import ProgramConfig, run_planar6
 from biped.hw.emulator import Planar6Emulator
 from biped.hw.latency import count_rad
 from biped.hw.spatial10_emulator import Spatial10Emulator
@@ -83,10 +83,14 @@ def test_spatial10_uploads_and_walks_over_a_pty() -> None:
         steps=2, step_period_s=1.0, double_support_s=0.4, hold_s=0.5, n_preview=600
     )
     walk = plan_spatial10(robot, gait)
+    # The emulated master keeps its 1 ms samples in real time only on an idle machine; with
+    # both cores busy (another make test) it reached sample 2549 of 3401 by the planned end
+    # plus 1 s. A real-time smoke test: the PC waits up to 3 times the walk for DONE.
+    config = ProgramConfig(finish_margin_s=3.0 * float(walk.joints.t[-1]))
     with emulator_process("spatial10", "--baud", "115200", "--duration", "60") as ports:
         port = open_serial(ports[0], 115200)
         try:
-            result = run_spatial10(port, walk, 115200)
+            result = run_spatial10(port, walk, 115200, config)
         finally:
             port.close()
     assert result.stop_reason == "completed", result.message  # the master reported done

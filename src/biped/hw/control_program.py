@@ -113,6 +113,8 @@ class ProgramConfig:
             reboot [s] (a board is silent for 65 ms while it boots).
         reset_tolerance_rad: Largest joint motion from the reboot pose to the first frame
             after it that is taken as a reboot [rad] (the joints are braked meanwhile).
+        finish_margin_s: spatial10: how long after the walk's planned end the PC waits for
+            the master's DONE before it stops the run as incomplete [s].
     """
 
     period_s: float = 0.01
@@ -124,9 +126,11 @@ class ProgramConfig:
     stop_frames: int = 3
     reset_silence_s: float = 0.04
     reset_tolerance_rad: float = math.radians(5.0)
+    finish_margin_s: float = 1.0
 
     def __post_init__(self) -> None:
         for name in (
+            "finish_margin_s",
             "period_s",
             "tracking_limit_rad",
             "link_timeout_s",

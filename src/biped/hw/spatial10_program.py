@@ -257,7 +257,7 @@ def run_spatial10(
     columns += [f"q_ref_{j}" for j in joints] + [f"q_{j}" for j in joints]
     log = RunLog(log_path, columns, ["biped run spatial10"], cfg.flush_interval_s)
     n = walk.joints.t.shape[0]
-    limit_ticks = math.ceil((walk.joints.t[-1] + 1.0) / cfg.period_s)
+    limit_ticks = math.ceil((walk.joints.t[-1] + cfg.finish_margin_s) / cfg.period_s)
     rows_ref, rows_q, tick_ms, late_ms = [], [], [], []
     # Nothing is a success until the master says the walk is done.
     reason, message = "incomplete", ""
