@@ -125,16 +125,17 @@ def _spatial10_bench() -> dict[str, str]:
     return {"result.txt": f"{result.stop_reason}\n{result.q.tolist()!r}\n"}
 
 
+_SPATIAL10_GAIT = (
+    "gait spatial10 --steps 3 --step-period 0.8 --double-support 0.2 --preview 300"
+    " --decimate 5 --no-gif --no-plots"
+)
 CASES: dict[str, Callable[[], dict[str, str]]] = {
     "gait_planar6": lambda: _cli(
         ["gait", "planar6", "--steps", "3", "--no-gif", "--no-plots"],
         ("joints.csv", "task_space.csv", "summary.json"),
     ),
     "gait_spatial10": lambda: _cli(
-        (
-            "gait spatial10 --steps 3 --step-period 0.8 --double-support 0.2 --preview 300"
-            " --decimate 5 --no-gif --no-plots"
-        ).split(),
+        _SPATIAL10_GAIT.split(),
         ("joints.csv", "com_zmp.csv", "feet.csv", "summary.json"),
     ),
     "zmp_compare": lambda: _cli(["zmp", "compare"], out_flag=False),
