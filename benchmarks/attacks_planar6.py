@@ -17,14 +17,14 @@ import sys
 
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.errors import BipedError
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_walk import plan_walk
-from biped.hw.control_program import run_planar6
 from biped.hw.emulator import Planar6Emulator
-from biped.hw.latency import count_rad
-from biped.hw.protocol import STATUS_BOOTED, InfoFrame, UpFrame
 from biped.hw.virtual import VirtualBench
 from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.gait import plan_walk
+from biped.robots.planar6.latency import count_rad
+from biped.robots.planar6.pattern import Planar6GaitParams
+from biped.robots.planar6.program import run_planar6
+from biped.robots.planar6.protocol import STATUS_BOOTED, InfoFrame, UpFrame
 
 ATTACK_S = 1.0
 

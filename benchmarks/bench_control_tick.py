@@ -1,13 +1,13 @@
 """Benchmark: planar6's control tick (read, control six joints, write) and the loop's jitter.
 
-The tick is what :func:`biped.hw.control_program.run_planar6` does between its deadline and
+The tick is what :func:`biped.robots.planar6.program.run_planar6` does between its deadline and
 its writes: read both links, parse the up frames, step the chapter-6 PID on six joints,
 build and write two down frames. It runs here over two pty pairs whose far ends are read by
 this process (so nothing blocks), fed by pre-built frames. Target (issue): p99 <= 1 ms, a
 tenth of the 10 ms period.
 
 The jitter is the lateness of each tick's start after its absolute deadline, measured by
-the same :class:`biped.hw.control_program.DeadlineClock` the program uses, over 2 s at
+the same :class:`biped.robots.planar6.program.DeadlineClock` the program uses, over 2 s at
 100 Hz. It reports; it asserts nothing (a loaded machine changes it).
 """
 
@@ -19,10 +19,17 @@ import time
 import numpy as np
 
 from biped.actuation.pid import DutyPID, load_gain_set
-from biped.hw.control_program import DeadlineClock
 from biped.hw.datalog import RunLog
-from biped.hw.protocol import LEG_LEFT, LEG_RIGHT, DownFrame, UpFrame, duty_levels, up_parser
 from biped.hw.transport import open_pty
+from biped.robots.planar6.program import DeadlineClock
+from biped.robots.planar6.protocol import (
+    LEG_LEFT,
+    LEG_RIGHT,
+    DownFrame,
+    UpFrame,
+    duty_levels,
+    up_parser,
+)
 
 
 def _tick_times(ticks: int) -> np.ndarray:

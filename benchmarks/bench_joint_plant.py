@@ -4,7 +4,7 @@
   duty at 100 Hz, the plant integrated at 1 kHz (10 sub-steps per period) with H-bridges,
   current limit, PWM resolution, encoders, gravity and Coulomb friction; stepped period by
   period through the plant interface.
-- spatial10: a 10-step walk of ``biped.gait.spatial10_walk`` sampled at 1 kHz, 10 joints, the
+- spatial10: a 10-step walk of ``biped.robots.spatial10.gait`` sampled at 1 kHz, 10 joints, the
   LQ servo with observer at 1 kHz on Table 5.1's motor, run as one linear system over the
   trajectory (and, for comparison, stepped). If the walk planner is unavailable, a smooth
   synthetic 10-joint trajectory of the same length stands in, and the output says so.
@@ -19,10 +19,10 @@ from collections.abc import Callable
 
 import numpy as np
 
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_walk import plan_walk
 from biped.gait.trajectory import JointTrajectory
 from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.gait import plan_walk
+from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.sim.closed_loop import TrackingResult, track_planar6, track_spatial10
 
 
@@ -33,12 +33,12 @@ def _best(run: Callable[[], TrackingResult], repeats: int) -> TrackingResult:
 
 def _spatial10_trajectory() -> tuple[JointTrajectory, str]:
     try:
-        from biped.gait.spatial10_walk import Spatial10GaitParams
-        from biped.gait.spatial10_walk import plan_walk as plan_spatial10
         from biped.robots.spatial10 import Spatial10Params
+        from biped.robots.spatial10.gait import Spatial10GaitParams
+        from biped.robots.spatial10.gait import plan_walk as plan_spatial10
 
         walk = plan_spatial10(Spatial10Params.load(), Spatial10GaitParams.load(steps=10, dt_s=1e-3))
-        return walk.joints, "spatial10 10-step walk (biped.gait.spatial10_walk)"
+        return walk.joints, "spatial10 10-step walk (biped.robots.spatial10.gait)"
     except Exception as error:  # the planner is optional here: fall back to a stand-in
         t = np.arange(0, 20.0, 1e-3)
         phase = np.arange(10)

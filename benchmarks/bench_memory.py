@@ -20,16 +20,16 @@ import os
 import numpy as np
 
 from biped.cli.app import main as cli
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.spatial10_walk import Spatial10GaitParams
 from biped.jobs.budget import (
     costs,
     planar6_gait_estimate,
     spatial10_gait_estimate,
     walk_plan_estimate,
 )
-from biped.report.planar6_animation import frame_count
 from biped.resources import Estimate, format_bytes, measure
+from biped.robots.planar6.animation import frame_count
+from biped.robots.planar6.pattern import Planar6GaitParams
+from biped.robots.spatial10.gait import Spatial10GaitParams
 
 _CSV_PLANAR6 = 30  # values per row: joints.csv 13, task_space.csv 17
 _CSV_SPATIAL10 = 45  # joints.csv 21, com_zmp.csv 14, feet.csv 10
@@ -54,10 +54,10 @@ def _fit(units: list[float], values: list[float]) -> tuple[float, float]:
 def _walk_plan(steps: int, passes: int) -> Estimate:
     import mujoco
 
-    from biped.gait.spatial10_walk import plan_walk
     from biped.robots.spatial10 import Spatial10Params
+    from biped.robots.spatial10.gait import plan_walk
+    from biped.robots.spatial10.mass_model import Spatial10MassModel
     from biped.sim.mjcf import PhysicsParams, spatial10_mjcf
-    from biped.sim.spatial10_mass_model import Spatial10MassModel
 
     robot = Spatial10Params.load()
     model = mujoco.MjModel.from_xml_string(spatial10_mjcf(robot, PhysicsParams.load()))

@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import json
 
-from biped.sim.hung_planar6 import run_hung
-from biped.sim.spatial10_free import brisk_gait, run_free_walk, table_4_1_gait
+from biped.robots.planar6.hung import run_hung
+from biped.robots.spatial10.free_walk import brisk_gait, run_free_walk, table_4_1_gait
 
 
 def main() -> dict[str, float]:

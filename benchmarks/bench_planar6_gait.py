@@ -14,7 +14,6 @@ from collections.abc import Callable
 
 import numpy as np
 
-from biped.gait.planar6_pattern import Planar6GaitParams, plan_pattern
 from biped.robots.planar6 import (
     Planar6Params,
     Planar6Pose,
@@ -22,6 +21,7 @@ from biped.robots.planar6 import (
     joint_accelerations,
     joint_velocities,
 )
+from biped.robots.planar6.pattern import Planar6GaitParams, plan_pattern
 
 
 def _median_s(run: Callable[[], object], repeats: int) -> float:

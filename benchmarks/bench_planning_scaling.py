@@ -10,8 +10,8 @@ from __future__ import annotations
 
 import time
 
-from biped.gait.spatial10_walk import Spatial10GaitParams, plan_walk
 from biped.robots.spatial10 import Spatial10Params
+from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
 
 
 def _seconds(steps: int) -> float:

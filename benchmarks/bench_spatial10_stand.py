@@ -1,13 +1,13 @@
 """spatial10's master and slaves over the MuJoCo stand: tracking error per joint, speed.
 
-The emulated boards (:class:`biped.hw.spatial10_firmware.Spatial10Master` and its slaves)
+The emulated boards (:class:`biped.robots.spatial10.firmware.Spatial10Master` and its slaves)
 run here in process, without ptys or wall-clock deadlines: the upload goes straight to the
-master, then bursts of ten 1 ms samples run as :class:`biped.hw.spatial10_emulator
+master, then bursts of ten 1 ms samples run as :class:`biped.robots.spatial10.emulator
 .Spatial10Emulator` runs them, as fast as the machine allows. The error is the plant's true
 joint angle against the PC's planned angle of the master's sample.
 
 Cases: the thesis' slave servo (massless, direct drive) and the geared one
-(:mod:`biped.sim.spatial10_servo`) on the stand, and the thesis' servo on the joint-level
+(:mod:`biped.robots.spatial10.servo`) on the stand, and the thesis' servo on the joint-level
 plant it was designed for, over a few steps of Table 4.1's walk and of the brisk walk. A run
 whose error passes the PC program's 45 deg limit stops there, as the program would.
 """
@@ -22,15 +22,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped.actuation.sensors import Potentiometer
-from biped.gait.spatial10_walk import Spatial10Walk, plan_walk
-from biped.hw.spatial10_emulator import SAMPLES_PER_BURST, standing_pose
-from biped.hw.spatial10_firmware import Spatial10Master
-from biped.hw.spatial10_program import upload_frames
-from biped.hw.spatial10_protocol import START, MessageFrame
 from biped.robots.spatial10 import JOINTS, Spatial10Params
+from biped.robots.spatial10.emulator import SAMPLES_PER_BURST, standing_pose
+from biped.robots.spatial10.firmware import Spatial10Master
+from biped.robots.spatial10.free_walk import brisk_gait, table_4_1_gait
+from biped.robots.spatial10.gait import Spatial10Walk, plan_walk
+from biped.robots.spatial10.program import upload_frames
+from biped.robots.spatial10.protocol import START, MessageFrame
 from biped.sim.joint_plant import spatial10_plant
 from biped.sim.plant import Plant
-from biped.sim.spatial10_free import brisk_gait, table_4_1_gait
 from biped.sim.stand_plant import spatial10_mujoco_plant
 
 LIMIT_RAD = math.radians(45.0)

@@ -31,7 +31,7 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-from biped.hw import protocol as v2
+from biped.robots.planar6 import protocol as v2
 
 BEFORE = "47e086b"
 ROOT = Path(__file__).resolve().parents[1]
@@ -39,7 +39,7 @@ ROOT = Path(__file__).resolve().parents[1]
 
 def _load_v1(rev: str) -> ModuleType:
     source = subprocess.run(
-        ["git", "-C", str(ROOT), "show", f"{rev}:src/biped/hw/protocol.py"],
+        ["git", "-C", str(ROOT), "show", f"{rev}:src/biped/robots/planar6/protocol.py"],
         capture_output=True,
         text=True,
         check=True,

@@ -2,9 +2,9 @@
 
 ``python benchmarks/fuzz_spatial10.py [--frames N] [--seed S] [--json]``
 
-Streams of random valid frames of every type (:mod:`biped.hw.spatial10_protocol`) are cut
+Streams of random valid frames of every type (:mod:`biped.robots.spatial10.protocol`) are cut
 into trials: two intact frames, one corruption, four intact frames, fed to a fresh
-:class:`~biped.hw.spatial10_protocol.MessageParser` in random chunks of 1-64 bytes (what a
+:class:`~biped.robots.spatial10.protocol.MessageParser` in random chunks of 1-64 bytes (what a
 serial port's reads look like). The corruptions, one campaign each:
 
 - ``clean``: none (the baseline: every frame out, nothing held back);
@@ -14,7 +14,8 @@ serial port's reads look like). The corruptions, one campaign each:
 - ``fake_header``: a 5-byte header with a valid CRC-8 and no frame behind it: half of them
   with a random type and length (<= 200), half with a known type and the one length it
   can have (the hardest for the parser: it must wait for the payload, or see past it);
-- ``foreign``: 1-4 planar6 frames (:mod:`biped.hw.protocol`, sync 0xA5 or 0x5A), or bytes
+- ``foreign``: 1-4 planar6 frames (:mod:`biped.robots.planar6.protocol`, sync 0xA5 or 0x5A), or
+  bytes
   starting with 0xA5/0x5A when those cannot be imported;
 - ``splice``: the head of one frame joined to the tail of another (a concatenation of two
   broken frames).
@@ -36,7 +37,7 @@ Counted, per campaign and parser:
 After the campaigns, the exact hold-back behind one fake header (fed one byte at a time):
 for each announced length, the bytes of valid frames delayed.
 
-The HEAD parser is ``git show HEAD:src/biped/hw/spatial10_protocol.py`` loaded as a module
+The HEAD parser is ``git show HEAD:src/biped/robots/spatial10/protocol.py`` loaded as a module
 (skipped, with a note, outside a git checkout). Its ``crc16`` is swapped for
 :func:`binascii.crc_hqx`, the same CRC in C (checked equal first), so that both parsers run
 at the same speed; no count depends on it.
@@ -58,8 +59,8 @@ from collections.abc import Callable
 from pathlib import Path
 from typing import Any
 
-from biped.hw import spatial10_protocol as current
-from biped.hw.protocol import crc8
+from biped.robots.planar6.protocol import crc8
+from biped.robots.spatial10 import protocol as current
 
 ROOT = Path(__file__).resolve().parents[1]
 SYNC = 0xC3
@@ -85,7 +86,7 @@ def load_head_protocol() -> types.ModuleType | None:
     """The spatial10 protocol module as of git HEAD, or None when git cannot give it."""
     try:
         source = subprocess.run(
-            ["git", "show", "HEAD:src/biped/hw/spatial10_protocol.py"],
+            ["git", "show", "HEAD:src/biped/robots/spatial10/protocol.py"],
             cwd=ROOT,
             check=True,
             capture_output=True,
@@ -94,7 +95,7 @@ def load_head_protocol() -> types.ModuleType | None:
     except (OSError, subprocess.CalledProcessError):
         return None
     module = types.ModuleType("spatial10_protocol_head")
-    module.__dict__["__file__"] = "HEAD:src/biped/hw/spatial10_protocol.py"
+    module.__dict__["__file__"] = "HEAD:src/biped/robots/spatial10/protocol.py"
     sys.modules[module.__name__] = module  # dataclasses look their module up
     exec(compile(source, module.__dict__["__file__"], "exec"), module.__dict__)
     probe = random.Random(7)
@@ -147,7 +148,7 @@ def fake_header(rng: random.Random) -> bytes:
 def _foreign_maker() -> Callable[[random.Random], bytes]:
     """planar6 frames of either direction, whichever signature its frames have now."""
     try:
-        from biped.hw import protocol
+        from biped.robots.planar6 import protocol
 
         def up(rng: random.Random) -> bytes:
             status = rng.choice((0, 1, 2, 4, 5, 8, 9, 12))  # never BOOTED | WATCHDOG

@@ -9,9 +9,9 @@ longest one that fits. Run: ``python examples/custom_planar6.py``.
 from __future__ import annotations
 
 from biped.errors import ValidationError
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_walk import plan_walk
 from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.gait import plan_walk
+from biped.robots.planar6.pattern import Planar6GaitParams
 
 MY_ROBOT = {
     "geometry": {

@@ -12,9 +12,9 @@ from pathlib import Path
 import matplotlib.pyplot as plt
 import numpy as np
 
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_walk import plan_walk, sole_points
 from biped.robots.planar6 import JOINTS, Planar6Params, forward_kinematics
+from biped.robots.planar6.gait import plan_walk, sole_points
+from biped.robots.planar6.pattern import Planar6GaitParams
 
 
 def main(out: Path) -> None:

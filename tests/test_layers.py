@@ -1,7 +1,11 @@
-"""Imports point one way only: each layer imports from the layers above it, never below.
+"""Imports point one way only, and the generic layers do not reach into a robot's package.
 
-Order (docs: README "Layout"): robots, control, gait, actuation, sim, hw, report, jobs, cli;
-the top-level modules (errors, units, param_file, params, resources) serve every layer.
+Order (docs/architecture.md): control, gait, actuation, sim, hw, report are generic; above
+them ``robots`` (each robot's package uses every generic layer), then jobs and cli. The
+top-level modules (errors, units, param_file, params, resources) serve every layer.
+
+A generic module that still imports a robot's package is a debt of the plug-in refactor:
+each is listed in :data:`DEBTS` and may only go away; a new one fails the test.
 """
 
 from __future__ import annotations
@@ -11,22 +15,69 @@ from pathlib import Path
 
 import biped
 
-LAYERS = ("robots", "control", "gait", "actuation", "sim", "hw", "report", "jobs", "cli")
-_IMPORT = re.compile(r"^\s*(?:from|import)\s+biped\.(\w+)", re.MULTILINE)
+LAYERS = ("control", "gait", "actuation", "sim", "hw", "report", "robots", "jobs", "cli")
+_IMPORT = re.compile(
+    r"^\s*(?:from|import)\s+biped\.(\w+)(?:\.(\w+))?(?:\s+import\s+\(?([\w, ]+))?", re.MULTILINE
+)
+ROOT = Path(biped.__file__).parent
+# Generic modules that import a robot's package: the dispatch the registry is to replace.
+DEBTS = {
+    "hw/emulator.py": {"planar6"},
+    "report/walk_report.py": {"planar6", "spatial10"},
+    "sim/joint_loads.py": {"planar6", "spatial10"},
+    "sim/mjcf.py": {"planar6", "spatial10"},
+    "sim/stand_plant.py": {"planar6", "spatial10"},
+}
 
 
-def test_no_module_imports_from_a_layer_below_its_own() -> None:
-    root = Path(biped.__file__).parent
+def _imports() -> list[tuple[str, str, str | None]]:
+    """(module path, imported layer, imported sub-module) of every biped import."""
+    found = []
+    for path in sorted(ROOT.rglob("*.py")):
+        name = path.relative_to(ROOT).as_posix()
+        for layer, sub, names in _IMPORT.findall(path.read_text(encoding="utf-8")):
+            if sub:
+                found.append((name, layer, sub))
+            else:  # "from biped.robots import planar6, spatial10": each name imported
+                subs = [n.split(" as ")[0].strip() for n in names.split(",") if n.strip()]
+                found.extend((name, layer, s) for s in subs or [None])
+    return found
+
+
+def test_no_module_imports_from_a_layer_above_its_own() -> None:
     rank = {name: i for i, name in enumerate(LAYERS)}
     upward: list[str] = []
-    checked = 0
-    for path in sorted(root.rglob("*.py")):
-        layer = path.relative_to(root).parts[0]
+    checked = set()
+    for name, target, sub in _imports():
+        layer = name.split("/")[0]
         if layer not in rank:
             continue
-        checked += 1
-        for target in _IMPORT.findall(path.read_text(encoding="utf-8")):
-            if target in rank and rank[target] > rank[layer]:
-                upward.append(f"{path.relative_to(root)} imports biped.{target}")
-    assert checked > 50  # the walk found the package
+        checked.add(name)
+        if target in rank and rank[target] > rank[layer]:
+            if target == "robots" and sub in DEBTS.get(name, set()):
+                continue
+            upward.append(f"{name} imports biped.{target}.{sub}")
+    assert len(checked) > 50  # the walk found the package
     assert not upward, "\n".join(upward)
+
+
+def test_the_recorded_debts_are_all_still_there() -> None:
+    # A debt paid is struck from DEBTS, so the list only shrinks.
+    still = {(name, sub) for name, target, sub in _imports() if target == "robots"}
+    stale = [f"{m}: {s}" for m, subs in DEBTS.items() for s in subs if (m, s) not in still]
+    assert not stale, "paid, strike from DEBTS: " + ", ".join(stale)
+
+
+def test_a_robot_package_does_not_import_another_robot() -> None:
+    robots = {p.name for p in (ROOT / "robots").iterdir() if (p / "__init__.py").is_file()}
+    assert {"planar6", "spatial10"} <= robots
+    crossing = [
+        f"{name} imports biped.robots.{sub}"
+        for name, target, sub in _imports()
+        if name.startswith("robots/")
+        and name.split("/")[1] in robots
+        and target == "robots"
+        and sub in robots
+        and sub != name.split("/")[1]
+    ]
+    assert not crossing, "\n".join(crossing)

@@ -10,11 +10,11 @@ from typing import Any
 import pytest
 
 from biped.errors import EXCERPT_CHARS, UnitError, ValidationError
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.spatial10_walk import Spatial10GaitParams
 from biped.params import Quantity, in_file_terms, load_data_file, merge_overrides
 from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.robots.spatial10 import Spatial10Params
+from biped.robots.spatial10.gait import Spatial10GaitParams
 from biped.units import UNIT_KINDS, kind_of_unit, to_si
 
 PLANAR6 = load_data_file("planar6.toml")

@@ -17,11 +17,11 @@ from typing import Any
 
 import pytest
 
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.spatial10_walk import Spatial10GaitParams
 from biped.params import load_data_file
 from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.robots.spatial10 import Spatial10Params
+from biped.robots.spatial10.gait import Spatial10GaitParams
 
 RECORDED = json.loads(
     (Path(__file__).parent / "data" / "shipped_params.json").read_text(encoding="utf-8")

@@ -11,9 +11,9 @@ import pytest
 from biped import resources
 from biped.cli import gait_planar6, gait_spatial10
 from biped.cli.app import main
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.spatial10_walk import Spatial10GaitParams
 from biped.jobs.budget import planar6_gait_estimate, spatial10_gait_estimate
+from biped.robots.planar6.pattern import Planar6GaitParams
+from biped.robots.spatial10.gait import Spatial10GaitParams
 
 GIB = 2**30
 

@@ -11,9 +11,9 @@ from PIL import Image
 
 from biped import __version__
 from biped.cli.app import main
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_walk import plan_walk
 from biped.robots.planar6 import JOINTS, Planar6Params
+from biped.robots.planar6.gait import plan_walk
+from biped.robots.planar6.pattern import Planar6GaitParams
 
 
 def test_version(capsys: pytest.CaptureFixture[str]) -> None:

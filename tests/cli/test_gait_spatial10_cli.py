@@ -10,8 +10,8 @@ import pytest
 from PIL import Image
 
 from biped.cli.app import main
-from biped.gait.spatial10_walk import Spatial10GaitParams, plan_walk
 from biped.robots.spatial10 import JOINTS, Spatial10Params
+from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
 
 BRISK = ["--steps", "3", "--step-period", "1.0", "--double-support", "0.3"]
 

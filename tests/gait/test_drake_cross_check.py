@@ -11,8 +11,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from biped.gait.spatial10_walk import Spatial10GaitParams, Spatial10Walk, plan_walk
 from biped.robots.spatial10 import Spatial10Params
+from biped.robots.spatial10.gait import Spatial10GaitParams, Spatial10Walk, plan_walk
 
 trajectories = pytest.importorskip("pydrake.trajectories")
 planning = pytest.importorskip("pydrake.planning")

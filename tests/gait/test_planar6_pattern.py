@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 
 from biped.errors import ValidationError
-from biped.gait.planar6_pattern import Planar6GaitParams, plan_pattern
-from biped.gait.planar6_walk import plan_walk
 from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.gait import plan_walk
+from biped.robots.planar6.pattern import Planar6GaitParams, plan_pattern
 
 ROBOT = Planar6Params.load()
 GAIT = Planar6GaitParams.load(steps=6, rate_hz=200.0)

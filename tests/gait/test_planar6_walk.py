@@ -5,9 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from biped.gait.planar6_pattern import Planar6GaitParams, plan_pattern
-from biped.gait.planar6_walk import plan_walk, sole_points, stick_points
 from biped.robots.planar6 import Planar6Params, forward_kinematics, inverse_kinematics
+from biped.robots.planar6.gait import plan_walk, sole_points, stick_points
+from biped.robots.planar6.pattern import Planar6GaitParams, plan_pattern
 
 ROBOT = Planar6Params.load()
 GAIT = Planar6GaitParams.load(steps=8, rate_hz=1000.0)

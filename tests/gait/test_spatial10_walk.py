@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 
 from biped.errors import ValidationError
-from biped.gait.spatial10_walk import Spatial10GaitParams, plan_walk
 from biped.robots import spatial10
+from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
 
 ROBOT = spatial10.Spatial10Params.load()
 # Table 4.1's walk, shortened to 4 steps to keep the test fast (every step is alike).
@@ -141,10 +141,10 @@ def test_the_ankles_and_margins_equal_the_whole_walk_evaluation() -> None:
     # oracle is the earlier rule, every swing evaluated from lift-off to the walk's end and
     # later swings written over it, and one mask per phase for the margin: the same numbers,
     # to the last bit.
-    from biped.gait import spatial10_walk as module
     from biped.gait.footsteps import signed_distance_to_polygon
     from biped.gait.swing import swing_trajectory
     from biped.gait.zmp import stability_margin
+    from biped.robots.spatial10 import gait as module
 
     walk = plan_walk(spatial10.Spatial10Params.load(), Spatial10GaitParams.load(steps=5))
     plan, reference, gait = walk.footsteps, walk.reference, walk.gait

@@ -83,13 +83,13 @@ def _cli(argv: list[str], files: tuple[str, ...] = (), out_flag: bool = True) ->
 def _planar6_bench() -> dict[str, str]:
     """The PC program walks the two emulated leg boards (Python firmware) in virtual time."""
     from biped.actuation.pid import DutyPID, load_gain_set
-    from biped.gait.planar6_pattern import Planar6GaitParams
-    from biped.gait.planar6_walk import plan_walk
-    from biped.hw.control_program import run_planar6
     from biped.hw.emulator import Planar6Emulator
-    from biped.hw.latency import count_rad
     from biped.hw.virtual import VirtualBench
     from biped.robots.planar6 import Planar6Params
+    from biped.robots.planar6.gait import plan_walk
+    from biped.robots.planar6.latency import count_rad
+    from biped.robots.planar6.pattern import Planar6GaitParams
+    from biped.robots.planar6.program import run_planar6
 
     walk = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=2)).joints
     emulator = Planar6Emulator(9600, q0_rad=walk.q[0], firmware="python", open_ptys=False)
@@ -107,12 +107,12 @@ def _planar6_bench() -> dict[str, str]:
 
 def _spatial10_bench() -> dict[str, str]:
     """The PC program walks the emulated master and slaves over the joint-level plant."""
-    from biped.gait.spatial10_walk import Spatial10GaitParams
-    from biped.gait.spatial10_walk import plan_walk as plan_spatial10
-    from biped.hw.spatial10_emulator import Spatial10Emulator
-    from biped.hw.spatial10_program import run_spatial10
     from biped.hw.virtual import VirtualBench
     from biped.robots.spatial10 import Spatial10Params
+    from biped.robots.spatial10.emulator import Spatial10Emulator
+    from biped.robots.spatial10.gait import Spatial10GaitParams
+    from biped.robots.spatial10.gait import plan_walk as plan_spatial10
+    from biped.robots.spatial10.program import run_spatial10
 
     gait = Spatial10GaitParams.load(
         steps=2, step_period_s=1.0, double_support_s=0.4, hold_s=0.5, n_preview=600

@@ -9,10 +9,10 @@ from collections.abc import Iterator
 
 import numpy as np
 
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_walk import plan_walk
 from biped.gait.trajectory import JointTrajectory
 from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.gait import plan_walk
+from biped.robots.planar6.pattern import Planar6GaitParams
 
 
 def planar6_walk(steps: int) -> JointTrajectory:

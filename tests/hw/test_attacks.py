@@ -18,15 +18,16 @@ import pytest
 from hw_support import planar6_walk
 
 from biped.actuation.pid import DutyPID, load_gain_set
-from biped.hw import datalog, firmware
-from biped.hw.board_link import BoardIdentityError
-from biped.hw.c_firmware import CompilerNotFoundError, load_library
-from biped.hw.control_program import ProgramConfig, RunResult, run_planar6
+from biped.hw import datalog
 from biped.hw.emulator import Planar6Emulator
-from biped.hw.latency import count_rad
-from biped.hw.protocol import STATUS_BOOTED, InfoFrame, UpFrame
 from biped.hw.transport import TransportError, open_serial
 from biped.hw.virtual import VirtualBench
+from biped.robots.planar6 import firmware
+from biped.robots.planar6.board_link import BoardIdentityError
+from biped.robots.planar6.c_firmware import CompilerNotFoundError, load_library
+from biped.robots.planar6.latency import count_rad
+from biped.robots.planar6.program import ProgramConfig, RunResult, run_planar6
+from biped.robots.planar6.protocol import STATUS_BOOTED, InfoFrame, UpFrame
 
 FIRMWARES = ["python", "c"]
 

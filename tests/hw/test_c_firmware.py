@@ -1,8 +1,9 @@
 """The C firmware of the planar6 leg board against the emulated (Python) board.
 
 The portable core (firmware_c/leg_core.c) is compiled for this machine and driven through
-:class:`biped.hw.c_firmware.CLegFirmware`; every up frame, compare value and brake bit must
-equal :class:`biped.hw.firmware.LegFirmware`'s, over randomized link faults and over a
+:class:`biped.robots.planar6.c_firmware.CLegFirmware`; every up frame, compare value and brake bit
+must
+equal :class:`biped.robots.planar6.firmware.LegFirmware`'s, over randomized link faults and over a
 whole walk of the PC control program in virtual time. The ATmega16 build is checked for
 size when avr-gcc is installed.
 """
@@ -23,8 +24,11 @@ from hw_support import max_error_deg, planar6_walk
 
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.cli.app import main
-from biped.hw import protocol
-from biped.hw.c_firmware import (
+from biped.hw.emulator import Planar6Emulator
+from biped.hw.transport import open_serial
+from biped.hw.virtual import VirtualBench
+from biped.robots.planar6 import protocol
+from biped.robots.planar6.c_firmware import (
     SOURCE_DIR,
     CFirmwareBuildError,
     CLegFirmware,
@@ -35,11 +39,10 @@ from biped.hw.c_firmware import (
     find_compiler,
     load_library,
 )
-from biped.hw.control_program import RunResult, run_planar6
-from biped.hw.emulator import Planar6Emulator
-from biped.hw.firmware import LegFirmware
-from biped.hw.latency import count_rad, link_delay_periods
-from biped.hw.protocol import (
+from biped.robots.planar6.firmware import LegFirmware
+from biped.robots.planar6.latency import count_rad, link_delay_periods
+from biped.robots.planar6.program import RunResult, run_planar6
+from biped.robots.planar6.protocol import (
     LEG_LEFT,
     LEG_RIGHT,
     STATUS_BOOTED,
@@ -51,8 +54,6 @@ from biped.hw.protocol import (
     UpFrame,
     check_up,
 )
-from biped.hw.transport import open_serial
-from biped.hw.virtual import VirtualBench
 
 FLASH_BYTES = 16384  # ATmega16: 16 KB of flash
 RAM_BYTES = 1024  # and 1 KB of SRAM

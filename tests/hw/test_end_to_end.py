@@ -11,15 +11,15 @@ import pytest
 from hw_support import emulator_process, max_error_deg, planar6_walk
 
 from biped.actuation.pid import DutyPID, load_gain_set
-from biped.gait.spatial10_walk import Spatial10GaitParams
-from biped.gait.spatial10_walk import plan_walk as plan_spatial10
-from biped.hw.control_program import ProgramConfig, run_planar6
 from biped.hw.emulator import Planar6Emulator
-from biped.hw.latency import count_rad
-from biped.hw.spatial10_emulator import Spatial10Emulator
-from biped.hw.spatial10_program import run_spatial10, upload_frames
 from biped.hw.transport import open_serial
+from biped.robots.planar6.latency import count_rad
+from biped.robots.planar6.program import ProgramConfig, run_planar6
 from biped.robots.spatial10 import Spatial10Params
+from biped.robots.spatial10.emulator import Spatial10Emulator
+from biped.robots.spatial10.gait import Spatial10GaitParams
+from biped.robots.spatial10.gait import plan_walk as plan_spatial10
+from biped.robots.spatial10.program import run_spatial10, upload_frames
 
 
 @pytest.mark.slow

@@ -12,12 +12,12 @@ from pathlib import Path
 from hw_support import max_error_deg, planar6_walk
 
 from biped.actuation.pid import DutyPID, load_gain_set
-from biped.hw.control_program import ProgramConfig, RunResult, run_planar6
 from biped.hw.emulator import Planar6Emulator
 from biped.hw.faults import FaultPlan, FaultyTransport
-from biped.hw.latency import count_rad
 from biped.hw.transport import Transport
 from biped.hw.virtual import VirtualBench
+from biped.robots.planar6.latency import count_rad
+from biped.robots.planar6.program import ProgramConfig, RunResult, run_planar6
 
 BAUD = 115200
 

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hw_support import planar6_walk
 
-from biped.hw.latency import in_process_row, link_delay_periods, link_row
+from biped.robots.planar6.latency import in_process_row, link_delay_periods, link_row
 
 # On the virtual-time bench the emulated link and the in-process loop with the same
 # whole-period delay differ only in the start (the PC's first tick holds, the in-process

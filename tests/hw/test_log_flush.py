@@ -16,11 +16,11 @@ _SCRIPT = """
 from pathlib import Path
 import sys
 from biped.actuation.pid import DutyPID, load_gain_set
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_walk import plan_walk
-from biped.hw.control_program import run_planar6
+from biped.robots.planar6.pattern import Planar6GaitParams
+from biped.robots.planar6.gait import plan_walk
+from biped.robots.planar6.program import run_planar6
 from biped.hw.emulator import Planar6Emulator
-from biped.hw.latency import count_rad
+from biped.robots.planar6.latency import count_rad
 from biped.hw.transport import open_serial
 from biped.robots.planar6 import Planar6Params
 

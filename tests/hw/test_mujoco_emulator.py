@@ -10,11 +10,11 @@ from hw_support import max_error_deg, planar6_walk
 
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.errors import ValidationError
-from biped.hw.control_program import run_planar6
 from biped.hw.emulator import Planar6Emulator, make_plant
-from biped.hw.latency import count_rad
 from biped.hw.transport import open_serial
 from biped.hw.virtual import VirtualBench
+from biped.robots.planar6.latency import count_rad
+from biped.robots.planar6.program import run_planar6
 
 pytest.importorskip("mujoco")
 

@@ -15,8 +15,9 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from biped.errors import ValidationError
-from biped.hw.latency import link_delay_periods
-from biped.hw.protocol import (
+from biped.hw.transport import wire_time_s
+from biped.robots.planar6.latency import link_delay_periods
+from biped.robots.planar6.protocol import (
     DOWN_FRAME_BYTES,
     FIRMWARE_VERSION,
     LEG_LEFT,
@@ -37,7 +38,7 @@ from biped.hw.protocol import (
     duty_levels,
     up_parser,
 )
-from biped.hw.spatial10_protocol import (
+from biped.robots.spatial10.protocol import (
     MAX_PAYLOAD,
     SLAVES,
     MessageFrame,
@@ -47,7 +48,6 @@ from biped.hw.spatial10_protocol import (
     encode_slave_refs,
     i2c_bus_time_s,
 )
-from biped.hw.transport import wire_time_s
 
 counts = st.integers(-32768, 32767)
 up_frames = st.builds(
@@ -336,7 +336,7 @@ def test_every_field_at_its_largest_value_round_trips() -> None:
 
 
 def test_spatial10_frames_types_and_lengths_are_those_of_docs_protocol_md() -> None:
-    from biped.hw import spatial10_protocol as s10
+    from biped.robots.spatial10 import protocol as s10
 
     codes = [s10.HEADER, s10.SWING, s10.COM, s10.ARC, s10.START, s10.STOP, s10.KEEPALIVE]
     assert codes == [0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x07]
@@ -380,7 +380,7 @@ def test_parser_counters_of_a_known_stream() -> None:
     # Three stray bytes, two frames, a frame with a bad CRC, two frames, a stray byte in
     # sync, two frames, read by a parser fed byte by byte (not strict, as a board's).
     # No 0xA5 inside any frame, so every sync byte starts one.
-    from biped.hw.protocol import FrameParser
+    from biped.robots.planar6.protocol import FrameParser
 
     good = [UpFrame(seq, 0, (seq, 2 * seq, -seq)) for seq in range(1, 7)]
     raw = [frame.encode() for frame in good]
@@ -402,7 +402,7 @@ def test_parser_counters_of_a_known_stream() -> None:
 
 
 def test_a_frame_needs_a_sync_byte_and_a_check() -> None:
-    from biped.hw.protocol import FrameParser
+    from biped.robots.planar6.protocol import FrameParser
 
     assert FrameParser(0xA5, 3, lambda raw: raw).length == 3
     with pytest.raises(ValidationError, match="length"):
@@ -410,7 +410,7 @@ def test_a_frame_needs_a_sync_byte_and_a_check() -> None:
 
 
 def test_spatial10_header_and_bus_constants_of_docs_protocol_md() -> None:
-    from biped.hw import spatial10_protocol as s10
+    from biped.robots.spatial10 import protocol as s10
 
     # HEADER: sample time [µs] u16, samples per knot u8, samples u32, COM knots u16, arc
     # knots u16, swings u8, pelvis height and the two first footprints i16 in 0.1 mm,
@@ -438,7 +438,7 @@ def test_spatial10_header_and_bus_constants_of_docs_protocol_md() -> None:
 def test_spatial10_parser_counters_of_a_known_stream() -> None:
     # Three stray bytes, two KEEPALIVE frames, one whose CRC-16 fails, one frame, a stray
     # byte in sync, one frame. No 0xC3 inside any frame, so every sync byte starts one.
-    from biped.hw import spatial10_protocol as s10
+    from biped.robots.spatial10 import protocol as s10
 
     good = [MessageFrame(s10.KEEPALIVE, seq, bytes((seq, 0x10))) for seq in range(1, 5)]
     raw = [frame.encode() for frame in good]
@@ -458,7 +458,7 @@ def test_a_header_waiting_for_its_payload_gives_way_to_a_complete_frame() -> Non
     # A HEADER-shaped run of 5 bytes (its CRC-8 checks) announces 23 payload bytes; a
     # KEEPALIVE follows whole. The parser gives the false header up at once (docs/protocol.md,
     # "The parser"), also when the frame behind it comes in pieces over several feeds.
-    from biped.hw import spatial10_protocol as s10
+    from biped.robots.spatial10 import protocol as s10
 
     head = bytes((0xC3, s10.HEADER, 0, 23))
     fake = head + bytes((crc8(head),))
@@ -478,7 +478,7 @@ def test_a_header_waiting_for_its_payload_gives_way_to_a_complete_frame() -> Non
 
 
 def test_spatial10_slave_status_fault_telemetry_and_upload_size() -> None:
-    from biped.hw import spatial10_protocol as s10
+    from biped.robots.spatial10 import protocol as s10
 
     # Status read of slave 0x11: address << 1 | 1 (read), status, 3 ADC codes u16, CRC-8.
     raw = s10.encode_slave_status(0x11, 0b101, (1, 512, 1023))

@@ -21,20 +21,23 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from biped.actuation.sensors import Potentiometer
-from biped.gait.spatial10_walk import Spatial10GaitParams, Spatial10Walk, plan_walk
 from biped.hw import datalog
-from biped.hw.control_program import ProgramConfig, RunResult
-from biped.hw.protocol import crc8
-from biped.hw.spatial10_emulator import SAMPLES_PER_BURST, Spatial10Emulator, standing_pose
-from biped.hw.spatial10_firmware import (
+from biped.hw.transport import Transport, open_serial
+from biped.robots import spatial10
+from biped.robots.planar6.program import ProgramConfig, RunResult
+from biped.robots.planar6.protocol import crc8
+from biped.robots.spatial10 import Spatial10Params
+from biped.robots.spatial10.emulator import SAMPLES_PER_BURST, Spatial10Emulator, standing_pose
+from biped.robots.spatial10.firmware import (
     ACK_BAD,
     ACK_NOT_READY,
     ACK_OK,
     FAULT_PLANT,
     Spatial10Master,
 )
-from biped.hw.spatial10_program import run_spatial10, upload_frames
-from biped.hw.spatial10_protocol import (
+from biped.robots.spatial10.gait import Spatial10GaitParams, Spatial10Walk, plan_walk
+from biped.robots.spatial10.program import run_spatial10, upload_frames
+from biped.robots.spatial10.protocol import (
     ACK,
     ARC,
     COM,
@@ -58,9 +61,6 @@ from biped.hw.spatial10_protocol import (
     decode_fault,
     payload_length_ok,
 )
-from biped.hw.transport import Transport, open_serial
-from biped.robots import spatial10
-from biped.robots.spatial10 import Spatial10Params
 
 ROBOT = Spatial10Params.load()
 POT = Potentiometer.load()

@@ -10,22 +10,22 @@ from hw_support import emulator_process, max_error_deg
 
 from biped.actuation.motor import load_gear_motor
 from biped.actuation.sensors import Potentiometer
-from biped.gait.spatial10_walk import Spatial10GaitParams
-from biped.gait.spatial10_walk import plan_walk as plan_spatial10
 from biped.hw.emulator import make_plant
-from biped.hw.spatial10_emulator import Spatial10Emulator, standing_pose
-from biped.hw.spatial10_program import run_spatial10, upload_frames
-from biped.hw.spatial10_protocol import KEEPALIVE, START, STOP, MessageFrame
 from biped.hw.transport import open_serial
 from biped.hw.virtual import VirtualBench
 from biped.robots.spatial10 import JOINTS, Spatial10Params
-from biped.sim.mjcf import spatial10_mjcf, spatial10_motors
-from biped.sim.spatial10_servo import (
+from biped.robots.spatial10.emulator import Spatial10Emulator, standing_pose
+from biped.robots.spatial10.gait import Spatial10GaitParams
+from biped.robots.spatial10.gait import plan_walk as plan_spatial10
+from biped.robots.spatial10.program import run_spatial10, upload_frames
+from biped.robots.spatial10.protocol import KEEPALIVE, START, STOP, MessageFrame
+from biped.robots.spatial10.servo import (
     closed_loop_poles,
     geared_link_inertias_kgm2,
     geared_observer_poles,
     spatial10_servo_designs,
 )
+from biped.sim.mjcf import spatial10_mjcf, spatial10_motors
 
 mujoco = pytest.importorskip("mujoco")
 

@@ -13,10 +13,6 @@ from pathlib import Path
 import pytest
 
 from biped.actuation.study import StudyConfig
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_walk import plan_walk as plan_planar6
-from biped.gait.spatial10_walk import Spatial10GaitParams
-from biped.gait.spatial10_walk import plan_walk as plan_spatial10
 from biped.jobs.budget import (
     costs,
     motor_study_estimate,
@@ -25,10 +21,14 @@ from biped.jobs.budget import (
     walk_plan_estimate,
     zmp_study_estimate,
 )
-from biped.report.planar6_animation import MAX_FRAMES, frame_count
 from biped.resources import Estimate
 from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.animation import MAX_FRAMES, frame_count
+from biped.robots.planar6.gait import plan_walk as plan_planar6
+from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.robots.spatial10 import Spatial10Params
+from biped.robots.spatial10.gait import Spatial10GaitParams
+from biped.robots.spatial10.gait import plan_walk as plan_spatial10
 
 FACTOR = 2.0
 """An estimate is at least the measured peak and at most FACTOR times it."""
@@ -108,10 +108,10 @@ _MEASURE = textwrap.dedent(
 
     def walk_plan(steps):
         import mujoco
-        from biped.gait.spatial10_walk import Spatial10GaitParams, plan_walk
+        from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
         from biped.robots.spatial10 import Spatial10Params
         from biped.sim.mjcf import PhysicsParams, spatial10_mjcf
-        from biped.sim.spatial10_mass_model import Spatial10MassModel
+        from biped.robots.spatial10.mass_model import Spatial10MassModel
         robot = Spatial10Params.load()
         xml = spatial10_mjcf(robot, PhysicsParams.load())
         masses = Spatial10MassModel.from_model(mujoco.MjModel.from_xml_string(xml), robot)

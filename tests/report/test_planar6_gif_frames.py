@@ -7,10 +7,10 @@ from pathlib import Path
 import numpy as np
 from PIL import Image
 
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_walk import plan_walk, stick_points
-from biped.report.planar6_animation import frame_count, save_walk_gif
 from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.animation import frame_count, save_walk_gif
+from biped.robots.planar6.gait import plan_walk, stick_points
+from biped.robots.planar6.pattern import Planar6GaitParams
 
 ROBOT = Planar6Params.load()
 WALK = plan_walk(ROBOT, Planar6GaitParams.load(steps=2, rate_hz=60.0))

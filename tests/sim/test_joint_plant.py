@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 
 from biped.errors import ValidationError
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_walk import plan_walk
 from biped.gait.trajectory import JointTrajectory
 from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.gait import plan_walk
+from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.sim.closed_loop import track_planar6, track_spatial10
 from biped.sim.joint_loads import JointLoads, planar6_loads
 from biped.sim.joint_plant import planar6_plant, spatial10_plant

@@ -7,7 +7,7 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from biped.sim.hung_planar6 import THESIS_TABLES_DEG, error_table, run_hung
+from biped.robots.planar6.hung import THESIS_TABLES_DEG, error_table, run_hung
 
 
 @pytest.fixture(scope="module")

@@ -6,7 +6,7 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from biped.sim.spatial10_free import brisk_gait, run_free_walk, table_4_1_gait
+from biped.robots.spatial10.free_walk import brisk_gait, run_free_walk, table_4_1_gait
 
 
 @pytest.mark.slow

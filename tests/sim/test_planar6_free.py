@@ -8,18 +8,18 @@ import mujoco
 import numpy as np
 import pytest
 
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_walk import plan_walk
 from biped.robots.planar6 import Planar6Params
-from biped.sim.mjcf import PLANAR6_FREE_BASE, planar6_mjcf
-from biped.sim.planar6_free import run_planar6_free
-from biped.sim.planar6_zmp import (
+from biped.robots.planar6.free_walk import run_planar6_free
+from biped.robots.planar6.gait import plan_walk
+from biped.robots.planar6.hip_choice import (
     THESIS_RATIOS,
     choose_hip_ratios,
     free_coordinates,
     planned_zmp,
     zmp_from_base_force,
 )
+from biped.robots.planar6.pattern import Planar6GaitParams
+from biped.sim.mjcf import PLANAR6_FREE_BASE, planar6_mjcf
 
 ROBOT = Planar6Params.load()
 GRAVITY = 9.81
@@ -102,7 +102,7 @@ def test_the_chosen_hip_walks_free() -> None:
 
 
 def _assert_fall_matches_the_log(result: object) -> None:
-    from biped.sim.planar6_free import Planar6FreeResult
+    from biped.robots.planar6.free_walk import Planar6FreeResult
 
     assert isinstance(result, Planar6FreeResult)
     assert result.fell and result.fall_time_s is not None

@@ -7,13 +7,13 @@ import numpy as np
 import pytest
 
 from biped.errors import ValidationError
-from biped.gait.spatial10_walk import plan_walk
 from biped.robots.spatial10 import JOINTS, Spatial10Params
+from biped.robots.spatial10.gait import plan_walk
+from biped.robots.spatial10.gaits import brisk_gait
+from biped.robots.spatial10.mass_model import BODIES, Spatial10MassModel
+from biped.robots.spatial10.model import spatial10_motors
 from biped.sim.mjcf import spatial10_mjcf
-from biped.sim.mjcf_spatial10 import spatial10_motors
 from biped.sim.mujoco_plant import MujocoPlant
-from biped.sim.spatial10_gaits import brisk_gait
-from biped.sim.spatial10_mass_model import BODIES, Spatial10MassModel
 
 ROBOT = Spatial10Params.load()
 

@@ -11,12 +11,12 @@ from rich.table import Table
 
 from biped.cli.budget import check_decimate, note_kept, note_long
 from biped.cli.gait_common import given_options, load_overrides, show_summary, write_plan_data
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_walk import Planar6Walk, plan_walk
 from biped.jobs.budget import planar6_gait_estimate
 from biped.report.files import run_folder
 from biped.resources import check_size
 from biped.robots.planar6 import JOINTS, Planar6Params
+from biped.robots.planar6.gait import Planar6Walk, plan_walk
+from biped.robots.planar6.pattern import Planar6GaitParams
 
 __all__ = ["planar6_command", "write_walk"]
 
@@ -148,11 +148,11 @@ def write_walk(
     tables = [("task_space.csv", task_header, task)]
     written = write_plan_data(folder, walk.joints, tables, walk.summary.as_dict(), decimate)
     if plots:
-        from biped.report.planar6_plots import save_walk_plots
+        from biped.robots.planar6.plots import save_walk_plots
 
         written += save_walk_plots(walk, folder / "plots")
     if gif:
-        from biped.report.planar6_animation import save_walk_gif
+        from biped.robots.planar6.animation import save_walk_gif
 
         written.append(save_walk_gif(walk, folder / "walk.gif"))
     return written

@@ -9,11 +9,11 @@ from rich.table import Table
 
 from biped.cli.budget import check_decimate, note_kept, note_long
 from biped.cli.gait_common import given_options, load_overrides, show_summary, write_plan_data
-from biped.gait.spatial10_walk import Spatial10GaitParams, Spatial10Walk, plan_walk
 from biped.jobs.budget import spatial10_gait_estimate
 from biped.report.files import run_folder
 from biped.resources import check_size
 from biped.robots.spatial10 import JOINTS, Spatial10Params
+from biped.robots.spatial10.gait import Spatial10GaitParams, Spatial10Walk, plan_walk
 
 __all__ = ["spatial10_command", "write_walk"]
 
@@ -126,11 +126,11 @@ def write_walk(
     tables = [("com_zmp.csv", com_header, table), ("feet.csv", feet_header, feet)]
     written = write_plan_data(folder, joints, tables, walk.summary.as_dict(), decimate)
     if plots:
-        from biped.report.spatial10_plots import save_walk_plots
+        from biped.robots.spatial10.plots import save_walk_plots
 
         written += save_walk_plots(walk, folder / "plots")
     if gif:
-        from biped.report.spatial10_animation import save_walk_gif
+        from biped.robots.spatial10.animation import save_walk_gif
 
         written.append(save_walk_gif(walk, folder / "walk.gif"))
     return written

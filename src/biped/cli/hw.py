@@ -15,8 +15,8 @@ import typer
 from biped.errors import RunStoppedError, ValidationError
 
 if TYPE_CHECKING:
-    from biped.gait.spatial10_walk import Spatial10Walk
     from biped.hw.transport import Transport
+    from biped.robots.spatial10.gait import Spatial10Walk
 
 __all__ = ["emulate_command", "latency_command", "run_command"]
 
@@ -78,8 +78,8 @@ def _open_all(ports: list[str], baud: int) -> list[Transport]:
 
 
 def _check_fits_the_master(walk: Spatial10Walk, steps: int) -> None:
-    from biped.hw.spatial10_program import upload_frames
-    from biped.hw.spatial10_protocol import EEPROM_BYTES, WalkHeader, upload_bytes
+    from biped.robots.spatial10.program import upload_frames
+    from biped.robots.spatial10.protocol import EEPROM_BYTES, WalkHeader, upload_bytes
 
     needed = upload_bytes(WalkHeader.decode(upload_frames(walk)[0].payload))
     if needed > EEPROM_BYTES:
@@ -122,7 +122,7 @@ def emulate_command(
 ) -> None:
     """Emulate the robot's microcontrollers on pseudo-terminals and print their paths."""
     from biped.hw.emulator import Planar6Emulator, make_plant
-    from biped.hw.spatial10_emulator import Spatial10Emulator
+    from biped.robots.spatial10.emulator import Spatial10Emulator
 
     _robot(robot)
     _baud(baud)
@@ -177,10 +177,10 @@ def run_command(
     The boards are checked first (which leg on which port, protocol version); exit status 0
     when the walk completed, 3 when the robot was stopped safely part-way, 2 on bad input.
     """
-    from biped.hw.control_program import ProgramConfig, RunResult
     from biped.hw.transport import open_serial
     from biped.jobs.budget import planar6_gait_estimate, spatial10_gait_estimate
     from biped.resources import check_size
+    from biped.robots.planar6.program import ProgramConfig, RunResult
 
     _robot(robot)
     _baud(baud)
@@ -198,11 +198,11 @@ def run_command(
     result: RunResult
     if robot == "planar6":
         from biped.actuation.pid import GAIN_SETS, DutyPID, load_gain_set
-        from biped.gait.planar6_pattern import Planar6GaitParams
-        from biped.gait.planar6_walk import plan_walk
-        from biped.hw.control_program import run_planar6
-        from biped.hw.latency import count_rad
         from biped.robots.planar6 import Planar6Params
+        from biped.robots.planar6.gait import plan_walk
+        from biped.robots.planar6.latency import count_rad
+        from biped.robots.planar6.pattern import Planar6GaitParams
+        from biped.robots.planar6.program import run_planar6
 
         controller = controller or "pid_II"
         if controller not in GAIN_SETS:
@@ -235,10 +235,10 @@ def run_command(
             for transport in transports:
                 transport.close()
     else:
-        from biped.gait.spatial10_walk import Spatial10GaitParams
-        from biped.gait.spatial10_walk import plan_walk as plan_spatial10
-        from biped.hw.spatial10_program import run_spatial10
         from biped.robots.spatial10 import Spatial10Params
+        from biped.robots.spatial10.gait import Spatial10GaitParams
+        from biped.robots.spatial10.gait import plan_walk as plan_spatial10
+        from biped.robots.spatial10.program import run_spatial10
 
         if controller not in (None, "lq_servo"):
             raise ValidationError("--controller", controller, "lq_servo (on the slaves)")
@@ -285,10 +285,10 @@ def latency_command(
 ) -> None:
     """Tracking error of planar6 at 9600 and 115200 baud over the emulator, and in process."""
     from biped.actuation.pid import GAIN_SETS
-    from biped.gait.planar6_pattern import Planar6GaitParams
-    from biped.gait.planar6_walk import plan_walk
-    from biped.hw.latency import latency_study
     from biped.robots.planar6 import Planar6Params
+    from biped.robots.planar6.gait import plan_walk
+    from biped.robots.planar6.latency import latency_study
+    from biped.robots.planar6.pattern import Planar6GaitParams
 
     if controller not in GAIN_SETS:
         raise ValidationError("--controller", controller, f"one of {list(GAIN_SETS)}")

@@ -1,6 +1,6 @@
 """Per-joint figures of a planned walk: the extremes of its joint trajectories.
 
-Both walk summaries (:mod:`biped.gait.planar6_walk`, :mod:`biped.gait.spatial10_walk`)
+Both walk summaries (:mod:`biped.robots.planar6.gait`, :mod:`biped.robots.spatial10.gait`)
 report, for every joint, the largest speed and the smallest and largest angle, and print
 them as one ``joints`` mapping keyed by joint name.
 """

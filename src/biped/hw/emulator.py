@@ -3,11 +3,12 @@
 ``biped emulate ROBOT`` opens one pty per microcontroller that talks to the PC and prints
 the paths; ``biped run ROBOT --port PATH …`` then drives them as it would drive real boards.
 
-- planar6: two leg boards (:class:`biped.hw.firmware.LegFirmware`), the right leg's motors
+- planar6: two leg boards (:class:`biped.robots.planar6.firmware.LegFirmware`), the right leg's
+  motors
   1-3 being r_ankle, r_knee, r_hip and the left leg's l_hip, l_knee, l_ankle (the order of
   :data:`biped.robots.planar6.JOINTS`, so the two frames concatenate into the joint vector).
   Both boards share one plant, so they sample on one clock, every 10 ms.
-- spatial10: one master (:class:`biped.hw.spatial10_firmware.Spatial10Master`) and its three
+- spatial10: one master (:class:`biped.robots.spatial10.firmware.Spatial10Master`) and its three
   slaves behind it; only the master has a serial link. It runs its 1 ms samples in bursts
   of ten every 10 ms of wall time, since a Python thread cannot be woken every millisecond
   reliably on a loaded machine; the link sees the timing of the bursts.
@@ -38,10 +39,10 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import ValidationError
-from biped.hw.c_firmware import CLegFirmware
-from biped.hw.firmware import LegFirmware
-from biped.hw.protocol import LEG_LEFT, LEG_RIGHT
 from biped.hw.transport import Transport, TransportError, open_pty
+from biped.robots.planar6.c_firmware import CLegFirmware
+from biped.robots.planar6.firmware import LegFirmware
+from biped.robots.planar6.protocol import LEG_LEFT, LEG_RIGHT
 from biped.sim.plant import Measurement, Plant
 
 __all__ = ["PLANAR6_BOARDS", "PLANTS", "Emulator", "Planar6Emulator", "make_plant"]
@@ -70,7 +71,7 @@ def make_plant(robot: str, kind: str, dt_s: float) -> Plant:
     ``"mujoco"`` is the robot on a test stand (:mod:`biped.sim.stand_plant`): the emulator
     needs a plant whose sensors read like the boards' and that cannot fall over. spatial10's
     stand has the geared legs of the MuJoCo model, so its slaves then run the servo
-    designed for them (:class:`biped.hw.spatial10_emulator.Spatial10Emulator` picks it).
+    designed for them (:class:`biped.robots.spatial10.emulator.Spatial10Emulator` picks it).
 
     Args:
         robot: ``"planar6"`` or ``"spatial10"``.
@@ -268,9 +269,9 @@ class Emulator:
 
 
 def _default_planar6_pose() -> Array:
-    from biped.gait.planar6_pattern import Planar6GaitParams
-    from biped.gait.planar6_walk import plan_walk
     from biped.robots.planar6 import Planar6Params
+    from biped.robots.planar6.gait import plan_walk
+    from biped.robots.planar6.pattern import Planar6GaitParams
 
     q0: Array = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=2)).joints.q[0]
     return q0
@@ -286,8 +287,9 @@ class Planar6Emulator(Emulator):
         q0_rad: Start pose in [rad], shape (6,); the default gait's first pose when None.
         watchdog_s: Board watchdog in [s].
         boot_s: Board start-up time after a reset in [s].
-        firmware: ``"python"`` (:class:`~biped.hw.firmware.LegFirmware`) or ``"c"`` (the
-            C firmware's core, :class:`~biped.hw.c_firmware.CLegFirmware`, built on demand).
+        firmware: ``"python"`` (:class:`~biped.robots.planar6.firmware.LegFirmware`) or ``"c"`` (the
+            C firmware's core, :class:`~biped.robots.planar6.c_firmware.CLegFirmware`, built on
+        demand).
         open_ptys: Open the two ptys (False for :mod:`biped.hw.virtual`).
     """
 

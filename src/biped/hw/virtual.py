@@ -1,7 +1,7 @@
 """A virtual-time bench: the PC program and the emulated leg boards on one clock, one thread.
 
 :class:`VirtualBench` holds a :class:`biped.hw.emulator.Planar6Emulator` built without ptys
-and gives the PC program (:func:`biped.hw.control_program.run_planar6`) two
+and gives the PC program (:func:`biped.robots.planar6.program.run_planar6`) two
 :class:`VirtualPort` transports and a :class:`VirtualClock`. When the program sleeps, the
 bench advances: the boards sample at their deadlines, frames reach the PC when their last
 byte has crossed the wire (:class:`biped.hw.transport.WireClock`, in the boards). Nothing
@@ -146,7 +146,7 @@ class VirtualBench:
     Args:
         emulator: An emulator made with ``open_ptys=False``: planar6's two leg boards
             (:class:`~biped.hw.emulator.Planar6Emulator`, whose outputs :attr:`trace`
-            records) or spatial10's master (:class:`~biped.hw.spatial10_emulator.
+            records) or spatial10's master (:class:`~biped.robots.spatial10.emulator.
             Spatial10Emulator`).
         corrupt_down: Chance that a byte the PC writes has one bit flipped, in [0, 1].
         drop_up: Chance that a board's frame never reaches the PC, in [0, 1].

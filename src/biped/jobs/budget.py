@@ -19,12 +19,13 @@ from dataclasses import dataclass
 
 from biped.actuation.study import StudyConfig
 from biped.errors import ValidationError
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.spatial10_walk import Spatial10GaitParams
 from biped.params import load_data_file
-from biped.report import planar6_animation, spatial10_animation
 from biped.resources import Estimate
 from biped.robots import planar6, spatial10
+from biped.robots.planar6 import animation as planar6_animation
+from biped.robots.planar6.pattern import Planar6GaitParams
+from biped.robots.spatial10 import animation as spatial10_animation
+from biped.robots.spatial10.gait import Spatial10GaitParams
 
 __all__ = [
     "Cost",
@@ -173,7 +174,7 @@ def walk_plan_estimate(
 ) -> Estimate:
     """What planning a ``biped walk`` takes (not its simulation nor its report).
 
-    ``biped walk`` plans spatial10 with :func:`biped.gait.spatial10_walk.plan_walk`, against
+    ``biped walk`` plans spatial10 with :func:`biped.robots.spatial10.gait.plan_walk`, against
     the full mass model when ``zmp_passes`` >= 1, and planar6 at the rate it simulates (the
     physics timestep free, the control period hung). Call it with the gait the walk plans,
     before it plans, e.g. in :func:`biped.jobs.walk.run_walk` (docs/resources.md)::

@@ -31,9 +31,9 @@ from PIL import Image
 from biped.report.figures import figure_axes
 from biped.report.files import atomic_write, write_csv, write_gif, write_json
 from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS
+from biped.robots.planar6.hung import HungResult, error_table
 from biped.robots.spatial10 import JOINTS as SPATIAL10_JOINTS
-from biped.sim.hung_planar6 import HungResult, error_table
-from biped.sim.spatial10_free import FreeWalkResult
+from biped.robots.spatial10.free_walk import FreeWalkResult
 from biped.sim.walk_verdict import WalkVerdict
 
 __all__ = ["save_gif", "verdict_rows", "write_free_report", "write_hung_report"]

@@ -1,7 +1,8 @@
 """Figures of merit every free walk reports, from its log (spatial10, planar6).
 
 :class:`FreeWalkMetrics` is mixed into the result dataclasses of
-:mod:`biped.sim.spatial10_free` and :mod:`biped.sim.planar6_free`: from the logged joint
+:mod:`biped.robots.spatial10.free_walk` and :mod:`biped.robots.planar6.free_walk`: from the logged
+joint
 angles, ZMP, stability margin, saturation and fall it gives the real-time factor, the
 tracking and ZMP errors, the most saturated joint and the summary entries these share. Each
 result says how its ZMP error is measured (a distance in x-y, or in x alone) and places the

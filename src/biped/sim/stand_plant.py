@@ -11,7 +11,7 @@ nothing can fall over. Walking on the ground is :mod:`biped.jobs.walk` (``biped 
 - spatial10: the pelvis welded to the world at z_cd (the model without its free joint), the
   legs hanging from it; volts in, potentiometer ADC codes out. Its legs (0.1 kg links,
   assumed) are driven through the 50:1 gearhead of ``physics.toml``, so the slave boards
-  need the servo designed for that joint (:mod:`biped.sim.spatial10_servo`, ``"geared"``):
+  need the servo designed for that joint (:mod:`biped.robots.spatial10.servo`, ``"geared"``):
   seed 001's own design, made for massless legs on a direct drive, is unstable there and
   stops on a 45° error 1.3 s into the standing hold. With the geared design the boards track
   Table 4.1's walk within 0.54° and the brisk walk within 2.2° (docs/physics.md).

@@ -1,0 +1,143 @@
+"""A run of a PC control program on the boards: its settings, stop reasons and result.
+
+Shared by every robot's PC program (planar6's leg boards, spatial10's master).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import numpy as np
+from numpy.typing import NDArray
+
+from biped.errors import ValidationError
+
+__all__ = ["STOP_REASONS", "ProgramConfig", "RunResult"]
+
+Array = NDArray[np.float64]
+
+STOP_REASONS = (
+    "completed",
+    "interrupted",
+    "tracking_error",
+    "link_timeout",
+    "port_lost",
+    "board_watchdog",
+    "board_fault",
+    "board_braked",
+    "board_stalled",
+    "incomplete",
+    "stalled",
+    "log_error",
+)
+"""Every stop reason a run reports; only ``completed`` is a success."""
+
+
+@dataclass(frozen=True)
+class ProgramConfig:
+    """Settings of the control program.
+
+    Attributes:
+        period_s: Control period T in [s] (seed 000: 10 ms).
+        tracking_limit_rad: Stop when a joint's |reference - measured| exceeds this [rad]
+            (45°: twice the worst error of the chapter-6 PID over the 9600-baud link).
+        link_timeout_s: Stop when a board has sent nothing for this long [s] (10 periods;
+            the boards' watchdog is as long).
+        start_timeout_s: Give up when a board's first frame takes longer [s].
+        phase_guard_s: Deadlines start this long after the first frames arrived [s].
+        flush_interval_s: Longest time between two log flushes [s], at most 1.
+        stop_frames: How many stop frames go to each board at the end (any one suffices).
+        reset_silence_s: Shortest silence before a board's info frame that is taken as a
+            reboot [s] (a board is silent for 65 ms while it boots).
+        reset_tolerance_rad: Largest joint motion from the reboot pose to the first frame
+            after it that is taken as a reboot [rad] (the joints are braked meanwhile).
+        finish_margin_s: spatial10: how long after the walk's planned end the PC waits for
+            the master's DONE before it stops the run as incomplete [s].
+    """
+
+    period_s: float = 0.01
+    tracking_limit_rad: float = math.radians(45.0)
+    link_timeout_s: float = 0.1
+    start_timeout_s: float = 2.0
+    phase_guard_s: float = 0.001
+    flush_interval_s: float = 0.25
+    stop_frames: int = 3
+    reset_silence_s: float = 0.04
+    reset_tolerance_rad: float = math.radians(5.0)
+    finish_margin_s: float = 1.0
+
+    def __post_init__(self) -> None:
+        for name in (
+            "finish_margin_s",
+            "period_s",
+            "tracking_limit_rad",
+            "link_timeout_s",
+            "start_timeout_s",
+            "reset_silence_s",
+            "reset_tolerance_rad",
+        ):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value > 0.0):
+                raise ValidationError(name, value, "a number > 0")
+        if not 0.0 <= self.phase_guard_s < self.period_s:
+            raise ValidationError("phase_guard_s", self.phase_guard_s, "in [0, period_s)")
+        if self.stop_frames < 1:
+            raise ValidationError("stop_frames", self.stop_frames, "an integer >= 1")
+
+
+@dataclass(frozen=True)
+class RunResult:
+    """What a run did.
+
+    Attributes:
+        ticks: Control ticks run.
+        stop_reason: One of :data:`STOP_REASONS`; only ``completed`` is a success.
+        message: The stop's explanation (empty when completed).
+        t: Time of each tick from the start in [s], shape (ticks,).
+        q_ref: Reference angles in [rad], shape (ticks, k).
+        q: Measured angles in [rad] (NaN where no frame had come yet), shape (ticks, k).
+        tick_ms: Duration of each tick, read → control → write, in [ms], shape (ticks,).
+        lateness_ms: How late each tick started after its deadline in [ms], shape (ticks,).
+        counters: Fault and link counters by name.
+        events: Events in order (also in the log).
+        log_path: The log file, if any.
+    """
+
+    ticks: int
+    stop_reason: str
+    message: str
+    t: Array
+    q_ref: Array
+    q: Array
+    tick_ms: Array
+    lateness_ms: Array
+    counters: dict[str, int] = field(default_factory=dict)
+    events: tuple[str, ...] = ()
+    log_path: Path | None = None
+
+    @property
+    def p99_tick_ms(self) -> float:
+        """99th percentile of the tick duration in [ms]."""
+        return float(np.percentile(self.tick_ms, 99)) if self.tick_ms.size else 0.0
+
+    @property
+    def max_tracking_error_deg(self) -> float:
+        """Largest |reference - measured| over joints and ticks in [deg]."""
+        error = np.abs(self.q_ref - self.q)
+        return float(np.degrees(np.nanmax(error))) if np.isfinite(error).any() else 0.0
+
+    def as_dict(self) -> dict[str, object]:
+        """The figures of ``biped run --json``."""
+        return {
+            "ticks": self.ticks,
+            "frames_bad_crc": self.counters.get("frames_bad_crc", 0),
+            "frames_dropped": self.counters.get("frames_dropped", 0),
+            "p99_tick_ms": self.p99_tick_ms,
+            "max_tracking_error_deg": self.max_tracking_error_deg,
+            "stop_reason": self.stop_reason,
+            "message": self.message,
+            "counters": dict(self.counters),
+            "log": None if self.log_path is None else str(self.log_path),
+        }

@@ -1,0 +1,79 @@
+"""A 3D stick-figure animation (GIF) of a spatial10 walk."""
+
+from __future__ import annotations
+
+import io
+from pathlib import Path
+
+import numpy as np
+from matplotlib.figure import Figure
+from PIL import Image
+
+from biped.report.files import write_gif
+from biped.robots.spatial10 import forward_kinematics
+from biped.robots.spatial10.gait import Spatial10Walk
+
+__all__ = ["FRAMES", "save_walk_gif"]
+
+FRAMES = 120
+"""Frames of the animation: the walk is subsampled evenly to them, however long."""
+
+
+def save_walk_gif(walk: Spatial10Walk, path: Path, frames: int = FRAMES, dpi: int = 72) -> Path:
+    """Render the walk as an animated GIF of about ``frames`` frames, sped up to fit.
+
+    The skeleton is drawn from the forward kinematics of the joint trajectories, starting at
+    the right ankle, so the picture shows what the joint angles do.
+
+    Args:
+        walk: The planned walk.
+        path: Destination file.
+        frames: Number of frames; the walk is subsampled evenly.
+        dpi: Resolution of the frames.
+
+    Returns:
+        ``path``.
+    """
+    t = walk.joints.t
+    chosen = np.unique(np.linspace(0, t.shape[0] - 1, max(2, frames)).round().astype(int))
+    pose = forward_kinematics(walk.robot, walk.joints.q[chosen], walk.r_ankle_m[chosen])
+    chain = [
+        pose.r_ankle_m,
+        pose.r_knee_m,
+        pose.r_hip_m,
+        pose.pelvis_m,
+        pose.l_hip_m,
+        pose.l_knee_m,
+        pose.l_ankle_m,
+    ]
+    figure = Figure(figsize=(6.0, 4.5), dpi=dpi)
+    axes = figure.add_subplot(projection="3d")
+    x_all = np.concatenate([p[:, 0] for p in chain])
+    axes.set_xlim(x_all.min() - 0.2, x_all.max() + 0.2)
+    axes.set_ylim(-0.4, 0.4)
+    axes.set_zlim(0.0, walk.robot.z_cd_m + 0.1)
+    axes.set_box_aspect((float(np.ptp(x_all)) + 0.4, 0.8, walk.robot.z_cd_m + 0.1))
+    axes.set_xlabel("x [m]")
+    axes.set_ylabel("y [m]")
+    axes.set_zlabel("z [m]")
+    plan = walk.footsteps
+    for index in range(plan.count):
+        corners = np.vstack([plan.footprint(index), plan.footprint(index)[:1]])
+        color = "tab:blue" if plan.foot[index] == "left" else "tab:red"
+        axes.plot(corners[:, 0], corners[:, 1], 0.0, color=color, linewidth=0.6, alpha=0.5)
+    (skeleton,) = axes.plot([], [], [], "-o", color="k", markersize=3, linewidth=2)
+    (path_line,) = axes.plot([], [], [], color="0.5", linewidth=1)
+    label = axes.text2D(0.02, 0.95, "", transform=axes.transAxes)
+    images = []
+    for frame, sample in enumerate(chosen):
+        points = np.array([p[frame] for p in chain])
+        skeleton.set_data(points[:, 0], points[:, 1])
+        skeleton.set_3d_properties(points[:, 2])
+        trail = walk.pelvis_m[: sample + 1 : 50]
+        path_line.set_data(trail[:, 0], trail[:, 1])
+        path_line.set_3d_properties(np.zeros(trail.shape[0]))
+        label.set_text(f"t = {t[sample]:6.2f} s")
+        buffer = io.BytesIO()
+        figure.savefig(buffer, format="png", dpi=dpi)
+        images.append(Image.open(buffer))
+    return write_gif(path, images, 80, colors=32)

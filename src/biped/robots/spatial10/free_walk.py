@@ -1,0 +1,234 @@
+"""spatial10 walking free on flat ground in MuJoCo: the whole chain of seed 001 in the loop.
+
+ZMP-preview COM pattern + swing trajectory + solid-geometry IK
+(:func:`biped.robots.spatial10.gait.plan_walk`) give the joint references; joint controllers at
+1 kHz (the gait's T) drive the ten geared motors (:mod:`biped.sim.mjcf`) of a robot whose
+pelvis is free. Nothing steers the pelvis: it goes where the legs and the contacts take it.
+
+Controllers (:data:`CONTROLLERS`), each a voltage PID (``physics.toml`` [spatial10_control])
+bounded by the rated 24 V plus a feed-forward (:mod:`biped.sim.mujoco_control`):
+
+- ``pd``: no feed-forward;
+- ``pd_ff``: gravity and friction feed-forward, the static torques of the planned posture;
+- ``computed_torque``: the inverse dynamics of the planned motion (default).
+
+Floating base: the feed-forward torques are those the joints must add once the floor, through
+the planned stance feet, carries the pelvis (:mod:`biped.robots.spatial10.feedforward`).
+
+Gaits: Table 4.1's and a brisk one (:mod:`biped.robots.spatial10.gaits`).
+
+Measurements, logged every :data:`LOG_PERIOD_S`: :mod:`biped.robots.spatial10.free_result`.
+
+A fall — pelvis ``[fall] pelvis_drop`` below its planned height, trunk tilted beyond
+``trunk_tilt``, or anything but a sole touching the floor — stops the run: the result says
+when and which joint was most saturated, and counts only the steps finished before it.
+"""
+
+from __future__ import annotations
+
+import math
+import time
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+
+from biped.errors import InfeasiblePlanError, ValidationError
+from biped.gait.footsteps import signed_distance_to_polygon
+from biped.robots.spatial10 import JOINTS, Spatial10Params
+from biped.robots.spatial10.feedforward import feedforward_torques, planned_stance
+from biped.robots.spatial10.free_result import FreeWalkResult
+from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
+from biped.robots.spatial10.gaits import brisk_gait, table_4_1_gait
+from biped.robots.spatial10.mass_model import Spatial10MassModel
+from biped.sim.free_support import foot_slip_m, sole_contacts
+from biped.sim.free_walk_metrics import LOG_PERIOD_S, SETTLE_S
+from biped.sim.mjcf import FLOOR_GEOM, PhysicsParams, spatial10_mjcf, spatial10_motors
+from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
+from biped.sim.mujoco_plant import MujocoPlant
+
+__all__ = [
+    "CONTROLLERS",
+    "LOG_PERIOD_S",
+    "SETTLE_S",
+    "FreeWalkResult",
+    "brisk_gait",
+    "run_free_walk",
+    "table_4_1_gait",
+]
+
+CONTROLLERS: tuple[str, ...] = ("computed_torque", "pd_ff", "pd")
+"""spatial10 joint controllers; the first is the default."""
+
+
+def run_free_walk(
+    gait: Spatial10GaitParams | None = None,
+    controller: str = "computed_torque",
+    progress: Callable[[float], None] | None = None,
+    zmp_passes: int = 0,
+    min_planned_margin_m: float | None = None,
+) -> FreeWalkResult:
+    """Walk spatial10 free on flat ground in MuJoCo.
+
+    Args:
+        gait: Gait parameters; Table 4.1's walk of seed 001 section 4.3 when None.
+        controller: One of :data:`CONTROLLERS`.
+        progress: Called now and then with the fraction of the walk simulated.
+        zmp_passes: Second-stage preview passes that correct the COM pattern for the
+            model's leg masses (:class:`biped.robots.spatial10.mass_model.Spatial10MassModel`);
+            0 walks the thesis' plan, which takes the legs as massless.
+        min_planned_margin_m: Refuse, before simulating, a plan whose ZMP comes closer than
+            this to the edge of its planned support polygon in [m] (no check when None).
+
+    Returns:
+        The log and figures of merit; a fall is reported in it, never raised.
+
+    Raises:
+        ValidationError: An unknown controller, or a gait whose period is not the physics
+            timestep.
+        UnreachableError: The plan asks a leg for more than it reaches.
+        JointLimitError: The plan leaves a joint's range.
+        InfeasiblePlanError: The plan's ZMP leaves its support (``min_planned_margin_m``).
+    """
+    if controller not in CONTROLLERS:
+        raise ValidationError("controller", controller, f"one of {list(CONTROLLERS)}")
+    gait = gait or table_4_1_gait()
+    robot = Spatial10Params.load()
+    physics = PhysicsParams.load()
+    if abs(gait.dt_s - physics.timestep_s) > 1e-12:
+        raise ValidationError("dt_s", gait.dt_s, f"the physics timestep, {physics.timestep_s} s")
+    if isinstance(zmp_passes, bool) or not isinstance(zmp_passes, int) or zmp_passes < 0:
+        raise ValidationError("zmp_passes", zmp_passes, "an integer >= 0")
+    xml = spatial10_mjcf(robot, physics)
+    model = mujoco.MjModel.from_xml_string(xml)
+    if zmp_passes:
+        masses = Spatial10MassModel.from_model(model, robot)
+        walk = plan_walk(robot, gait, masses.zmp_m, zmp_passes)
+    else:
+        walk = plan_walk(robot, gait)
+    margin_plan = walk.stability_margin_m
+    if min_planned_margin_m is not None and float(margin_plan.min()) < min_planned_margin_m:
+        worst = int(np.argmin(margin_plan))
+        raise InfeasiblePlanError(
+            "spatial10", float(margin_plan[worst]), float(walk.joints.t[worst])
+        )
+    motors = spatial10_motors(physics)
+    bound = motors[0].motor.rated_voltage_v
+    base = np.array(model.qpos0)
+    base[:3] = walk.pelvis_m[0]
+    plant = MujocoPlant(model, JOINTS, motors, gait.dt_s, "voltage", base_qpos=base)
+    joints = walk.joints
+    n = joints.t.shape[0]
+    stance = planned_stance(walk)
+    if controller == "pd":
+        v_ff = np.zeros((n, len(JOINTS)))
+    else:
+        tau = feedforward_torques(walk, xml, plant, stance, dynamic=controller == "computed_torque")
+        speed = joints.dq if controller == "computed_torque" else np.zeros_like(joints.dq)
+        v_ff = feedforward_voltage(motors, tau, speed)
+    gains = physics.sections["spatial10_control"]
+    pid = VoltagePID(
+        gains["kp"].value, gains["kd"].value, gains["ki"].value, gait.dt_s, bound, len(JOINTS)
+    )
+    fall = physics.sections["fall"]
+    drop_m, cos_tilt = fall["pelvis_drop"].value, math.cos(fall["trunk_tilt"].value)
+    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
+    sole_ids = (
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "r_sole"),
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "l_sole"),
+    )
+    foot_ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{s}_foot") for s in "rl"]
+    pelvis_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "pelvis")
+    every = max(1, round(LOG_PERIOD_S / gait.dt_s))
+    logged = np.arange(0, n, every)
+    m = logged.shape[0]
+    log_q = np.full((m, len(JOINTS)), np.nan)
+    log_com = np.full((m, 3), np.nan)
+    log_zmp = np.full((m, 2), np.nan)
+    log_support = np.full(m, np.nan)
+    log_feet = np.full((m, 2, 3), np.nan)
+    log_bodies = np.full((m, model.nbody, 3), np.nan)
+    log_v = np.zeros((m, len(JOINTS)))
+    saturated = np.zeros(len(JOINTS))
+    deepest = 0.0
+    fell, fall_time, reason = False, None, ""
+    plant.reset(joints.q[0])
+    data = plant.data
+    qpos_index = plant.qpos_index
+    q_ref, dq_ref = joints.q, joints.dq
+    row = 0
+    start = time.perf_counter()
+    k = 0
+    for k in range(n):
+        q = data.qpos[qpos_index]
+        volts = pid.step(q_ref[k], dq_ref[k], q, v_ff[k])
+        saturated += np.abs(volts) >= bound
+        if k % every == 0:
+            log_q[row] = q
+            log_com[row] = data.subtree_com[pelvis_id]
+            cop, log_support[row], depth, other = sole_contacts(model, data, sole_ids, floor)
+            log_zmp[row] = cop
+            deepest = max(deepest, depth)
+            log_feet[row] = data.xpos[foot_ids]
+            log_bodies[row] = data.xpos
+            log_v[row] = volts
+            pelvis_z = data.xpos[pelvis_id, 2]
+            upright = data.xmat[pelvis_id, 8]
+            if pelvis_z < robot.z_cd_m - drop_m or upright < cos_tilt or other:
+                fell, fall_time = True, float(joints.t[k])
+                reason = (
+                    "pelvis dropped"
+                    if pelvis_z < robot.z_cd_m - drop_m
+                    else "trunk tilted"
+                    if upright < cos_tilt
+                    else "a leg or the pelvis touched the floor"
+                )
+                row += 1
+                break
+            row += 1
+            if progress is not None and row % 50 == 0:
+                progress(k / n)
+        plant.advance(volts)
+    wall = time.perf_counter() - start
+    if progress is not None:
+        progress(1.0)
+    sim_time = float(joints.t[k]) if fell else float(joints.t[-1])
+    idx = logged[:row]
+    swings = [p for p in walk.reference.phases if len(p.feet) == 1]
+    done = sum(1 for p in swings if fall_time is None or p.end_s <= fall_time)
+    zmp_plan = walk.com.zmp[idx]
+    margin = np.full(row, np.nan)
+    phase_of = walk.reference.phase_index()[idx]
+    for number, phase in enumerate(walk.reference.phases):
+        chosen = (phase_of == number) & np.isfinite(log_zmp[:row, 0])
+        if np.any(chosen):
+            polygon = walk.footsteps.support_polygon(phase.feet)
+            margin[chosen] = signed_distance_to_polygon(log_zmp[:row][chosen], polygon)
+    feet = log_feet[:row]
+    return FreeWalkResult(
+        controller=controller,
+        walk=walk,
+        t=joints.t[idx],
+        q_ref=q_ref[idx],
+        q=log_q[:row],
+        com_m=log_com[:row],
+        com_plan_m=walk.com.com[idx],
+        zmp_m=log_zmp[:row],
+        zmp_plan_m=zmp_plan,
+        margin_m=margin,
+        margin_plan_m=walk.stability_margin_m[idx],
+        support_margin_m=log_support[:row],
+        feet_m=feet,
+        bodies_m=log_bodies[:row],
+        voltage_v=log_v[:row],
+        fell=fell,
+        fall_time_s=fall_time,
+        fall_reason=reason,
+        steps_planned=len(swings),
+        steps_completed=done,
+        sim_time_s=sim_time,
+        wall_s=wall,
+        slip_m=foot_slip_m(feet, stance[idx]),
+        sinking_m=deepest,
+        saturated_pct=100.0 * saturated / max(k + 1, 1),
+    )
