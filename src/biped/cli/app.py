@@ -68,6 +68,10 @@ def _register() -> None:
     from biped.cli.zmp import zmp_app
 
     app.add_typer(zmp_app, name="zmp")
+    from biped.cli.robots import model_command, robots_command
+
+    app.command("robots")(robots_command)
+    app.command("model")(model_command)
 
 
 _register()

@@ -30,8 +30,12 @@ from biped.jobs.walk import (
     run_walk,
 )
 from biped.report.files import RunFolder, fresh_run_folder
+from biped.robots import registry
 
 __all__ = ["walk_command"]
+
+# The robots that walk, as the registry lists them.
+_WALKERS = [name for name in registry.names() if "walk" in registry.get(name).experiments]
 
 
 def _clean(value: object) -> object:
@@ -46,7 +50,11 @@ def _clean(value: object) -> object:
 
 
 def walk_command(
-    robot: str = typer.Option("spatial10", "--robot", help="spatial10 or planar6."),
+    robot: str = typer.Option(
+        "spatial10",
+        "--robot",
+        help=f"The robot: {', '.join(_WALKERS)} (biped robots describes them).",
+    ),
     controller: str | None = typer.Option(
         None,
         "--controller",

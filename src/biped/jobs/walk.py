@@ -2,19 +2,19 @@
 
 :func:`run_walk` picks the experiment from :class:`WalkOptions`:
 
-- ``spatial10`` (default): free on flat ground (:mod:`biped.sim.spatial10_free`), on Table
+- ``spatial10`` (default): free on flat ground (:mod:`biped.robots.spatial10.free_walk`), on Table
   4.1's walk of seed 001 (``gait="table_4_1"``, 10 s steps: 10 steps simulate 109 s) or the
   brisk walk of ``physics.toml`` (``gait="brisk"``, 1 s steps);
 - ``planar6`` with ``hung``: the experiment of seed 000 chapter 6
-  (:mod:`biped.sim.hung_planar6`); ``controller="all"`` runs every controller on the same
+  (:mod:`biped.robots.planar6.hung`); ``controller="all"`` runs every controller on the same
   gait for the Tables 6.1-6.2 comparison;
-- ``planar6`` without ``hung``: free in the sagittal plane (:mod:`biped.sim.planar6_free`),
+- ``planar6`` without ``hung``: free in the sagittal plane (:mod:`biped.robots.planar6.free_walk`),
   on Table 4.1's walk with the hip's x_sd, x_ed chosen for ZMP margin
-  (:func:`biped.sim.planar6_zmp.choose_hip_ratios`, ``hip="zmp"``) or the thesis' 0.45 /
+  (:func:`biped.robots.planar6.hip_choice.choose_hip_ratios`, ``hip="zmp"``) or the thesis' 0.45 /
   0.45 (``hip="thesis"``).
 
-The default run (spatial10, Table 4.1's 10 steps, computed torque) takes about 3 s of
-simulation at ~38 times real time on a 2-core machine, plus the report.
+How fast each walk runs against real time is measured by ``benchmarks/bench_mujoco_walk.py``
+(``make bench``), not stated here.
 
 A fall, or a walk the joints cannot follow, is written to the report and then raised as a
 :class:`WalkFailedError` whose message says when, why and which joint saturated most.
@@ -30,19 +30,21 @@ from pathlib import Path
 import numpy as np
 
 from biped.errors import BipedError, ValidationError
-from biped.gait.planar6_pattern import Planar6GaitParams
-from biped.gait.planar6_walk import plan_walk
-from biped.gait.spatial10_walk import Spatial10GaitParams
 from biped.jobs.budget import walk_estimate
 from biped.resources import Estimate, check_size
 from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS
 from biped.robots.planar6 import Planar6Params
-from biped.sim import hung_planar6, planar6_free, spatial10_free
-from biped.sim.hung_planar6 import HungResult
+from biped.robots.planar6 import free_walk as planar6_free
+from biped.robots.planar6 import hung as hung_planar6
+from biped.robots.planar6.free_walk import Planar6FreeResult
+from biped.robots.planar6.gait import plan_walk
+from biped.robots.planar6.hip_choice import THESIS_RATIOS, choose_hip_ratios
+from biped.robots.planar6.hung import HungResult
+from biped.robots.planar6.pattern import Planar6GaitParams
+from biped.robots.spatial10 import free_walk as spatial10_free
+from biped.robots.spatial10.free_walk import FreeWalkResult
+from biped.robots.spatial10.gait import Spatial10GaitParams
 from biped.sim.mjcf_parts import PhysicsParams
-from biped.sim.planar6_free import Planar6FreeResult
-from biped.sim.planar6_zmp import THESIS_RATIOS, choose_hip_ratios
-from biped.sim.spatial10_free import FreeWalkResult
 from biped.sim.walk_verdict import VerdictLimits, WalkVerdict, free_walk_verdict, hung_verdict
 
 __all__ = [
@@ -167,7 +169,7 @@ class WalkOptions:
             planar6).
         n_preview: spatial10: override of the preview length N (0: no preview).
         hip: Free planar6's x_sd, x_ed, one of :data:`HIPS` (``"zmp"`` when None).
-        drive: Free planar6's drive, one of :data:`biped.sim.planar6_free.DRIVES`
+        drive: Free planar6's drive, one of :data:`biped.robots.planar6.free_walk.DRIVES`
             (``"geared"`` when None).
         zmp_passes: spatial10: second-stage preview passes that correct the COM pattern for
             the model's leg masses (0: the thesis' plan, legs massless; 1 when None).
@@ -481,7 +483,7 @@ def _run_planar6_free(
     limits: VerdictLimits,
 ) -> WalkOutcome:
     """Free planar6: choose the hip (unless the thesis' is asked for), walk, report."""
-    from biped.report.planar6_free_report import write_planar6_free_report
+    from biped.robots.planar6.free_report import write_planar6_free_report
 
     gait = _planar6_gait(options)
     hip = options.hip or "zmp"

@@ -1,0 +1,92 @@
+"""``biped robots`` lists the robots the registry knows; ``biped model`` writes one's MJCF."""
+
+from __future__ import annotations
+
+import json
+import os
+import sys
+import textwrap
+from pathlib import Path
+from typing import IO
+
+import typer
+
+from biped.errors import BipedError, ValidationError
+from biped.robots import registry
+
+__all__ = ["model_command", "robots_command"]
+
+
+def robots_command(
+    as_json: bool = typer.Option(False, "--json", help="Print the list as JSON."),
+) -> None:
+    """List every robot: joints, degrees of freedom, where it comes from, what it can do.
+
+    Robots are built in (packages under biped.robots) or registered by other installed
+    packages through the entry-point group "biped.robots".
+    """
+    found = registry.registered()
+    for failure in registry.failures():
+        print(f"biped: warning: {failure}", file=sys.stderr)
+    if as_json:
+        rows = [entry.robot.describe() | {"origin": entry.origin} for entry in found.values()]
+        print(json.dumps(rows, indent=2))
+        return
+    for entry in found.values():
+        robot = entry.robot
+        kind = "planar" if robot.planar else "3D"
+        print(f"{robot.name}  ({robot.dof} joints, {kind})  {robot.title}")
+        joints = textwrap.wrap(" ".join(robot.joints), 62)
+        print(f"    joints:      {joints[0]}")
+        for line in joints[1:]:
+            print(f"                 {line}")
+        print(f"    source:      {robot.source}")
+        print(f"    parameters:  {robot.parameter_file}")
+        print(f"    experiments: {', '.join(robot.experiments)}")
+        print(f"    models:      {', '.join(robot.model_variants)} (biped model {robot.name})")
+        print(f"    found:       {entry.origin}")
+
+
+def model_command(
+    robot: str = typer.Argument(
+        ..., help=f"The robot: {', '.join(registry.names())} (biped robots lists them)."
+    ),
+    hung: bool = typer.Option(False, "--hung", help="The model hung from its track."),
+    stand: bool = typer.Option(False, "--stand", help="The model held on a stand."),
+    params: Path | None = typer.Option(
+        None, "--params", help="TOML file overriding entries of the robot's parameter file."
+    ),
+    out: Path | None = typer.Option(
+        None, "--out", help="Write the MJCF to this file (default: print it)."
+    ),
+    overwrite: bool = typer.Option(False, "--overwrite", help="Replace an existing --out."),
+) -> None:
+    """Write the MuJoCo model (MJCF) a run of ROBOT uses; free-standing by default.
+
+    Open it with: python -m mujoco.viewer --mjcf model.xml
+    """
+    chosen = registry.get(robot)
+    if hung and stand:
+        raise ValidationError("--hung/--stand", "both", "at most one of them")
+    variant = "hung" if hung else "stand" if stand else None
+    if variant is not None and variant not in chosen.model_variants:
+        models = ", ".join(chosen.model_variants)
+        raise BipedError(f"--{variant}: {robot} has no {variant} model (its models: {models})")
+    if out is not None and out.exists() and not overwrite:
+        raise ValidationError("--out", str(out), "a file that does not exist yet, or --overwrite")
+    if out is not None and out.is_dir():
+        raise ValidationError("--out", str(out), "a file name, not a folder")
+    values = chosen.load_params(params) if params is not None else None
+    text = chosen.model(variant, values).to_xml()
+    if out is None:
+        sys.stdout.write(text)
+        return
+    from biped.report.files import atomic_write
+
+    def write(stream: IO[bytes]) -> None:
+        stream.write(text.encode("utf-8"))
+
+    atomic_write(out, write)
+    print(f"wrote {out} ({chosen.name}, {variant or chosen.model_variants[0]} model)")
+    if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
+        print(f"open it with: python -m mujoco.viewer --mjcf {out}")

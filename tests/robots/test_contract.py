@@ -1,0 +1,149 @@
+"""The contract every registered robot keeps; a robot added later gets these tests as it is.
+
+Parametrised over :func:`biped.robots.registry.names`: built-ins and plug-ins alike.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from biped.errors import ValidationError
+from biped.params import load_data_file
+from biped.robots import registry
+from biped.robots.robot import Robot
+
+mujoco = pytest.importorskip("mujoco")
+
+ROBOTS = registry.names()
+N_SAMPLES = 200
+# Round trips and anchors agree to rounding: the kinematics are closed forms [rad], [m].
+TOL_RAD = 1e-9
+TOL_M = 1e-9
+
+
+@pytest.fixture(params=ROBOTS)
+def robot(request: pytest.FixtureRequest) -> Robot:
+    return registry.get(request.param)
+
+
+def test_the_built_in_robots_are_registered_and_none_failed() -> None:
+    assert {"planar6", "spatial10"} <= set(ROBOTS)
+    assert registry.failures() == ()
+
+
+def test_an_unknown_robot_is_refused_with_the_names_that_exist() -> None:
+    with pytest.raises(
+        ValidationError, match="robot = 'walker' is invalid: must be one of planar6"
+    ):
+        registry.get("walker")
+
+
+def test_fk_of_ik_is_the_identity(robot: Robot) -> None:
+    params = robot.load_params()
+    q = robot.sample_joint_angles(params, np.random.default_rng(1), N_SAMPLES)
+    assert q.shape == (N_SAMPLES, robot.dof)
+    again = robot.joint_angles(params, robot.task_pose(params, q))
+    np.testing.assert_allclose(again, q, atol=TOL_RAD, rtol=0)
+    assert np.ptp(q, axis=0).min() > 0.05  # the samples move every joint [rad]
+
+
+def test_the_samples_keep_inside_the_joint_limits(robot: Robot) -> None:
+    params = robot.load_params()
+    lower, upper = robot.joint_limits_rad(params)
+    q = robot.sample_joint_angles(params, np.random.default_rng(2), N_SAMPLES)
+    assert np.all(q >= lower) and np.all(q <= upper)
+
+
+def test_every_name_a_run_needs_is_in_the_compiled_model(robot: Robot) -> None:
+    for variant in robot.model_variants:
+        built = robot.model(variant)
+        model = built.compile()
+        names = built.names
+        kinds = [
+            (mujoco.mjtObj.mjOBJ_BODY, [names.trunk, *names.feet]),
+            (mujoco.mjtObj.mjOBJ_JOINT, [*names.base_joints, *names.leg_joints]),
+            (mujoco.mjtObj.mjOBJ_GEOM, list(names.soles)),
+            (mujoco.mjtObj.mjOBJ_ACTUATOR, list(names.actuators)),
+        ]
+        for kind, wanted in kinds:
+            for name in wanted:
+                assert mujoco.mj_name2id(model, kind, name) >= 0, f"{variant}: no {kind} {name}"
+        assert sorted(names.leg_joints) == sorted(robot.joints)
+        assert len(names.actuators) == robot.dof
+
+
+def test_the_models_joint_ranges_are_the_robots(robot: Robot) -> None:
+    params = robot.load_params()
+    lower, upper = robot.joint_limits_rad(params)
+    built = robot.model()
+    model = built.compile()
+    for i, joint in enumerate(robot.joints):
+        jid = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, joint)
+        assert model.jnt_limited[jid], joint
+        np.testing.assert_allclose(model.jnt_range[jid], (lower[i], upper[i]), atol=1e-9)
+
+
+def _leg_vectors_in_model(robot: Robot, q: np.ndarray) -> np.ndarray:
+    """From each leg's first joint's anchor to its last's, in trunk axes, from MuJoCo."""
+    built = robot.model()
+    model = built.compile()
+    data = mujoco.MjData(model)
+    address = [
+        model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)]
+        for j in robot.joints
+    ]
+    trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, built.names.trunk)
+    legs = [
+        [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j) for j in (leg[0], leg[-1])]
+        for leg in built.names.legs
+    ]
+    out = np.empty((len(q), 2, 3))
+    for k, angles in enumerate(q):
+        data.qpos[:] = model.qpos0
+        data.qpos[address] = angles
+        mujoco.mj_kinematics(model, data)
+        rotation = data.xmat[trunk].reshape(3, 3)
+        for side, (first, last) in enumerate(legs):
+            out[k, side] = rotation.T @ (data.xanchor[last] - data.xanchor[first])
+    return out
+
+
+def test_the_models_joint_angles_are_the_robots_own(robot: Robot) -> None:
+    # The same angles put each ankle at the same place relative to its hip, in MuJoCo and
+    # in the robot's own kinematics: same joint order, signs, zeros and link lengths.
+    params = robot.load_params()
+    q = robot.sample_joint_angles(params, np.random.default_rng(3), 40)
+    np.testing.assert_allclose(
+        _leg_vectors_in_model(robot, q), robot.leg_vectors_m(params, q), atol=TOL_M, rtol=0
+    )
+
+
+def test_an_unknown_model_variant_names_the_valid_ones(robot: Robot) -> None:
+    with pytest.raises(ValidationError, match=robot.model_variants[0]):
+        robot.model("upside_down")
+
+
+def test_an_override_is_recorded_with_its_origin(robot: Robot, tmp_path: Path) -> None:
+    params = robot.load_params()
+    key = next(k for k in params.sources if k.startswith("geometry."))
+    section, name = key.split(".")
+    shipped_m = load_data_file(robot.parameter_file)[section][name].value
+    path = tmp_path / "mine.toml"
+    mine_mm = round(1010.0 * shipped_m, 3)  # 1 % longer, written in mm
+    path.write_text(f'[{section}]\n{name} = {{ value = {mine_mm}, unit = "mm" }}\n', "utf-8")
+    mine = robot.load_params(path)
+    assert str(path) in mine.sources[key]
+    assert mine != params
+
+
+def test_an_override_in_a_unit_of_another_kind_names_the_key(robot: Robot, tmp_path: Path) -> None:
+    params = robot.load_params()
+    key = next(k for k in params.sources if k.startswith("geometry."))
+    section, name = key.split(".")
+    path = tmp_path / "bad.toml"
+    path.write_text(f'[{section}]\n{name} = {{ value = 17, unit = "deg" }}\n', encoding="utf-8")
+    with pytest.raises(ValidationError, match=rf"{key} = 17 deg is invalid: must be a length"):
+        robot.load_params(path)
