@@ -8,7 +8,7 @@ BIN := $(VENV)/bin
 comma := ,
 STAMP := $(VENV)/.installed-$(subst $(comma),-,$(EXTRAS))
 
-.PHONY: demo test lint bench mutate clean
+.PHONY: demo test lint bench bench-compare mutate clean
 
 $(STAMP): pyproject.toml
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
@@ -31,6 +31,14 @@ test: lint
 # the planners otherwise wait on thread wake-ups, which swamps what is measured.
 bench: $(STAMP)
 	OPENBLAS_NUM_THREADS=1 MPLBACKEND=Agg $(BIN)/python benchmarks/run_all.py
+
+# The benchmarks of revision BASE and of the working tree, alternated in one run, side by side
+# (benchmarks/compare.py): `make bench-compare BASE=v0.3 ONLY=bench_mujoco_walk`.
+BASE ?= HEAD
+ONLY ?=
+REPEAT ?= 2
+bench-compare: $(STAMP)
+	$(BIN)/python benchmarks/compare.py $(BASE) --repeat $(REPEAT) $(if $(ONLY),--only $(ONLY))
 
 # Mutation check of the core modules (tools/mutate.toml), each against its own unit tests;
 # not part of `make test`. `make mutate MODULE=biped.gait.spline` checks one module,

@@ -23,7 +23,6 @@ ROOT = Path(biped.__file__).parent
 # Generic modules that import a robot's package: the dispatch the registry is to replace.
 DEBTS = {
     "hw/emulator.py": {"planar6"},
-    "report/walk_report.py": {"planar6", "spatial10"},
     "sim/joint_loads.py": {"planar6", "spatial10"},
     "sim/mjcf.py": {"planar6", "spatial10"},
     "sim/stand_plant.py": {"planar6", "spatial10"},

@@ -193,38 +193,7 @@ def walk_command(
 
 def _print_summary(summary: dict[str, object], outcome: WalkOutcome, elapsed: float) -> None:
     console = Console()
-    if outcome.free is not None:
-        r = outcome.free
-        console.print(
-            f"spatial10 ({r.controller}): walked {r.steps_completed} of {r.steps_planned} steps "
-            f"in {r.sim_time_s:.1f} s simulated ({r.real_time_factor:.0f}x real time); "
-            f"joints within {r.max_tracking_error_deg:.2f} deg, ZMP RMS "
-            f"{1000 * r.zmp_rms_error_m:.1f} mm, COM within "
-            f"{1000 * float(r.com_error_m.max()):.1f} mm, foot slip {1000 * r.slip_m:.1f} mm, "
-            f"CoP at least {1000 * r.min_support_margin_m:.1f} mm inside the "
-            "contact polygon"
-        )
-    elif outcome.planar6 is not None:
-        p = outcome.planar6
-        console.print(
-            f"planar6 free (x_sd/D_s {summary['x_sd_ratio']:.2f}, x_ed/D_s "
-            f"{summary['x_ed_ratio']:.2f}): walked {p.steps_completed} of {p.steps_planned} "
-            f"steps, {p.distance_m:.2f} m, in {p.sim_time_s:.1f} s simulated "
-            f"({p.real_time_factor:.0f}x real time); joints within "
-            f"{p.max_tracking_error_deg:.2f} deg, ZMP RMS {1000 * p.zmp_rms_error_m:.1f} mm, "
-            f"CoP at least {1000 * p.min_support_margin_m:.1f} mm inside the "
-            "contact polygon"
-        )
-    else:
-        errors = dict(outcome.hung[0].steady_errors_deg()) if len(outcome.hung) == 1 else {}
-        if not errors:
-            best = min(outcome.hung, key=lambda h: float(h.max_steady_error_deg.max()))
-            errors = best.steady_errors_deg()
-        worst = max(errors.values())
-        console.print(
-            f"planar6 hung ({summary['controller']}): max steady-state error {worst:.2f} deg "
-            + ", ".join(f"{k} {v:.2f}" for k, v in errors.items())
-        )
+    console.print(outcome.headline)
     console.print(f"report in {summary['report']} ({len(outcome.report)} files, {elapsed:.1f} s)")
     if outcome.verdict is not None:
         v = outcome.verdict

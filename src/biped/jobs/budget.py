@@ -177,17 +177,8 @@ def walk_plan_estimate(
     ``biped walk`` plans spatial10 with :func:`biped.robots.spatial10.gait.plan_walk`, against
     the full mass model when ``zmp_passes`` >= 1, and planar6 at the rate it simulates (the
     physics timestep free, the control period hung). Call it with the gait the walk plans,
-    before it plans, e.g. in :func:`biped.jobs.walk.run_walk` (docs/resources.md)::
-
-        gait = _spatial10_gait(options)
-        check_size(
-            "--steps",
-            gait.steps,
-            lambda k: walk_plan_estimate(gait.with_options(steps=k), options.zmp_passes),
-            2,
-            "steps",
-            "shorten the walk",
-        )
+    before it plans, as :func:`biped.jobs.walk.check_walk_resources` does with the gait of
+    the walk experiment's :class:`biped.robots.experiment.WalkSize` (docs/resources.md).
 
     Args:
         gait: The gait as the walk plans it (planar6: at the rate it samples it).

@@ -27,6 +27,8 @@ from biped.errors import ValidationError
 if TYPE_CHECKING:
     import mujoco
 
+    from biped.robots.experiment import WalkExperiment
+
 __all__ = ["ModelNames", "Robot", "RobotModel"]
 
 Array = NDArray[np.float64]
@@ -203,6 +205,10 @@ class Robot(ABC):
         Raises:
             ValidationError: An unknown variant (the message lists the valid ones).
         """
+
+    def walk_experiments(self) -> dict[str, WalkExperiment]:
+        """The walks ``biped walk`` runs on this robot, by model variant (none by default)."""
+        return {}
 
     def check_variant(self, variant: str | None) -> str:
         """``variant``, or the default one; an unknown one is refused with the valid ones."""

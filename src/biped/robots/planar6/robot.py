@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from biped.params import load_toml
+from biped.robots.experiment import WalkExperiment
 from biped.robots.planar6.kinematics import forward_kinematics, inverse_kinematics
 from biped.robots.planar6.model import PLANAR6_FREE_BASE
 from biped.robots.planar6.params import JOINTS, Planar6Params, Planar6Pose
@@ -89,6 +90,11 @@ class Planar6Robot(Robot):
         right = _upright(frames.origin(1) - frames.origin(3), pitch)
         left = _upright(frames.origin(8) - frames.origin(6), pitch)
         return np.stack([right, left], axis=1)
+
+    def walk_experiments(self) -> dict[str, WalkExperiment]:
+        from biped.robots.planar6.experiments import Planar6FreeWalk, Planar6HungWalk
+
+        return {"free": Planar6FreeWalk(), "hung": Planar6HungWalk()}
 
     def model(self, variant: str | None = None, params: Planar6Params | None = None) -> RobotModel:
         import mujoco

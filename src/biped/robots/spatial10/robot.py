@@ -7,6 +7,7 @@ from pathlib import Path
 import numpy as np
 
 from biped.params import load_toml
+from biped.robots.experiment import WalkExperiment
 from biped.robots.robot import Array, ModelNames, Robot, RobotModel
 from biped.robots.spatial10.fk import Spatial10Pose, forward_kinematics
 from biped.robots.spatial10.ik import inverse_kinematics
@@ -80,6 +81,11 @@ class Spatial10Robot(Robot):
         right = _in_pelvis(pose, pose.r_ankle_m - pose.r_hip_m)
         left = _in_pelvis(pose, pose.l_ankle_m - pose.l_hip_m)
         return np.stack([right, left], axis=1)
+
+    def walk_experiments(self) -> dict[str, WalkExperiment]:
+        from biped.robots.spatial10.experiments import Spatial10Walk
+
+        return {"free": Spatial10Walk()}
 
     def model(
         self, variant: str | None = None, params: Spatial10Params | None = None

@@ -1,0 +1,258 @@
+"""A walk experiment: what a robot's package gives ``biped walk`` for one of its models.
+
+Each robot lists its experiments (:meth:`biped.robots.robot.Robot.walk_experiments`), keyed by
+model variant (``"free"``, ``"hung"``). An experiment turns the options a user gave into its
+own frozen options record (refusing an option it does not take, by its CLI name), says how
+big a walk is before anything is planned, and runs it: plan, episode, verdict, report.
+:mod:`biped.jobs.walk` asks the registry for the experiment and never names a robot.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, ClassVar
+
+from biped.errors import BipedError, ValidationError
+from biped.sim.free_walk_metrics import FreeWalkMetrics
+from biped.sim.walk_verdict import VerdictLimits, WalkVerdict
+
+__all__ = [
+    "OPTION_NAMES",
+    "WalkExperiment",
+    "WalkFailedError",
+    "WalkOutcome",
+    "WalkSize",
+    "WalkVerdictError",
+    "fall_error",
+]
+
+OPTION_NAMES: dict[str, str] = {
+    "controller": "--controller",
+    "steps": "--steps",
+    "gait": "--gait",
+    "step_period_s": "--step-period",
+    "step_length_m": "--step-length",
+    "double_support_s": "--double-support",
+    "n_preview": "--preview",
+    "zmp_passes": "--zmp-passes",
+    "hip": "--hip",
+    "drive": "--drive",
+    "force": "--force",
+}
+"""The walk options an experiment may take, with the names the CLI gives them."""
+
+
+class WalkFailedError(BipedError):
+    """The robot fell, or could not follow its gait (exit status 4).
+
+    Attributes:
+        robot: Robot name.
+        time_s: When it happened in [s].
+        reason: What was seen.
+        steps_completed: Steps finished before it.
+        steps_planned: Steps in the plan.
+        joint: The joint most often saturated.
+        saturated_pct: Its share of time at the limit in [%].
+    """
+
+    exit_status = 4
+
+    def __init__(
+        self,
+        robot: str,
+        time_s: float,
+        reason: str,
+        steps_completed: int,
+        steps_planned: int,
+        joint: str,
+        saturated_pct: float,
+    ) -> None:
+        self.robot = robot
+        self.time_s = time_s
+        self.reason = reason
+        self.steps_completed = steps_completed
+        self.steps_planned = steps_planned
+        self.joint = joint
+        self.saturated_pct = saturated_pct
+        super().__init__(
+            f"{robot} fell at t = {time_s:.2f} s ({reason}) after {steps_completed} of "
+            f"{steps_planned} steps; most saturated joint: {joint} ({saturated_pct:.1f} % of "
+            "the time at its limit); try a slower or shorter step, or another --controller"
+        )
+
+
+@dataclass(frozen=True)
+class WalkOutcome:
+    """A finished walk.
+
+    Attributes:
+        robot: The robot's name.
+        options: The experiment's own options record.
+        summary: JSON-ready figures of merit (the ``--json`` output).
+        result: The experiment's result (its own type).
+        headline: One line saying what happened, for the terminal.
+        report: Files written.
+        verdict: Fell, stable, tracked, with the figures behind them (None where the run has
+            no single verdict, e.g. a comparison of controllers).
+    """
+
+    robot: str
+    options: Any
+    summary: dict[str, object]
+    result: Any
+    headline: str
+    report: list[Path] = field(default_factory=list)
+    verdict: WalkVerdict | None = None
+
+    def raise_unless_ok(self) -> None:
+        """Raise :class:`WalkVerdictError` unless the walk was stable and tracked its plan.
+
+        (A fall was raised already, as :class:`WalkFailedError`.)
+        """
+        if self.verdict is not None and self.verdict.status != "ok":
+            raise WalkVerdictError(self, self.verdict)
+
+
+class WalkVerdictError(BipedError):
+    """The robot walked without falling, but was not stable (exit 5) or left its plan (6).
+
+    Attributes:
+        outcome: The finished walk, its report written.
+        verdict: Its verdict.
+    """
+
+    def __init__(self, outcome: WalkOutcome, verdict: WalkVerdict) -> None:
+        self.outcome = outcome
+        self.verdict = verdict
+        self.exit_status = 5 if verdict.status == "unstable" else 6
+        what = "walked but was not stable" if self.exit_status == 5 else "left its plan"
+        failed = "; ".join(c.describe() for c in verdict.failed())
+        super().__init__(f"{outcome.robot} {what}: {failed}")
+
+
+@dataclass(frozen=True)
+class WalkSize:
+    """How big a walk is, for the memory check before anything is planned.
+
+    Attributes:
+        steps: Steps asked for.
+        min_steps: Fewest steps the experiment walks.
+        plan: The gait the walk plans for a number of steps (its ``samples`` are counted).
+        zmp_passes: Second-stage preview passes of the plan (0: none).
+        physics_steps: Physics steps simulated for a gait.
+        runs: Walks run one after the other, each as big (a comparison of controllers).
+    """
+
+    steps: int
+    min_steps: int
+    plan: Callable[[int], Any]
+    zmp_passes: int
+    physics_steps: Callable[[Any], int]
+    runs: int = 1
+
+
+def fall_error(robot: str, result: FreeWalkMetrics) -> WalkFailedError:
+    """The :class:`WalkFailedError` of a free walk that fell.
+
+    Args:
+        robot: The robot's name.
+        result: The walk, with the metrics every free walk keeps.
+    """
+    joint = result.most_saturated_joint
+    return WalkFailedError(
+        robot,
+        float(result.fall_time_s or result.sim_time_s),
+        result.fall_reason,
+        result.steps_completed,
+        result.steps_planned,
+        joint,
+        float(result.saturated_pct[list(result.joint_names).index(joint)]),
+    )
+
+
+class WalkExperiment(ABC):
+    """One walk experiment of one robot.
+
+    Attributes:
+        robot: The robot's name.
+        variant: The model it walks (``"free"``, ``"hung"``).
+        label: How messages name it (``"spatial10"``, ``"planar6 hung"``).
+        takes: The options of :data:`OPTION_NAMES` it takes besides ``controller``,
+            ``steps`` and ``force``, which every experiment takes.
+        controllers: The controllers it runs, the default first.
+    """
+
+    robot: ClassVar[str]
+    variant: ClassVar[str]
+    label: ClassVar[str]
+    takes: ClassVar[tuple[str, ...]]
+    controllers: ClassVar[tuple[str, ...]]
+
+    @property
+    def accepted(self) -> tuple[str, ...]:
+        """Every option it takes."""
+        return ("controller", "steps", "force", *self.takes)
+
+    def check_taken(self, given: Mapping[str, object], takers: Callable[[str], list[str]]) -> None:
+        """Refuse an option this experiment does not take, naming those that do.
+
+        Args:
+            given: The options given (name → value), None values left out.
+            takers: The labels of the experiments that take an option.
+        """
+        for name, value in given.items():
+            if name not in OPTION_NAMES:
+                raise ValidationError("option", name, f"one of {', '.join(OPTION_NAMES)}")
+            if name not in self.accepted:
+                who = takers(name)
+                verb = "takes" if len(who) == 1 else "take"
+                raise ValidationError(
+                    OPTION_NAMES[name],
+                    value,
+                    f"left out for {self.label}: only {' and '.join(who)} {verb} it",
+                )
+
+    @abstractmethod
+    def options(self, given: Mapping[str, object]) -> Any:
+        """The experiment's own options record from the options given.
+
+        Args:
+            given: Option name (of :data:`OPTION_NAMES`) → value; those not given left out.
+
+        Raises:
+            ValidationError: A value out of range, named by its CLI option.
+        """
+
+    @abstractmethod
+    def size(self, options: Any) -> WalkSize:
+        """How big the walk is (for the memory check).
+
+        Args:
+            options: The experiment's options record.
+        """
+
+    @abstractmethod
+    def run(
+        self,
+        options: Any,
+        out: Path | None,
+        video: bool,
+        progress: Callable[[float], None] | None,
+        limits: VerdictLimits,
+    ) -> WalkOutcome:
+        """Plan, simulate, judge and (with ``out``) write the report of one walk.
+
+        Args:
+            options: The experiment's options record.
+            out: Report folder; nothing is written when None.
+            video: Write the animation into the report.
+            progress: Called now and then with the fraction simulated, in [0, 1].
+            limits: The verdict's thresholds.
+
+        Raises:
+            InfeasiblePlanError: The plan's own ZMP leaves its support (unless forced).
+            WalkFailedError: The robot fell or lost its gait (after the report is written).
+        """
