@@ -23,11 +23,12 @@ from typing import NamedTuple
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
-from scipy.spatial import ConvexHull, QhullError
 
 from biped.gait.footsteps import signed_distance_to_polygon
+from biped.sim.loop_kernels import contact_summary, hull_margin
 
 __all__ = [
+    "ContactReader",
     "SoleContacts",
     "foot_slip_m",
     "joint_torques_on_stance",
@@ -75,19 +76,82 @@ def support_margin_m(points: Array, cop: Array, along_x: bool = False) -> float:
     if along_x:
         x = points[:, 0]
         return float(min(cop[0] - x.min(), x.max() - cop[0]))
-    if points.shape[0] >= 3:
-        try:
-            hull = ConvexHull(points)
-        except QhullError:  # collinear: the soles touch along one edge
-            pass
-        else:
-            return float(signed_distance_to_polygon(cop, points[hull.vertices]))
+    count = points.shape[0]
+    if count >= 3:
+        points = np.ascontiguousarray(points, dtype=float)
+        hull = np.empty((2 * count + 1, 2))
+        margin = hull_margin(points, count, float(cop[0]), float(cop[1]), hull)
+        if math.isfinite(margin):
+            return float(margin)
     # A segment (or a point): the two contacts farthest apart; on it the margin is zero.
     gaps = np.linalg.norm(points[:, None, :] - points[None, :, :], axis=2)
     i, j = np.unravel_index(int(np.argmax(gaps)), gaps.shape)
     if gaps[i, j] < 1e-12:
         return -float(np.linalg.norm(cop - points[0]))
     return float(signed_distance_to_polygon(cop, points[[i, j]]))
+
+
+class ContactReader:
+    """Reads the floor's contacts with the soles of one model, with buffers made once.
+
+    Args:
+        model: The compiled model.
+        soles: Geom ids of the soles.
+        floor: Geom id of the floor.
+    """
+
+    def __init__(self, model: mujoco.MjModel, soles: tuple[int, ...], floor: int) -> None:
+        self.model = model
+        self.soles = np.array(soles, dtype=np.intp)
+        self.floor = int(floor)
+        # Elliptic cones: a contact's normal force is its first constraint force.
+        self._direct = int(model.opt.cone) == int(mujoco.mjtCone.mjCONE_ELLIPTIC)
+        self._result = np.zeros(5)
+        self._points = np.zeros((0, 2))
+        self._wrench = np.zeros(6)
+
+    def normal_forces(self, data: mujoco.MjData) -> Array:
+        """Normal force of each active contact in [N], shape (ncon,)."""
+        contact = data.contact
+        if self._direct:
+            address = contact.efc_address
+            force = data.efc_force
+            normal: Array = np.where(address >= 0, force[np.maximum(address, 0)], 0.0)
+            return normal
+        normal = np.empty(data.ncon)
+        for i in range(data.ncon):
+            mujoco.mj_contactForce(self.model, data, i, self._wrench)
+            normal[i] = self._wrench[0]
+        return normal
+
+    def read(self, data: mujoco.MjData, along_x: bool = False) -> SoleContacts:
+        """The contacts at this instant (see :func:`sole_contacts`).
+
+        Args:
+            data: The model's state, after a step or ``mj_forward``.
+            along_x: The margin along x alone (see :func:`support_margin_m`).
+        """
+        contact = data.contact
+        ncon = data.ncon
+        if self._points.shape[0] < ncon:
+            self._points = np.zeros((2 * ncon, 2))
+        result = self._result
+        count = contact_summary(
+            contact.geom,
+            contact.pos,
+            contact.dist,
+            self.normal_forces(data),
+            self.soles,
+            self.floor,
+            self._points,
+            result,
+        )
+        if result[0] > 1e-6 and count:
+            cop = result[1:3].copy()
+            margin = support_margin_m(self._points[:count], cop, along_x)
+        else:
+            cop, margin = np.full(2, np.nan), math.nan
+        return SoleContacts(cop, margin, float(result[3]), bool(result[4]))
 
 
 def sole_contacts(
@@ -109,32 +173,7 @@ def sole_contacts(
     Returns:
         The contacts at this instant.
     """
-    wrench = np.zeros(6)
-    total, moment = 0.0, np.zeros(2)
-    deepest = 0.0
-    other = False
-    points: list[Array] = []
-    for i in range(data.ncon):
-        contact = data.contact[i]
-        pair = (contact.geom1, contact.geom2)
-        if floor not in pair:
-            continue
-        if not any(sole in pair for sole in soles):
-            other = True
-            continue
-        mujoco.mj_contactForce(model, data, i, wrench)
-        normal = wrench[0]
-        total += normal
-        moment += normal * contact.pos[:2]
-        deepest = max(deepest, -float(contact.dist))
-        if normal > 0.0:
-            points.append(np.array(contact.pos[:2]))
-    if total > 1e-6 and points:
-        cop = moment / total
-        margin = support_margin_m(np.array(points), cop, along_x)
-    else:
-        cop, margin = np.full(2, np.nan), math.nan
-    return SoleContacts(cop, margin, deepest, other)
+    return ContactReader(model, soles, floor).read(data, along_x)
 
 
 def foot_slip_m(feet: Array, on_ground: NDArray[np.bool_] | Array) -> float:

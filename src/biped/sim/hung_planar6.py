@@ -42,6 +42,7 @@ from biped.errors import ValidationError
 from biped.gait.planar6_pattern import Planar6GaitParams
 from biped.gait.planar6_walk import Planar6Walk, plan_walk
 from biped.robots.planar6 import JOINTS, Planar6Params
+from biped.sim.free_support import ContactReader
 from biped.sim.mjcf import PhysicsParams, planar6_mjcf, planar6_motors
 from biped.sim.mujoco_control import InverseDynamics, VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
@@ -203,21 +204,24 @@ def run_hung(
     soles = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{s}_sole") for s in "rl"]
     pending = [np.full(len(JOINTS), u0)] * delay
     meas = plant.reset(q_ref[0])
+    data = plant.data
+    qpos, xpos, ctrl = data.qpos, data.xpos, data.ctrl
+    loads = _SoleLoads(model, soles)
     start = time.perf_counter()
     report_every = max(1, n // 50)
     for k in range(n):
         measured[k] = meas.q_rad
         current[k] = plant.current_a
-        trunk[k] = plant.data.qpos[track]
-        load[k] = _sole_loads(model, plant.data, soles)
-        bodies[k] = plant.data.xpos
+        trunk[k] = qpos[track]
+        loads.read(data, load[k])
+        bodies[k] = xpos
         if controller in _FEEDFORWARD:
             v = pid.step(q_ref[k], dq_ref[k], meas.q_rad, v_ff[k])
             command = bridge.duty(v)
         else:
             command = duty_pid.step(q_ref[k], dq_ref[k], meas.q_rad)
         pending.append(command)
-        plant.data.ctrl[trolley] = (hip_x[min(k + 1, n - 1)], hip_v[min(k + 1, n - 1)])
+        ctrl[trolley] = (hip_x[min(k + 1, n - 1)], hip_v[min(k + 1, n - 1)])
         meas = plant.step(pending.pop(0))
         volts[k] = plant.last_voltage
         if progress is not None and k % report_every == 0:
@@ -251,17 +255,25 @@ def run_hung(
     )
 
 
-def _sole_loads(model: mujoco.MjModel, data: mujoco.MjData, soles: list[int]) -> Array:
+class _SoleLoads:
     """Normal force of the floor on each sole in [N] (sum over its contacts)."""
-    out = np.zeros(len(soles))
-    wrench = np.zeros(6)
-    for i in range(data.ncon):
-        contact = data.contact[i]
-        for j, sole in enumerate(soles):
-            if sole in (contact.geom1, contact.geom2):
-                mujoco.mj_contactForce(model, data, i, wrench)
-                out[j] += wrench[0]
-    return out
+
+    def __init__(self, model: mujoco.MjModel, soles: list[int]) -> None:
+        self.soles = soles
+        self.reader = ContactReader(model, tuple(soles), -1)
+
+    def read(self, data: mujoco.MjData, out: Array) -> None:
+        """Write the two soles' loads into ``out``, shape (2,)."""
+        out[:] = 0.0
+        if not data.ncon:
+            return
+        normal = self.reader.normal_forces(data)
+        geom = data.contact.geom
+        for i in range(data.ncon):
+            g1, g2 = geom[i]
+            for j, sole in enumerate(self.soles):
+                if sole in (g1, g2):
+                    out[j] += normal[i]
 
 
 def error_table(results: list[HungResult], thesis: bool = True) -> str:

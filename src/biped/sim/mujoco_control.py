@@ -41,6 +41,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from biped.actuation.motor import GearMotor
 from biped.errors import ValidationError
+from biped.sim.loop_kernels import voltage_pid
 
 __all__ = ["FRICTION_SMOOTHING_RAD_S", "InverseDynamics", "VoltagePID", "feedforward_voltage"]
 
@@ -166,12 +167,16 @@ class VoltagePID:
         self.dt_s = float(dt_s)
         self.bound_v = float(bound_v)
         self._integral = np.zeros(joints)
-        self._previous: Array | None = None
+        self._previous = np.zeros(joints)
+        self._started = False
+        self._out = np.zeros(joints)
+        self.step_into(*([np.zeros(joints)] * 4), np.zeros(joints))  # compile (or load) now
+        self.reset()
 
     def reset(self) -> None:
         """Forget the integral and the previous measurement."""
         self._integral[:] = 0.0
-        self._previous = None
+        self._started = False
 
     def step(self, q_ref: Array, dq_ref: Array, q_measured: Array, v_ff: Array) -> Array:
         """Voltage of each joint for one control period.
@@ -183,16 +188,32 @@ class VoltagePID:
             v_ff: Feed-forward voltages in [V], shape (k,).
 
         Returns:
-            Bounded voltages in [V], shape (k,).
+            Bounded voltages in [V], shape (k,): a new array.
         """
-        speed = dq_ref if self._previous is None else (q_measured - self._previous) / self.dt_s
-        self._previous = q_measured
-        error = q_ref - q_measured
-        candidate = self._integral + error * self.dt_s
-        raw = v_ff + self.kp * error + self.kd * (dq_ref - speed) + self.ki * candidate
-        pushing_out = ((raw > self.bound_v) & (error > 0.0)) | (
-            (raw < -self.bound_v) & (error < 0.0)
+        out = self._out
+        self.step_into(q_ref, dq_ref, q_measured, v_ff, out)
+        return out.copy()
+
+    def step_into(
+        self, q_ref: Array, dq_ref: Array, q_measured: Array, v_ff: Array, out: Array
+    ) -> None:
+        """:meth:`step` writing the voltages into ``out`` (shape (k,)) instead of a new array."""
+        k = self._integral.shape[0]
+        if not (q_ref.shape == dq_ref.shape == q_measured.shape == v_ff.shape == out.shape == (k,)):
+            raise ValidationError("PID inputs", q_measured.shape, f"shape ({k},)")
+        voltage_pid(
+            q_ref,
+            dq_ref,
+            q_measured,
+            v_ff,
+            self.kp,
+            self.kd,
+            self.ki,
+            self.dt_s,
+            self.bound_v,
+            self._integral,
+            self._previous,
+            self._started,
+            out,
         )
-        self._integral = np.where(pushing_out, self._integral, candidate)
-        out: Array = np.clip(raw, -self.bound_v, self.bound_v)
-        return out
+        self._started = True

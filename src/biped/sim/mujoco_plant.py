@@ -51,6 +51,7 @@ from biped.actuation.drive import HBridge
 from biped.actuation.motor import GearMotor
 from biped.actuation.sensors import Potentiometer, QuadratureEncoder, count_pulses
 from biped.errors import ValidationError
+from biped.sim.loop_kernels import armature_substep
 from biped.sim.plant import CommandKind, Measurement
 
 __all__ = ["MujocoPlant"]
@@ -125,9 +126,9 @@ class MujocoPlant:
         actuators = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n) for n in joints]
         if min(ids) < 0 or min(actuators) < 0:
             raise ValidationError("joints", list(joints), "joints with actuators of the model")
-        self.qpos_index = np.array([model.jnt_qposadr[i] for i in ids])
-        self.dof_index = np.array([model.jnt_dofadr[i] for i in ids])
-        self.ctrl_index = np.array(actuators)
+        self.qpos_index = np.array([model.jnt_qposadr[i] for i in ids], dtype=np.intp)
+        self.dof_index = np.array([model.jnt_dofadr[i] for i in ids], dtype=np.intp)
+        self.ctrl_index = np.array(actuators, dtype=np.intp)
         self.base_qpos = np.array(model.qpos0 if base_qpos is None else base_qpos, dtype=float)
         resistance = np.array([m.motor.resistance_ohm for m in motors])
         inductance = np.array([m.motor.inductance_h for m in motors])
@@ -140,8 +141,28 @@ class MujocoPlant:
         self._torque_per_amp = np.array([m.torque_per_amp_nm_a for m in motors])
         self._span = resistance * (0.0 if bridge is None else bridge.current_limit_a)
         self._count_rad = None if encoders is None else np.array([e.count_rad for e in encoders])
+        self._limited = bool(self._span.any())
+        self._qvel = self.data.qvel
+        self._ctrl = self.data.ctrl
+        self._applied = np.zeros(k)
         self.current_a = np.zeros(k)
-        self.last_voltage = np.zeros(k)
+        # Compile (or load) the kernel now, not in the first period of a real-time loop.
+        armature_substep(
+            np.zeros(k),
+            np.zeros(model.nv),
+            self.dof_index,
+            self._emf,
+            self._span,
+            self._limited,
+            self._conductance,
+            self._mean,
+            self._decay,
+            self._torque_per_amp,
+            np.zeros(k),
+            np.zeros(model.nu),
+            self.ctrl_index,
+            np.zeros(k),
+        )
         self._counts: NDArray[np.int64] | None = None
 
     @property
@@ -173,6 +194,12 @@ class MujocoPlant:
     def dq_rad_s(self) -> Array:
         """True joint speeds in [rad/s], shape (k,)."""
         return np.array(self.data.qvel[self.dof_index])
+
+    @property
+    def last_voltage(self) -> Array:
+        """Voltage applied over the last physics step in [V], shape (k,) (overwritten by the
+        next period: copy it to keep it)."""
+        return self._applied
 
     @property
     def torque_nm(self) -> Array:
@@ -242,18 +269,26 @@ class MujocoPlant:
         Args:
             volts: Voltages in [V], shape (k,), already bounded.
         """
-        model, data = self.model, self.data
-        qvel, ctrl = data.qvel, data.ctrl
-        dofs, ctrls = self.dof_index, self.ctrl_index
-        current = self.current_a
-        limited = self._span.any()
+        model, data, step = self.model, self.data, mujoco.mj_step
+        volts = np.ascontiguousarray(volts, dtype=float)
+        if volts.shape != self._applied.shape:
+            raise ValidationError("volts", volts.shape, f"shape {self._applied.shape}")
+        current, applied = self.current_a, self._applied
+        args = (
+            self._qvel,
+            self.dof_index,
+            self._emf,
+            self._span,
+            self._limited,
+            self._conductance,
+            self._mean,
+            self._decay,
+            self._torque_per_amp,
+            current,
+            self._ctrl,
+            self.ctrl_index,
+            applied,
+        )
         for _ in range(self.substeps):
-            back_emf = self._emf * qvel[dofs]
-            v = np.clip(volts, back_emf - self._span, back_emf + self._span) if limited else volts
-            steady = (v - back_emf) * self._conductance
-            change = current - steady
-            ctrl[ctrls] = (steady + change * self._mean) * self._torque_per_amp
-            current = steady + change * self._decay
-            mujoco.mj_step(model, data)
-        self.current_a = current
-        self.last_voltage = v
+            armature_substep(volts, *args)
+            step(model, data)

@@ -43,7 +43,7 @@ from biped.errors import InfeasiblePlanError, ValidationError
 from biped.gait.planar6_pattern import Planar6GaitParams
 from biped.gait.planar6_walk import Planar6Walk, plan_walk
 from biped.robots.planar6 import JOINTS, Planar6Params
-from biped.sim.free_support import foot_slip_m, joint_torques_on_stance, sole_contacts
+from biped.sim.free_support import ContactReader, foot_slip_m, joint_torques_on_stance
 from biped.sim.free_walk_metrics import LOG_PERIOD_S, FreeWalkMetrics
 from biped.sim.mjcf import (
     FLOOR_GEOM,
@@ -310,25 +310,31 @@ def run_planar6_free(
     log_support = np.full(m, np.nan)
     log_feet = np.full((m, 2, 3), np.nan)
     log_bodies = np.full((m, model.nbody, 3), np.nan)
-    saturated = np.zeros(len(JOINTS))
+    all_v = np.zeros((n, len(JOINTS)))
+    all_i = np.zeros((n, len(JOINTS)))
+    reader = ContactReader(model, soles, floor)
     span = bridge.current_limit_a * 0.999
     fell, fall_time, reason = False, None, ""
     plant.reset(joints.q[0])
     data = plant.data
+    qpos, xpos, qpos_index = data.qpos, data.xpos, plant.qpos_index
+    q_ref, dq_ref = joints.q, joints.dq
+    step_into, advance = pid.step_into, plant.advance
     row, k = 0, 0
     start = time.perf_counter()
     for k in range(n):
-        q = data.qpos[plant.qpos_index]
-        volts = pid.step(joints.q[k], joints.dq[k], q, v_ff[k])
+        q = qpos[qpos_index]
+        volts = all_v[k]
+        step_into(q_ref[k], dq_ref[k], q, v_ff[k], volts)
         if k % every == 0:
-            hip_z = float(data.xpos[trunk_id, 2])
-            pitch = float(data.qpos[base[2]])
-            cop, log_support[row], _, other = sole_contacts(model, data, soles, floor, along_x=True)
+            hip_z = float(xpos[trunk_id, 2])
+            pitch = float(qpos[base[2]])
+            cop, log_support[row], _, other = reader.read(data, along_x=True)
             log_q[row] = q
-            log_trunk[row] = (data.qpos[base[0]], hip_z, pitch)
+            log_trunk[row] = (qpos[base[0]], hip_z, pitch)
             log_zmp[row] = cop[0]
-            log_feet[row] = data.xpos[feet]
-            log_bodies[row] = data.xpos
+            log_feet[row] = xpos[feet]
+            log_bodies[row] = xpos
             row += 1
             low = hip_z < hip_plan_z[k] - drop_m
             if low or abs(pitch) > tilt_rad or other:
@@ -343,8 +349,11 @@ def run_planar6_free(
                 break
             if progress is not None and row % 50 == 0:
                 progress(k / n)
-        plant.advance(volts)
-        saturated += (np.abs(plant.current_a) >= span) | (np.abs(volts) >= bound)
+        advance(volts)
+        all_i[k] = plant.current_a
+    # Periods that ran: every one to the end, or those before the fall's.
+    ran = k if fell else n
+    saturated = ((np.abs(all_i[:ran]) >= span) | (np.abs(all_v[:ran]) >= bound)).sum(axis=0)
     wall = time.perf_counter() - start
     if progress is not None:
         progress(1.0)

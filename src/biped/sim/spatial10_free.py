@@ -37,7 +37,7 @@ from biped.errors import InfeasiblePlanError, ValidationError
 from biped.gait.footsteps import signed_distance_to_polygon
 from biped.gait.spatial10_walk import Spatial10GaitParams, plan_walk
 from biped.robots.spatial10 import JOINTS, Spatial10Params
-from biped.sim.free_support import foot_slip_m, sole_contacts
+from biped.sim.free_support import ContactReader, foot_slip_m
 from biped.sim.free_walk_metrics import LOG_PERIOD_S, SETTLE_S
 from biped.sim.mjcf import FLOOR_GEOM, PhysicsParams, spatial10_mjcf, spatial10_motors
 from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
@@ -148,32 +148,33 @@ def run_free_walk(
     log_support = np.full(m, np.nan)
     log_feet = np.full((m, 2, 3), np.nan)
     log_bodies = np.full((m, model.nbody, 3), np.nan)
-    log_v = np.zeros((m, len(JOINTS)))
-    saturated = np.zeros(len(JOINTS))
+    all_v = np.zeros((n, len(JOINTS)))
+    reader = ContactReader(model, sole_ids, floor)
     deepest = 0.0
     fell, fall_time, reason = False, None, ""
     plant.reset(joints.q[0])
     data = plant.data
+    qpos, xpos, xmat, subtree_com = data.qpos, data.xpos, data.xmat, data.subtree_com
     qpos_index = plant.qpos_index
     q_ref, dq_ref = joints.q, joints.dq
+    step_into, advance = pid.step_into, plant.advance
     row = 0
     start = time.perf_counter()
     k = 0
     for k in range(n):
-        q = data.qpos[qpos_index]
-        volts = pid.step(q_ref[k], dq_ref[k], q, v_ff[k])
-        saturated += np.abs(volts) >= bound
+        q = qpos[qpos_index]
+        volts = all_v[k]
+        step_into(q_ref[k], dq_ref[k], q, v_ff[k], volts)
         if k % every == 0:
             log_q[row] = q
-            log_com[row] = data.subtree_com[pelvis_id]
-            cop, log_support[row], depth, other = sole_contacts(model, data, sole_ids, floor)
+            log_com[row] = subtree_com[pelvis_id]
+            cop, log_support[row], depth, other = reader.read(data)
             log_zmp[row] = cop
             deepest = max(deepest, depth)
-            log_feet[row] = data.xpos[foot_ids]
-            log_bodies[row] = data.xpos
-            log_v[row] = volts
-            pelvis_z = data.xpos[pelvis_id, 2]
-            upright = data.xmat[pelvis_id, 8]
+            log_feet[row] = xpos[foot_ids]
+            log_bodies[row] = xpos
+            pelvis_z = xpos[pelvis_id, 2]
+            upright = xmat[pelvis_id, 8]
             if pelvis_z < robot.z_cd_m - drop_m or upright < cos_tilt or other:
                 fell, fall_time = True, float(joints.t[k])
                 reason = (
@@ -188,7 +189,8 @@ def run_free_walk(
             row += 1
             if progress is not None and row % 50 == 0:
                 progress(k / n)
-        plant.advance(volts)
+        advance(volts)
+    saturated = (np.abs(all_v[: k + 1]) >= bound).sum(axis=0)
     wall = time.perf_counter() - start
     if progress is not None:
         progress(1.0)
@@ -220,7 +222,7 @@ def run_free_walk(
         support_margin_m=log_support[:row],
         feet_m=feet,
         bodies_m=log_bodies[:row],
-        voltage_v=log_v[:row],
+        voltage_v=all_v[idx],
         fell=fell,
         fall_time_s=fall_time,
         fall_reason=reason,
