@@ -170,7 +170,8 @@ class VoltagePID:
         self._previous = np.zeros(joints)
         self._started = False
         self._out = np.zeros(joints)
-        self.step_into(*([np.zeros(joints)] * 4), np.zeros(joints))  # compile (or load) now
+        zero = np.zeros(joints)
+        self.step_into(zero, zero, zero, zero, np.zeros(joints))  # compile (or load) now
         self.reset()
 
     def reset(self) -> None:

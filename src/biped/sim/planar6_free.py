@@ -187,7 +187,7 @@ class Planar6FreeResult(FreeWalkMetrics):
         }
 
 
-def _feedforward(walk: Planar6Walk, xml: str, planned: Planar6Zmp, dofs: Array) -> Array:
+def _feedforward(walk: Planar6Walk, xml: str, planned: Planar6Zmp, dofs: NDArray[np.intp]) -> Array:
     """Joint torques of the planned motion with the trunk carried by the feet, (n, 6) [N·m]."""
     model = mujoco.MjModel.from_xml_string(xml)
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
