@@ -27,7 +27,6 @@ when and which joint was most saturated, and counts only the steps finished befo
 from __future__ import annotations
 
 import math
-import time
 from collections.abc import Callable
 
 import mujoco
@@ -37,6 +36,8 @@ from biped.errors import InfeasiblePlanError, ValidationError
 from biped.gait.footsteps import signed_distance_to_polygon
 from biped.gait.spatial10_walk import Spatial10GaitParams, plan_walk
 from biped.robots.spatial10 import JOINTS, Spatial10Params
+from biped.sim.episode import Episode, run_episode
+from biped.sim.episode_control import FeedForward, VoltageTracker
 from biped.sim.free_support import ContactReader, foot_slip_m
 from biped.sim.free_walk_metrics import LOG_PERIOD_S, SETTLE_S
 from biped.sim.mjcf import FLOOR_GEOM, PhysicsParams, spatial10_mjcf, spatial10_motors
@@ -59,6 +60,54 @@ __all__ = [
 
 CONTROLLERS: tuple[str, ...] = ("computed_torque", "pd_ff", "pd")
 """spatial10 joint controllers; the first is the default."""
+
+
+class _Spatial10Monitor:
+    """Logs the walk at its logged samples and detects a fall (module notes)."""
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        plant: MujocoPlant,
+        m: int,
+        z_cd_m: float,
+        physics: PhysicsParams,
+    ) -> None:
+        fall = physics.sections["fall"]
+        self.low_m = z_cd_m - fall["pelvis_drop"].value
+        self.cos_tilt = math.cos(fall["trunk_tilt"].value)
+        floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
+        soles = tuple(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{s}_sole") for s in "rl")
+        self.reader = ContactReader(model, soles, floor)
+        self.feet_ids = [
+            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{s}_foot") for s in "rl"
+        ]
+        self.pelvis = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "pelvis")
+        self.qpos_index = plant.qpos_index
+        k = len(plant.joints)
+        self.q = np.full((m, k), np.nan)
+        self.com = np.full((m, 3), np.nan)
+        self.zmp = np.full((m, 2), np.nan)
+        self.support = np.full(m, np.nan)
+        self.feet = np.full((m, 2, 3), np.nan)
+        self.bodies = np.full((m, model.nbody, 3), np.nan)
+        self.deepest = 0.0
+
+    def observe(self, row: int, k: int, data: mujoco.MjData) -> str:
+        """Log sample ``row``; why the robot fell ("" when it did not)."""
+        xpos = data.xpos
+        self.q[row] = data.qpos[self.qpos_index]
+        self.com[row] = data.subtree_com[self.pelvis]
+        cop, self.support[row], depth, other = self.reader.read(data)
+        self.zmp[row] = cop
+        self.deepest = max(self.deepest, depth)
+        self.feet[row] = xpos[self.feet_ids]
+        self.bodies[row] = xpos
+        if xpos[self.pelvis, 2] < self.low_m:
+            return "pelvis dropped"
+        if data.xmat[self.pelvis, 8] < self.cos_tilt:
+            return "trunk tilted"
+        return "a leg or the pelvis touched the floor" if other else ""
 
 
 def run_free_walk(
@@ -130,70 +179,19 @@ def run_free_walk(
     pid = VoltagePID(
         gains["kp"].value, gains["kd"].value, gains["ki"].value, gait.dt_s, bound, len(JOINTS)
     )
-    fall = physics.sections["fall"]
-    drop_m, cos_tilt = fall["pelvis_drop"].value, math.cos(fall["trunk_tilt"].value)
-    floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
-    sole_ids = (
-        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "r_sole"),
-        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, "l_sole"),
-    )
-    foot_ids = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{s}_foot") for s in "rl"]
-    pelvis_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "pelvis")
+    tracker = VoltageTracker(pid, joints.q, joints.dq)
     every = max(1, round(LOG_PERIOD_S / gait.dt_s))
     logged = np.arange(0, n, every)
-    m = logged.shape[0]
-    log_q = np.full((m, len(JOINTS)), np.nan)
-    log_com = np.full((m, 3), np.nan)
-    log_zmp = np.full((m, 2), np.nan)
-    log_support = np.full(m, np.nan)
-    log_feet = np.full((m, 2, 3), np.nan)
-    log_bodies = np.full((m, model.nbody, 3), np.nan)
-    all_v = np.zeros((n, len(JOINTS)))
-    reader = ContactReader(model, sole_ids, floor)
-    deepest = 0.0
-    fell, fall_time, reason = False, None, ""
-    plant.reset(joints.q[0])
-    data = plant.data
-    qpos, xpos, xmat, subtree_com = data.qpos, data.xpos, data.xmat, data.subtree_com
-    qpos_index = plant.qpos_index
-    q_ref, dq_ref = joints.q, joints.dq
-    step_into, advance = pid.step_into, plant.advance
-    row = 0
-    start = time.perf_counter()
-    k = 0
-    for k in range(n):
-        q = qpos[qpos_index]
-        volts = all_v[k]
-        step_into(q_ref[k], dq_ref[k], q, v_ff[k], volts)
-        if k % every == 0:
-            log_q[row] = q
-            log_com[row] = subtree_com[pelvis_id]
-            cop, log_support[row], depth, other = reader.read(data)
-            log_zmp[row] = cop
-            deepest = max(deepest, depth)
-            log_feet[row] = xpos[foot_ids]
-            log_bodies[row] = xpos
-            pelvis_z = xpos[pelvis_id, 2]
-            upright = xmat[pelvis_id, 8]
-            if pelvis_z < robot.z_cd_m - drop_m or upright < cos_tilt or other:
-                fell, fall_time = True, float(joints.t[k])
-                reason = (
-                    "pelvis dropped"
-                    if pelvis_z < robot.z_cd_m - drop_m
-                    else "trunk tilted"
-                    if upright < cos_tilt
-                    else "a leg or the pelvis touched the floor"
-                )
-                row += 1
-                break
-            row += 1
-            if progress is not None and row % 50 == 0:
-                progress(k / n)
-        advance(volts)
-    saturated = (np.abs(all_v[: k + 1]) >= bound).sum(axis=0)
-    wall = time.perf_counter() - start
-    if progress is not None:
-        progress(1.0)
+    monitor = _Spatial10Monitor(model, plant, logged.shape[0], robot.z_cd_m, physics)
+    episode = Episode(plant, FeedForward(tracker, v_ff), n, every, (monitor,))
+    log = run_episode(episode, joints.q[0], progress)
+    fell, reason = log.stopped_at is not None, log.reason
+    k = n - 1 if log.stopped_at is None else log.stopped_at
+    fall_time = float(joints.t[k]) if fell else None
+    row, wall, q_ref, deepest = log.rows, log.wall_s, joints.q, monitor.deepest
+    saturated = (np.abs(log.commands[: k + 1]) >= bound).sum(axis=0)
+    log_q, log_com, log_zmp = monitor.q, monitor.com, monitor.zmp
+    log_support, log_feet, log_bodies = monitor.support, monitor.feet, monitor.bodies
     sim_time = float(joints.t[k]) if fell else float(joints.t[-1])
     idx = logged[:row]
     swings = [p for p in walk.reference.phases if len(p.feet) == 1]
@@ -222,7 +220,7 @@ def run_free_walk(
         support_margin_m=log_support[:row],
         feet_m=feet,
         bodies_m=log_bodies[:row],
-        voltage_v=all_v[idx],
+        voltage_v=log.commands[idx],
         fell=fell,
         fall_time_s=fall_time,
         fall_reason=reason,

@@ -1,0 +1,163 @@
+"""One episode of a closed loop on a MuJoCo plant: the loop every experiment runs.
+
+An episode is a plant (:class:`biped.sim.mujoco_plant.MujocoPlant`: the model, its motors
+and sensors), a controller (:class:`biped.sim.episode_control.Controller`: the reference it
+tracks lives in it, feed-forward and delays are layers around it), the parts of the model
+that act on their own every period (:class:`ModelPart`: a driven track, later a push or a
+moving terrain) and monitors that read the state at the logged samples and may stop the
+episode (a fall).
+
+Each control period k:
+
+1. the controller turns the latest measurement into the commands of period k (written into
+   row k of the episode's command log);
+2. on a logged sample (k a multiple of ``every``) each monitor reads the state; the first
+   that gives a reason stops the episode there, before period k is applied;
+3. the model parts act, and the plant applies the commands for one period; the current
+   and applied voltage at its end are logged.
+
+Everything per period goes into arrays allocated once; what can be measured from them (the
+saturation of a joint, the slip of a foot) is measured after the episode, vectorised.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+from typing import Protocol
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from biped.sim.episode_control import Controller
+from biped.sim.mujoco_plant import MujocoPlant
+
+__all__ = ["Episode", "EpisodeLog", "ModelPart", "Monitor", "run_episode"]
+
+Array = NDArray[np.float64]
+
+
+class Monitor(Protocol):
+    """Reads the state at the logged samples; may stop the episode."""
+
+    def observe(self, row: int, k: int, data: mujoco.MjData) -> str:
+        """Read the state of logged sample ``row`` (control period ``k``).
+
+        Returns:
+            Why the episode must stop ("" to go on).
+        """
+        ...
+
+
+class ModelPart(Protocol):
+    """A part of the model that acts by itself each period (a driven track, a push)."""
+
+    def act(self, k: int, data: mujoco.MjData) -> None:
+        """Set what it drives for period ``k`` (e.g. its actuators' ``ctrl``)."""
+        ...
+
+
+@dataclass(frozen=True)
+class EpisodeLog:
+    """What an episode did, per control period.
+
+    Attributes:
+        commands: Commands of every period (duties or volts), shape (n, k); rows after the
+            stop are zero.
+        current_a: Armature current at the end of each period in [A], shape (n, k).
+        voltage_v: Voltage applied over each period's last physics step in [V], (n, k).
+        rows: Logged samples taken (the monitors' rows).
+        stopped_at: The period at which a monitor stopped the episode; None when it ran
+            to the end.
+        reason: The monitor's reason ("" when it ran to the end).
+        wall_s: Wall-clock time of the loop in [s].
+    """
+
+    commands: Array
+    current_a: Array
+    voltage_v: Array
+    rows: int
+    stopped_at: int | None
+    reason: str
+    wall_s: float
+
+    @property
+    def periods_applied(self) -> int:
+        """Periods the plant ran (all of them, or those before the stop)."""
+        return self.commands.shape[0] if self.stopped_at is None else self.stopped_at
+
+
+@dataclass(frozen=True)
+class Episode:
+    """A plant, a controller, the model's own parts and monitors.
+
+    Attributes:
+        plant: The plant.
+        controller: The controller (reference, feed-forward and delays inside it).
+        periods: Control periods n.
+        every: Log every this many periods.
+        monitors: Read at the logged samples, in this order.
+        parts: Model parts acting every period.
+    """
+
+    plant: MujocoPlant
+    controller: Controller
+    periods: int
+    every: int = 1
+    monitors: Sequence[Monitor] = ()
+    parts: Sequence[ModelPart] = ()
+
+
+def run_episode(
+    episode: Episode,
+    q0_rad: Array,
+    progress: Callable[[float], None] | None = None,
+    progress_rows: int = 50,
+) -> EpisodeLog:
+    """Run an episode from rest at ``q0_rad`` (module notes).
+
+    Args:
+        episode: What to run.
+        q0_rad: Joint angles at the start in [rad], shape (k,).
+        progress: Called every ``progress_rows`` logged samples with the fraction done.
+        progress_rows: See ``progress``.
+    """
+    plant, controller = episode.plant, episode.controller
+    n, every = episode.periods, max(1, episode.every)
+    k_joints = len(plant.joints)
+    commands = np.zeros((n, k_joints))
+    current = np.zeros((n, k_joints))
+    volts = np.zeros((n, k_joints))
+    bias = np.zeros(k_joints)
+    monitors, parts = tuple(episode.monitors), tuple(episode.parts)
+    controller.reset()
+    measurement = plant.reset(q0_rad)
+    data = plant.data
+    step, plant_step = controller.step, plant.step
+    row, stopped, reason = 0, None, ""
+    start = time.perf_counter()
+    for k in range(n):
+        out = commands[k]
+        step(k, measurement.q_rad, bias, out)
+        if k % every == 0:
+            for monitor in monitors:
+                reason = monitor.observe(row, k, data)
+                if reason:
+                    break
+            row += 1
+            if reason:
+                stopped = k
+                break
+            if progress is not None and row % progress_rows == 0:
+                progress(k / n)
+        for part in parts:
+            part.act(k, data)
+        measurement = plant_step(out)
+        current[k] = plant.current_a
+        volts[k] = plant.last_voltage
+    wall = time.perf_counter() - start
+    if progress is not None:
+        progress(1.0)
+    return EpisodeLog(commands, current, volts, row, stopped, reason, wall)
