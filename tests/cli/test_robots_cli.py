@@ -6,6 +6,7 @@ import json
 from importlib.metadata import EntryPoint
 from pathlib import Path
 
+import numpy as np
 import pytest
 
 from biped.cli.app import main
@@ -102,7 +103,19 @@ def test_model_writes_mjcf_that_compiles_to_the_runs_model(tmp_path: Path) -> No
         assert model.njnt == njnt, (robot, flag)
         variant = flag[0][2:] if flag else None
         run = registry.get(robot).model(variant).compile()
-        assert model.nbody == run.nbody and model.nu == run.nu and model.ngeom == run.ngeom
+        # The very model a run compiles: every number to the last bit.
+        for name in (
+            "body_pos",
+            "body_mass",
+            "body_inertia",
+            "jnt_range",
+            "dof_armature",
+            "dof_damping",
+            "dof_frictionloss",
+            "geom_size",
+            "geom_friction",
+        ):
+            np.testing.assert_array_equal(getattr(model, name), getattr(run, name), name)
 
 
 def test_model_with_params_uses_them(tmp_path: Path) -> None:

@@ -147,3 +147,13 @@ def test_an_override_in_a_unit_of_another_kind_names_the_key(robot: Robot, tmp_p
     path.write_text(f'[{section}]\n{name} = {{ value = 17, unit = "deg" }}\n', encoding="utf-8")
     with pytest.raises(ValidationError, match=rf"{key} = 17 deg is invalid: must be a length"):
         robot.load_params(path)
+
+
+def test_the_spec_to_edit_compiles_to_the_runs_model(robot: Robot) -> None:
+    built = robot.model()
+    run, edited = built.compile(), built.spec.compile()
+    for name in ("body_pos", "body_mass", "jnt_range", "dof_armature", "geom_size"):
+        np.testing.assert_array_equal(getattr(edited, name), getattr(run, name), name)
+    spec = built.spec  # a fresh one: a terrain or a push added to it leaves the robot's alone
+    spec.worldbody.add_geom(name="bump", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.1, 0.1, 0.01])
+    assert spec.compile().ngeom == run.ngeom + 1 and built.compile().ngeom == run.ngeom

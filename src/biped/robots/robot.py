@@ -71,26 +71,35 @@ class ModelNames:
 
 @dataclass(frozen=True)
 class RobotModel:
-    """A robot's MuJoCo model as a spec, with the names a run needs.
+    """A robot's MuJoCo model: its MJCF text, the spec parsed from it, the names a run needs.
+
+    The builders write MJCF text (numbers to 10 significant digits), which is what a run
+    compiles and what ``biped model`` writes. ``MjSpec.to_xml`` would round every number to 6
+    significant digits (MuJoCo 4.0), so the text, not the spec, is the model's exact form;
+    the spec is there to edit (a terrain or a push is one more part of it).
 
     Attributes:
-        spec: The model, editable (a terrain or a push is one more part of it).
+        xml: The MJCF text a run compiles.
         names: The names a run needs.
         variant: Which of the robot's models (``"free"``, ``"hung"``, ``"stand"``).
     """
 
-    spec: mujoco.MjSpec
+    xml: str
     names: ModelNames
     variant: str
 
-    def compile(self) -> mujoco.MjModel:
-        """The compiled model."""
-        return self.spec.compile()
+    @property
+    def spec(self) -> mujoco.MjSpec:
+        """A fresh spec parsed from :attr:`xml`, to edit."""
+        import mujoco
 
-    def to_xml(self) -> str:
-        """The model as MJCF text, as ``python -m mujoco.viewer --mjcf`` opens it."""
-        self.spec.compile()  # to_xml needs a compiled spec
-        return str(self.spec.to_xml())
+        return mujoco.MjSpec.from_string(self.xml)
+
+    def compile(self) -> mujoco.MjModel:
+        """The compiled model, as a run compiles it."""
+        import mujoco
+
+        return mujoco.MjModel.from_xml_string(self.xml)
 
 
 class Robot(ABC):
@@ -196,7 +205,7 @@ class Robot(ABC):
 
     @abstractmethod
     def model(self, variant: str | None = None, params: Any = None) -> RobotModel:
-        """The robot's MuJoCo model.
+        """The robot's MuJoCo model (its MJCF text and the names a run needs).
 
         Args:
             variant: One of :attr:`model_variants`; the first when None.

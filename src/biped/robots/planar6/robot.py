@@ -97,13 +97,11 @@ class Planar6Robot(Robot):
         return {"free": Planar6FreeWalk(), "hung": Planar6HungWalk()}
 
     def model(self, variant: str | None = None, params: Planar6Params | None = None) -> RobotModel:
-        import mujoco
-
         from biped.robots.planar6.model import planar6_mjcf
 
         variant = self.check_variant(variant)
         free = variant == "free"
-        spec = mujoco.MjSpec.from_string(planar6_mjcf(params, free=free))
+        xml = planar6_mjcf(params, free=free)
         names = ModelNames(
             trunk="trunk",
             base_joints=PLANAR6_FREE_BASE if free else ("track",),
@@ -112,7 +110,7 @@ class Planar6Robot(Robot):
             soles=("r_sole", "l_sole"),
             actuators=JOINTS,
         )
-        return RobotModel(spec, names, variant)
+        return RobotModel(xml, names, variant)
 
 
 ROBOT = Planar6Robot()

@@ -90,13 +90,11 @@ class Spatial10Robot(Robot):
     def model(
         self, variant: str | None = None, params: Spatial10Params | None = None
     ) -> RobotModel:
-        import mujoco
-
         from biped.robots.spatial10.model import spatial10_mjcf
 
         variant = self.check_variant(variant)
         stand = variant == "stand"
-        spec = mujoco.MjSpec.from_string(spatial10_mjcf(params, stand=stand))
+        xml = spatial10_mjcf(params, stand=stand)
         names = ModelNames(
             trunk="pelvis",
             base_joints=() if stand else ("root",),
@@ -108,7 +106,7 @@ class Spatial10Robot(Robot):
             soles=("r_sole", "l_sole"),
             actuators=JOINTS,
         )
-        return RobotModel(spec, names, variant)
+        return RobotModel(xml, names, variant)
 
 
 ROBOT = Spatial10Robot()
