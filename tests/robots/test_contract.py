@@ -67,6 +67,7 @@ def test_every_name_a_run_needs_is_in_the_compiled_model(robot: Robot) -> None:
             (mujoco.mjtObj.mjOBJ_JOINT, [*names.base_joints, *names.leg_joints]),
             (mujoco.mjtObj.mjOBJ_GEOM, list(names.soles)),
             (mujoco.mjtObj.mjOBJ_ACTUATOR, list(names.actuators)),
+            (mujoco.mjtObj.mjOBJ_SITE, list(names.sites)),
         ]
         for kind, wanted in kinds:
             for name in wanted:

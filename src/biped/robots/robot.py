@@ -46,6 +46,7 @@ class ModelNames:
         feet: The foot bodies, right first.
         soles: The sole geoms, right first.
         actuators: The leg joints' actuators, in the robot's joint order.
+        sites: Sites a run reads (spatial10: one at each ankle), right first; may be empty.
     """
 
     trunk: str
@@ -54,6 +55,7 @@ class ModelNames:
     feet: tuple[str, str]
     soles: tuple[str, str]
     actuators: tuple[str, ...]
+    sites: tuple[str, ...] = ()
 
     def __post_init__(self) -> None:
         for field_name in ("feet", "soles", "legs"):

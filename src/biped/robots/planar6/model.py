@@ -12,6 +12,7 @@ from biped.actuation.motor import GearMotor, load_gear_motor
 from biped.params import load_data_file
 from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS
 from biped.robots.planar6 import Planar6Params
+from biped.robots.robot import ModelNames
 from biped.sim.mjcf_parts import (
     PhysicsParams,
     fmt,
@@ -22,10 +23,26 @@ from biped.sim.mjcf_parts import (
     rod_inertia,
 )
 
-__all__ = ["PLANAR6_FREE_BASE", "planar6_mjcf", "planar6_motors"]
+__all__ = ["PLANAR6_FREE_BASE", "planar6_mjcf", "planar6_motors", "planar6_names"]
 
 PLANAR6_FREE_BASE: tuple[str, str, str] = ("trunk_x", "trunk_z", "trunk_pitch")
 """The free planar6's trunk joints: slide x [m], slide z [m] (0 at hip height), pitch [rad]."""
+
+
+def planar6_names(free: bool) -> ModelNames:
+    """The names a run needs in :func:`planar6_mjcf`'s model, free or hung.
+
+    Args:
+        free: The free model (planar base joints) instead of the hung one (the track).
+    """
+    return ModelNames(
+        trunk="trunk",
+        base_joints=PLANAR6_FREE_BASE if free else ("track",),
+        legs=(("r_hip", "r_knee", "r_ankle"), ("l_hip", "l_knee", "l_ankle")),
+        feet=("r_foot", "l_foot"),
+        soles=("r_sole", "l_sole"),
+        actuators=PLANAR6_JOINTS,
+    )
 
 
 def planar6_motors() -> tuple[GearMotor, ...]:

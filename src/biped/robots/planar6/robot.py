@@ -9,9 +9,8 @@ import numpy as np
 from biped.params import load_toml
 from biped.robots.experiment import WalkExperiment
 from biped.robots.planar6.kinematics import forward_kinematics, inverse_kinematics
-from biped.robots.planar6.model import PLANAR6_FREE_BASE
 from biped.robots.planar6.params import JOINTS, Planar6Params, Planar6Pose
-from biped.robots.robot import Array, ModelNames, Robot, RobotModel
+from biped.robots.robot import Array, Robot, RobotModel
 
 __all__ = ["ROBOT", "Planar6Robot"]
 
@@ -97,19 +96,12 @@ class Planar6Robot(Robot):
         return {"free": Planar6FreeWalk(), "hung": Planar6HungWalk()}
 
     def model(self, variant: str | None = None, params: Planar6Params | None = None) -> RobotModel:
-        from biped.robots.planar6.model import planar6_mjcf
+        from biped.robots.planar6.model import planar6_mjcf, planar6_names
 
         variant = self.check_variant(variant)
         free = variant == "free"
         xml = planar6_mjcf(params, free=free)
-        names = ModelNames(
-            trunk="trunk",
-            base_joints=PLANAR6_FREE_BASE if free else ("track",),
-            legs=(("r_hip", "r_knee", "r_ankle"), ("l_hip", "l_knee", "l_ankle")),
-            feet=("r_foot", "l_foot"),
-            soles=("r_sole", "l_sole"),
-            actuators=JOINTS,
-        )
+        names = planar6_names(free)
         return RobotModel(xml, names, variant)
 
 

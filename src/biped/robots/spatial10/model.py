@@ -8,6 +8,7 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 
 from biped.actuation.motor import Gearhead, GearMotor, load_gear_motor
+from biped.robots.robot import ModelNames
 from biped.robots.spatial10 import JOINT_AXES, JOINT_SIGNS, Spatial10Params
 from biped.robots.spatial10 import JOINTS as SPATIAL10_JOINTS
 from biped.sim.mjcf_parts import (
@@ -21,7 +22,27 @@ from biped.sim.mjcf_parts import (
     with_point,
 )
 
-__all__ = ["spatial10_floor_z_m", "spatial10_mjcf", "spatial10_motors"]
+__all__ = ["spatial10_floor_z_m", "spatial10_mjcf", "spatial10_motors", "spatial10_names"]
+
+
+def spatial10_names(stand: bool) -> ModelNames:
+    """The names a run needs in :func:`spatial10_mjcf`'s model, free or on its stand.
+
+    Args:
+        stand: The model held on a stand (no base joint) instead of the free one.
+    """
+    return ModelNames(
+        trunk="pelvis",
+        base_joints=() if stand else ("root",),
+        legs=(
+            ("r_hip_roll", "r_hip_pitch", "r_knee", "r_ankle_pitch", "r_ankle_roll"),
+            ("l_hip_roll", "l_hip_pitch", "l_knee", "l_ankle_pitch", "l_ankle_roll"),
+        ),
+        feet=("r_foot", "l_foot"),
+        soles=("r_sole", "l_sole"),
+        actuators=SPATIAL10_JOINTS,
+        sites=("r_ankle", "l_ankle"),
+    )
 
 
 def spatial10_motors(physics: PhysicsParams | None = None) -> tuple[GearMotor, ...]:

@@ -8,7 +8,7 @@ import numpy as np
 
 from biped.params import load_toml
 from biped.robots.experiment import WalkExperiment
-from biped.robots.robot import Array, ModelNames, Robot, RobotModel
+from biped.robots.robot import Array, Robot, RobotModel
 from biped.robots.spatial10.fk import Spatial10Pose, forward_kinematics
 from biped.robots.spatial10.ik import inverse_kinematics
 from biped.robots.spatial10.params import JOINTS, Spatial10Params
@@ -90,22 +90,12 @@ class Spatial10Robot(Robot):
     def model(
         self, variant: str | None = None, params: Spatial10Params | None = None
     ) -> RobotModel:
-        from biped.robots.spatial10.model import spatial10_mjcf
+        from biped.robots.spatial10.model import spatial10_mjcf, spatial10_names
 
         variant = self.check_variant(variant)
         stand = variant == "stand"
         xml = spatial10_mjcf(params, stand=stand)
-        names = ModelNames(
-            trunk="pelvis",
-            base_joints=() if stand else ("root",),
-            legs=(
-                ("r_hip_roll", "r_hip_pitch", "r_knee", "r_ankle_pitch", "r_ankle_roll"),
-                ("l_hip_roll", "l_hip_pitch", "l_knee", "l_ankle_pitch", "l_ankle_roll"),
-            ),
-            feet=("r_foot", "l_foot"),
-            soles=("r_sole", "l_sole"),
-            actuators=JOINTS,
-        )
+        names = spatial10_names(stand)
         return RobotModel(xml, names, variant)
 
 
