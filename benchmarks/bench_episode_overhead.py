@@ -5,14 +5,16 @@ For each walk (spatial10 brisk, planar6 free, planar6 hung) this runs, in one pr
 1. the walk with ``mujoco.mj_step`` wrapped, to capture the model, its state at the first
    step and the actuator inputs ``ctrl`` of every physics step (this run also compiles, or
    loads from the disk cache, what the loop compiles);
-2. the walk again, timing its closed loop (``wall_s`` of its result: planning and
-   feed-forward are not counted);
-3. bare ``mujoco.mj_step`` on that very model from that very state, fed the captured
-   ``ctrl``: MuJoCo is deterministic, so this replays the walk's motion, contacts included,
-   with nothing around the step but one copy of ``ctrl``.
+2. then, :data:`ROUNDS` times in turn, the walk again, timing its closed loop (``wall_s`` of
+   its result: planning and feed-forward are not counted), and bare ``mujoco.mj_step`` on
+   that very model from that very state, fed the captured ``ctrl``: MuJoCo is
+   deterministic, so this replays the walk's motion, contacts included, with nothing around
+   the step but one copy of ``ctrl``.
 
-It prints both real-time factors (simulated over wall-clock time) and their ratio, walk over
-bare: 1 would be a loop that costs nothing besides the physics.
+Each side keeps its best (shortest) round: on a loaded machine the other jobs only ever add
+time, and alternating the two lets neither side have all the quiet moments. It prints both
+real-time factors (simulated over wall-clock time) and their ratio, walk over bare: 1 would
+be a loop that costs nothing besides the physics.
 """
 
 from __future__ import annotations
@@ -32,6 +34,9 @@ from biped.robots.planar6.hip_choice import choose_hip_ratios
 from biped.robots.planar6.hung import run_hung
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.robots.spatial10.free_walk import brisk_gait, run_free_walk
+
+ROUNDS = 3
+"""Rounds of walk and bare replay, in turn; each side keeps its best."""
 
 
 class _Capture:
@@ -80,18 +85,25 @@ def _bare_seconds(capture: _Capture) -> tuple[float, float]:
     return ctrls.shape[0] * float(model.opt.timestep), wall
 
 
-def _compare(name: str, walk: Callable[[], tuple[float, float]]) -> dict[str, float]:
+def _compare(
+    name: str, walk: Callable[[], tuple[float, float]], rounds: int = ROUNDS
+) -> dict[str, float]:
     with _capturing() as capture:
         walk()  # also compiles or loads whatever the loop compiles
-    sim_s, wall_s = walk()
-    bare_sim_s, bare_wall_s = _bare_seconds(capture)
-    walk_rtf = sim_s / wall_s
-    bare_rtf = bare_sim_s / bare_wall_s
+    walk_walls, bare_walls = [], []
+    for _ in range(rounds):
+        sim_s, wall_s = walk()
+        walk_walls.append(wall_s)
+        bare_sim_s, bare_wall_s = _bare_seconds(capture)
+        bare_walls.append(bare_wall_s)
+    walk_rtf = sim_s / min(walk_walls)
+    bare_rtf = bare_sim_s / min(bare_walls)
     return {
         f"{name}_sim_s": sim_s,
         f"{name}_walk_real_time_factor": walk_rtf,
         f"{name}_bare_mj_step_real_time_factor": bare_rtf,
         f"{name}_ratio": walk_rtf / bare_rtf,
+        f"{name}_rounds": float(rounds),
     }
 
 

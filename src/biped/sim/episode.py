@@ -76,6 +76,8 @@ class EpisodeLog:
     Attributes:
         commands: Commands of every period (duties or volts), shape (n, k); rows after the
             stop are zero.
+        measured: The measured joint angles the controller saw in each period in [rad],
+            shape (n, k) (the plant's sensors; rows after the stop are zero).
         current_a: Armature current at the end of each period in [A], shape (n, k).
         voltage_v: Voltage applied over each period's last physics step in [V], (n, k).
         rows: Logged samples taken (the monitors' rows).
@@ -86,6 +88,7 @@ class EpisodeLog:
     """
 
     commands: Array
+    measured: Array
     current_a: Array
     voltage_v: Array
     rows: int
@@ -138,6 +141,7 @@ def run_episode(
     n, every = episode.periods, max(1, episode.every)
     k_joints = len(plant.joints)
     commands = np.zeros((n, k_joints))
+    measured = np.zeros((n, k_joints))
     current = np.zeros((n, k_joints))
     volts = np.zeros((n, k_joints))
     bias = np.zeros(k_joints)
@@ -150,7 +154,9 @@ def run_episode(
     start = time.perf_counter()
     for k in range(n):
         out = commands[k]
-        step(k, measurement.q_rad, bias, out)
+        q = measured[k]
+        q[:] = measurement.q_rad
+        step(k, q, bias, out)
         if k % every == 0:
             for monitor in monitors:
                 reason = monitor.observe(row, k, data)
@@ -170,4 +176,4 @@ def run_episode(
     wall = time.perf_counter() - start
     if progress is not None:
         progress(1.0)
-    return EpisodeLog(commands, current, volts, row, stopped, reason, wall)
+    return EpisodeLog(commands, measured, current, volts, row, stopped, reason, wall)

@@ -17,6 +17,8 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from biped.sim.measures import tracking_error_deg
+
 __all__ = ["LOG_PERIOD_S", "SETTLE_S", "FreeWalkMetrics"]
 
 Array = NDArray[np.float64]
@@ -81,7 +83,7 @@ class FreeWalkMetrics:
     @property
     def max_tracking_error_deg(self) -> float:
         """Largest joint tracking error over the walk in [deg]."""
-        return float(np.degrees(np.abs(self.q_ref - self.q)).max())
+        return float(tracking_error_deg(self.q_ref, self.q).max())
 
     @property
     def zmp_rms_error_m(self) -> float:

@@ -19,21 +19,20 @@ Gaits: Table 4.1's and a brisk one (:mod:`biped.robots.spatial10.gaits`).
 
 Measurements, logged every :data:`LOG_PERIOD_S`: :mod:`biped.robots.spatial10.free_result`.
 
-A fall — pelvis ``[fall] pelvis_drop`` below its planned height, trunk tilted beyond
-``trunk_tilt``, or anything but a sole touching the floor — stops the run: the result says
-when and which joint was most saturated, and counts only the steps finished before it.
+A fall (:class:`biped.sim.monitors.FallDetector`: the pelvis ``[fall] pelvis_drop`` below its
+planned height, the trunk tilted beyond ``trunk_tilt``, or anything but a sole touching the
+floor) stops the run: the result says when and which joint was most saturated, and counts
+only the steps finished before it.
 """
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable
 
 import mujoco
 import numpy as np
 
 from biped.errors import InfeasiblePlanError, ValidationError
-from biped.gait.footsteps import signed_distance_to_polygon
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.robots.spatial10.feedforward import feedforward_torques, planned_stance
 from biped.robots.spatial10.free_result import FreeWalkResult
@@ -42,9 +41,10 @@ from biped.robots.spatial10.gaits import brisk_gait, table_4_1_gait
 from biped.robots.spatial10.mass_model import Spatial10MassModel
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import FeedForward, VoltageTracker
-from biped.sim.free_support import ContactReader, foot_slip_m
 from biped.sim.free_walk_metrics import LOG_PERIOD_S, SETTLE_S
+from biped.sim.measures import foot_slip_m, margin_in_planned_polygons
 from biped.sim.mjcf import FLOOR_GEOM, PhysicsParams, spatial10_mjcf, spatial10_motors
+from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog
 from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
 
@@ -60,54 +60,6 @@ __all__ = [
 
 CONTROLLERS: tuple[str, ...] = ("computed_torque", "pd_ff", "pd")
 """spatial10 joint controllers; the first is the default."""
-
-
-class _Spatial10Monitor:
-    """Logs the walk at its logged samples and detects a fall (module notes)."""
-
-    def __init__(
-        self,
-        model: mujoco.MjModel,
-        plant: MujocoPlant,
-        m: int,
-        z_cd_m: float,
-        physics: PhysicsParams,
-    ) -> None:
-        fall = physics.sections["fall"]
-        self.low_m = z_cd_m - fall["pelvis_drop"].value
-        self.cos_tilt = math.cos(fall["trunk_tilt"].value)
-        floor = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, FLOOR_GEOM)
-        soles = tuple(mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_GEOM, f"{s}_sole") for s in "rl")
-        self.reader = ContactReader(model, soles, floor)
-        self.feet_ids = [
-            mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{s}_foot") for s in "rl"
-        ]
-        self.pelvis = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, "pelvis")
-        self.qpos_index = plant.qpos_index
-        k = len(plant.joints)
-        self.q = np.full((m, k), np.nan)
-        self.com = np.full((m, 3), np.nan)
-        self.zmp = np.full((m, 2), np.nan)
-        self.support = np.full(m, np.nan)
-        self.feet = np.full((m, 2, 3), np.nan)
-        self.bodies = np.full((m, model.nbody, 3), np.nan)
-        self.deepest = 0.0
-
-    def observe(self, row: int, k: int, data: mujoco.MjData) -> str:
-        """Log sample ``row``; why the robot fell ("" when it did not)."""
-        xpos = data.xpos
-        self.q[row] = data.qpos[self.qpos_index]
-        self.com[row] = data.subtree_com[self.pelvis]
-        cop, self.support[row], depth, other = self.reader.read(data)
-        self.zmp[row] = cop
-        self.deepest = max(self.deepest, depth)
-        self.feet[row] = xpos[self.feet_ids]
-        self.bodies[row] = xpos
-        if xpos[self.pelvis, 2] < self.low_m:
-            return "pelvis dropped"
-        if data.xmat[self.pelvis, 8] < self.cos_tilt:
-            return "trunk tilted"
-        return "a leg or the pelvis touched the floor" if other else ""
 
 
 def run_free_walk(
@@ -182,44 +134,49 @@ def run_free_walk(
     tracker = VoltageTracker(pid, joints.q, joints.dq)
     every = max(1, round(LOG_PERIOD_S / gait.dt_s))
     logged = np.arange(0, n, every)
-    monitor = _Spatial10Monitor(model, plant, logged.shape[0], robot.z_cd_m, physics)
-    episode = Episode(plant, FeedForward(tracker, v_ff), n, every, (monitor,))
+    m = logged.shape[0]
+    fall = physics.sections["fall"]
+    contacts = SoleContactLog(model, ("r_sole", "l_sole"), FLOOR_GEOM, m)
+    bodies = BodyLog(model, m, ("r_foot", "l_foot"), com_of="pelvis")
+    detector = FallDetector(
+        model,
+        "pelvis",
+        np.full(n, robot.z_cd_m),
+        fall["pelvis_drop"].value,
+        fall["trunk_tilt"].value,
+        contacts,
+    )
+    monitors = (contacts, bodies, detector)
+    episode = Episode(plant, FeedForward(tracker, v_ff), n, every, monitors)
     log = run_episode(episode, joints.q[0], progress)
     fell, reason = log.stopped_at is not None, log.reason
     k = n - 1 if log.stopped_at is None else log.stopped_at
     fall_time = float(joints.t[k]) if fell else None
-    row, wall, q_ref, deepest = log.rows, log.wall_s, joints.q, monitor.deepest
+    row, wall, q_ref = log.rows, log.wall_s, joints.q
     saturated = (np.abs(log.commands[: k + 1]) >= bound).sum(axis=0)
-    log_q, log_com, log_zmp = monitor.q, monitor.com, monitor.zmp
-    log_support, log_feet, log_bodies = monitor.support, monitor.feet, monitor.bodies
     sim_time = float(joints.t[k]) if fell else float(joints.t[-1])
     idx = logged[:row]
     swings = [p for p in walk.reference.phases if len(p.feet) == 1]
     done = sum(1 for p in swings if fall_time is None or p.end_s <= fall_time)
-    zmp_plan = walk.com.zmp[idx]
-    margin = np.full(row, np.nan)
-    phase_of = walk.reference.phase_index()[idx]
-    for number, phase in enumerate(walk.reference.phases):
-        chosen = (phase_of == number) & np.isfinite(log_zmp[:row, 0])
-        if np.any(chosen):
-            polygon = walk.footsteps.support_polygon(phase.feet)
-            margin[chosen] = signed_distance_to_polygon(log_zmp[:row][chosen], polygon)
-    feet = log_feet[:row]
+    zmp = contacts.cop_m[:row]
+    polygons = [walk.footsteps.support_polygon(phase.feet) for phase in walk.reference.phases]
+    margin = margin_in_planned_polygons(zmp, walk.reference.phase_index()[idx], polygons)
+    feet = bodies.chosen_m[:row]
     return FreeWalkResult(
         controller=controller,
         walk=walk,
         t=joints.t[idx],
         q_ref=q_ref[idx],
-        q=log_q[:row],
-        com_m=log_com[:row],
+        q=log.measured[idx],
+        com_m=bodies.com_m[:row],
         com_plan_m=walk.com.com[idx],
-        zmp_m=log_zmp[:row],
-        zmp_plan_m=zmp_plan,
+        zmp_m=zmp,
+        zmp_plan_m=walk.com.zmp[idx],
         margin_m=margin,
         margin_plan_m=walk.stability_margin_m[idx],
-        support_margin_m=log_support[:row],
+        support_margin_m=contacts.support_margin_m[:row],
         feet_m=feet,
-        bodies_m=log_bodies[:row],
+        bodies_m=bodies.all_m[:row],
         voltage_v=log.commands[idx],
         fell=fell,
         fall_time_s=fall_time,
@@ -229,6 +186,6 @@ def run_free_walk(
         sim_time_s=sim_time,
         wall_s=wall,
         slip_m=foot_slip_m(feet, stance[idx]),
-        sinking_m=deepest,
+        sinking_m=contacts.deepest_m,
         saturated_pct=100.0 * saturated / max(k + 1, 1),
     )

@@ -1,0 +1,100 @@
+"""One hung planar6 run's result, and the layout of the thesis' Tables 6.1-6.2.
+
+The run itself is :func:`biped.robots.planar6.hung.run_hung`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from numpy.typing import NDArray
+
+from biped.robots.planar6 import JOINTS
+
+__all__ = ["THESIS_TABLES_DEG", "HungResult", "error_table"]
+
+Array = NDArray[np.float64]
+
+THESIS_TABLES_DEG: dict[str, dict[str, tuple[float, float]]] = {
+    "pd_I": {"ankle": (12.48, 14.05), "knee": (21.65, 21.75), "hip": (9.511, 9.33)},
+    "pd_II": {"ankle": (5.825, 6.972), "knee": (20.40, 21.35), "hip": (7.42, 9.445)},
+    "pid_I": {"ankle": (8.682, 9.104), "knee": (28.28, 30.05), "hip": (9.725, 11.21)},
+    "pid_II": {"ankle": (5.755, 5.059), "knee": (17.18, 17.52), "hip": (5.975, 7.69)},
+}
+"""Maximum steady-state errors (right, left) in [deg] of seed 000, Tables 6.1 and 6.2."""
+
+
+@dataclass(frozen=True)
+class HungResult:
+    """One hung run: the log and its figures of merit.
+
+    Attributes:
+        controller: Controller name (:data:`CONTROLLERS`).
+        t: Control sample times in [s], shape (n,).
+        q_ref: Reference joint angles in [rad], shape (n, 6), order :data:`JOINTS`.
+        q: Measured (encoder) joint angles in [rad], shape (n, 6).
+        voltage_v: Armature voltage applied in each period in [V], shape (n, 6).
+        current_a: Armature current at each sample in [A], shape (n, 6).
+        trunk_x_m: Trunk position on the track in [m], shape (n,).
+        sole_load_n: Normal force of the floor on the right and left sole in [N], (n, 2).
+        bodies_m: World positions of every body (for drawing) in [m], shape (n, nbody, 3).
+        steady_window_s: (start, end) of the steady-state window in [s].
+        max_steady_error_deg: Largest |error| in the window per joint in [deg], shape (6,).
+        max_error_deg: Largest |error| over the whole walk per joint in [deg], shape (6,).
+        saturated_pct: Share of samples with the bridge at its current limit or the duty at
+            0 / 100 %, per joint, in [%], shape (6,).
+        wall_s: Wall-clock time of the simulation in [s].
+    """
+
+    controller: str
+    t: Array
+    q_ref: Array
+    q: Array
+    voltage_v: Array
+    current_a: Array
+    trunk_x_m: Array
+    sole_load_n: Array
+    bodies_m: Array
+    steady_window_s: tuple[float, float]
+    max_steady_error_deg: Array
+    max_error_deg: Array
+    saturated_pct: Array
+    wall_s: float
+
+    @property
+    def real_time_factor(self) -> float:
+        """Simulated time over wall-clock time."""
+        return float(self.t[-1] - self.t[0]) / max(self.wall_s, 1e-9)
+
+    def steady_errors_deg(self) -> dict[str, float]:
+        """Largest steady-state error per joint in [deg], keyed by joint name."""
+        return {j: float(e) for j, e in zip(JOINTS, self.max_steady_error_deg, strict=True)}
+
+
+def error_table(results: list[HungResult], thesis: bool = True) -> str:
+    """Maximum steady-state errors in the layout of seed 000, Tables 6.1-6.2, as Markdown.
+
+    One pair of columns (right leg, left leg) per controller; rows ankle, knee, hip. With
+    ``thesis``, the thesis' own numbers follow each of its gain sets in brackets.
+
+    Args:
+        results: Runs to tabulate, in column order.
+        thesis: Add the thesis' values next to the sets it reports.
+    """
+    header = "| joint [deg] |" + "".join(
+        f" {r.controller} right | {r.controller} left |" for r in results
+    )
+    rule = "|---|" + "---|---|" * len(results)
+    lines = [header, rule]
+    for part in ("ankle", "knee", "hip"):
+        cells = []
+        for r in results:
+            errors = r.steady_errors_deg()
+            for side, index in (("r", 0), ("l", 1)):
+                cell = f"{errors[f'{side}_{part}']:.2f}"
+                if thesis and r.controller in THESIS_TABLES_DEG:
+                    cell += f" ({THESIS_TABLES_DEG[r.controller][part][index]:.2f})"
+                cells.append(cell)
+        lines.append(f"| {part.capitalize()} | " + " | ".join(cells) + " |")
+    return "\n".join(lines) + "\n"
