@@ -51,7 +51,8 @@ class FreeWalkMetrics:
         steps_completed: Steps finished before a fall.
         sim_time_s: Simulated time in [s].
         wall_s: Wall-clock time of the closed loop in [s].
-        saturated_pct: Share of control periods at the limit per joint in [%], shape (k,).
+        saturated_pct: Share of control periods each joint was saturated in [%], shape (k,)
+            (the rule of :mod:`biped.sim.measures`).
     """
 
     joint_names: ClassVar[tuple[str, ...]]

@@ -14,8 +14,10 @@ of reading the state its own way:
 Fall rule
 ---------
 The robot has fallen at a logged sample when its trunk body is more than ``drop_m`` below its
-planned height, when the trunk's z axis is tilted from the vertical by more than
-``max_tilt_rad``, or when anything but a sole touches the floor (read by the
+planned height, when the trunk is tilted from the vertical by more than ``max_tilt_rad`` (its
+z axis; for a trunk that only pitches in the sagittal plane, its pitch joint's angle, read
+from ``qpos``: the state at the sample, where the body frames lag it by a physics step), or
+when anything but a sole touches the floor (read by the
 :class:`SoleContactLog` it is given, which must come before it among the monitors).
 
 What is measured from the whole episode afterwards (saturation, tracking error, slip, the
@@ -190,6 +192,8 @@ class FallDetector:
         drop_m: How far below its planned height it may go in [m].
         max_tilt_rad: How far its z axis may tilt from the vertical in [rad].
         contacts: The episode's contact log, read before this monitor at each sample.
+        pitch_qpos: ``qpos`` address of the trunk's pitch joint, for a trunk that only
+            pitches; None to take the tilt of its z axis.
     """
 
     def __init__(
@@ -200,12 +204,15 @@ class FallDetector:
         drop_m: float,
         max_tilt_rad: float,
         contacts: SoleContactLog,
+        pitch_qpos: int | None = None,
     ) -> None:
         self.trunk_name = trunk
         self.trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, trunk)
         self.planned_height_m = np.asarray(planned_height_m, dtype=float)
         self.drop_m = float(drop_m)
+        self.max_tilt_rad = float(max_tilt_rad)
         self.cos_tilt = math.cos(max_tilt_rad)
+        self.pitch_qpos = pitch_qpos
         self.contacts = contacts
 
     def observe(self, row: int, k: int, data: mujoco.MjData) -> str:
@@ -220,7 +227,13 @@ class FallDetector:
         planned = float(self.planned_height_m[k])
         if height < planned - self.drop_m:
             return f"{self.trunk_name} {planned - height:.3f} m below its planned height"
-        upright = float(data.xmat[self.trunk, 8])
+        if self.pitch_qpos is not None:
+            pitch = abs(float(data.qpos[self.pitch_qpos]))
+            if pitch > self.max_tilt_rad:
+                return f"{self.trunk_name} tilted {math.degrees(pitch):.1f} deg"
+            upright = 1.0
+        else:
+            upright = float(data.xmat[self.trunk, 8])
         if upright < self.cos_tilt:
             tilt = math.degrees(math.acos(max(-1.0, min(1.0, upright))))
             return f"{self.trunk_name} tilted {tilt:.1f} deg"

@@ -51,8 +51,8 @@ class Planar6FreeResult(FreeWalkMetrics):
         wall_s: Wall-clock time of the closed loop in [s].
         slip_m: Largest horizontal drift of an ankle while the plan has its foot flat and at
             rest in [m].
-        saturated_pct: Share of control periods at the voltage or current limit, per joint,
-            in [%], shape (6,).
+        saturated_pct: Share of the periods each joint was saturated in [%], shape (6,)
+            (the rule of :mod:`biped.sim.measures`).
     """
 
     joint_names = JOINTS

@@ -47,7 +47,7 @@ from biped.robots.planar6.hip_choice import planned_zmp
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import FeedForward, VoltageTracker
-from biped.sim.measures import foot_slip_m, margin_in_planned_interval
+from biped.sim.measures import SaturationRule, foot_slip_m, margin_in_planned_interval
 from biped.sim.mjcf import (
     FLOOR_GEOM,
     PLANAR6_FREE_BASE,
@@ -164,6 +164,7 @@ def run_planar6_free(
         fall["pelvis_drop"].value,
         fall["trunk_tilt"].value,
         contacts,
+        pitch_qpos=base[2],
     )
     tracker = FeedForward(VoltageTracker(pid, joints.q, joints.dq), v_ff)
     episode = Episode(plant, tracker, n, every, (contacts, bodies, detector))
@@ -171,12 +172,6 @@ def run_planar6_free(
     fell, row = log.stopped_at is not None, log.rows
     k = n - 1 if log.stopped_at is None else log.stopped_at
     fall_time = float(joints.t[k]) if fell else None
-    # Periods that ran: every one to the end, or those before the fall's.
-    ran = log.periods_applied
-    span = bridge.current_limit_a * 0.999
-    saturated = ((np.abs(log.current_a[:ran]) >= span) | (np.abs(log.commands[:ran]) >= bound)).sum(
-        axis=0
-    )
     idx = np.arange(row) * every
     landed = [float(knots.t_s[-1]) for knots in walk.pattern.foot_knots]
     done = sum(1 for t_flat in landed if fall_time is None or t_flat <= fall_time)
@@ -206,5 +201,5 @@ def run_planar6_free(
         sim_time_s=float(joints.t[k]) if fell else float(joints.t[-1]),
         wall_s=log.wall_s,
         slip_m=foot_slip_m(bodies.chosen_m[:row, :2], flat_feet(walk)[idx]),
-        saturated_pct=100.0 * saturated / max(k + 1, 1),
+        saturated_pct=SaturationRule.of_plant(plant, bound).percent(plant, log),
     )

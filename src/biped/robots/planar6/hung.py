@@ -50,7 +50,7 @@ from biped.sim.episode_control import (
     InDuty,
     VoltageTracker,
 )
-from biped.sim.measures import tracking_error_deg
+from biped.sim.measures import SaturationRule, tracking_error_deg
 from biped.sim.mjcf import PhysicsParams, planar6_mjcf, planar6_motors
 from biped.sim.model_parts import ActuatorSchedule
 from biped.sim.monitors import BodyLog, SoleLoadLog
@@ -168,10 +168,6 @@ def run_hung(
     error = tracking_error_deg(q_ref, log.measured)
     # The current at the start of each period: the end of the one before (0 at the start).
     current = np.vstack([np.zeros((1, len(JOINTS))), log.current_a[:-1]])
-    span = bridge.current_limit_a * 0.999
-    saturated = (np.abs(current) >= span) | (
-        np.abs(log.voltage_v) >= bridge.supply_voltage_v * 0.999
-    )
     return HungResult(
         controller=controller,
         t=t,
@@ -185,6 +181,6 @@ def run_hung(
         steady_window_s=window,
         max_steady_error_deg=error[inside].max(axis=0),
         max_error_deg=error.max(axis=0),
-        saturated_pct=100.0 * saturated.mean(axis=0),
+        saturated_pct=SaturationRule.of_plant(plant).percent(plant, log),
         wall_s=log.wall_s,
     )

@@ -42,8 +42,8 @@ class HungResult:
         steady_window_s: (start, end) of the steady-state window in [s].
         max_steady_error_deg: Largest |error| in the window per joint in [deg], shape (6,).
         max_error_deg: Largest |error| over the whole walk per joint in [deg], shape (6,).
-        saturated_pct: Share of samples with the bridge at its current limit or the duty at
-            0 / 100 %, per joint, in [%], shape (6,).
+        saturated_pct: Share of the periods each joint was saturated in [%], shape (6,)
+            (the rule of :mod:`biped.sim.measures`).
         wall_s: Wall-clock time of the simulation in [s].
     """
 

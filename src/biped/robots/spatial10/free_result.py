@@ -60,7 +60,8 @@ class FreeWalkResult(FreeWalkMetrics):
         wall_s: Wall-clock time of the closed loop in [s].
         slip_m: Largest horizontal drift of a sole on the ground in [m].
         sinking_m: Deepest penetration of a sole into the floor in [m].
-        saturated_pct: Share of control periods at the voltage bound per joint in [%], (10,).
+        saturated_pct: Share of the periods each joint was saturated in [%], (10,) (the rule
+            of :mod:`biped.sim.measures`).
     """
 
     joint_names = JOINTS

@@ -42,7 +42,7 @@ from biped.robots.spatial10.mass_model import Spatial10MassModel
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import FeedForward, VoltageTracker
 from biped.sim.free_walk_metrics import LOG_PERIOD_S, SETTLE_S
-from biped.sim.measures import foot_slip_m, margin_in_planned_polygons
+from biped.sim.measures import SaturationRule, foot_slip_m, margin_in_planned_polygons
 from biped.sim.mjcf import FLOOR_GEOM, PhysicsParams, spatial10_mjcf, spatial10_motors
 from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog
 from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
@@ -153,7 +153,6 @@ def run_free_walk(
     k = n - 1 if log.stopped_at is None else log.stopped_at
     fall_time = float(joints.t[k]) if fell else None
     row, wall, q_ref = log.rows, log.wall_s, joints.q
-    saturated = (np.abs(log.commands[: k + 1]) >= bound).sum(axis=0)
     sim_time = float(joints.t[k]) if fell else float(joints.t[-1])
     idx = logged[:row]
     swings = [p for p in walk.reference.phases if len(p.feet) == 1]
@@ -187,5 +186,5 @@ def run_free_walk(
         wall_s=wall,
         slip_m=foot_slip_m(feet, stance[idx]),
         sinking_m=contacts.deepest_m,
-        saturated_pct=100.0 * saturated / max(k + 1, 1),
+        saturated_pct=SaturationRule.of_plant(plant, bound).percent(plant, log),
     )
