@@ -59,7 +59,7 @@ def test_the_planned_zmp_at_rest_is_the_com_projection() -> None:
     xml = planar6_mjcf(free=True)
     model = mujoco.MjModel.from_xml_string(xml)
     qpos, _, _ = free_coordinates(walk, model)
-    zmp = planned_zmp(walk, xml)
+    zmp = planned_zmp(walk, model)
     # t = 0 and the end: standing still, both feet flat.
     for k in (0, -1):
         assert zmp.zmp_x_m[k] == pytest.approx(_com_x_m(model, qpos[k]), abs=1e-6)

@@ -15,7 +15,7 @@ import io
 import os
 import warnings
 from pathlib import Path
-from typing import IO
+from typing import IO, Any
 
 import numpy as np
 from matplotlib.figure import Figure
@@ -101,12 +101,14 @@ def error_grid(t: Array, error: Array, names: tuple[str, ...], title: str) -> Fi
     return figure
 
 
-def _render_frames(xml: str, qpos: Array, camera_distance_m: float) -> list[Image.Image] | None:
+def _render_frames(
+    xml: str | Any, qpos: Array, camera_distance_m: float
+) -> list[Image.Image] | None:
     """Frames from MuJoCo's offscreen renderer, or None when no GL context opens."""
     try:
         import mujoco
 
-        model = mujoco.MjModel.from_xml_string(xml)
+        model = mujoco.MjModel.from_xml_string(xml) if isinstance(xml, str) else xml
         data = mujoco.MjData(model)
         with warnings.catch_warnings():
             warnings.simplefilter("ignore")
@@ -157,7 +159,7 @@ def save_gif(
     t: Array,
     bodies: Array,
     chains: list[list[int]],
-    xml: str | None = None,
+    xml: str | Any = None,
     qpos: Array | None = None,
 ) -> Path:
     """Write the walk as an animated GIF: rendered by MuJoCo, else drawn by matplotlib.
@@ -167,7 +169,8 @@ def save_gif(
         t: Log times in [s], shape (m,).
         bodies: World positions of the model's bodies in [m], shape (m, nbody, 3).
         chains: Body indices to join with lines in the fallback drawing.
-        xml: The model, for MuJoCo rendering; the fallback alone when None.
+        xml: The model (its MJCF text, or the compiled ``mujoco.MjModel`` the walk ran on),
+            for MuJoCo rendering; the fallback alone when None.
         qpos: Full ``qpos`` at the log times, shape (m, nq), for MuJoCo rendering.
     """
     chosen = np.unique(np.linspace(0, t.shape[0] - 1, min(_FRAMES, t.shape[0])).astype(int))

@@ -32,6 +32,7 @@ bounds the sum; the integral stops while the output is saturated in the error's 
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Sequence
 
@@ -55,13 +56,13 @@ class InverseDynamics:
     """Joint torques a motion needs, from a contact-free copy of a MuJoCo model.
 
     Args:
-        xml: The MJCF of the robot (the plant's own model text).
+        model: The robot's compiled model (the plant's own); the controller works on a copy.
         qpos_index: ``qpos`` address of each controlled joint, shape (k,).
         dof_index: ``qvel`` address of each controlled joint, shape (k,).
     """
 
-    def __init__(self, xml: str, qpos_index: ArrayLike, dof_index: ArrayLike) -> None:
-        self.model = mujoco.MjModel.from_xml_string(xml)
+    def __init__(self, model: mujoco.MjModel, qpos_index: ArrayLike, dof_index: ArrayLike) -> None:
+        self.model = copy.copy(model)
         self.model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
         self.model.dof_frictionloss[:] = 0.0
         self.data = mujoco.MjData(self.model)

@@ -10,6 +10,8 @@ rest. :func:`flat_feet` says where the plan has each foot flat and at rest (for 
 
 from __future__ import annotations
 
+import copy
+
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
@@ -25,20 +27,20 @@ Array = NDArray[np.float64]
 
 
 def feedforward_torques(
-    walk: Planar6Walk, xml: str, planned: Planar6Zmp, dofs: NDArray[np.intp]
+    walk: Planar6Walk, model: mujoco.MjModel, planned: Planar6Zmp, dofs: NDArray[np.intp]
 ) -> Array:
     """Joint torques of the planned motion with the trunk carried by the feet (module notes).
 
     Args:
         walk: The planned walk.
-        xml: The free planar6 MJCF the walk runs on.
+        model: The free planar6 model the walk runs on (compiled once; not changed).
         planned: The plan's ZMP and the feet it has down.
         dofs: ``qvel`` address of each joint, shape (6,).
 
     Returns:
         Joint torques in [N·m], shape (n, 6).
     """
-    model = mujoco.MjModel.from_xml_string(xml)
+    model = copy.copy(model)
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     model.dof_frictionloss[:] = 0.0  # the explicit Coulomb term of feedforward_voltage
     data = mujoco.MjData(model)

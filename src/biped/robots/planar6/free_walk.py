@@ -139,12 +139,12 @@ def run_planar6_free(
     if current_limit_a is not None:
         bridge = replace(bridge, current_limit_a=current_limit_a)
     plant = MujocoPlant(model, JOINTS, motors, dt_s, "voltage", bridge)
-    planned = planned_zmp(walk, xml)
+    planned = planned_zmp(walk, model)
     if min_planned_margin_m is not None and planned.min_margin_m < min_planned_margin_m:
         worst = int(np.argmin(planned.margin_m))
         raise InfeasiblePlanError("planar6", planned.min_margin_m, float(planned.t[worst]))
     joints = walk.joints
-    torques = feedforward_torques(walk, xml, planned, plant.dof_index)
+    torques = feedforward_torques(walk, model, planned, plant.dof_index)
     v_ff = feedforward_voltage(motors, torques, joints.dq)
     gains = physics.sections["planar6_free_control"]
     bound = bridge.supply_voltage_v

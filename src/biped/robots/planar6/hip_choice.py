@@ -35,6 +35,7 @@ legs cannot reach or whose joints leave their ranges are skipped.
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 
@@ -181,17 +182,22 @@ def zmp_from_base_force(
     return zmp
 
 
-def planned_zmp(walk: Planar6Walk, xml: str | None = None) -> Planar6Zmp:
+def planned_zmp(walk: Planar6Walk, model: mujoco.MjModel | None = None) -> Planar6Zmp:
     """ZMP of a planned walk from the free model's inverse dynamics (module notes).
 
     Args:
         walk: The planned walk.
-        xml: The free planar6 MJCF; :func:`planar6_mjcf` with ``free=True`` when None.
+        model: The free planar6 model, compiled once by the caller (not changed: its
+            contacts are switched off on a copy); :func:`planar6_mjcf` with ``free=True``
+            when None.
 
     Returns:
         ZMP and support interval at every sample of the walk.
     """
-    model = mujoco.MjModel.from_xml_string(xml or planar6_mjcf(walk.robot, free=True))
+    if model is None:
+        model = mujoco.MjModel.from_xml_string(planar6_mjcf(walk.robot, free=True))
+    else:
+        model = copy.copy(model)
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     data = mujoco.MjData(model)
     qpos, qvel, qacc = free_coordinates(walk, model)
@@ -240,13 +246,13 @@ class HipChoice:
         return gait.with_options(x_sd_ratio=self.x_sd_ratio, x_ed_ratio=self.x_ed_ratio)
 
 
-def _min_margin(robot: Planar6Params, gait: Planar6GaitParams, xml: str) -> float:
+def _min_margin(robot: Planar6Params, gait: Planar6GaitParams, model: mujoco.MjModel) -> float:
     """Smallest planned margin in [m], NaN for a gait the legs cannot follow."""
     try:
         walk = plan_walk(robot, gait, explain_reach=False)
     except (UnreachableError, JointLimitError):
         return math.nan
-    return planned_zmp(walk, xml).min_margin_m
+    return planned_zmp(walk, model).min_margin_m
 
 
 def choose_hip_ratios(
@@ -280,18 +286,18 @@ def choose_hip_ratios(
         raise ValidationError("grid_step", grid_step, "in (0, 0.5]")
     if not 0.0 < refine_step <= grid_step:
         raise ValidationError("refine_step", refine_step, f"in (0, grid_step = {grid_step}]")
-    xml = planar6_mjcf(robot, free=True)
+    model = mujoco.MjModel.from_xml_string(planar6_mjcf(robot, free=True))
     coarse = gait.with_options(rate_hz=search_rate_hz)
     grid = np.round(np.arange(0.0, 1.0 - 1e-9, grid_step), 6)
     margins = np.full((grid.size, grid.size), np.nan)
     for i, x_sd in enumerate(grid):
         for j, x_ed in enumerate(grid):
             margins[i, j] = _min_margin(
-                robot, coarse.with_options(x_sd_ratio=float(x_sd), x_ed_ratio=float(x_ed)), xml
+                robot, coarse.with_options(x_sd_ratio=float(x_sd), x_ed_ratio=float(x_ed)), model
             )
     evaluations = margins.size
     thesis = _min_margin(
-        robot, coarse.with_options(x_sd_ratio=THESIS_RATIOS[0], x_ed_ratio=THESIS_RATIOS[1]), xml
+        robot, coarse.with_options(x_sd_ratio=THESIS_RATIOS[0], x_ed_ratio=THESIS_RATIOS[1]), model
     )
     if np.all(np.isnan(margins)):
         raise ValidationError(
@@ -308,7 +314,7 @@ def choose_hip_ratios(
                 value = _min_margin(
                     robot,
                     coarse.with_options(x_sd_ratio=float(x_sd), x_ed_ratio=float(x_ed)),
-                    xml,
+                    model,
                 )
                 evaluations += 1
                 if value > best[0]:

@@ -117,7 +117,7 @@ def run_hung(
     u0 = experiment["u0"].value
     v_ff = np.zeros((n, len(JOINTS)))
     if controller in _FEEDFORWARD:
-        dynamics = InverseDynamics(xml, plant.qpos_index, plant.dof_index)
+        dynamics = InverseDynamics(model, plant.qpos_index, plant.dof_index)
         base_rows = np.tile(base, (n, 1))
         base_rows[:, track] = hip_x
         if controller == "computed_torque":
@@ -183,4 +183,5 @@ def run_hung(
         max_error_deg=error.max(axis=0),
         saturated_pct=SaturationRule.of_plant(plant).percent(plant, log),
         wall_s=log.wall_s,
+        model=model,
     )

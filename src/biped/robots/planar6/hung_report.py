@@ -95,14 +95,15 @@ def write_hung_report(
         log = np.column_stack([r.t, r.q_ref, r.q, r.voltage_v])
         files.append(write_csv(folder / f"log_{r.controller}.csv", log_header, log))
     if video:
-        import mujoco
+        model = best.model
+        if model is None:
+            import mujoco
 
-        xml = planar6_mjcf()
-        model = mujoco.MjModel.from_xml_string(xml)
+            model = mujoco.MjModel.from_xml_string(planar6_mjcf())
         qpos = np.tile(model.qpos0, (best.t.shape[0], 1))
         qpos[:, model.jnt_qposadr[model.joint("track").id]] = best.trunk_x_m
         for column, name in enumerate(PLANAR6_JOINTS):
             qpos[:, model.jnt_qposadr[model.joint(name).id]] = best.q[:, column]
         chains = [[1, 2, 3, 4], [1, 5, 6, 7]]
-        files.append(save_gif(folder / "walk.gif", best.t, best.bodies_m, chains, xml, qpos))
+        files.append(save_gif(folder / "walk.gif", best.t, best.bodies_m, chains, model, qpos))
     return files

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
@@ -45,6 +46,7 @@ class HungResult:
         saturated_pct: Share of the periods each joint was saturated in [%], shape (6,)
             (the rule of :mod:`biped.sim.measures`).
         wall_s: Wall-clock time of the simulation in [s].
+        model: The compiled model the run stepped (for drawing); None when not kept.
     """
 
     controller: str
@@ -61,6 +63,7 @@ class HungResult:
     max_error_deg: Array
     saturated_pct: Array
     wall_s: float
+    model: mujoco.MjModel | None = None
 
     @property
     def real_time_factor(self) -> float:

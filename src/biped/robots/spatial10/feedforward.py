@@ -65,7 +65,7 @@ def support_share(walk: Spatial10Walk, stance: Array) -> Array:
 
 def feedforward_torques(
     walk: Spatial10Walk,
-    xml: str,
+    model: mujoco.MjModel,
     plant: MujocoPlant,
     stance: Array,
     dynamic: bool,
@@ -74,13 +74,13 @@ def feedforward_torques(
 
     Args:
         walk: The planned walk.
-        xml: MJCF of the free robot.
+        model: The free robot's compiled model (not changed).
         plant: The plant whose joint coordinates (``qpos_index``, ``dof_index``) are used.
         stance: Which foot the plan has on the ground, (n, 2) bool (:func:`planned_stance`).
         dynamic: Include the planned velocities and accelerations (computed torque); the
             static torques of the planned posture when False.
     """
-    dynamics = InverseDynamics(xml, plant.qpos_index, plant.dof_index)
+    dynamics = InverseDynamics(model, plant.qpos_index, plant.dof_index)
     model, data = dynamics.model, dynamics.data
     sites = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{s}_ankle") for s in "rl"]
     share = support_share(walk, stance)

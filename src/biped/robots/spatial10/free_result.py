@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
@@ -62,6 +63,7 @@ class FreeWalkResult(FreeWalkMetrics):
         sinking_m: Deepest penetration of a sole into the floor in [m].
         saturated_pct: Share of the periods each joint was saturated in [%], (10,) (the rule
             of :mod:`biped.sim.measures`).
+        model: The compiled model the walk stepped (for drawing); None when not kept.
     """
 
     joint_names = JOINTS
@@ -91,6 +93,7 @@ class FreeWalkResult(FreeWalkMetrics):
     slip_m: float
     sinking_m: float
     saturated_pct: Array
+    model: mujoco.MjModel | None = None
 
     @property
     def zmp_error_m(self) -> Array:

@@ -124,7 +124,8 @@ def run_free_walk(
     if controller == "pd":
         v_ff = np.zeros((n, len(JOINTS)))
     else:
-        tau = feedforward_torques(walk, xml, plant, stance, dynamic=controller == "computed_torque")
+        dynamic = controller == "computed_torque"
+        tau = feedforward_torques(walk, model, plant, stance, dynamic=dynamic)
         speed = joints.dq if controller == "computed_torque" else np.zeros_like(joints.dq)
         v_ff = feedforward_voltage(motors, tau, speed)
     gains = physics.sections["spatial10_control"]
@@ -187,4 +188,5 @@ def run_free_walk(
         slip_m=foot_slip_m(feet, stance[idx]),
         sinking_m=contacts.deepest_m,
         saturated_pct=SaturationRule.of_plant(plant, bound).percent(plant, log),
+        model=model,
     )

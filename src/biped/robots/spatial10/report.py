@@ -44,7 +44,6 @@ def write_free_report(
         video: Write ``walk.gif``.
         verdict: The walk's verdict, written into the summaries.
     """
-    from biped.robots.spatial10.model import spatial10_mjcf
 
     summary: dict[str, Any] = result.summary()
     if verdict is not None:
@@ -155,19 +154,26 @@ def write_free_report(
         free = result.bodies_m
         qpos = _free_qpos(result)
         chains = [[1, 2, 3, 4], [1, 5, 6, 7]]
-        files.append(save_gif(folder / "walk.gif", t, free, chains, spatial10_mjcf(), qpos))
+        files.append(save_gif(folder / "walk.gif", t, free, chains, _model(result), qpos))
     return files
 
 
 def _free_qpos(result: FreeWalkResult) -> Array | None:
     """Approximate full qpos rows for rendering: pelvis position, upright, joint angles."""
-    import mujoco
-
-    from biped.robots.spatial10.model import spatial10_mjcf
-
-    model = mujoco.MjModel.from_xml_string(spatial10_mjcf())
+    model = _model(result)
     rows = np.tile(model.qpos0, (result.t.shape[0], 1))
     rows[:, :3] = result.bodies_m[:, 1]
     for column, name in enumerate(SPATIAL10_JOINTS):
         rows[:, model.jnt_qposadr[model.joint(name).id]] = result.q[:, column]
     return rows
+
+
+def _model(result: FreeWalkResult) -> Any:
+    """The model the walk stepped; compiled from the shipped files when the result lacks it."""
+    if result.model is not None:
+        return result.model
+    import mujoco
+
+    from biped.robots.spatial10.model import spatial10_mjcf
+
+    return mujoco.MjModel.from_xml_string(spatial10_mjcf())
