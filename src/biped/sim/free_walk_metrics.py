@@ -17,6 +17,8 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from biped.sim.measures import tracking_error_deg
+
 __all__ = ["LOG_PERIOD_S", "SETTLE_S", "FreeWalkMetrics"]
 
 Array = NDArray[np.float64]
@@ -49,7 +51,8 @@ class FreeWalkMetrics:
         steps_completed: Steps finished before a fall.
         sim_time_s: Simulated time in [s].
         wall_s: Wall-clock time of the closed loop in [s].
-        saturated_pct: Share of control periods at the limit per joint in [%], shape (k,).
+        saturated_pct: Share of control periods each joint was saturated in [%], shape (k,)
+            (the rule of :mod:`biped.sim.measures`).
     """
 
     joint_names: ClassVar[tuple[str, ...]]
@@ -81,7 +84,7 @@ class FreeWalkMetrics:
     @property
     def max_tracking_error_deg(self) -> float:
         """Largest joint tracking error over the walk in [deg]."""
-        return float(np.degrees(np.abs(self.q_ref - self.q)).max())
+        return float(tracking_error_deg(self.q_ref, self.q).max())
 
     @property
     def zmp_rms_error_m(self) -> float:

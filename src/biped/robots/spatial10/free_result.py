@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
@@ -60,7 +61,9 @@ class FreeWalkResult(FreeWalkMetrics):
         wall_s: Wall-clock time of the closed loop in [s].
         slip_m: Largest horizontal drift of a sole on the ground in [m].
         sinking_m: Deepest penetration of a sole into the floor in [m].
-        saturated_pct: Share of control periods at the voltage bound per joint in [%], (10,).
+        saturated_pct: Share of the periods each joint was saturated in [%], (10,) (the rule
+            of :mod:`biped.sim.measures`).
+        model: The compiled model the walk stepped (for drawing); None when not kept.
     """
 
     joint_names = JOINTS
@@ -90,6 +93,7 @@ class FreeWalkResult(FreeWalkMetrics):
     slip_m: float
     sinking_m: float
     saturated_pct: Array
+    model: mujoco.MjModel | None = None
 
     @property
     def zmp_error_m(self) -> Array:
