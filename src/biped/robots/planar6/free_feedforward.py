@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 from biped.robots.planar6 import JOINTS
 from biped.robots.planar6.gait import Planar6Walk
 from biped.robots.planar6.hip_choice import Planar6Zmp, free_coordinates
+from biped.robots.planar6.model import planar6_names
 from biped.sim.free_support import joint_torques_on_stance
 
 __all__ = ["feedforward_torques", "flat_feet"]
@@ -45,7 +46,7 @@ def feedforward_torques(
     model.dof_frictionloss[:] = 0.0  # the explicit Coulomb term of feedforward_voltage
     data = mujoco.MjData(model)
     qpos, qvel, qacc = free_coordinates(walk, model)
-    feet = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f"{s}_foot") for s in "rl"]
+    feet = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f) for f in planar6_names(True).feet]
     ankles = (walk.pattern.pose.right_ankle_xz[:, 0], walk.pattern.pose.left_ankle_xz[:, 0])
     jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
     n = qpos.shape[0]

@@ -44,13 +44,13 @@ from biped.robots.planar6.free_feedforward import feedforward_torques, flat_feet
 from biped.robots.planar6.free_result import CONTROLLER, LOG_PERIOD_S, Planar6FreeResult
 from biped.robots.planar6.gait import plan_walk
 from biped.robots.planar6.hip_choice import planned_zmp
+from biped.robots.planar6.model import planar6_names
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import FeedForward, VoltageTracker
 from biped.sim.measures import SaturationRule, foot_slip_m, margin_in_planned_interval
 from biped.sim.mjcf import (
     FLOOR_GEOM,
-    PLANAR6_FREE_BASE,
     PhysicsParams,
     planar6_mjcf,
     planar6_motors,
@@ -154,12 +154,13 @@ def run_planar6_free(
     every = max(1, round(LOG_PERIOD_S / dt_s))
     m = (n - 1) // every + 1
     fall = physics.sections["fall"]
-    contacts = SoleContactLog(model, ("r_sole", "l_sole"), FLOOR_GEOM, m, along_x=True)
-    base = [model.jnt_qposadr[model.joint(j).id] for j in PLANAR6_FREE_BASE]
-    bodies = BodyLog(model, m, ("r_foot", "l_foot", "trunk"), qpos=(base[0], base[2]))
+    names = planar6_names(free=True)
+    contacts = SoleContactLog(model, names.soles, FLOOR_GEOM, m, along_x=True)
+    base = [model.jnt_qposadr[model.joint(j).id] for j in names.base_joints]
+    bodies = BodyLog(model, m, (*names.feet, names.trunk), qpos=(base[0], base[2]))
     detector = FallDetector(
         model,
-        "trunk",
+        names.trunk,
         hip_plan_z,
         fall["pelvis_drop"].value,
         fall["trunk_tilt"].value,

@@ -40,6 +40,7 @@ from biped.errors import ValidationError
 from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.gait import Planar6Walk, plan_walk
 from biped.robots.planar6.hung_result import THESIS_TABLES_DEG, HungResult, error_table
+from biped.robots.planar6.model import planar6_names
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import (
@@ -151,7 +152,7 @@ def run_hung(
         model, ("track_position", "track_velocity"), np.column_stack([hip_x, hip_v])[following]
     )
     bodies = BodyLog(model, n, qpos=(track,))
-    loads = SoleLoadLog(model, ("r_sole", "l_sole"), n)
+    loads = SoleLoadLog(model, planar6_names(free=False).soles, n)
     episode = Episode(
         plant,
         Delayed(inner, delay, np.full(len(JOINTS), u0)),

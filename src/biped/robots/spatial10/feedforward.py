@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from biped.robots.spatial10 import JOINTS
 from biped.robots.spatial10.gait import Spatial10Walk
+from biped.robots.spatial10.model import spatial10_names
 from biped.sim.free_support import joint_torques_on_stance
 from biped.sim.mujoco_control import InverseDynamics
 from biped.sim.mujoco_plant import MujocoPlant
@@ -82,7 +83,9 @@ def feedforward_torques(
     """
     dynamics = InverseDynamics(model, plant.qpos_index, plant.dof_index)
     model, data = dynamics.model, dynamics.data
-    sites = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, f"{s}_ankle") for s in "rl"]
+    sites = [
+        mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_SITE, s) for s in spatial10_names(False).sites
+    ]
     share = support_share(walk, stance)
     n = walk.joints.t.shape[0]
     rows = np.unique(np.append(np.arange(0, n, _FF_PERIOD), n - 1))

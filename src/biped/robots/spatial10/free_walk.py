@@ -39,6 +39,7 @@ from biped.robots.spatial10.free_result import FreeWalkResult
 from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
 from biped.robots.spatial10.gaits import brisk_gait, table_4_1_gait
 from biped.robots.spatial10.mass_model import Spatial10MassModel
+from biped.robots.spatial10.model import spatial10_names
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import FeedForward, VoltageTracker
 from biped.sim.free_walk_metrics import LOG_PERIOD_S, SETTLE_S
@@ -137,11 +138,12 @@ def run_free_walk(
     logged = np.arange(0, n, every)
     m = logged.shape[0]
     fall = physics.sections["fall"]
-    contacts = SoleContactLog(model, ("r_sole", "l_sole"), FLOOR_GEOM, m)
-    bodies = BodyLog(model, m, ("r_foot", "l_foot"), com_of="pelvis")
+    names = spatial10_names(stand=False)
+    contacts = SoleContactLog(model, names.soles, FLOOR_GEOM, m)
+    bodies = BodyLog(model, m, names.feet, com_of=names.trunk)
     detector = FallDetector(
         model,
-        "pelvis",
+        names.trunk,
         np.full(n, robot.z_cd_m),
         fall["pelvis_drop"].value,
         fall["trunk_tilt"].value,
