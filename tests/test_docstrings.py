@@ -5,19 +5,22 @@ from __future__ import annotations
 import importlib
 import inspect
 import pkgutil
+import re
 from collections.abc import Iterator
 
 import pytest
 
 import biped
 
-# Entry points whose options are documented by their ``help=`` texts instead.
+# Entry points whose options are documented by their ``help=`` texts instead: the CLI, and
+# each robot's own commands (``biped.robots.<name>.cli``).
 _CLI_PACKAGE = "biped.cli"
+_ROBOT_CLI = re.compile(r"biped\.robots\.\w+\.cli")
 
 
 def _public_callables() -> Iterator[tuple[str, object]]:
     for info in pkgutil.walk_packages(biped.__path__, prefix="biped."):
-        if info.name.startswith(_CLI_PACKAGE):
+        if info.name.startswith(_CLI_PACKAGE) or _ROBOT_CLI.fullmatch(info.name):
             continue
         module = importlib.import_module(info.name)
         for name in getattr(module, "__all__", ()):

@@ -4,8 +4,12 @@ Order (docs/architecture.md): control, gait, actuation, sim, hw, report are gene
 them ``robots`` (each robot's package uses every generic layer), then jobs and cli. The
 top-level modules (errors, units, param_file, params, resources) serve every layer.
 
+A robot's ``cli`` module (``robots/<name>/cli.py``, its own ``biped`` commands) belongs to
+the cli layer; nothing else in a robot's package imports ``biped.cli``.
+
 A generic module that still imports a robot's package is a debt of the plug-in refactor:
-each is listed in :data:`DEBTS` and may only go away; a new one fails the test.
+each is listed in :data:`DEBTS` and may only go away; a new one fails the test. The jobs and
+the CLI reach every robot through the registry and import no robot's package.
 """
 
 from __future__ import annotations
@@ -20,8 +24,11 @@ _IMPORT = re.compile(
     r"^\s*(?:from|import)\s+biped\.(\w+)(?:\.(\w+))?(?:\s+import\s+\(?([\w, ]+))?", re.MULTILINE
 )
 ROOT = Path(biped.__file__).parent
+_ROBOT_CLI = re.compile(r"robots/\w+/cli\.py")
 # Generic modules that import a robot's package: the dispatch the registry is to replace.
 DEBTS = {
+    "cli/hw.py": {"planar6", "spatial10"},
+    "jobs/budget.py": {"planar6", "spatial10"},
     "hw/emulator.py": {"planar6"},
     "sim/joint_loads.py": {"planar6", "spatial10"},
     "sim/mjcf.py": {"planar6", "spatial10"},
@@ -43,12 +50,23 @@ def _imports() -> list[tuple[str, str, str | None]]:
     return found
 
 
+def _layer(name: str) -> str:
+    """The layer of a module path: its top folder, except a robot's cli module (cli)."""
+    if _ROBOT_CLI.fullmatch(name):
+        return "cli"
+    return name.split("/")[0]
+
+
+def _robot_packages() -> set[str]:
+    return {p.name for p in (ROOT / "robots").iterdir() if (p / "__init__.py").is_file()}
+
+
 def test_no_module_imports_from_a_layer_above_its_own() -> None:
     rank = {name: i for i, name in enumerate(LAYERS)}
     upward: list[str] = []
     checked = set()
     for name, target, sub in _imports():
-        layer = name.split("/")[0]
+        layer = _layer(name)
         if layer not in rank:
             continue
         checked.add(name)
@@ -68,7 +86,7 @@ def test_the_recorded_debts_are_all_still_there() -> None:
 
 
 def test_a_robot_package_does_not_import_another_robot() -> None:
-    robots = {p.name for p in (ROOT / "robots").iterdir() if (p / "__init__.py").is_file()}
+    robots = _robot_packages()
     assert {"planar6", "spatial10"} <= robots
     crossing = [
         f"{name} imports biped.robots.{sub}"
@@ -80,3 +98,30 @@ def test_a_robot_package_does_not_import_another_robot() -> None:
         and sub != name.split("/")[1]
     ]
     assert not crossing, "\n".join(crossing)
+
+
+def test_only_a_robots_cli_module_is_in_the_cli_layer() -> None:
+    assert _layer("robots/planar6/cli.py") == "cli"
+    assert _layer("robots/planar6/gait.py") == "robots"
+    assert _layer("robots/cli.py") == "robots"
+    into_cli = [
+        f"{name} imports biped.cli.{sub}"
+        for name, target, sub in _imports()
+        if name.startswith("robots/") and target == "cli" and _layer(name) != "cli"
+    ]
+    assert not into_cli, "\n".join(into_cli)
+
+
+def test_jobs_and_cli_import_no_robot_package() -> None:
+    # They ask the registry (biped.robots.registry, robot, experiment) for a robot.
+    robots = _robot_packages()
+    named = [
+        f"{name} imports biped.robots.{sub}"
+        for name, target, sub in _imports()
+        if _layer(name) in ("jobs", "cli")
+        and not _ROBOT_CLI.fullmatch(name)
+        and target == "robots"
+        and sub in robots
+        and sub not in DEBTS.get(name, set())
+    ]
+    assert not named, "\n".join(named)

@@ -9,10 +9,11 @@ from pathlib import Path
 import pytest
 
 from biped import resources
-from biped.cli import gait_planar6, gait_spatial10
 from biped.cli.app import main
 from biped.jobs.budget import planar6_gait_estimate, spatial10_gait_estimate
+from biped.robots.planar6 import cli as gait_planar6
 from biped.robots.planar6.pattern import Planar6GaitParams
+from biped.robots.spatial10 import cli as gait_spatial10
 from biped.robots.spatial10.gait import Spatial10GaitParams
 
 GIB = 2**30

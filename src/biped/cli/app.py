@@ -46,13 +46,14 @@ def _root(
 
 
 def _register() -> None:
-    # Commands live in modules of their own; each registers here.
-    from biped.cli.gait_planar6 import planar6_command
+    # Commands live in modules of their own; each registers here. A robot's own commands
+    # (biped gait NAME) come from its package, through the registry.
+    from biped.cli.robot_commands import robot_commands
 
-    gait_app.command("planar6")(planar6_command)
-    from biped.cli.gait_spatial10 import spatial10_command
-
-    gait_app.command("spatial10")(spatial10_command)
+    groups = {"gait": gait_app}
+    for group, commands in robot_commands(groups).items():
+        for name, command in commands.items():
+            groups[group].command(name)(command)
     # (further commands are registered below this line)
     from biped.cli.hw import emulate_command, latency_command, run_command
 

@@ -109,6 +109,10 @@ class Robot(ABC):
         model_variants: The models :meth:`model` builds, the default first.
         experiments: What ``biped`` can do with it (``walk``, ``walk --hung``, ``gait``,
             ``emulate``, ``run``).
+        cli_module: The module of the robot's own ``biped`` commands, None when it has none.
+            It belongs to the CLI layer (it may import ``biped.cli``) and defines
+            ``COMMANDS``, a dict from a command group of ``biped`` (``"gait"``) to the Typer
+            command run as ``biped <group> <name>`` (:mod:`biped.cli.robot_commands`).
     """
 
     name: ClassVar[str]
@@ -119,6 +123,7 @@ class Robot(ABC):
     planar: ClassVar[bool]
     model_variants: ClassVar[tuple[str, ...]]
     experiments: ClassVar[tuple[str, ...]]
+    cli_module: ClassVar[str | None] = None
 
     @property
     def dof(self) -> int:

@@ -36,6 +36,7 @@ class Planar6Robot(Robot):
     planar = True
     model_variants = ("free", "hung")
     experiments = ("walk", "walk --hung", "gait", "emulate", "run", "latency")
+    cli_module = "biped.robots.planar6.cli"
 
     def load_params(self, overrides_path: Path | None = None) -> Planar6Params:
         if overrides_path is None:

@@ -32,6 +32,7 @@ class Spatial10Robot(Robot):
     planar = False
     model_variants = ("free", "stand")
     experiments = ("walk", "gait", "emulate", "run")
+    cli_module = "biped.robots.spatial10.cli"
 
     def load_params(self, overrides_path: Path | None = None) -> Spatial10Params:
         if overrides_path is None:

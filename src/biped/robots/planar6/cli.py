@@ -1,4 +1,5 @@
-"""``biped gait planar6``: plan the planar6 walk and write its trajectories, plots and GIF."""
+"""planar6's own commands (its cli module): ``biped gait planar6`` plans its walk and writes
+its trajectories, plots and GIF."""
 
 from __future__ import annotations
 
@@ -18,7 +19,7 @@ from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.gait import Planar6Walk, plan_walk
 from biped.robots.planar6.pattern import Planar6GaitParams
 
-__all__ = ["planar6_command", "write_walk"]
+__all__ = ["COMMANDS", "planar6_command", "write_walk"]
 
 
 def planar6_command(
@@ -184,3 +185,7 @@ def _describe(walk: Planar6Walk) -> tuple[Table, str]:
         f"max ground penetration {summary.max_penetration_mm:.2f} mm"
     )
     return table, totals
+
+
+COMMANDS = {"gait": planar6_command}
+"""The commands ``biped`` runs under the robot's name: ``biped gait planar6``."""

@@ -1,4 +1,5 @@
-"""``biped gait spatial10``: plan the ZMP-preview walk of seed 001 and write its results."""
+"""spatial10's own commands (its cli module): ``biped gait spatial10`` plans the ZMP-preview
+walk of seed 001 and writes its results."""
 
 from __future__ import annotations
 
@@ -15,7 +16,7 @@ from biped.resources import check_size
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.robots.spatial10.gait import Spatial10GaitParams, Spatial10Walk, plan_walk
 
-__all__ = ["spatial10_command", "write_walk"]
+__all__ = ["COMMANDS", "spatial10_command", "write_walk"]
 
 
 def spatial10_command(
@@ -154,3 +155,7 @@ def _describe(walk: Spatial10Walk) -> tuple[Table, str]:
         f"min stability margin {1e3 * summary.min_stability_margin_m:.1f} mm"
     )
     return table, totals
+
+
+COMMANDS = {"gait": spatial10_command}
+"""The commands ``biped`` runs under the robot's name: ``biped gait spatial10``."""

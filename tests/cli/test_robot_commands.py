@@ -1,0 +1,79 @@
+"""A robot's own commands come from its package through the registry (``biped gait NAME``)."""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from importlib.metadata import EntryPoint
+from pathlib import Path
+
+import pytest
+
+from biped.cli.app import gait_app
+from biped.cli.robot_commands import robot_commands
+from biped.robots import registry
+
+_PLUGIN = """
+from biped.robots.planar6.robot import Planar6Robot
+
+
+class WithGait(Planar6Robot):
+    name = "with_gait"
+    cli_module = "my_commands_plugin"
+
+
+class Missing(Planar6Robot):
+    name = "missing_commands"
+    cli_module = "no_such_commands_module"
+
+
+class OtherGroup(Planar6Robot):
+    name = "other_group"
+    cli_module = "my_commands_plugin_dance"
+
+
+class Bare(Planar6Robot):
+    name = "bare"
+    cli_module = None
+
+
+WITH_GAIT, MISSING, OTHER_GROUP, BARE = WithGait(), Missing(), OtherGroup(), Bare()
+"""
+
+
+@pytest.fixture
+def plugins(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[list[EntryPoint]]:
+    (tmp_path / "my_commands_plugin_robots.py").write_text(_PLUGIN, encoding="utf-8")
+    (tmp_path / "my_commands_plugin.py").write_text(
+        "def gait():\n    pass\n\n\nCOMMANDS = {'gait': gait}\n", encoding="utf-8"
+    )
+    (tmp_path / "my_commands_plugin_dance.py").write_text(
+        "COMMANDS = {'dance': print}\n", encoding="utf-8"
+    )
+    monkeypatch.syspath_prepend(str(tmp_path))
+    points: list[EntryPoint] = []
+    monkeypatch.setattr(registry, "entry_points", lambda group: list(points))
+    registry._load.cache_clear()
+    yield points
+    registry._load.cache_clear()
+
+
+def test_every_registered_robot_has_its_gait_command() -> None:
+    registered = [command.name for command in gait_app.registered_commands]
+    assert registered == list(registry.names()) == ["planar6", "spatial10"]
+
+
+def test_a_plugins_commands_are_found_and_a_broken_one_is_left_out(
+    plugins: list[EntryPoint], capsys: pytest.CaptureFixture[str]
+) -> None:
+    group = registry.ENTRY_POINT_GROUP
+    for name in ("WITH_GAIT", "MISSING", "OTHER_GROUP", "BARE"):
+        plugins.append(EntryPoint(name.lower(), f"my_commands_plugin_robots:{name}", group))
+    found = robot_commands(("gait",))
+    assert list(found) == ["gait"]
+    assert list(found["gait"]) == ["planar6", "spatial10", "with_gait"]
+    assert found["gait"]["with_gait"].__module__ == "my_commands_plugin"
+    warnings = capsys.readouterr().err.splitlines()
+    assert len(warnings) == 2
+    assert "no_such_commands_module (commands of robot missing_commands)" in warnings[0]
+    assert "ModuleNotFoundError" in warnings[0]
+    assert "no group 'dance'; one of gait" in warnings[1]
