@@ -22,17 +22,15 @@ import numpy as np
 from biped.cli.app import main as cli
 from biped.jobs.budget import (
     costs,
-    planar6_gait_estimate,
-    spatial10_gait_estimate,
+    gait_estimate,
     walk_plan_estimate,
 )
 from biped.resources import Estimate, format_bytes, measure
 from biped.robots.planar6.animation import frame_count
+from biped.robots.planar6.pattern import CSV_VALUES as _CSV_PLANAR6
 from biped.robots.planar6.pattern import Planar6GaitParams
+from biped.robots.spatial10.gait import CSV_VALUES as _CSV_SPATIAL10
 from biped.robots.spatial10.gait import Spatial10GaitParams
-
-_CSV_PLANAR6 = 30  # values per row: joints.csv 13, task_space.csv 17
-_CSV_SPATIAL10 = 45  # joints.csv 21, com_zmp.csv 14, feet.csv 10
 
 
 def _run(argv: list[str]) -> Estimate:
@@ -92,7 +90,7 @@ def main() -> dict[str, float]:
                 (
                     f"planar6 --steps {k} --out --no-gif",
                     with_plots,
-                    planar6_gait_estimate(Planar6GaitParams(steps=k), True, True, False),
+                    gait_estimate(Planar6GaitParams(steps=k), True, True, False),
                 )
             )
         gif = []
@@ -137,7 +135,7 @@ def main() -> dict[str, float]:
                 (
                     f"spatial10 --steps {k} --out --no-gif",
                     with_plots,
-                    spatial10_gait_estimate(Spatial10GaitParams.load(steps=k), True, True, False),
+                    gait_estimate(Spatial10GaitParams.load(steps=k), True, True, False),
                 )
             )
         gif10 = _run(

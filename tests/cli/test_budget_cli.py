@@ -10,7 +10,8 @@ import pytest
 
 from biped import resources
 from biped.cli.app import main
-from biped.jobs.budget import planar6_gait_estimate, spatial10_gait_estimate
+from biped.jobs.budget import gait_estimate
+from biped.robots.plan_size import PlannedGait
 from biped.robots.planar6 import cli as gait_planar6
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.robots.spatial10 import cli as gait_spatial10
@@ -39,7 +40,7 @@ def test_planar6_refuses_a_billion_steps_and_names_the_largest_that_fits(
     gait = Planar6GaitParams.load()
 
     def memory(steps: int) -> float:
-        return planar6_gait_estimate(gait.with_options(steps=steps)).memory_bytes
+        return gait_estimate(gait.with_options(steps=steps)).memory_bytes
 
     largest = int(message.split("at most ")[1].split()[0])
     assert memory(largest) <= machine_of_8_gib < memory(largest + 1)
@@ -77,8 +78,7 @@ def test_spatial10_refuses_a_million_steps_before_planning(
     largest = int(message.split("at most ")[1].split()[0])
     gait = Spatial10GaitParams.load()
     memory = [
-        spatial10_gait_estimate(gait.with_options(steps=k)).memory_bytes
-        for k in (largest, largest + 1)
+        gait_estimate(gait.with_options(steps=k)).memory_bytes for k in (largest, largest + 1)
     ]
     assert memory[0] <= machine_of_8_gib < memory[1]
     assert message.startswith("biped: error: --steps 1000000 needs about ")
@@ -147,3 +147,25 @@ def test_a_bad_decimate_is_refused_before_planning(
     monkeypatch.setattr(gait_planar6, "plan_walk", _no_planning)
     assert main(["gait", "planar6", "--decimate", value]) == 2
     assert f"--decimate = {value}" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("argv", "gait"),
+    [
+        (["planar6", "--steps", "2"], Planar6GaitParams.load(steps=2)),
+        (
+            ["spatial10", "--steps", "2", "--dt", "0.01", "--preview", "120"],
+            Spatial10GaitParams.load(steps=2, dt_s=0.01, n_preview=120),
+        ),
+    ],
+)
+def test_a_gait_counts_the_csv_values_it_writes(
+    argv: list[str], gait: PlannedGait, tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "plan"
+    assert main(["gait", *argv, "--no-plots", "--no-gif", "--json", "--out", str(out)]) == 0
+    capsys.readouterr()
+    values = sum(len(f.read_text().splitlines()[1].split(",")) for f in out.glob("*.csv"))
+    size = gait.plan_size()
+    assert values == size.csv_values
+    assert len((out / "joints.csv").read_text().splitlines()) - 1 == size.samples

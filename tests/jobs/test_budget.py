@@ -15,9 +15,8 @@ import pytest
 from biped.actuation.study import StudyConfig
 from biped.jobs.budget import (
     costs,
+    gait_estimate,
     motor_study_estimate,
-    planar6_gait_estimate,
-    spatial10_gait_estimate,
     walk_plan_estimate,
     zmp_study_estimate,
 )
@@ -64,20 +63,20 @@ def test_memory_grows_by_the_measured_line_per_sample() -> None:
     table = costs()
     margin = 1.25
     short, long = (Planar6GaitParams.load(steps=k) for k in (10, 1010))
-    per_step = planar6_gait_estimate(long).memory_bytes - planar6_gait_estimate(short).memory_bytes
+    per_step = gait_estimate(long).memory_bytes - gait_estimate(short).memory_bytes
     # 1000 steps of 100 samples, 720 B each, with the margin.
     assert per_step / 1000 == pytest.approx(margin * 100 * table["planar6_plan"].bytes_per_unit)
     assert table["planar6_plan"].bytes_per_unit == pytest.approx(720.0)
     a, b = (Spatial10GaitParams.load(steps=k) for k in (10, 20))
-    ten_steps = spatial10_gait_estimate(b).memory_bytes - spatial10_gait_estimate(a).memory_bytes
+    ten_steps = gait_estimate(b).memory_bytes - gait_estimate(a).memory_bytes
     assert ten_steps == pytest.approx(margin * 100_000 * 640.0)  # 10 s a step at 1 kHz
 
 
 def test_streamed_csv_does_not_grow_and_decimation_shortens_it() -> None:
     gait = Spatial10GaitParams.load(steps=40)
-    plan = spatial10_gait_estimate(gait)
-    with_csv = spatial10_gait_estimate(gait, out=True, plots=False, gif=False)
-    tenth = spatial10_gait_estimate(gait, out=True, plots=False, gif=False, decimate=10)
+    plan = gait_estimate(gait)
+    with_csv = gait_estimate(gait, out=True, plots=False, gif=False)
+    tenth = gait_estimate(gait, out=True, plots=False, gif=False, decimate=10)
     assert with_csv.memory_bytes - plan.memory_bytes == pytest.approx(1.25 * 15e6)
     assert tenth.memory_bytes == with_csv.memory_bytes
     csv_s = with_csv.time_s - plan.time_s
@@ -89,8 +88,8 @@ def test_the_planar6_animation_holds_at_most_its_frames() -> None:
     assert frame_count(100_001, 0.01) == MAX_FRAMES
     assert frame_count(10**9, 0.001) <= MAX_FRAMES
     long = Planar6GaitParams.load(steps=100_000)
-    gif = planar6_gait_estimate(long, out=True, plots=False, gif=True)
-    no_gif = planar6_gait_estimate(long, out=True, plots=False, gif=False)
+    gif = gait_estimate(long, out=True, plots=False, gif=True)
+    no_gif = gait_estimate(long, out=True, plots=False, gif=False)
     assert gif.time_s - no_gif.time_s < 0.3 * MAX_FRAMES + 1.0  # bounded however long
 
 
@@ -135,15 +134,15 @@ def test_estimates_are_within_a_factor_of_two_above_measured_peaks(tmp_path: Pat
     cases: dict[str, tuple[list[str], Estimate]] = {
         "planar6 plan": (
             ["gait", "planar6", "--steps", "1000"],
-            planar6_gait_estimate(Planar6GaitParams.load(steps=1000)),
+            gait_estimate(Planar6GaitParams.load(steps=1000)),
         ),
         "planar6 csv": (
             ["gait", "planar6", "--steps", "1000", "--out", out, "--no-plots", "--no-gif"],
-            planar6_gait_estimate(Planar6GaitParams.load(steps=1000), True, False, False),
+            gait_estimate(Planar6GaitParams.load(steps=1000), True, False, False),
         ),
         "spatial10 plan": (
             ["gait", "spatial10", "--steps", "10"],
-            spatial10_gait_estimate(Spatial10GaitParams.load(steps=10)),
+            gait_estimate(Spatial10GaitParams.load(steps=10)),
         ),
         "motor": (
             ["motor", "compare", "--pid-dt-ms", "0.02"],

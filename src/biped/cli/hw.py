@@ -178,7 +178,7 @@ def run_command(
     when the walk completed, 3 when the robot was stopped safely part-way, 2 on bad input.
     """
     from biped.hw.transport import open_serial
-    from biped.jobs.budget import planar6_gait_estimate, spatial10_gait_estimate
+    from biped.jobs.budget import gait_estimate
     from biped.resources import check_size
     from biped.robots.planar6.program import ProgramConfig, RunResult
 
@@ -215,7 +215,7 @@ def run_command(
         check_size(
             "--steps",
             steps,
-            lambda k: planar6_gait_estimate(gait6.with_options(steps=k)),
+            lambda k: gait_estimate(gait6.with_options(steps=k)),
             2,
             "steps",
             "free memory first",
@@ -252,7 +252,7 @@ def run_command(
         check_size(
             "--steps",
             steps,
-            lambda k: spatial10_gait_estimate(gait.with_options(steps=k)),
+            lambda k: gait_estimate(gait.with_options(steps=k)),
             2,
             "steps",
             "free memory first",

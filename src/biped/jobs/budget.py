@@ -7,9 +7,11 @@ run's peak memory is its plan's plus the largest of its outputs' — the CSV fil
 and the animation are made one after the other, each freeing what it took — times the
 margin of that file; its time is the sum of its parts.
 
-The estimates of a walk grow linearly with its number of samples: duration × rate for
-planar6 (100 Hz by default), duration / dt for spatial10 (1 kHz by default). The CLI checks
-them with :func:`biped.resources.check_size` before any work starts.
+The estimates of a walk grow linearly with its number of samples. A robot's gait says how
+many samples its plan has, how many values a row of its CSV files holds, how many frames its
+animation has and which parts of ``budget.toml`` are its own
+(:meth:`biped.robots.plan_size.PlannedGait.plan_size`), so nothing here names a robot. The
+CLI checks the estimates with :func:`biped.resources.check_size` before any work starts.
 """
 
 from __future__ import annotations
@@ -21,28 +23,17 @@ from biped.actuation.study import StudyConfig
 from biped.errors import ValidationError
 from biped.params import load_data_file
 from biped.resources import Estimate
-from biped.robots import planar6, spatial10
-from biped.robots.planar6 import animation as planar6_animation
-from biped.robots.planar6.pattern import Planar6GaitParams
-from biped.robots.spatial10 import animation as spatial10_animation
-from biped.robots.spatial10.gait import Spatial10GaitParams
+from biped.robots.plan_size import PlannedGait
 
 __all__ = [
     "Cost",
     "costs",
+    "gait_estimate",
     "motor_study_estimate",
-    "planar6_gait_estimate",
-    "spatial10_gait_estimate",
     "walk_estimate",
     "walk_plan_estimate",
     "zmp_study_estimate",
 ]
-
-# Values per row of the CSV files of ``biped gait``: joints.csv (t, q, dq) and the robot's
-# own tables (planar6: task_space.csv, t + 8 coordinates and their rates; spatial10:
-# com_zmp.csv, 14 columns, and feet.csv, t + three points in 3D).
-_PLANAR6_CSV_VALUES = 1 + 2 * len(planar6.JOINTS) + 17
-_SPATIAL10_CSV_VALUES = 1 + 2 * len(spatial10.JOINTS) + 14 + 10
 
 
 @dataclass(frozen=True)
@@ -102,6 +93,9 @@ def _margin() -> float:
 def _run(plan: tuple[str, float], *outputs: tuple[str, float]) -> Estimate:
     """The plan's peak plus the largest output's, times the margin; the times added."""
     table = costs()
+    for name in (plan[0], *(name for name, _ in outputs)):
+        if name not in table:
+            raise ValidationError("budget part", name, f"a section of budget.toml: {list(table)}")
     part, units = plan
     memory = table[part].memory_bytes(units)
     memory += max((table[name].memory_bytes(size) for name, size in outputs), default=0.0)
@@ -115,89 +109,61 @@ def _csv_rows(samples: int, decimate: int) -> int:
     return -(-samples // decimate)
 
 
-def planar6_gait_estimate(
-    gait: Planar6GaitParams,
+def gait_estimate(
+    gait: PlannedGait,
     out: bool = False,
     plots: bool = True,
     gif: bool = True,
     decimate: int = 1,
 ) -> Estimate:
-    """What ``biped gait planar6`` takes: the plan and, with ``--out``, its files.
+    """What ``biped gait <robot>`` takes: the plan and, with ``--out``, its files.
+
+    The gait says how big its plan and files are and which parts of ``budget.toml`` price
+    them (:meth:`biped.robots.plan_size.PlannedGait.plan_size`).
 
     Args:
-        gait: The gait to plan (its samples: duration × rate).
+        gait: The robot's gait to plan.
         out: Files are written (``--out``).
         plots: The PNG plots are written (with ``out``).
         gif: The animation is written (with ``out``).
         decimate: Every ``decimate``-th sample goes to the CSV files.
     """
-    n = gait.samples
+    size = gait.plan_size()
+    n = size.samples
     outputs = []
     if out:
-        outputs.append(("csv", _PLANAR6_CSV_VALUES * _csv_rows(n, decimate)))
+        outputs.append(("csv", size.csv_values * _csv_rows(n, decimate)))
         if plots:
-            outputs.append(("planar6_plots", n))
+            outputs.append((size.plots_part, n))
         if gif:
-            outputs.append(("planar6_gif", planar6_animation.frame_count(n, 1.0 / gait.rate_hz)))
-    return _run(("planar6_plan", n), *outputs)
+            outputs.append((size.gif_part, size.gif_frames))
+    return _run((size.plan_part, n), *outputs)
 
 
-def spatial10_gait_estimate(
-    gait: Spatial10GaitParams,
-    out: bool = False,
-    plots: bool = True,
-    gif: bool = True,
-    decimate: int = 1,
-) -> Estimate:
-    """What ``biped gait spatial10`` takes: the plan and, with ``--out``, its files.
-
-    Args:
-        gait: The gait to plan (its samples: duration / dt).
-        out: Files are written (``--out``).
-        plots: The PNG plots are written (with ``out``).
-        gif: The animation is written (with ``out``).
-        decimate: Every ``decimate``-th sample goes to the CSV files.
-    """
-    n = gait.samples
-    outputs = []
-    if out:
-        outputs.append(("csv", _SPATIAL10_CSV_VALUES * _csv_rows(n, decimate)))
-        if plots:
-            outputs.append(("spatial10_plots", n))
-        if gif:
-            outputs.append(("spatial10_gif", min(n, spatial10_animation.FRAMES)))
-    return _run(("spatial10_plan", n), *outputs)
-
-
-def walk_plan_estimate(
-    gait: Planar6GaitParams | Spatial10GaitParams, zmp_passes: int = 0
-) -> Estimate:
+def walk_plan_estimate(gait: PlannedGait, zmp_passes: int = 0) -> Estimate:
     """What planning a ``biped walk`` takes (not its simulation nor its report).
 
-    ``biped walk`` plans spatial10 with :func:`biped.robots.spatial10.gait.plan_walk`, against
-    the full mass model when ``zmp_passes`` >= 1, and planar6 at the rate it simulates (the
-    physics timestep free, the control period hung). Call it with the gait the walk plans,
-    before it plans, as :func:`biped.jobs.walk.check_walk_resources` does with the gait of
-    the walk experiment's :class:`biped.robots.experiment.WalkSize` (docs/resources.md).
+    A plan with second-stage passes against the full mass model (``zmp_passes`` >= 1) is
+    priced by the gait's model-plan part (:attr:`biped.robots.plan_size.PlanSize.model_plan_part`;
+    the plain plan's where the robot's plan has no such stage). Call it with the gait the
+    walk plans (at the rate it samples it), before it plans, as
+    :func:`biped.jobs.walk.check_walk_resources` does with the gait of the walk experiment's
+    :class:`biped.robots.experiment.WalkSize` (docs/resources.md).
 
     Args:
-        gait: The gait as the walk plans it (planar6: at the rate it samples it).
-        zmp_passes: spatial10's second-stage passes against the full mass model (0: none).
+        gait: The gait as the walk plans it.
+        zmp_passes: Second-stage preview passes against the full mass model (0: none).
     """
-    if isinstance(gait, Planar6GaitParams):
-        return _run(("planar6_plan", gait.samples))
-    part = "spatial10_model_plan" if zmp_passes >= 1 else "spatial10_plan"
-    return _run((part, gait.samples))
+    size = gait.plan_size()
+    return _run((size.plan_part_for(zmp_passes), size.samples))
 
 
-def walk_estimate(
-    gait: Planar6GaitParams | Spatial10GaitParams, zmp_passes: int, physics_steps: int
-) -> Estimate:
+def walk_estimate(gait: PlannedGait, zmp_passes: int, physics_steps: int) -> Estimate:
     """What a whole ``biped walk`` takes: its plan, then the closed loop and report on top.
 
     Args:
         gait: The gait as the walk plans it (see :func:`walk_plan_estimate`).
-        zmp_passes: spatial10's second-stage passes (0: none).
+        zmp_passes: Second-stage preview passes (0: none).
         physics_steps: Physics steps the walk simulates.
     """
     plan = walk_plan_estimate(gait, zmp_passes)

@@ -12,7 +12,7 @@ from rich.table import Table
 
 from biped.cli.budget import check_decimate, note_kept, note_long
 from biped.cli.gait_common import given_options, load_overrides, show_summary, write_plan_data
-from biped.jobs.budget import planar6_gait_estimate
+from biped.jobs.budget import gait_estimate
 from biped.report.files import run_folder
 from biped.resources import check_size
 from biped.robots.planar6 import JOINTS, Planar6Params
@@ -94,7 +94,7 @@ def planar6_command(
         check_size(
             "--steps",
             gait.steps,
-            lambda k: planar6_gait_estimate(
+            lambda k: gait_estimate(
                 gait.with_options(steps=k), out is not None, plots, gif, decimate
             ),
             2,

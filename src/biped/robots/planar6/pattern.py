@@ -34,12 +34,24 @@ from scipy.interpolate import PPoly
 from biped.errors import ValidationError
 from biped.gait import spline
 from biped.params import Section, in_file_terms, load_data_file, merge_overrides
-from biped.robots.planar6 import Planar6Params, Planar6Pose
+from biped.robots.plan_size import PlanSize
+from biped.robots.planar6 import JOINTS, Planar6Params, Planar6Pose
 
-__all__ = ["FootKnots", "Planar6GaitParams", "Planar6Pattern", "evaluate_pose", "plan_pattern"]
+__all__ = [
+    "CSV_VALUES",
+    "FootKnots",
+    "Planar6GaitParams",
+    "Planar6Pattern",
+    "evaluate_pose",
+    "plan_pattern",
+]
 
 Array = NDArray[np.float64]
 FootSpline = Literal["cubic", "quintic"]
+
+CSV_VALUES = 1 + 2 * len(JOINTS) + 17
+"""Values per row of the CSV files of ``biped gait planar6 --out``: joints.csv (t, q, dq) and
+task_space.csv (t, 8 coordinates and their rates)."""
 
 # Parameter-file key, dataclass field.
 _GAIT_KEYS: dict[str, str] = {
@@ -190,6 +202,25 @@ class Planar6GaitParams:
     def with_options(self, **options: Any) -> Planar6GaitParams:
         """A copy with some fields replaced (validated again)."""
         return replace(self, **options)
+
+    def plan_size(self) -> PlanSize:
+        """The size of this walk for the estimates (:mod:`biped.jobs.budget`).
+
+        Its plan samples at :attr:`rate_hz`; ``biped gait planar6 --out`` writes
+        :data:`CSV_VALUES` a row, plots and an animation of at most 300 frames.
+        """
+        from biped.robots.planar6.animation import frame_count
+
+        n = self.samples
+        return PlanSize(
+            samples=n,
+            plan_part="planar6_plan",
+            model_plan_part="planar6_plan",
+            csv_values=CSV_VALUES,
+            plots_part="planar6_plots",
+            gif_part="planar6_gif",
+            gif_frames=frame_count(n, 1.0 / self.rate_hz),
+        )
 
 
 def _positive(name: str, value: float, unit: str) -> None:

@@ -10,7 +10,7 @@ from rich.table import Table
 
 from biped.cli.budget import check_decimate, note_kept, note_long
 from biped.cli.gait_common import given_options, load_overrides, show_summary, write_plan_data
-from biped.jobs.budget import spatial10_gait_estimate
+from biped.jobs.budget import gait_estimate
 from biped.report.files import run_folder
 from biped.resources import check_size
 from biped.robots.spatial10 import JOINTS, Spatial10Params
@@ -78,7 +78,7 @@ def spatial10_command(
         check_size(
             "--steps",
             gait.steps,
-            lambda k: spatial10_gait_estimate(
+            lambda k: gait_estimate(
                 gait.with_options(steps=k), out is not None, plots, gif, decimate
             ),
             2,

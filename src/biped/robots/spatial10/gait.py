@@ -41,9 +41,11 @@ from biped.gait.trajectory import JointTrajectory
 from biped.gait.zmp import ZmpReference, stability_margin, zmp_reference
 from biped.params import Section, in_file_terms, load_data_file, merge_overrides
 from biped.robots import spatial10
+from biped.robots.plan_size import PlanSize
 from biped.robots.spatial10 import Spatial10Params
 
 __all__ = [
+    "CSV_VALUES",
     "Spatial10GaitParams",
     "Spatial10Walk",
     "Spatial10WalkSummary",
@@ -52,6 +54,10 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+
+CSV_VALUES = 1 + 2 * len(spatial10.JOINTS) + 14 + 10
+"""Values per row of the CSV files of ``biped gait spatial10 --out``: joints.csv (t, q, dq),
+com_zmp.csv (14 columns) and feet.csv (t and three points in 3D)."""
 
 ZmpOfMotion = Callable[[float, Array, Array], Array]
 """``zmp_of(dt_s, q_rad, r_ankle_m)``: the ZMP (n, 2) in [m] that a robot's full mass model
@@ -200,6 +206,26 @@ class Spatial10GaitParams:
             options: Field values to replace.
         """
         return replace(self, **options)
+
+    def plan_size(self) -> PlanSize:
+        """The size of this walk for the estimates (:mod:`biped.jobs.budget`).
+
+        Its plan samples every :attr:`dt_s` (against the full mass model in ``biped walk``
+        with second-stage passes); ``biped gait spatial10 --out`` writes :data:`CSV_VALUES` a
+        row, plots and an animation of at most 120 frames.
+        """
+        from biped.robots.spatial10.animation import FRAMES
+
+        n = self.samples
+        return PlanSize(
+            samples=n,
+            plan_part="spatial10_plan",
+            model_plan_part="spatial10_model_plan",
+            csv_values=CSV_VALUES,
+            plots_part="spatial10_plots",
+            gif_part="spatial10_gif",
+            gif_frames=min(n, FRAMES),
+        )
 
 
 @dataclass(frozen=True)
