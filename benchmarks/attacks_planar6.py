@@ -17,9 +17,9 @@ import sys
 
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.errors import BipedError
-from biped.hw.emulator import Planar6Emulator
 from biped.hw.virtual import VirtualBench
 from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.gait import plan_walk
 from biped.robots.planar6.latency import count_rad
 from biped.robots.planar6.pattern import Planar6GaitParams

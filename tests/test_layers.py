@@ -27,8 +27,6 @@ ROOT = Path(biped.__file__).parent
 _ROBOT_CLI = re.compile(r"robots/\w+/cli\.py")
 # Generic modules that import a robot's package: the dispatch the registry is to replace.
 DEBTS = {
-    "cli/hw.py": {"planar6", "spatial10"},
-    "hw/emulator.py": {"planar6"},
     "sim/joint_loads.py": {"planar6", "spatial10"},
     "sim/mjcf.py": {"planar6", "spatial10"},
     "sim/stand_plant.py": {"planar6", "spatial10"},

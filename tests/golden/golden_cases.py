@@ -83,9 +83,9 @@ def _cli(argv: list[str], files: tuple[str, ...] = (), out_flag: bool = True) ->
 def _planar6_bench() -> dict[str, str]:
     """The PC program walks the two emulated leg boards (Python firmware) in virtual time."""
     from biped.actuation.pid import DutyPID, load_gain_set
-    from biped.hw.emulator import Planar6Emulator
     from biped.hw.virtual import VirtualBench
     from biped.robots.planar6 import Planar6Params
+    from biped.robots.planar6.emulator import Planar6Emulator
     from biped.robots.planar6.gait import plan_walk
     from biped.robots.planar6.latency import count_rad
     from biped.robots.planar6.pattern import Planar6GaitParams

@@ -19,12 +19,12 @@ from hw_support import planar6_walk
 
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.hw import datalog
-from biped.hw.emulator import Planar6Emulator
 from biped.hw.transport import TransportError, open_serial
 from biped.hw.virtual import VirtualBench
 from biped.robots.planar6 import firmware
 from biped.robots.planar6.board_link import BoardIdentityError
 from biped.robots.planar6.c_firmware import CompilerNotFoundError, load_library
+from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
 from biped.robots.planar6.program import ProgramConfig, RunResult, run_planar6
 from biped.robots.planar6.protocol import STATUS_BOOTED, InfoFrame, UpFrame

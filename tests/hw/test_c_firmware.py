@@ -24,7 +24,6 @@ from hw_support import max_error_deg, planar6_walk
 
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.cli.app import main
-from biped.hw.emulator import Planar6Emulator
 from biped.hw.transport import open_serial
 from biped.hw.virtual import VirtualBench
 from biped.robots.planar6 import protocol
@@ -39,6 +38,7 @@ from biped.robots.planar6.c_firmware import (
     find_compiler,
     load_library,
 )
+from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.firmware import LegFirmware
 from biped.robots.planar6.latency import count_rad, link_delay_periods
 from biped.robots.planar6.program import RunResult, run_planar6

@@ -11,8 +11,8 @@ import pytest
 from hw_support import emulator_process, max_error_deg, planar6_walk
 
 from biped.actuation.pid import DutyPID, load_gain_set
-from biped.hw.emulator import Planar6Emulator
 from biped.hw.transport import open_serial
+from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
 from biped.robots.planar6.program import ProgramConfig, run_planar6
 from biped.robots.spatial10 import Spatial10Params

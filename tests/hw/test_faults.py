@@ -12,10 +12,10 @@ from pathlib import Path
 from hw_support import max_error_deg, planar6_walk
 
 from biped.actuation.pid import DutyPID, load_gain_set
-from biped.hw.emulator import Planar6Emulator
 from biped.hw.faults import FaultPlan, FaultyTransport
 from biped.hw.transport import Transport
 from biped.hw.virtual import VirtualBench
+from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
 from biped.robots.planar6.program import ProgramConfig, RunResult, run_planar6
 

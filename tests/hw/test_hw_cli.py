@@ -10,7 +10,7 @@ import pytest
 from hw_support import planar6_walk
 
 from biped.cli.app import main
-from biped.hw.emulator import Planar6Emulator
+from biped.robots.planar6.emulator import Planar6Emulator
 
 
 def _one_line_error(capsys: pytest.CaptureFixture[str], argv: list[str], text: str) -> None:
@@ -44,7 +44,7 @@ def test_bad_input_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_mujoco_plant_is_there_or_a_clear_error(capsys: pytest.CaptureFixture[str]) -> None:
-    from biped.hw.emulator import make_plant
+    from biped.robots.hardware import make_plant
 
     try:
         plant = make_plant("planar6", "mujoco", 0.01)

@@ -19,7 +19,7 @@ from biped.actuation.pid import DutyPID, load_gain_set
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.robots.planar6.gait import plan_walk
 from biped.robots.planar6.program import run_planar6
-from biped.hw.emulator import Planar6Emulator
+from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
 from biped.hw.transport import open_serial
 from biped.robots.planar6 import Planar6Params

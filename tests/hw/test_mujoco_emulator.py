@@ -10,9 +10,10 @@ from hw_support import max_error_deg, planar6_walk
 
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.errors import ValidationError
-from biped.hw.emulator import Planar6Emulator, make_plant
 from biped.hw.transport import open_serial
 from biped.hw.virtual import VirtualBench
+from biped.robots.hardware import make_plant
+from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
 from biped.robots.planar6.program import run_planar6
 

@@ -10,9 +10,9 @@ from hw_support import emulator_process, max_error_deg
 
 from biped.actuation.motor import load_gear_motor
 from biped.actuation.sensors import Potentiometer
-from biped.hw.emulator import make_plant
 from biped.hw.transport import open_serial
 from biped.hw.virtual import VirtualBench
+from biped.robots.hardware import make_plant
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.robots.spatial10.emulator import Spatial10Emulator, standing_pose
 from biped.robots.spatial10.gait import Spatial10GaitParams

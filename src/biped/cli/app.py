@@ -11,13 +11,14 @@ import typer
 
 from biped import __version__
 from biped.errors import BipedError
+from biped.robots import registry
 
 __all__ = ["app", "main"]
 
 app = typer.Typer(
     rich_markup_mode=None,
     name="biped",
-    help="Plan, control and simulate two-legged walking robots (planar6, spatial10).",
+    help=f"Plan, control and simulate two-legged walking robots ({', '.join(registry.names())}).",
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
@@ -46,33 +47,33 @@ def _root(
 
 
 def _register() -> None:
-    # Commands live in modules of their own; each registers here. A robot's own commands
-    # (biped gait NAME) come from its package, through the registry.
-    from biped.cli.robot_commands import robot_commands
-
-    groups = {"gait": gait_app}
-    for group, commands in robot_commands(groups).items():
-        for name, command in commands.items():
-            groups[group].command(name)(command)
-    # (further commands are registered below this line)
-    from biped.cli.hw import emulate_command, latency_command, run_command
-
-    app.command("emulate")(emulate_command)
-    app.command("run")(run_command)
-    app.command("latency")(latency_command)
-    from biped.cli.walk import walk_command
-
-    app.command("walk")(walk_command)
+    # Commands live in modules of their own; each registers here, in the order --help lists
+    # them: the hardware commands, each robot's own commands at the top (biped latency),
+    # the others; then the groups, with each robot's commands in them (biped gait NAME).
+    from biped.cli.hw import emulate_command, run_command
     from biped.cli.motor import motor_app
-
-    app.add_typer(motor_app, name="motor")
+    from biped.cli.robot_commands import robot_commands
+    from biped.cli.robots import model_command, robots_command
+    from biped.cli.walk import walk_command
     from biped.cli.zmp import zmp_app
 
+    first = {"emulate": emulate_command, "run": run_command}
+    then = {"walk": walk_command, "robots": robots_command, "model": model_command}
+    groups = {"gait": gait_app, "motor": motor_app, "zmp": zmp_app}
+    taken = {(name,) for name in (*first, *then, *groups)}
+    own = robot_commands(("gait",), taken)
+    for name, command in first.items():
+        app.command(name)(command)
+    for path, command in own.items():
+        if len(path) == 1:
+            app.command(path[0])(command)
+    for name, command in then.items():
+        app.command(name)(command)
+    app.add_typer(motor_app, name="motor")
     app.add_typer(zmp_app, name="zmp")
-    from biped.cli.robots import model_command, robots_command
-
-    app.command("robots")(robots_command)
-    app.command("model")(model_command)
+    for path, command in own.items():
+        if len(path) == 2:
+            groups[path[0]].command(path[1])(command)
 
 
 _register()

@@ -1,10 +1,12 @@
 """The commands a robot's package adds to ``biped`` (``biped gait <name>``), by registry.
 
 A robot names the module of its own commands in :attr:`biped.robots.robot.Robot.cli_module`;
-that module defines ``COMMANDS``, a dict from a command group of ``biped`` (``"gait"``) to
-the Typer command the group runs under the robot's name. :func:`robot_commands` collects
-them for every registered robot, so :mod:`biped.cli.app` names no robot. A plug-in whose
-commands cannot be loaded is left out with a warning on stderr; the other robots keep theirs.
+that module defines ``COMMANDS``, a dict from a command's path under ``biped`` to the Typer
+command: ``("gait", "<name>")`` puts it in a command group (``biped gait <name>``),
+``("<command>",)`` at the top (planar6's ``biped latency``). :func:`robot_commands` collects
+them for every registered robot, so :mod:`biped.cli.app` names no robot. A robot whose
+commands cannot be loaded, or that claims a path already taken, is left out with a warning
+on stderr; the other robots keep theirs.
 """
 
 from __future__ import annotations
@@ -20,10 +22,13 @@ from biped.robots.robot import Robot
 __all__ = ["robot_commands"]
 
 Command = Callable[..., None]
+Path = tuple[str, ...]
 
 
-def _commands(robot: Robot, groups: Collection[str]) -> dict[str, Command]:
-    """``robot``'s commands by group, checked against the groups ``biped`` has."""
+def _commands(
+    robot: Robot, groups: Collection[str], taken: Collection[Path]
+) -> dict[Path, Command]:
+    """``robot``'s commands by path, checked against the groups and the paths taken."""
     where = f"{robot.cli_module} (commands of robot {robot.name})"
     try:
         module = importlib.import_module(str(robot.cli_module))
@@ -31,30 +36,35 @@ def _commands(robot: Robot, groups: Collection[str]) -> dict[str, Command]:
         raise PluginError(where, f"{type(error).__name__}: {error}") from error
     commands = getattr(module, "COMMANDS", None)
     if not isinstance(commands, dict):
-        raise PluginError(where, "COMMANDS is not a dict of command group to command")
-    for group, command in commands.items():
-        if group not in groups:
-            raise PluginError(where, f"no group {group!r}; one of {', '.join(groups)}")
+        raise PluginError(where, "COMMANDS is not a dict of command path to command")
+    for path, command in commands.items():
+        shape = isinstance(path, tuple) and len(path) in (1, 2)
+        if not shape or not all(isinstance(part, str) and part for part in path):
+            raise PluginError(where, f"the path {path!r} is not (group, name) or (name,)")
+        if len(path) == 2 and path[0] not in groups:
+            raise PluginError(where, f"no group {path[0]!r}; one of {', '.join(groups)}")
+        if path in taken:
+            raise PluginError(where, f"the command biped {' '.join(path)} is taken")
         if not callable(command):
-            raise PluginError(where, f"the {group} command is a {type(command).__name__}")
+            raise PluginError(where, f"the command {path!r} is a {type(command).__name__}")
     return dict(commands)
 
 
-def robot_commands(groups: Collection[str]) -> dict[str, dict[str, Command]]:
-    """Each command group's robot commands: group → robot name → command, registry order.
+def robot_commands(groups: Collection[str], taken: Collection[Path] = ()) -> dict[Path, Command]:
+    """Every registered robot's commands by their path under ``biped``, registry order.
 
     Args:
-        groups: The command groups ``biped`` has; a command for any other is refused.
+        groups: The command groups of ``biped`` a robot may add to (``"gait"``).
+        taken: The paths of the commands ``biped`` has already.
     """
-    found: dict[str, dict[str, Command]] = {group: {} for group in groups}
-    for name, entry in registry.registered().items():
+    found: dict[Path, Command] = {}
+    for entry in registry.registered().values():
         if entry.robot.cli_module is None:
             continue
         try:
-            commands = _commands(entry.robot, groups)
+            commands = _commands(entry.robot, groups, {*taken, *found})
         except PluginError as error:
             print(f"biped: warning: {error}", file=sys.stderr)
             continue
-        for group, command in commands.items():
-            found[group][name] = command
+        found.update(commands)
     return found

@@ -2,25 +2,18 @@
 
 ``biped emulate ROBOT`` opens one pty per microcontroller that talks to the PC and prints
 the paths; ``biped run ROBOT --port PATH …`` then drives them as it would drive real boards.
-
-- planar6: two leg boards (:class:`biped.robots.planar6.firmware.LegFirmware`), the right leg's
-  motors
-  1-3 being r_ankle, r_knee, r_hip and the left leg's l_hip, l_knee, l_ankle (the order of
-  :data:`biped.robots.planar6.JOINTS`, so the two frames concatenate into the joint vector).
-  Both boards share one plant, so they sample on one clock, every 10 ms.
-- spatial10: one master (:class:`biped.robots.spatial10.firmware.Spatial10Master`) and its three
-  slaves behind it; only the master has a serial link. It runs its 1 ms samples in bursts
-  of ten every 10 ms of wall time, since a Python thread cannot be woken every millisecond
-  reliably on a loaded machine; the link sees the timing of the bursts.
+Each robot's hardware stack builds its emulator on the loop of this module
+(:meth:`biped.robots.robot.Robot.hardware`): planar6's two leg boards on one plant
+(:class:`BoardsEmulator`, :mod:`biped.robots.planar6.emulator`), spatial10's master and its
+slaves behind one link (:mod:`biped.robots.spatial10.emulator`), which runs its 1 ms
+samples in bursts of ten every 10 ms of wall time, since a Python thread cannot be woken
+every millisecond reliably on a loaded machine; the link sees the timing of the bursts.
 
 The loop runs on absolute deadlines; between samples it waits in ``select`` for bytes from
 the PC, stamps them on arrival and lets the firmware see them only once their wire time has
 passed; frames to the PC are written when their last byte would have arrived. A sample that
 is late by more than a period is still run (the plant must not fall behind real time) and
 counted in ``late_samples``.
-
-The robot starts at rest in the pose where the default gait starts (placed there by hand,
-as the thesis' robot is hung at its start pose), with its counters zeroed there.
 """
 
 from __future__ import annotations
@@ -33,28 +26,19 @@ import select
 import threading
 import time
 from collections import deque
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
+from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import ValidationError
 from biped.hw.transport import Transport, TransportError, open_pty
-from biped.robots.planar6.c_firmware import CLegFirmware
-from biped.robots.planar6.firmware import LegFirmware
-from biped.robots.planar6.protocol import LEG_LEFT, LEG_RIGHT
 from biped.sim.plant import Measurement, Plant
 
-__all__ = ["PLANAR6_BOARDS", "PLANTS", "Emulator", "Planar6Emulator", "make_plant"]
+__all__ = ["PLANTS", "Board", "BoardsEmulator", "Emulator"]
 
 Array = NDArray[np.float64]
-
-PLANAR6_BOARDS: tuple[tuple[str, slice, int], ...] = (
-    ("right-leg controller", slice(0, 3), LEG_RIGHT),
-    ("left-leg controller", slice(3, 6), LEG_LEFT),
-)
-"""Each planar6 board's name, the joints (of :data:`biped.robots.planar6.JOINTS`) it drives
-and its leg id."""
 
 PLANTS: tuple[str, ...] = ("joint", "mujoco")
 """Plant back ends: the joint-level plant, or MuJoCo's where it exists."""
@@ -63,43 +47,6 @@ LOGGER = logging.getLogger("biped.hw.emulator")
 
 # Longest wait in select [s], so that a stop request is seen promptly.
 _POLL_S = 0.05
-
-
-def make_plant(robot: str, kind: str, dt_s: float) -> Plant:
-    """The plant an emulator drives.
-
-    ``"mujoco"`` is the robot on a test stand (:mod:`biped.sim.stand_plant`): the emulator
-    needs a plant whose sensors read like the boards' and that cannot fall over. spatial10's
-    stand has the geared legs of the MuJoCo model, so its slaves then run the servo
-    designed for them (:class:`biped.robots.spatial10.emulator.Spatial10Emulator` picks it).
-
-    Args:
-        robot: ``"planar6"`` or ``"spatial10"``.
-        kind: One of :data:`PLANTS`.
-        dt_s: Control period in [s].
-
-    Raises:
-        ValidationError: An unknown robot or plant, or MuJoCo cannot be loaded.
-    """
-    if robot not in ("planar6", "spatial10"):
-        raise ValidationError("robot", robot, "'planar6' or 'spatial10'")
-    if kind == "joint":
-        from biped.sim.joint_plant import planar6_plant, spatial10_plant
-
-        if robot == "planar6":
-            return planar6_plant(dt_s=dt_s)
-        return spatial10_plant(dt_s=dt_s, potentiometer=True)
-    if kind != "mujoco":
-        raise ValidationError("--plant", kind, f"one of {list(PLANTS)}")
-    try:
-        from biped.sim import stand_plant
-    except ImportError as error:
-        raise ValidationError(
-            "--plant", kind, f"'joint': the MuJoCo plant cannot be loaded ({error})"
-        ) from error
-    if robot == "spatial10":
-        return stand_plant.spatial10_mujoco_plant(dt_s)
-    return stand_plant.planar6_mujoco_plant(dt_s)
 
 
 class Emulator:
@@ -268,69 +215,89 @@ class Emulator:
         self._slaves = []
 
 
-def _default_planar6_pose() -> Array:
-    from biped.robots.planar6 import Planar6Params
-    from biped.robots.planar6.gait import plan_walk
-    from biped.robots.planar6.pattern import Planar6GaitParams
+class Board(Protocol):
+    """A board of a :class:`BoardsEmulator`: it reads its joints' encoders and sets their PWM."""
 
-    q0: Array = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=2)).joints.q[0]
-    return q0
+    @property
+    def pwm(self) -> Any:
+        """Its PWM unit: ``duties()`` (one per motor, in [0, 1]), ``levels`` (compare values)
+        and ``brake`` (brake bits)."""
+
+    @property
+    def counters(self) -> Any:
+        """Its event counters (``delay_periods``: commands latched, by age)."""
+
+    def power_up(self, pulses: NDArray[np.int64], now_s: float) -> None:
+        """Start, its encoders reading ``pulses``.
+
+        Args:
+            pulses: Its joints' encoder counts.
+            now_s: Time in [s].
+        """
+
+    def receive(self, data: bytes, now_s: float) -> None:
+        """Bytes from the PC.
+
+        Args:
+            data: The bytes.
+            now_s: When they arrived, in [s].
+        """
+
+    def sample(self, pulses: NDArray[np.int64], now_s: float) -> tuple[bytes, float] | None:
+        """One control period: the frame to the PC and when it arrives in [s], or None.
+
+        Args:
+            pulses: Its joints' encoder counts.
+            now_s: Time of the sample in [s].
+        """
+
+    def reset(self, now_s: float) -> None:
+        """Reset the board at ``now_s`` [s]."""
+
+    def brake(self) -> None:
+        """Brake every motor."""
+
+    def discard_pending(self, now_s: float) -> None:
+        """Drop the bytes from the PC not yet on the wire at ``now_s`` [s]."""
 
 
-class Planar6Emulator(Emulator):
-    """planar6's two leg boards over one plant, one pty each.
+class BoardsEmulator(Emulator):
+    """Boards that share one duty-driven plant, each driving some of its joints, a pty each.
+
+    Every board samples on the plant's clock. A board whose program raises brakes and falls
+    silent (:attr:`failures`); the others go on.
 
     Args:
+        boards: Each board's name, the joints of the plant it drives and the board.
+        plant: A duty-driven plant read through encoders.
+        q0_rad: Start pose in [rad], one angle per joint of the plant.
         baud: Line rate in [bit/s].
-        plant: A duty-driven plant of the six joints with encoders; the joint-level plant
-            at 100 Hz when None.
-        q0_rad: Start pose in [rad], shape (6,); the default gait's first pose when None.
-        watchdog_s: Board watchdog in [s].
-        boot_s: Board start-up time after a reset in [s].
-        firmware: ``"python"`` (:class:`~biped.robots.planar6.firmware.LegFirmware`) or ``"c"`` (the
-            C firmware's core, :class:`~biped.robots.planar6.c_firmware.CLegFirmware`, built on
-        demand).
-        open_ptys: Open the two ptys (False for :mod:`biped.hw.virtual`).
+        open_ptys: Open one pty per board (False for :mod:`biped.hw.virtual`).
     """
 
     def __init__(
         self,
-        baud: float = 9600,
-        plant: Plant | None = None,
-        q0_rad: ArrayLike | None = None,
-        watchdog_s: float = 0.1,
-        boot_s: float = 0.065,
-        firmware: str = "python",
+        boards: Sequence[tuple[str, slice, Board]],
+        plant: Plant,
+        q0_rad: ArrayLike,
+        baud: float,
         open_ptys: bool = True,
     ) -> None:
-        self.plant = plant or make_plant("planar6", "joint", 0.01)
-        if self.plant.command_kind != "duty" or len(self.plant.joints) != 6:
-            raise ValidationError("plant", self.plant.joints, "six duty-driven joints")
-        self.q0_rad = _default_planar6_pose() if q0_rad is None else np.asarray(q0_rad, float)
-        self.boards: list[LegFirmware | CLegFirmware]
-        if firmware == "python":
-            self.boards = [
-                LegFirmware(n, baud, watchdog_s, boot_s, leg=leg) for n, _, leg in PLANAR6_BOARDS
-            ]
-        elif firmware == "c":
-            dt_s = self.plant.dt_s
-            self.boards = [
-                CLegFirmware(n, baud, watchdog_s, boot_s, dt_s, leg=leg)
-                for n, _, leg in PLANAR6_BOARDS
-            ]
-        else:
-            raise ValidationError("--firmware", firmware, "'python' or 'c'")
-        super().__init__(tuple(n for n, _, _ in PLANAR6_BOARDS), self.plant.dt_s, open_ptys)
+        self.plant = plant
+        self.q0_rad = np.asarray(q0_rad, float)
+        self.boards: list[Board] = [board for _, _, board in boards]
+        self._joints = [joints for _, joints, _ in boards]
+        super().__init__(tuple(name for name, _, _ in boards), plant.dt_s, open_ptys)
         self.failures: dict[int, str] = {}
         self.baud = float(baud)
         self._measurement: Measurement | None = None
-        self.duties = np.full(6, 0.5)
+        self.duties = np.full(len(plant.joints), 0.5)
 
     def reset_board(self, board: int, after_s: float) -> None:
         """Reset one board ``after_s`` into the run (fault injection).
 
         Args:
-            board: 0 right leg, 1 left leg.
+            board: Index of the board (planar6: 0 right leg, 1 left leg).
             after_s: Delay from the start in [s].
         """
         self.at(after_s, lambda: self.boards[board].reset(time.monotonic()))
@@ -344,7 +311,7 @@ class Planar6Emulator(Emulator):
     def _start(self, now_s: float) -> None:
         self._measurement = self.plant.reset(self.q0_rad)
         pulses = self._pulses()
-        for board, (_, joints, _) in zip(self.boards, PLANAR6_BOARDS, strict=True):
+        for board, joints in zip(self.boards, self._joints, strict=True):
             board.power_up(pulses[joints], now_s)
 
     def discard_pending(self, link: int, now_s: float) -> None:
@@ -376,7 +343,7 @@ class Planar6Emulator(Emulator):
     def _sample(self, now_s: float) -> list[tuple[int, bytes, float]]:
         pulses = self._pulses()
         out = []
-        for i, (board, (_, joints, _)) in enumerate(zip(self.boards, PLANAR6_BOARDS, strict=True)):
+        for i, (board, joints) in enumerate(zip(self.boards, self._joints, strict=True)):
             if i not in self.failures:
                 try:
                     sent = board.sample(pulses[joints], now_s)

@@ -14,7 +14,7 @@
 
 Times count from the wrapper's construction. Every injected fault is counted in
 :class:`FaultCounters` and logged to the ``biped.hw.faults`` logger. A board reset is a
-fault of the emulator, not of the line: :meth:`biped.hw.emulator.Planar6Emulator.reset_board`.
+fault of the emulator, not of the line: :meth:`biped.hw.emulator.BoardsEmulator.reset_board`.
 Wrapped around the emulator's side, drops hit the boards' frames (the PC counts them as
 ``frames_dropped``); around the PC's side, corruption hits what the PC reads (``frames_bad_crc``)
 and drops hit the commands (the boards report them, ``commands_missed``).

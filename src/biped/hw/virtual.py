@@ -1,6 +1,7 @@
 """A virtual-time bench: the PC program and the emulated leg boards on one clock, one thread.
 
-:class:`VirtualBench` holds a :class:`biped.hw.emulator.Planar6Emulator` built without ptys
+:class:`VirtualBench` holds a robot's emulator built without ptys (planar6's leg boards,
+:class:`biped.robots.planar6.emulator.Planar6Emulator`, a :class:`biped.hw.emulator.BoardsEmulator`)
 and gives the PC program (:func:`biped.robots.planar6.program.run_planar6`) two
 :class:`VirtualPort` transports and a :class:`VirtualClock`. When the program sleeps, the
 bench advances: the boards sample at their deadlines, frames reach the PC when their last
@@ -30,7 +31,7 @@ from collections.abc import Callable
 from dataclasses import dataclass
 
 from biped.errors import ValidationError
-from biped.hw.emulator import Emulator, Planar6Emulator
+from biped.hw.emulator import BoardsEmulator, Emulator
 from biped.hw.transport import TransportError
 
 __all__ = ["BoardSample", "VirtualBench", "VirtualClock", "VirtualPort"]
@@ -144,9 +145,10 @@ class VirtualBench:
     """Emulated boards and their plant, stepped on a virtual clock.
 
     Args:
-        emulator: An emulator made with ``open_ptys=False``: planar6's two leg boards
-            (:class:`~biped.hw.emulator.Planar6Emulator`, whose outputs :attr:`trace`
-            records) or spatial10's master (:class:`~biped.robots.spatial10.emulator.
+        emulator: An emulator made with ``open_ptys=False``: boards on one plant
+            (:class:`~biped.hw.emulator.BoardsEmulator`, planar6's two leg boards, whose
+            outputs :attr:`trace` records and whose frames ``drop_up`` drops) or
+            spatial10's master (:class:`~biped.robots.spatial10.emulator.
             Spatial10Emulator`).
         corrupt_down: Chance that a byte the PC writes has one bit flipped, in [0, 1].
         drop_up: Chance that a board's frame never reaches the PC, in [0, 1].
@@ -217,8 +219,10 @@ class VirtualBench:
             t_s: When, in [s].
         """
         emulator = self.emulator
-        if not isinstance(emulator, Planar6Emulator):
-            raise ValidationError("emulator", type(emulator).__name__, "planar6's leg boards")
+        if not isinstance(emulator, BoardsEmulator):
+            raise ValidationError(
+                "emulator", type(emulator).__name__, "boards on one plant (planar6's leg boards)"
+            )
         self.at(t_s, lambda: emulator.boards[link].reset(self.t))
 
     def pause_pc(self, at_s: float, duration_s: float) -> None:
@@ -268,7 +272,7 @@ class VirtualBench:
 
     def _sample(self) -> None:
         emulator = self.emulator
-        if not isinstance(emulator, Planar6Emulator):
+        if not isinstance(emulator, BoardsEmulator):
             for link, frame, when in emulator._sample(self.t):
                 self.ports[link].inbox.append((when, frame))
             self._k += 1

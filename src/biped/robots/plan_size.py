@@ -10,7 +10,7 @@ the estimates name no robot: the plan (a unit is a sample), the CSV files ``bipe
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Protocol
+from typing import Any, Protocol
 
 from biped.errors import ValidationError
 
@@ -61,4 +61,12 @@ class PlannedGait(Protocol):
 
     def plan_size(self) -> PlanSize:
         """The size of the walk these parameters plan, and the parts that price it."""
+        ...
+
+    def with_options(self, **options: Any) -> PlannedGait:
+        """A copy with some fields replaced (``steps=k``), validated again.
+
+        Args:
+            options: Field values to replace.
+        """
         ...

@@ -28,6 +28,7 @@ if TYPE_CHECKING:
     import mujoco
 
     from biped.robots.experiment import WalkExperiment
+    from biped.robots.hardware import HardwareStack
 
 __all__ = ["ModelNames", "Robot", "RobotModel"]
 
@@ -111,8 +112,9 @@ class Robot(ABC):
             ``emulate``, ``run``).
         cli_module: The module of the robot's own ``biped`` commands, None when it has none.
             It belongs to the CLI layer (it may import ``biped.cli``) and defines
-            ``COMMANDS``, a dict from a command group of ``biped`` (``"gait"``) to the Typer
-            command run as ``biped <group> <name>`` (:mod:`biped.cli.robot_commands`).
+            ``COMMANDS``, a dict from a command's path to the Typer command:
+            ``("gait", name)`` for ``biped gait <name>``, ``(command,)`` for a command of its
+            own at the top (:mod:`biped.cli.robot_commands`).
     """
 
     name: ClassVar[str]
@@ -214,6 +216,10 @@ class Robot(ABC):
     def walk_experiments(self) -> dict[str, WalkExperiment]:
         """The walks ``biped walk`` runs on this robot, by model variant (none by default)."""
         return {}
+
+    def hardware(self) -> HardwareStack | None:
+        """The robot's boards for ``biped emulate`` and ``biped run``; None without any."""
+        return None
 
     def check_variant(self, variant: str | None) -> str:
         """``variant``, or the default one; an unknown one is refused with the valid ones."""

@@ -1,9 +1,11 @@
 """planar6's own commands (its cli module): ``biped gait planar6`` plans its walk and writes
-its trajectories, plots and GIF."""
+its trajectories, plots and GIF; ``biped latency`` measures what its serial link costs."""
 
 from __future__ import annotations
 
+import json
 import math
+import time
 from pathlib import Path
 from typing import Any
 
@@ -12,6 +14,7 @@ from rich.table import Table
 
 from biped.cli.budget import check_decimate, note_kept, note_long
 from biped.cli.gait_common import given_options, load_overrides, show_summary, write_plan_data
+from biped.errors import ValidationError
 from biped.jobs.budget import gait_estimate
 from biped.report.files import run_folder
 from biped.resources import check_size
@@ -19,7 +22,7 @@ from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.gait import Planar6Walk, plan_walk
 from biped.robots.planar6.pattern import Planar6GaitParams
 
-__all__ = ["COMMANDS", "planar6_command", "write_walk"]
+__all__ = ["COMMANDS", "latency_command", "planar6_command", "write_walk"]
 
 
 def planar6_command(
@@ -187,5 +190,43 @@ def _describe(walk: Planar6Walk) -> tuple[Table, str]:
     return table, totals
 
 
-COMMANDS = {"gait": planar6_command}
-"""The commands ``biped`` runs under the robot's name: ``biped gait planar6``."""
+def latency_command(
+    steps: int = typer.Option(3, "--steps", help="Steps of the planar6 walk."),
+    controller: str = typer.Option("pid_II", "--controller", help="Chapter-6 gain set."),
+    as_json: bool = typer.Option(False, "--json", help="Print the table as JSON."),
+) -> None:
+    """Tracking error of planar6 at 9600 and 115200 baud over the emulator, and in process."""
+    from biped.actuation.pid import GAIN_SETS
+    from biped.robots.planar6 import Planar6Params
+    from biped.robots.planar6.gait import plan_walk
+    from biped.robots.planar6.latency import latency_study
+    from biped.robots.planar6.pattern import Planar6GaitParams
+
+    if controller not in GAIN_SETS:
+        raise ValidationError("--controller", controller, f"one of {list(GAIN_SETS)}")
+    start = time.monotonic()
+    walk = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=steps))
+    rows = latency_study(walk.joints, controller)
+    if as_json:
+        table = [
+            {
+                "label": r.label,
+                "baud": r.baud,
+                "delay_periods": r.delay_periods,
+                "max_error_deg": list(r.max_error_deg),
+            }
+            for r in rows
+        ]
+        print(json.dumps(table, indent=2))
+        return
+    joints = walk.joints.joints
+    print(f"{'run':28s} delay " + " ".join(f"{j:>8s}" for j in joints))
+    for r in rows:
+        print(
+            f"{r.label:28s} {r.delay_periods:5d} " + " ".join(f"{e:8.2f}" for e in r.max_error_deg)
+        )
+    print(f"(max |error| per joint in deg; {time.monotonic() - start:.1f} s)")
+
+
+COMMANDS = {("gait", "planar6"): planar6_command, ("latency",): latency_command}
+"""planar6's commands by their path under ``biped``: ``biped gait planar6``, ``biped latency``."""

@@ -3,8 +3,8 @@
 Seed 000 §6.3 names the delay of its two serial links as one cause of its PID's tracking
 error. Here the same gait and controller run
 
-1. over the emulated boards (:mod:`biped.hw.emulator`), at 9600 bit/s (the thesis) and at
-   115200 bit/s, through the real PC program: on the virtual-time bench
+1. over the emulated boards (:mod:`biped.robots.planar6.emulator`), at 9600 bit/s (the
+   thesis) and at 115200 bit/s, through the real PC program: on the virtual-time bench
    (:mod:`biped.hw.virtual`: the wire times exact, the PC's computing free, the same on any
    machine) or, with ``real_time``, over ptys on the wall clock;
 2. in process (:func:`biped.sim.closed_loop.simulate`) on the same joint-level plant with
@@ -177,9 +177,9 @@ def link_row(
         real_time: Run over ptys on the wall clock (as long as the walk, and subject to the
             machine's load) instead of the virtual bench.
     """
-    from biped.hw.emulator import Planar6Emulator
     from biped.hw.transport import open_serial
     from biped.hw.virtual import VirtualBench
+    from biped.robots.planar6.emulator import Planar6Emulator
     from biped.robots.planar6.program import run_planar6
 
     controller = DutyPID(load_gain_set(gain_set), trajectory.dt_s)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -12,6 +13,9 @@ from biped.robots.planar6.kinematics import forward_kinematics, inverse_kinemati
 from biped.robots.planar6.model import PLANAR6_FREE_BASE
 from biped.robots.planar6.params import JOINTS, Planar6Params, Planar6Pose
 from biped.robots.robot import Array, ModelNames, Robot, RobotModel
+
+if TYPE_CHECKING:
+    from biped.robots.hardware import HardwareStack
 
 __all__ = ["ROBOT", "Planar6Robot"]
 
@@ -91,6 +95,11 @@ class Planar6Robot(Robot):
         right = _upright(frames.origin(1) - frames.origin(3), pitch)
         left = _upright(frames.origin(8) - frames.origin(6), pitch)
         return np.stack([right, left], axis=1)
+
+    def hardware(self) -> HardwareStack:
+        from biped.robots.planar6.hardware import Planar6Hardware
+
+        return Planar6Hardware()
 
     def walk_experiments(self) -> dict[str, WalkExperiment]:
         from biped.robots.planar6.experiments import Planar6FreeWalk, Planar6HungWalk

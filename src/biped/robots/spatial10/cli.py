@@ -157,5 +157,5 @@ def _describe(walk: Spatial10Walk) -> tuple[Table, str]:
     return table, totals
 
 
-COMMANDS = {"gait": spatial10_command}
-"""The commands ``biped`` runs under the robot's name: ``biped gait spatial10``."""
+COMMANDS = {("gait", "spatial10"): spatial10_command}
+"""spatial10's commands by their path under ``biped``: ``biped gait spatial10``."""

@@ -31,7 +31,7 @@ from numpy.typing import NDArray
 from biped.actuation.motor import GearMotor
 from biped.actuation.sensors import Potentiometer
 from biped.errors import ValidationError
-from biped.hw.emulator import Emulator, make_plant
+from biped.hw.emulator import Emulator
 from biped.hw.transport import WireClock
 from biped.robots import spatial10
 from biped.robots.spatial10 import Spatial10Params
@@ -84,7 +84,11 @@ class Spatial10Emulator(Emulator):
         servo: str | None = None,
         open_ptys: bool = True,
     ) -> None:
-        self.plant = plant or make_plant("spatial10", "joint", 1e-3)
+        if plant is None:
+            from biped.sim.joint_plant import spatial10_plant
+
+            plant = spatial10_plant(dt_s=1e-3, potentiometer=True)
+        self.plant = plant
         if self.plant.command_kind != "voltage" or len(self.plant.joints) != 10:
             raise ValidationError("plant", self.plant.joints, "ten voltage-driven joints")
         self.robot = Spatial10Params.load()

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -12,6 +13,9 @@ from biped.robots.robot import Array, ModelNames, Robot, RobotModel
 from biped.robots.spatial10.fk import Spatial10Pose, forward_kinematics
 from biped.robots.spatial10.ik import inverse_kinematics
 from biped.robots.spatial10.params import JOINTS, Spatial10Params
+
+if TYPE_CHECKING:
+    from biped.robots.hardware import HardwareStack
 
 __all__ = ["ROBOT", "Spatial10Robot"]
 
@@ -82,6 +86,11 @@ class Spatial10Robot(Robot):
         right = _in_pelvis(pose, pose.r_ankle_m - pose.r_hip_m)
         left = _in_pelvis(pose, pose.l_ankle_m - pose.l_hip_m)
         return np.stack([right, left], axis=1)
+
+    def hardware(self) -> HardwareStack:
+        from biped.robots.spatial10.hardware import Spatial10Hardware
+
+        return Spatial10Hardware()
 
     def walk_experiments(self) -> dict[str, WalkExperiment]:
         from biped.robots.spatial10.experiments import Spatial10Walk
