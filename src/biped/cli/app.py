@@ -5,6 +5,7 @@ from __future__ import annotations
 import signal
 import sys
 import threading
+from collections.abc import Callable
 from types import FrameType
 
 import typer
@@ -57,8 +58,12 @@ def _register() -> None:
     from biped.cli.walk import walk_command
     from biped.cli.zmp import zmp_app
 
-    first = {"emulate": emulate_command, "run": run_command}
-    then = {"walk": walk_command, "robots": robots_command, "model": model_command}
+    first: dict[str, Callable[..., None]] = {"emulate": emulate_command, "run": run_command}
+    then: dict[str, Callable[..., None]] = {
+        "walk": walk_command,
+        "robots": robots_command,
+        "model": model_command,
+    }
     groups = {"gait": gait_app, "motor": motor_app, "zmp": zmp_app}
     taken = {(name,) for name in (*first, *then, *groups)}
     own = robot_commands(("gait",), taken)
