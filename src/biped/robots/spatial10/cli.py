@@ -1,4 +1,5 @@
-"""``biped gait spatial10``: plan the ZMP-preview walk of seed 001 and write its results."""
+"""spatial10's own commands (its cli module): ``biped gait spatial10`` plans the ZMP-preview
+walk of seed 001 and writes its results."""
 
 from __future__ import annotations
 
@@ -9,13 +10,13 @@ from rich.table import Table
 
 from biped.cli.budget import check_decimate, note_kept, note_long
 from biped.cli.gait_common import given_options, load_overrides, show_summary, write_plan_data
-from biped.jobs.budget import spatial10_gait_estimate
+from biped.jobs.budget import gait_estimate
 from biped.report.files import run_folder
 from biped.resources import check_size
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.robots.spatial10.gait import Spatial10GaitParams, Spatial10Walk, plan_walk
 
-__all__ = ["spatial10_command", "write_walk"]
+__all__ = ["COMMANDS", "spatial10_command", "write_walk"]
 
 
 def spatial10_command(
@@ -77,7 +78,7 @@ def spatial10_command(
         check_size(
             "--steps",
             gait.steps,
-            lambda k: spatial10_gait_estimate(
+            lambda k: gait_estimate(
                 gait.with_options(steps=k), out is not None, plots, gif, decimate
             ),
             2,
@@ -154,3 +155,7 @@ def _describe(walk: Spatial10Walk) -> tuple[Table, str]:
         f"min stability margin {1e3 * summary.min_stability_margin_m:.1f} mm"
     )
     return table, totals
+
+
+COMMANDS = {("gait", "spatial10"): spatial10_command}
+"""spatial10's commands by their path under ``biped``: ``biped gait spatial10``."""
