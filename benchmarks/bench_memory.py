@@ -55,7 +55,8 @@ def _walk_plan(steps: int, passes: int) -> Estimate:
     from biped.robots.spatial10 import Spatial10Params
     from biped.robots.spatial10.gait import plan_walk
     from biped.robots.spatial10.mass_model import Spatial10MassModel
-    from biped.sim.mjcf import PhysicsParams, spatial10_mjcf
+    from biped.robots.spatial10.model import spatial10_mjcf
+    from biped.sim.mjcf import PhysicsParams
 
     robot = Spatial10Params.load()
     model = mujoco.MjModel.from_xml_string(spatial10_mjcf(robot, PhysicsParams.load()))

@@ -29,9 +29,9 @@ from biped.robots.spatial10.free_walk import brisk_gait, table_4_1_gait
 from biped.robots.spatial10.gait import Spatial10Walk, plan_walk
 from biped.robots.spatial10.program import upload_frames
 from biped.robots.spatial10.protocol import START, MessageFrame
+from biped.robots.spatial10.stand import spatial10_mujoco_plant
 from biped.sim.joint_plant import spatial10_plant
 from biped.sim.plant import Plant
-from biped.sim.stand_plant import spatial10_mujoco_plant
 
 LIMIT_RAD = math.radians(45.0)
 

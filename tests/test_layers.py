@@ -28,8 +28,6 @@ _ROBOT_CLI = re.compile(r"robots/\w+/cli\.py")
 # Generic modules that import a robot's package: the dispatch the registry is to replace.
 DEBTS = {
     "sim/joint_loads.py": {"planar6", "spatial10"},
-    "sim/mjcf.py": {"planar6", "spatial10"},
-    "sim/stand_plant.py": {"planar6", "spatial10"},
 }
 
 

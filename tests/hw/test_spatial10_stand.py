@@ -17,6 +17,7 @@ from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.robots.spatial10.emulator import Spatial10Emulator, standing_pose
 from biped.robots.spatial10.gait import Spatial10GaitParams
 from biped.robots.spatial10.gait import plan_walk as plan_spatial10
+from biped.robots.spatial10.model import spatial10_mjcf, spatial10_motors
 from biped.robots.spatial10.program import run_spatial10, upload_frames
 from biped.robots.spatial10.protocol import KEEPALIVE, START, STOP, MessageFrame
 from biped.robots.spatial10.servo import (
@@ -25,11 +26,10 @@ from biped.robots.spatial10.servo import (
     geared_observer_poles,
     spatial10_servo_designs,
 )
-from biped.sim.mjcf import spatial10_mjcf, spatial10_motors
 
 mujoco = pytest.importorskip("mujoco")
 
-from biped.sim.stand_plant import spatial10_mujoco_plant  # noqa: E402
+from biped.robots.spatial10.stand import spatial10_mujoco_plant  # noqa: E402
 
 
 def test_the_stand_model_is_the_free_model_without_its_free_joint() -> None:

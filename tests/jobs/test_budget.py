@@ -109,7 +109,8 @@ _MEASURE = textwrap.dedent(
         import mujoco
         from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
         from biped.robots.spatial10 import Spatial10Params
-        from biped.sim.mjcf import PhysicsParams, spatial10_mjcf
+        from biped.robots.spatial10.model import spatial10_mjcf
+        from biped.sim.mjcf import PhysicsParams
         from biped.robots.spatial10.mass_model import Spatial10MassModel
         robot = Spatial10Params.load()
         xml = spatial10_mjcf(robot, PhysicsParams.load())

@@ -11,7 +11,8 @@ from biped.params import load_data_file  # noqa: E402
 from biped.robots import spatial10  # noqa: E402
 from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS  # noqa: E402
 from biped.robots.planar6 import Planar6Params  # noqa: E402
-from biped.sim import mjcf  # noqa: E402
+from biped.robots.planar6 import model as planar6_model  # noqa: E402
+from biped.robots.spatial10 import model as spatial10_model  # noqa: E402
 
 
 def _model(xml: str) -> mujoco.MjModel:
@@ -22,7 +23,7 @@ def test_planar6_lengths_and_masses_equal_the_files() -> None:
     robot = Planar6Params.load()
     links = load_data_file("motors.toml")["planar6_links"]
     physics = load_data_file("physics.toml")["planar6_body"]
-    model = _model(mjcf.planar6_mjcf())
+    model = _model(planar6_model.planar6_mjcf())
     body = {model.body(i).name: i for i in range(model.nbody)}
     assert model.body_pos[body["r_shank"]][2] == pytest.approx(-robot.l2, abs=1e-12)
     assert model.body_pos[body["r_foot"]][2] == pytest.approx(-robot.l1, abs=1e-12)
@@ -43,8 +44,8 @@ def test_planar6_lengths_and_masses_equal_the_files() -> None:
 
 
 def test_planar6_motor_mechanics_are_the_gear_motors() -> None:
-    model = _model(mjcf.planar6_mjcf())
-    for name, motor in zip(PLANAR6_JOINTS, mjcf.planar6_motors(), strict=True):
+    model = _model(planar6_model.planar6_mjcf())
+    for name, motor in zip(PLANAR6_JOINTS, planar6_model.planar6_motors(), strict=True):
         dof = model.jnt_dofadr[model.joint(name).id]
         assert model.dof_armature[dof] == pytest.approx(motor.reflected_inertia_kgm2, rel=1e-9)
         assert model.dof_damping[dof] == pytest.approx(motor.reflected_viscous_nms, rel=1e-9)
@@ -54,7 +55,7 @@ def test_planar6_motor_mechanics_are_the_gear_motors() -> None:
 def test_spatial10_masses_and_feet_equal_the_files() -> None:
     robot = spatial10.Spatial10Params.load()
     physics = load_data_file("physics.toml")["spatial10_body"]
-    model = _model(mjcf.spatial10_mjcf())
+    model = _model(spatial10_model.spatial10_mjcf())
     legs = 2 * sum(physics[k].value for k in ("thigh_mass", "shank_mass", "foot_mass"))
     assert model.body_mass.sum() == pytest.approx(robot.total_mass_kg + legs, abs=1e-12)
     assert model.body_mass[model.body("pelvis").id] == pytest.approx(robot.masses_kg[3])
@@ -67,7 +68,7 @@ def test_spatial10_masses_and_feet_equal_the_files() -> None:
 @pytest.mark.parametrize("seed", [0, 1, 2])
 def test_spatial10_mjcf_reproduces_the_forward_kinematics(seed: int) -> None:
     robot = spatial10.Spatial10Params.load()
-    model = _model(mjcf.spatial10_mjcf())
+    model = _model(spatial10_model.spatial10_mjcf())
     data = mujoco.MjData(model)
     q = np.array(robot.initial_q_rad) + np.random.default_rng(seed).normal(0.0, 0.2, 10)
     data.qpos[[model.jnt_qposadr[model.joint(n).id] for n in spatial10.JOINTS]] = q

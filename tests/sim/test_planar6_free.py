@@ -18,8 +18,8 @@ from biped.robots.planar6.hip_choice import (
     planned_zmp,
     zmp_from_base_force,
 )
+from biped.robots.planar6.model import PLANAR6_FREE_BASE, planar6_mjcf
 from biped.robots.planar6.pattern import Planar6GaitParams
-from biped.sim.mjcf import PLANAR6_FREE_BASE, planar6_mjcf
 
 ROBOT = Planar6Params.load()
 GRAVITY = 9.81

@@ -11,8 +11,7 @@ from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.robots.spatial10.gait import plan_walk
 from biped.robots.spatial10.gaits import brisk_gait
 from biped.robots.spatial10.mass_model import BODIES, Spatial10MassModel
-from biped.robots.spatial10.model import spatial10_motors
-from biped.sim.mjcf import spatial10_mjcf
+from biped.robots.spatial10.model import spatial10_mjcf, spatial10_motors
 from biped.sim.mujoco_plant import MujocoPlant
 
 ROBOT = Spatial10Params.load()

@@ -14,7 +14,6 @@ from __future__ import annotations
 from abc import ABC, abstractmethod
 from collections.abc import Sequence
 from pathlib import Path
-from types import ModuleType
 from typing import ClassVar
 
 from biped.errors import ValidationError
@@ -24,25 +23,24 @@ from biped.hw.transport import Transport
 from biped.robots.plan_size import PlannedGait
 from biped.sim.plant import Plant
 
-__all__ = ["FIRMWARES", "HardwareStack", "check_steps", "make_plant", "stand_plants"]
+__all__ = ["FIRMWARES", "HardwareStack", "check_steps", "make_plant", "require_mujoco"]
 
 FIRMWARES: tuple[str, ...] = ("python", "c")
 """Firmware an emulator may run: its program in Python, or the boards' C core compiled."""
 
 
-def stand_plants() -> ModuleType:
-    """:mod:`biped.sim.stand_plant`, the robots on a test stand in MuJoCo.
+def require_mujoco() -> None:
+    """Check that MuJoCo loads, for a robot's plant on a test stand.
 
     Raises:
         ValidationError: MuJoCo cannot be loaded (the message offers ``--plant joint``).
     """
     try:
-        from biped.sim import stand_plant
+        import mujoco  # noqa: F401
     except ImportError as error:
         raise ValidationError(
             "--plant", "mujoco", f"'joint': the MuJoCo plant cannot be loaded ({error})"
         ) from error
-    return stand_plant
 
 
 def check_steps(steps: int, largest: int) -> None:
@@ -84,7 +82,7 @@ class HardwareStack(ABC):
 
     @abstractmethod
     def mujoco_plant(self, dt_s: float) -> Plant:
-        """The robot on a test stand in MuJoCo (:func:`stand_plants`).
+        """The robot on a test stand in MuJoCo (:func:`require_mujoco` first).
 
         Args:
             dt_s: Control period in [s].

@@ -42,20 +42,12 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 
 from biped.actuation.motor import GearMotor
-from biped.robots.planar6.model import PLANAR6_FREE_BASE, planar6_mjcf, planar6_motors
-from biped.robots.spatial10.model import spatial10_floor_z_m, spatial10_mjcf, spatial10_motors
 from biped.sim.mjcf_parts import FLOOR_GEOM, PhysicsParams, fmt, hinge, inertial, motor_actuators
 
 __all__ = [
     "FLOOR_GEOM",
-    "PLANAR6_FREE_BASE",
     "PhysicsParams",
-    "planar6_mjcf",
-    "planar6_motors",
     "single_joint_mjcf",
-    "spatial10_floor_z_m",
-    "spatial10_mjcf",
-    "spatial10_motors",
 ]
 
 

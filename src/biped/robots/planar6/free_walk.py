@@ -44,17 +44,12 @@ from biped.robots.planar6.free_feedforward import feedforward_torques, flat_feet
 from biped.robots.planar6.free_result import CONTROLLER, LOG_PERIOD_S, Planar6FreeResult
 from biped.robots.planar6.gait import plan_walk
 from biped.robots.planar6.hip_choice import planned_zmp
-from biped.robots.planar6.model import planar6_names
+from biped.robots.planar6.model import planar6_mjcf, planar6_motors, planar6_names
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import FeedForward, VoltageTracker
 from biped.sim.measures import SaturationRule, foot_slip_m, margin_in_planned_interval
-from biped.sim.mjcf import (
-    FLOOR_GEOM,
-    PhysicsParams,
-    planar6_mjcf,
-    planar6_motors,
-)
+from biped.sim.mjcf import FLOOR_GEOM, PhysicsParams
 from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog
 from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant

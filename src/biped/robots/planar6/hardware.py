@@ -14,7 +14,7 @@ from biped.errors import ValidationError
 from biped.hw.emulator import Emulator
 from biped.hw.run import ProgramConfig, RunResult
 from biped.hw.transport import Transport
-from biped.robots.hardware import HardwareStack, check_steps, stand_plants
+from biped.robots.hardware import HardwareStack, check_steps, require_mujoco
 from biped.robots.plan_size import PlannedGait
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.sim.plant import Plant
@@ -39,7 +39,10 @@ class Planar6Hardware(HardwareStack):
         return planar6_plant(dt_s=dt_s)
 
     def mujoco_plant(self, dt_s: float) -> Plant:
-        plant: Plant = stand_plants().planar6_mujoco_plant(dt_s)
+        require_mujoco()
+        from biped.robots.planar6.stand import planar6_mujoco_plant
+
+        plant: Plant = planar6_mujoco_plant(dt_s)
         return plant
 
     def emulator(self, baud: int, plant: str, firmware: str) -> Emulator:

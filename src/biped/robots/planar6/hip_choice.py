@@ -46,8 +46,8 @@ from numpy.typing import NDArray
 from biped.errors import JointLimitError, UnreachableError, ValidationError
 from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.gait import Planar6Walk, plan_walk, sole_points
+from biped.robots.planar6.model import PLANAR6_FREE_BASE, planar6_mjcf
 from biped.robots.planar6.pattern import Planar6GaitParams, Planar6Pattern
-from biped.sim.mjcf import PLANAR6_FREE_BASE, planar6_mjcf
 
 __all__ = [
     "CONTACT_TOLERANCE_M",

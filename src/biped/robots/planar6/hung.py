@@ -40,7 +40,7 @@ from biped.errors import ValidationError
 from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.gait import Planar6Walk, plan_walk
 from biped.robots.planar6.hung_result import THESIS_TABLES_DEG, HungResult, error_table
-from biped.robots.planar6.model import planar6_names
+from biped.robots.planar6.model import planar6_mjcf, planar6_motors, planar6_names
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import (
@@ -52,7 +52,7 @@ from biped.sim.episode_control import (
     VoltageTracker,
 )
 from biped.sim.measures import SaturationRule, tracking_error_deg
-from biped.sim.mjcf import PhysicsParams, planar6_mjcf, planar6_motors
+from biped.sim.mjcf import PhysicsParams
 from biped.sim.model_parts import ActuatorSchedule
 from biped.sim.monitors import BodyLog, SoleLoadLog
 from biped.sim.mujoco_control import InverseDynamics, VoltagePID, feedforward_voltage

@@ -18,7 +18,7 @@ reporting (its FAULT frame, then telemetry with the fault bit).
 The slaves' servos are designed for the joints the plant has
 (:mod:`biped.robots.spatial10.servo`): seed 001's design over the joint-level plant (Table
 5.1's motor driving massless legs directly), the geared design over a plant whose motors
-have a gearhead (the MuJoCo stand of :func:`biped.sim.stand_plant.spatial10_mujoco_plant`).
+have a gearhead (the MuJoCo stand of :func:`biped.robots.spatial10.stand.spatial10_mujoco_plant`).
 """
 
 from __future__ import annotations

@@ -39,12 +39,12 @@ from biped.robots.spatial10.free_result import FreeWalkResult
 from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
 from biped.robots.spatial10.gaits import brisk_gait, table_4_1_gait
 from biped.robots.spatial10.mass_model import Spatial10MassModel
-from biped.robots.spatial10.model import spatial10_names
+from biped.robots.spatial10.model import spatial10_mjcf, spatial10_motors, spatial10_names
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import FeedForward, VoltageTracker
 from biped.sim.free_walk_metrics import LOG_PERIOD_S, SETTLE_S
 from biped.sim.measures import SaturationRule, foot_slip_m, margin_in_planned_polygons
-from biped.sim.mjcf import FLOOR_GEOM, PhysicsParams, spatial10_mjcf, spatial10_motors
+from biped.sim.mjcf import FLOOR_GEOM, PhysicsParams
 from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog
 from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant

@@ -15,7 +15,7 @@ from biped.errors import ValidationError
 from biped.hw.emulator import Emulator
 from biped.hw.run import ProgramConfig, RunResult
 from biped.hw.transport import Transport
-from biped.robots.hardware import HardwareStack, check_steps, stand_plants
+from biped.robots.hardware import HardwareStack, check_steps, require_mujoco
 from biped.robots.plan_size import PlannedGait
 from biped.robots.spatial10.gait import Spatial10GaitParams, Spatial10Walk
 from biped.sim.plant import Plant
@@ -57,7 +57,10 @@ class Spatial10Hardware(HardwareStack):
         return spatial10_plant(dt_s=dt_s, potentiometer=True)
 
     def mujoco_plant(self, dt_s: float) -> Plant:
-        plant: Plant = stand_plants().spatial10_mujoco_plant(dt_s)
+        require_mujoco()
+        from biped.robots.spatial10.stand import spatial10_mujoco_plant
+
+        plant: Plant = spatial10_mujoco_plant(dt_s)
         return plant
 
     def emulator(self, baud: int, plant: str, firmware: str) -> Emulator:
