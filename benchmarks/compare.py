@@ -42,16 +42,20 @@ for path in sorted(Path(sys.argv[1]).glob("bench_*.py")):
     print(path.stem, file=sys.stderr, flush=True)
 print(json.dumps(out))
 """
-_HIGHER = ("real_time_factor", "per_s", "speedup", "_rtf", "_x_real")
+_HIGHER = ("real_time_factor", "speedup", "_rtf", "_x_real")
 _LOWER = ("_s", "_ms", "_us", "_bytes", "_mb", "_mib", "_kb")
 TOLERANCE = 0.05
 
 
 def direction(key: str) -> int:
     """+1 when a higher value is better, -1 when lower is, 0 when it must not change."""
+    if key.endswith("_per_s"):  # a rate: steps per second
+        return 1
+    if key.startswith("s_per") or key.endswith(_LOWER) or "_ms_" in key:
+        return -1
     if any(part in key for part in _HIGHER):
         return 1
-    if key.startswith("s_per") or key.endswith(_LOWER) or "_ms_" in key or "time" in key:
+    if "time" in key:
         return -1
     return 0
 
