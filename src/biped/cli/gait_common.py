@@ -19,11 +19,21 @@ from numpy.typing import NDArray
 from rich.console import Console
 from rich.table import Table
 
+from biped.cli.budget import check_decimate, note_long
 from biped.gait.trajectory import JointTrajectory
+from biped.jobs.budget import gait_estimate
 from biped.params import load_toml
 from biped.report.files import output_folder, write_csv_columns, write_json
+from biped.resources import check_size
 
-__all__ = ["CsvTable", "given_options", "load_overrides", "show_summary", "write_plan_data"]
+__all__ = [
+    "CsvTable",
+    "check_plan_size",
+    "given_options",
+    "load_overrides",
+    "show_summary",
+    "write_plan_data",
+]
 
 CsvTable = tuple[str, Sequence[str], Sequence[NDArray[np.float64]]]
 """A table of the plan folder: file name, column names, columns (arrays (n,) or (n, k)
@@ -42,6 +52,32 @@ def load_overrides(params: Path | None) -> tuple[dict[str, Any] | None, str]:
     overrides = load_toml(params) if params is not None else None
     origin = f"override file {params.name}" if params is not None else "override"
     return overrides, origin
+
+
+def check_plan_size(
+    gait: Any, written: bool, plots: bool, gif: bool, decimate: int, hint: str
+) -> None:
+    """Refuse, before any work, a ``biped gait`` run that would not fit in memory.
+
+    Args:
+        gait: The gait to plan (a robot's gait parameters, with ``steps``).
+        written: ``--out`` was given (the CSV files are written).
+        plots: The plots are written.
+        gif: The animation is written.
+        decimate: Every ``decimate``-th sample goes to the CSV files.
+        hint: What else shrinks the plan (e.g. "lower --rate").
+    """
+    check_decimate(decimate)
+    note_long(
+        check_size(
+            "--steps",
+            gait.steps,
+            lambda k: gait_estimate(gait.with_options(steps=k), written, plots, gif, decimate),
+            2,
+            "steps",
+            hint,
+        )
+    )
 
 
 def given_options(**options: Any) -> dict[str, Any]:

@@ -12,12 +12,16 @@ from typing import Any
 import typer
 from rich.table import Table
 
-from biped.cli.budget import check_decimate, note_kept, note_long
-from biped.cli.gait_common import given_options, load_overrides, show_summary, write_plan_data
+from biped.cli.budget import note_kept
+from biped.cli.gait_common import (
+    check_plan_size,
+    given_options,
+    load_overrides,
+    show_summary,
+    write_plan_data,
+)
 from biped.errors import ValidationError
-from biped.jobs.budget import gait_estimate
 from biped.report.files import run_folder
-from biped.resources import check_size
 from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.gait import Planar6Walk, plan_walk
 from biped.robots.planar6.pattern import Planar6GaitParams
@@ -92,19 +96,7 @@ def planar6_command(
             foot_spline=foot_spline,
         ),
     )
-    check_decimate(decimate)
-    note_long(
-        check_size(
-            "--steps",
-            gait.steps,
-            lambda k: gait_estimate(
-                gait.with_options(steps=k), out is not None, plots, gif, decimate
-            ),
-            2,
-            "steps",
-            "lower --rate",
-        )
-    )
+    check_plan_size(gait, out is not None, plots, gif, decimate, "lower --rate")
     with run_folder(out, overwrite, note_kept) as run:
         walk = plan_walk(robot, gait)
         written = run.final(write_walk(walk, run.path, plots, gif, decimate)) if run else []

@@ -8,11 +8,15 @@ from pathlib import Path
 import typer
 from rich.table import Table
 
-from biped.cli.budget import check_decimate, note_kept, note_long
-from biped.cli.gait_common import given_options, load_overrides, show_summary, write_plan_data
-from biped.jobs.budget import gait_estimate
+from biped.cli.budget import note_kept
+from biped.cli.gait_common import (
+    check_plan_size,
+    given_options,
+    load_overrides,
+    show_summary,
+    write_plan_data,
+)
 from biped.report.files import run_folder
-from biped.resources import check_size
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.robots.spatial10.gait import Spatial10GaitParams, Spatial10Walk, plan_walk
 
@@ -73,19 +77,7 @@ def spatial10_command(
             swing_profile=swing_profile,
         ),
     )
-    check_decimate(decimate)
-    note_long(
-        check_size(
-            "--steps",
-            gait.steps,
-            lambda k: gait_estimate(
-                gait.with_options(steps=k), out is not None, plots, gif, decimate
-            ),
-            2,
-            "steps",
-            "raise --dt",
-        )
-    )
+    check_plan_size(gait, out is not None, plots, gif, decimate, "raise --dt")
     with run_folder(out, overwrite, note_kept) as run:
         walk = plan_walk(robot, gait)
         written = run.final(write_walk(walk, run.path, plots, gif, decimate)) if run else []
