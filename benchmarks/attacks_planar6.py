@@ -22,6 +22,7 @@ from biped.robots.planar6 import Planar6Params
 from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.gait import plan_walk
 from biped.robots.planar6.latency import count_rad
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.robots.planar6.program import run_planar6
 from biped.robots.planar6.protocol import STATUS_BOOTED, InfoFrame, UpFrame
@@ -63,7 +64,7 @@ def run(firmware: str) -> list[dict[str, object]]:
             ports = ports[::-1]
         else:
             bench.reset_board(0, ATTACK_S)
-        controller = DutyPID(load_gain_set("pid_II"))
+        controller = DutyPID(load_gain_set("pid_II", planar6_parameters()))
         try:
             result = run_planar6(ports, walk, controller, count_rad(), clock=bench.clock)
             outcome, status = result.stop_reason, 0 if result.stop_reason == "completed" else 3

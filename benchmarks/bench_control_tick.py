@@ -21,6 +21,7 @@ import numpy as np
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.hw.datalog import RunLog
 from biped.hw.transport import open_pty
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.robots.planar6.program import DeadlineClock
 from biped.robots.planar6.protocol import (
     LEG_LEFT,
@@ -39,7 +40,7 @@ def _tick_times(ticks: int) -> np.ndarray:
         boards = [slave for _, _, slave in links]
         pcs = [transport for transport, _, _ in links]
         parsers = [up_parser() for _ in links]
-        controller = DutyPID(load_gain_set("pid_II"))
+        controller = DutyPID(load_gain_set("pid_II", planar6_parameters()))
         count_rad = np.full(6, 2 * np.pi / (500 * 19.5))
         q_ref, dq_ref = np.full(6, 0.1), np.zeros(6)
         log = RunLog(None, [f"c{i}" for i in range(22)])

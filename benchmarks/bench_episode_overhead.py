@@ -28,10 +28,10 @@ from typing import Any
 import mujoco
 import numpy as np
 
-from biped.robots.planar6 import Planar6Params
 from biped.robots.planar6.free_walk import run_planar6_free
 from biped.robots.planar6.hip_choice import choose_hip_ratios
 from biped.robots.planar6.hung import run_hung
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.robots.spatial10.free_walk import brisk_gait, run_free_walk
 
@@ -114,7 +114,7 @@ def _spatial10() -> tuple[float, float]:
 
 def _planar6_free() -> tuple[float, float]:
     gait = Planar6GaitParams.load(steps=6)
-    gait = choose_hip_ratios(Planar6Params.load(), gait).gait(gait)
+    gait = choose_hip_ratios(planar6_parameters(), gait).gait(gait)
     result = run_planar6_free(gait)
     return result.sim_time_s, result.wall_s
 

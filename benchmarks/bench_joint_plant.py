@@ -22,8 +22,10 @@ import numpy as np
 from biped.gait.trajectory import JointTrajectory
 from biped.robots.planar6 import Planar6Params
 from biped.robots.planar6.gait import plan_walk
+from biped.robots.planar6.joint_model import track_planar6
 from biped.robots.planar6.pattern import Planar6GaitParams
-from biped.sim.closed_loop import TrackingResult, track_planar6, track_spatial10
+from biped.robots.spatial10.joint_model import track_spatial10
+from biped.sim.closed_loop import TrackingResult
 
 
 def _best(run: Callable[[], TrackingResult], repeats: int) -> TrackingResult:

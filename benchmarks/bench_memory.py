@@ -56,10 +56,9 @@ def _walk_plan(steps: int, passes: int) -> Estimate:
     from biped.robots.spatial10.gait import plan_walk
     from biped.robots.spatial10.mass_model import Spatial10MassModel
     from biped.robots.spatial10.model import spatial10_mjcf
-    from biped.sim.mjcf import PhysicsParams
 
     robot = Spatial10Params.load()
-    model = mujoco.MjModel.from_xml_string(spatial10_mjcf(robot, PhysicsParams.load()))
+    model = mujoco.MjModel.from_xml_string(spatial10_mjcf())
     masses = Spatial10MassModel.from_model(model, robot)
     gait = Spatial10GaitParams.load(steps=steps)
     return measure(lambda: plan_walk(robot, gait, masses.zmp_m, passes))

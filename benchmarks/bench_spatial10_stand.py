@@ -27,10 +27,11 @@ from biped.robots.spatial10.emulator import SAMPLES_PER_BURST, standing_pose
 from biped.robots.spatial10.firmware import Spatial10Master
 from biped.robots.spatial10.free_walk import brisk_gait, table_4_1_gait
 from biped.robots.spatial10.gait import Spatial10Walk, plan_walk
+from biped.robots.spatial10.joint_model import spatial10_plant
+from biped.robots.spatial10.params import shipped_parameters as spatial10_parameters
 from biped.robots.spatial10.program import upload_frames
 from biped.robots.spatial10.protocol import START, MessageFrame
 from biped.robots.spatial10.stand import spatial10_mujoco_plant
-from biped.sim.joint_plant import spatial10_plant
 from biped.sim.plant import Plant
 
 LIMIT_RAD = math.radians(45.0)
@@ -51,7 +52,13 @@ def track(plant: Plant, walk: Spatial10Walk, servo: str) -> dict[str, object]:
         servo: The slaves' servo design.
     """
     robot = Spatial10Params.load()
-    master = Spatial10Master(robot, Potentiometer.load(), plant.dt_s, math.inf, servo)
+    master = Spatial10Master(
+        robot,
+        Potentiometer.from_section(spatial10_parameters().section("potentiometer")),
+        plant.dt_s,
+        math.inf,
+        servo,
+    )
     measurement = plant.reset(standing_pose(robot))
     frames = upload_frames(walk)
     for frame in frames:

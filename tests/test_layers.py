@@ -26,9 +26,7 @@ _IMPORT = re.compile(
 ROOT = Path(biped.__file__).parent
 _ROBOT_CLI = re.compile(r"robots/\w+/cli\.py")
 # Generic modules that import a robot's package: the dispatch the registry is to replace.
-DEBTS = {
-    "sim/joint_loads.py": {"planar6", "spatial10"},
-}
+DEBTS: dict[str, set[str]] = {}
 
 
 def _imports() -> list[tuple[str, str, str | None]]:

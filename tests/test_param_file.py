@@ -39,11 +39,11 @@ def write(tmp_path: Path, text: str | bytes, name: str = "p.toml") -> Path:
 
 def test_the_shipped_files_load_as_tomllib_reads_them() -> None:
     shipped = sorted((Path(__file__).parents[1] / "src/biped/robots/data").glob("*.toml"))
-    assert len(shipped) == 6
+    assert len(shipped) == 4
     for path in shipped:
         assert load_toml(path) == tomllib.loads(path.read_text(encoding="utf-8")), path.name
-    motors = next(path for path in shipped if path.name == "motors.toml")
-    assert load_toml(motors)["h_bridge"]["pwm_bits"]["value"] == 8
+    planar6 = next(path for path in shipped if path.name == "planar6.toml")
+    assert load_toml(planar6)["h_bridge"]["pwm_bits"]["value"] == 8
 
 
 def test_missing_folder_and_nul_are_refused(tmp_path: Path) -> None:

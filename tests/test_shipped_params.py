@@ -3,8 +3,10 @@
 ``tests/data/shipped_params.json`` was recorded with the loader as it was before unit kinds,
 ranges and counts were checked: every entry of every shipped file (value in SI, unit, source)
 and the fields of the four records the reference robots start from. The checks must refuse
-bad input only; the reference robots must not change by a bit. (``physics.toml``'s
-[verdict] section and ``budget.toml``, added later, were recorded when they were added.)
+bad input only; the reference robots must not change by a bit. (The [verdict]
+sections and ``budget.toml``, added later, were recorded when they were added; the
+sections of the former ``motors.toml`` and ``physics.toml`` moved, values unchanged, into
+the robot files that use them.)
 """
 
 from __future__ import annotations

@@ -19,17 +19,27 @@ UTF-8 TOML file. docs/parameters.md describes the format for users.
 
 from __future__ import annotations
 
+import os
 import tomllib
 from collections.abc import Mapping
 from dataclasses import dataclass, field
+from functools import cache
 from importlib import resources
+from types import MappingProxyType
 from typing import Any
 
 from biped.errors import ValidationError
 from biped.param_file import load_toml
 from biped.units import UNIT_KINDS, kind_of_unit, to_si
 
-__all__ = ["Quantity", "in_file_terms", "load_data_file", "load_toml", "merge_overrides"]
+__all__ = [
+    "ParameterSet",
+    "Quantity",
+    "in_file_terms",
+    "load_data_file",
+    "load_toml",
+    "merge_overrides",
+]
 
 # Factor from the unit as written to SI.
 _TO_SI: dict[str, float] = {unit: factor for kind in UNIT_KINDS for unit, factor in kind.units}
@@ -62,7 +72,7 @@ class Quantity:
         return self.value / _TO_SI[self.unit]
 
 
-Section = dict[str, Quantity]
+Section = Mapping[str, Quantity]
 
 
 def load_data_file(name: str) -> dict[str, Section]:
@@ -72,8 +82,16 @@ def load_data_file(name: str) -> dict[str, Section]:
         name: File name, e.g. ``"planar6.toml"``.
 
     Returns:
-        Mapping from section name to its quantities in SI.
+        Mapping from section name to its quantities in SI (a fresh copy the caller may
+        change).
     """
+    return {section: dict(entries) for section, entries in _shipped(name).items()}
+
+
+@cache
+def _shipped(name: str) -> dict[str, Section]:
+    # Parsed once per process: the shipped files do not change while it runs, and every
+    # caller gets copies (load_data_file, ParameterSet's read-only views).
     text = resources.files("biped.robots").joinpath("data", name).read_text(encoding="utf-8")
     raw = tomllib.loads(text)
     return {
@@ -83,8 +101,134 @@ def load_data_file(name: str) -> dict[str, Section]:
     }
 
 
+@dataclass(frozen=True)
+class ParameterSet:
+    """Every parameter of one robot: the sections of its file in SI, overrides applied.
+
+    A robot keeps all its numbers in one file (geometry, masses, motors, physics and
+    contacts, controller gains, hardware, the verdict's thresholds); a run reads it once,
+    here, and passes this record down, so a library user walks the robot with their own
+    values by passing their own set (:meth:`with_overrides`), not by editing files.
+
+    Attributes:
+        file: The shipped file it starts from (``"planar6.toml"``).
+        sections: Section name → key → :class:`Quantity`, read-only.
+        overridden: ``"section.key"`` of every entry an override replaced, in the order
+            given; each such entry's :attr:`Quantity.source` is where the override came from.
+    """
+
+    file: str
+    sections: Mapping[str, Mapping[str, Quantity]]
+    overridden: tuple[str, ...] = ()
+
+    @classmethod
+    def shipped(cls, file: str) -> ParameterSet:
+        """The shipped file, unchanged.
+
+        Args:
+            file: File name in ``biped/robots/data`` (``"spatial10.toml"``).
+        """
+        return cls(file, _frozen(_shipped(file)))
+
+    def section(self, name: str) -> Mapping[str, Quantity]:
+        """One section.
+
+        Args:
+            name: Section name (``"contact"``).
+
+        Raises:
+            ValidationError: The file has no such section; the error lists those it has.
+        """
+        if name not in self.sections:
+            raise ValidationError(f"{self.file} section", name, f"one of {sorted(self.sections)}")
+        return self.sections[name]
+
+    def value(self, section: str, key: str) -> float:
+        """One value in SI.
+
+        Args:
+            section: Section name (``"contact"``).
+            key: Key in the section (``"friction"``).
+
+        Raises:
+            ValidationError: No such section or key; the error lists those there are.
+        """
+        entries = self.section(section)
+        if key not in entries:
+            raise ValidationError(f"{self.file} [{section}]", key, f"one of {sorted(entries)}")
+        return entries[key].value
+
+    @property
+    def timestep_s(self) -> float:
+        """Physics timestep in [s] (``simulation.timestep``)."""
+        return self.value("simulation", "timestep")
+
+    def with_overrides(self, overrides: Mapping[str, Any], origin: str) -> ParameterSet:
+        """This set with the entries of an override table replaced.
+
+        Args:
+            overrides: ``{section: {key: number or {value, unit}}}`` as in an override file
+                (:func:`merge_overrides` says what each entry may be).
+            origin: Where the overrides come from (a file's path, ``"notebook"``), recorded
+                as each replaced entry's source.
+
+        Raises:
+            UnitError: A unit unknown or of another kind than the entry's.
+            ValidationError: An unknown section or key, or a bad value, named by its key.
+        """
+        plain = {name: dict(entries) for name, entries in self.sections.items()}
+        merged = merge_overrides(plain, overrides, origin)
+        changed = tuple(
+            f"{section}.{key}"
+            for section, entries in overrides.items()
+            if section != "meta" and isinstance(entries, Mapping)
+            for key in entries
+        )
+        keys = self.overridden + tuple(k for k in changed if k not in self.overridden)
+        return ParameterSet(self.file, _frozen(merged), keys)
+
+    def with_file(self, path: str | os.PathLike[str]) -> ParameterSet:
+        """This set with an override file applied (``--params``).
+
+        Args:
+            path: The override file, read by :func:`load_toml`.
+
+        Raises:
+            ValidationError: The file cannot be read, or an entry is bad (named by its key).
+        """
+        return self.with_overrides(load_toml(path), str(path))
+
+    def plain(self) -> dict[str, Section]:
+        """The sections as plain dicts (a copy), for builders that take them."""
+        return {name: dict(entries) for name, entries in self.sections.items()}
+
+    def as_dict(self) -> dict[str, object]:
+        """The set as JSON can hold it: each value as written, with its unit and source.
+
+        ``overridden`` lists the entries an override replaced; each of them names where the
+        override came from as its source.
+        """
+        return {
+            "file": self.file,
+            "overridden": list(self.overridden),
+            "sections": {
+                name: {
+                    key: {"value": q.value_as_written, "unit": q.unit, "source": q.source}
+                    for key, q in entries.items()
+                }
+                for name, entries in self.sections.items()
+            },
+        }
+
+
+def _frozen(sections: Mapping[str, Mapping[str, Quantity]]) -> Mapping[str, Mapping[str, Quantity]]:
+    return MappingProxyType(
+        {name: MappingProxyType(dict(entries)) for name, entries in sections.items()}
+    )
+
+
 def _parse_section(section: str, entries: dict[str, Any]) -> Section:
-    parsed: Section = {}
+    parsed: dict[str, Quantity] = {}
     for key, entry in entries.items():
         where = f"{section}.{key}"
         if not isinstance(entry, dict) or not {"value", "unit", "source"} <= entry.keys():
@@ -95,7 +239,7 @@ def _parse_section(section: str, entries: dict[str, Any]) -> Section:
 
 
 def merge_overrides(
-    base: dict[str, Section], overrides: Mapping[str, Any], origin: str
+    base: Mapping[str, Section], overrides: Mapping[str, Any], origin: str
 ) -> dict[str, Section]:
     """Return ``base`` with the entries of an override table replaced.
 
@@ -116,7 +260,9 @@ def merge_overrides(
     """
     if not isinstance(overrides, Mapping):
         raise ValidationError("overrides", overrides, "tables of sections")
-    merged = {section: dict(entries) for section, entries in base.items()}
+    merged: dict[str, dict[str, Quantity]] = {
+        section: dict(entries) for section, entries in base.items()
+    }
     for section, entries in overrides.items():
         if section == "meta":
             continue
@@ -143,7 +289,7 @@ def merge_overrides(
                 unit, value = old.unit, entry
             si = to_si(where, value, unit, kind_of_unit(old.unit))
             merged[section][key] = Quantity(si, unit, origin, value)
-    return merged
+    return dict(merged)
 
 
 def in_file_terms(

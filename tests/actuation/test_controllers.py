@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from biped.actuation.lq_servo import LQServoController, LQServoDesign, design_lq_servo
-from biped.actuation.motor import DCMotor, Gearhead, GearMotor, discretize, load_gear_motor
+from biped.actuation.motor import DCMotor, Gearhead, GearMotor, discretize, gear_motor_from_section
 from biped.actuation.observer import UnobservableError, design_observer
 from biped.actuation.pid import (
     GAIN_SETS,
@@ -18,13 +18,17 @@ from biped.actuation.pid import (
 )
 from biped.actuation.study import overshoot_pct, settling_time_s
 from biped.errors import ValidationError
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters
+from biped.robots.spatial10.params import shipped_parameters as spatial10_parameters
 
 POLES = (0.5, 0.375 + 0.32j, 0.375 - 0.32j)
 
 
 @pytest.fixture
 def sampled() -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    a, b, c = load_gear_motor("spatial10_motor").thesis_state_space()
+    a, b, c = gear_motor_from_section(
+        spatial10_parameters().section("motor"), "spatial10_motor"
+    ).thesis_state_space()
     phi, gamma = discretize(a, b, 1e-3)
     return phi, gamma, c
 
@@ -108,7 +112,7 @@ def test_discrete_pid_is_eq_5_14() -> None:
 
 
 def test_duty_pid_centres_on_u0_and_saturates() -> None:
-    gains = load_gain_set("pid_II")
+    gains = load_gain_set("pid_II", planar6_parameters())
     np.testing.assert_allclose(gains.kp, [1.0, 1.8, 1.5, 1.0, 1.8, 1.5], rtol=1e-12)
     pid = DutyPID(gains, 0.01)
     zero = np.zeros(6)
@@ -120,7 +124,7 @@ def test_duty_pid_centres_on_u0_and_saturates() -> None:
 
 
 def test_anti_windup_stops_the_integral_while_saturated() -> None:
-    gains = load_gain_set("pid_II")
+    gains = load_gain_set("pid_II", planar6_parameters())
     wound, guarded = DutyPID(gains, 0.01), DutyPID(gains, 0.01, anti_windup=True)
     zero = np.zeros(6)
     for _ in range(100):
@@ -133,13 +137,13 @@ def test_anti_windup_stops_the_integral_while_saturated() -> None:
 
 def test_every_gain_set_loads() -> None:
     for name in GAIN_SETS:
-        assert load_gain_set(name).kp.shape == (6,)
+        assert load_gain_set(name, planar6_parameters()).kp.shape == (6,)
     with pytest.raises(ValidationError, match="pid_start"):
-        load_gain_set("pid_start")
+        load_gain_set("pid_start", planar6_parameters())
 
 
 def test_filtered_derivative_is_a_first_order_lag_of_the_speed() -> None:
-    gains = load_gain_set("pd_II")
+    gains = load_gain_set("pd_II", planar6_parameters())
     plain, filtered = DutyPID(gains, 0.01), DutyPID(gains, 0.01, derivative_filter_s=0.03)
     zero = np.zeros(6)
     plain.step(zero, zero, zero)
@@ -301,7 +305,7 @@ def test_bad_discrete_pid_values_are_named(kwargs: dict[str, float]) -> None:
 
 
 def test_duty_pid_defaults_and_checks() -> None:
-    gains = load_gain_set("pid_II")
+    gains = load_gain_set("pid_II", planar6_parameters())
     assert DutyPID(gains).dt_s == 0.01  # seed 000: 100 Hz
     for kwargs, field in (
         ({"dt_s": -0.01}, "dt_s"),

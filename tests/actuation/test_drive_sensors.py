@@ -10,10 +10,12 @@ import pytest
 from biped.actuation.drive import HBridge
 from biped.actuation.sensors import Potentiometer, QuadratureEncoder
 from biped.errors import ValidationError
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters
+from biped.robots.spatial10.params import shipped_parameters as spatial10_parameters
 
 
 def test_duty_to_voltage_at_0_50_100_percent() -> None:
-    bridge = HBridge.load()
+    bridge = HBridge.from_section(planar6_parameters().section("h_bridge"))
     np.testing.assert_allclose(bridge.voltage([0.0, 0.5, 1.0]), [-12.0, 0.0, 12.0], atol=1e-15)
     np.testing.assert_allclose(bridge.duty([-12.0, 0.0, 12.0]), [0.0, 0.5, 1.0], atol=1e-15)
     assert bridge.voltage(0.8, brake=True) == 0.0
@@ -42,7 +44,7 @@ def test_current_limit_bounds_the_steady_current() -> None:
 
 
 def test_one_count_is_360_over_500_gear_at_the_joint() -> None:
-    encoder = QuadratureEncoder.load(19.5)
+    encoder = QuadratureEncoder.from_section(planar6_parameters().section("encoder"), 19.5)
     assert math.degrees(encoder.count_rad) == pytest.approx(360.0 / (500 * 19.5), rel=1e-14)
 
 
@@ -61,7 +63,7 @@ def test_counts_of_a_known_motion_are_exact_to_one_count() -> None:
 
 
 def test_potentiometer_resolution_and_round_trip() -> None:
-    pot = Potentiometer.load()
+    pot = Potentiometer.from_section(spatial10_parameters().section("potentiometer"))
     assert pot.codes == 1023
     assert pot.resolution_rad == pytest.approx(math.radians(300.0) / 1023, rel=1e-14)
     q = np.linspace(-2.0, 2.0, 101)

@@ -8,13 +8,14 @@ import numpy as np
 import pytest
 import scipy.linalg
 
-from biped.actuation.motor import DCMotor, Gearhead, GearMotor, discretize, load_gear_motor
+from biped.actuation.motor import DCMotor, Gearhead, GearMotor, discretize, gear_motor_from_section
 from biped.errors import ValidationError
+from biped.robots.spatial10.params import shipped_parameters as spatial10_parameters
 
 
 @pytest.fixture
 def table51() -> GearMotor:
-    return load_gear_motor("spatial10_motor")
+    return gear_motor_from_section(spatial10_parameters().section("motor"), "spatial10_motor")
 
 
 def test_table51_values_load_in_si(table51: GearMotor) -> None:
@@ -131,9 +132,13 @@ def test_non_positive_gear_ratio_is_rejected(ratio: float) -> None:
     assert str(ratio) in str(error.value)
 
 
-def test_unknown_motor_name() -> None:
-    with pytest.raises(ValidationError, match="nema17"):
-        load_gear_motor("nema17")
+def test_an_incomplete_motor_section_is_named_with_the_key_it_lacks() -> None:
+    section = dict(spatial10_parameters().section("motor"))
+    del section["torque_constant"]
+    with pytest.raises(ValidationError, match=r"\[nema17\].*torque_constant"):
+        gear_motor_from_section(section, "nema17")
+    with pytest.raises(ValidationError, match="unknown_section"):
+        spatial10_parameters().section("unknown_section")
 
 
 def test_without_a_gearhead_the_model_is_the_bare_motor_of_eqs_5_3_5_4() -> None:

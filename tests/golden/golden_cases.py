@@ -88,6 +88,7 @@ def _planar6_bench() -> dict[str, str]:
     from biped.robots.planar6.emulator import Planar6Emulator
     from biped.robots.planar6.gait import plan_walk
     from biped.robots.planar6.latency import count_rad
+    from biped.robots.planar6.params import shipped_parameters as planar6_parameters
     from biped.robots.planar6.pattern import Planar6GaitParams
     from biped.robots.planar6.program import run_planar6
 
@@ -95,7 +96,11 @@ def _planar6_bench() -> dict[str, str]:
     emulator = Planar6Emulator(9600, q0_rad=walk.q[0], firmware="python", open_ptys=False)
     bench = VirtualBench(emulator)
     result = run_planar6(
-        bench.ports, walk, DutyPID(load_gain_set("pid_II")), count_rad(), clock=bench.clock
+        bench.ports,
+        walk,
+        DutyPID(load_gain_set("pid_II", planar6_parameters())),
+        count_rad(),
+        clock=bench.clock,
     )
     bench.clock.sleep(0.1)
     lines = [f"{s.t_s!r} {s.board} {s.levels} {s.brake} {s.applied}" for s in bench.trace]

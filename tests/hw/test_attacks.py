@@ -26,6 +26,7 @@ from biped.robots.planar6.board_link import BoardIdentityError
 from biped.robots.planar6.c_firmware import CompilerNotFoundError, load_library
 from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.robots.planar6.program import ProgramConfig, RunResult, run_planar6
 from biped.robots.planar6.protocol import STATUS_BOOTED, InfoFrame, UpFrame
 
@@ -50,7 +51,7 @@ def _bench(firmware_kind: str, baud: int = 9600, steps: int = 3) -> VirtualBench
 
 
 def _walk(bench: VirtualBench, steps: int = 3, log: Path | None = None) -> RunResult:
-    controller = DutyPID(load_gain_set("pid_II"))
+    controller = DutyPID(load_gain_set("pid_II", planar6_parameters()))
     return run_planar6(
         bench.ports, planar6_walk(steps), controller, count_rad(), log_path=log, clock=bench.clock
     )
@@ -104,7 +105,7 @@ def test_swapped_duplicated_unknown_or_outdated_boards_are_refused(
     firmware_kind: str, monkeypatch: pytest.MonkeyPatch
 ) -> None:
     bench = _bench(firmware_kind)
-    controller = DutyPID(load_gain_set("pid_II"))
+    controller = DutyPID(load_gain_set("pid_II", planar6_parameters()))
     walk = planar6_walk(2)
     with pytest.raises(BoardIdentityError, match="ports are in the wrong order") as caught:
         run_planar6(bench.ports[::-1], walk, controller, count_rad(), clock=bench.clock)
@@ -185,7 +186,7 @@ def test_a_full_disk_stops_the_run_with_the_log_whole(
     monkeypatch.setattr(datalog.os, "write", write)
     bench = _bench("python", baud=115200)
     config = ProgramConfig(flush_interval_s=1e-9)  # a write each row
-    controller = DutyPID(load_gain_set("pid_II"))
+    controller = DutyPID(load_gain_set("pid_II", planar6_parameters()))
     result = run_planar6(
         bench.ports, planar6_walk(3), controller, count_rad(), config, log, clock=bench.clock
     )
@@ -250,7 +251,7 @@ class _LoopedBack:
 def test_a_looped_back_line_is_refused_and_never_read_as_a_board() -> None:
     bench = _bench("python")
     ports = [_LoopedBack(), bench.ports[1]]
-    controller = DutyPID(load_gain_set("pid_II"))
+    controller = DutyPID(load_gain_set("pid_II", planar6_parameters()))
     with pytest.raises(BoardIdentityError, match="echoes what the PC sends"):
         run_planar6(ports, planar6_walk(2), controller, count_rad(), clock=bench.clock)
     assert not any(s.applied for s in bench.trace)

@@ -41,6 +41,7 @@ from biped.robots.planar6.c_firmware import (
 from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.firmware import LegFirmware
 from biped.robots.planar6.latency import count_rad, link_delay_periods
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.robots.planar6.program import RunResult, run_planar6
 from biped.robots.planar6.protocol import (
     LEG_LEFT,
@@ -388,7 +389,7 @@ def _virtual_walk(firmware: str, baud: int) -> tuple[RunResult, Planar6Emulator]
     # 0.5 % of the bytes to the boards corrupted; the left board resets at 0.8 s.
     bench = VirtualBench(emulator, corrupt_down=0.005, seed=7)
     bench.reset_board(1, 0.8)
-    controller = DutyPID(load_gain_set("pid_II"))
+    controller = DutyPID(load_gain_set("pid_II", planar6_parameters()))
     result = run_planar6(bench.ports, walk, controller, count_rad(), clock=bench.clock)
     bench.clock.sleep(0.05)  # the stop frames reach the boards
     return result, emulator
@@ -429,7 +430,9 @@ def test_c_firmware_walks_over_ptys_in_real_time() -> None:
     emulator.start(duration_s=30.0)
     ports = [open_serial(p, 115200) for p in emulator.ports]
     try:
-        result = run_planar6(ports, walk, DutyPID(load_gain_set("pid_II")), count_rad())
+        result = run_planar6(
+            ports, walk, DutyPID(load_gain_set("pid_II", planar6_parameters())), count_rad()
+        )
         time.sleep(0.05)  # the stop frames' wire time and the next sample
     finally:
         for port in ports:

@@ -14,6 +14,7 @@ from biped.actuation.pid import DutyPID, load_gain_set
 from biped.hw.transport import open_serial
 from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.robots.planar6.program import ProgramConfig, run_planar6
 from biped.robots.spatial10 import Spatial10Params
 from biped.robots.spatial10.emulator import Spatial10Emulator
@@ -32,7 +33,11 @@ def test_planar6_walks_over_ptys_and_stops_cleanly(tmp_path: Path) -> None:
     ports = [open_serial(p, 115200) for p in emulator.ports]
     try:
         result = run_planar6(
-            ports, walk, DutyPID(load_gain_set("pid_II")), count_rad(), log_path=tmp_path / "r.csv"
+            ports,
+            walk,
+            DutyPID(load_gain_set("pid_II", planar6_parameters())),
+            count_rad(),
+            log_path=tmp_path / "r.csv",
         )
         time.sleep(0.05)  # the stop frames' wire time and the next sample
     finally:

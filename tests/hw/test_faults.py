@@ -17,6 +17,7 @@ from biped.hw.transport import Transport
 from biped.hw.virtual import VirtualBench
 from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.robots.planar6.program import ProgramConfig, RunResult, run_planar6
 
 BAUD = 115200
@@ -39,7 +40,7 @@ def _run(
         port if plan is None else FaultyTransport(port, plan, bench.clock.monotonic)
         for port, plan in zip(bench.ports, plans, strict=True)
     ]
-    controller = DutyPID(load_gain_set("pid_II"))
+    controller = DutyPID(load_gain_set("pid_II", planar6_parameters()))
     walk = planar6_walk(steps)
     result = run_planar6(ports, walk, controller, count_rad(), config, log, clock=bench.clock)
     bench.clock.sleep(0.15)  # past the boards' 100 ms watchdog

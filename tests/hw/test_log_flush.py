@@ -23,12 +23,14 @@ from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
 from biped.hw.transport import open_serial
 from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 
 walk = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=12)).joints
 emulator = Planar6Emulator(baud=115200, q0_rad=walk.q[0])
 emulator.start(duration_s=30.0)
 ports = [open_serial(p, 115200) for p in emulator.ports]
-run_planar6(ports, walk, DutyPID(load_gain_set("pid_II")), count_rad(), log_path=Path(sys.argv[1]))
+pid = DutyPID(load_gain_set("pid_II", planar6_parameters()))
+run_planar6(ports, walk, pid, count_rad(), log_path=Path(sys.argv[1]))
 """
 
 

@@ -15,6 +15,7 @@ from biped.hw.virtual import VirtualBench
 from biped.robots.hardware import make_plant
 from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.robots.planar6.program import run_planar6
 
 pytest.importorskip("mujoco")
@@ -26,7 +27,7 @@ def test_planar6_boards_over_the_mujoco_stand_track_the_gait() -> None:
     plant = make_plant("planar6", "mujoco", 0.01)
     emulator = Planar6Emulator(baud=115200, q0_rad=walk.q[0], plant=plant, open_ptys=False)
     bench = VirtualBench(emulator)
-    controller = DutyPID(load_gain_set("pid_II"))
+    controller = DutyPID(load_gain_set("pid_II", planar6_parameters()))
     result = run_planar6(bench.ports, walk, controller, count_rad(), clock=bench.clock)
     bench.clock.sleep(0.05)
     assert result.stop_reason == "completed"
@@ -48,7 +49,9 @@ def test_planar6_boards_over_the_mujoco_stand_over_ptys() -> None:
     emulator.start(duration_s=30.0)
     ports = [open_serial(p, 115200) for p in emulator.ports]
     try:
-        result = run_planar6(ports, walk, DutyPID(load_gain_set("pid_II")), count_rad())
+        result = run_planar6(
+            ports, walk, DutyPID(load_gain_set("pid_II", planar6_parameters())), count_rad()
+        )
         time.sleep(0.05)
     finally:
         for port in ports:

@@ -36,6 +36,7 @@ from biped.robots.spatial10.firmware import (
     Spatial10Master,
 )
 from biped.robots.spatial10.gait import Spatial10GaitParams, Spatial10Walk, plan_walk
+from biped.robots.spatial10.params import shipped_parameters as spatial10_parameters
 from biped.robots.spatial10.program import run_spatial10, upload_frames
 from biped.robots.spatial10.protocol import (
     ACK,
@@ -63,7 +64,7 @@ from biped.robots.spatial10.protocol import (
 )
 
 ROBOT = Spatial10Params.load()
-POT = Potentiometer.load()
+POT = Potentiometer.from_section(spatial10_parameters().section("potentiometer"))
 STANDING = POT.code(standing_pose(ROBOT))  # ADC codes of the pose every walk starts from
 FAILURES = {
     "board_fault",

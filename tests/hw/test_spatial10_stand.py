@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from hw_support import emulator_process, max_error_deg
 
-from biped.actuation.motor import load_gear_motor
+from biped.actuation.motor import gear_motor_from_section
 from biped.actuation.sensors import Potentiometer
 from biped.hw.transport import open_serial
 from biped.hw.virtual import VirtualBench
@@ -29,6 +29,7 @@ from biped.robots.spatial10.servo import (
 
 mujoco = pytest.importorskip("mujoco")
 
+from biped.robots.spatial10.params import shipped_parameters as spatial10_parameters  # noqa: E402
 from biped.robots.spatial10.stand import spatial10_mujoco_plant  # noqa: E402
 
 
@@ -41,7 +42,7 @@ def test_the_stand_model_is_the_free_model_without_its_free_joint() -> None:
 
 def test_the_plant_reads_mujocos_joint_angles_through_the_adc() -> None:
     plant = spatial10_mujoco_plant()
-    potentiometer = Potentiometer.load()
+    potentiometer = Potentiometer.from_section(spatial10_parameters().section("potentiometer"))
     first = plant.reset(standing_pose(Spatial10Params.load()))
     readings = [first]
     volts = np.linspace(-3.0, 3.0, len(JOINTS))
@@ -87,7 +88,7 @@ def test_the_geared_servo_is_stable_and_its_observer_has_the_requested_poles() -
             assert np.abs(closed_loop_poles(design, motor, scale * inertia)).max() < 0.995
     # The thesis' design: stable on the massless direct drive it was made for (|z| = 0.784),
     # unstable on a geared knee or hip (|z| = 1.003-1.007): why the stand needs another.
-    direct = load_gear_motor("spatial10_motor")
+    direct = gear_motor_from_section(spatial10_parameters().section("motor"), "spatial10_motor")
     assert np.abs(closed_loop_poles(thesis[0], direct, 0.0)).max() < 0.79
     links = geared_link_inertias_kgm2()
     for j in (2, 3, 4):

@@ -110,10 +110,9 @@ _MEASURE = textwrap.dedent(
         from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
         from biped.robots.spatial10 import Spatial10Params
         from biped.robots.spatial10.model import spatial10_mjcf
-        from biped.sim.mjcf import PhysicsParams
         from biped.robots.spatial10.mass_model import Spatial10MassModel
         robot = Spatial10Params.load()
-        xml = spatial10_mjcf(robot, PhysicsParams.load())
+        xml = spatial10_mjcf()
         masses = Spatial10MassModel.from_model(mujoco.MjModel.from_xml_string(xml), robot)
         gait = Spatial10GaitParams.load(steps=steps)
         return lambda: plan_walk(robot, gait, masses.zmp_m, 1)

@@ -8,13 +8,16 @@ from biped.errors import ValidationError
 from biped.jobs.walk import WalkOptions
 from biped.robots.planar6.experiments import Planar6FreeOptions, Planar6HungOptions
 from biped.robots.spatial10.experiments import Spatial10WalkOptions
+from biped.robots.spatial10.params import shipped_parameters as spatial10_parameters
 
 
 def test_each_experiment_gets_its_own_options_with_its_defaults() -> None:
     spatial = WalkOptions().experiment_options
     assert spatial == Spatial10WalkOptions(controller="computed_torque", gait="table_4_1")
-    assert spatial.zmp_passes == 1 and spatial.gait_params().steps == 10
-    assert WalkOptions(gait="brisk").experiment_options.gait_params().steps == 20
+    assert spatial.zmp_passes == 1 and spatial.gait_params(spatial10_parameters()).steps == 10
+    assert (
+        WalkOptions(gait="brisk").experiment_options.gait_params(spatial10_parameters()).steps == 20
+    )
     free = WalkOptions(robot="planar6", step_length_m=0.3).experiment_options
     assert free == Planar6FreeOptions(steps=10, step_length_m=0.3, hip="zmp", drive="geared")
     hung = WalkOptions(robot="planar6", hung=True, controller="all").experiment_options

@@ -158,3 +158,51 @@ def test_the_spec_to_edit_compiles_to_the_runs_model(robot: Robot) -> None:
     spec = built.spec  # a fresh one: a terrain or a push added to it leaves the robot's alone
     spec.worldbody.add_geom(name="bump", type=mujoco.mjtGeom.mjGEOM_BOX, size=[0.1, 0.1, 0.01])
     assert spec.compile().ngeom == run.ngeom + 1 and built.compile().ngeom == run.ngeom
+
+
+# Every robot keeps every number in its one file; these sections every MuJoCo run reads.
+SHARED_SECTIONS = ("simulation", "contact", "fall", "verdict")
+
+
+def test_the_parameter_set_holds_the_sections_every_run_reads(robot: Robot) -> None:
+    params = robot.parameters()
+    assert params.file == robot.parameter_file and params.overridden == ()
+    assert set(SHARED_SECTIONS) <= set(params.sections)
+    assert params.timestep_s == params.value("simulation", "timestep") > 0.0
+    with pytest.raises(ValidationError, match=rf"{robot.parameter_file} section = 'gains'"):
+        params.section("gains")
+    with pytest.raises(ValidationError, match=r"\[contact\] = 'grip' is invalid: must be one of"):
+        params.value("contact", "grip")
+
+
+def test_physics_overrides_reach_the_compiled_model(robot: Robot, tmp_path: Path) -> None:
+    path = tmp_path / "physics.toml"
+    path.write_text(
+        '[contact]\nfriction = 0.55\n[simulation]\ntimestep = { value = 0.5, unit = "ms" }\n',
+        encoding="utf-8",
+    )
+    params = robot.parameters(path)
+    assert params.overridden == ("contact.friction", "simulation.timestep")
+    assert params.section("contact")["friction"].source == str(path)
+    assert params.section("contact")["solimp_dmin"].source.startswith("assumed")
+    shipped = robot.model().compile()
+    mine = robot.model(params=params).compile()
+    assert mine.opt.timestep == 5e-4 and shipped.opt.timestep == 1e-3
+    floor = mine.geom("floor").id
+    assert mine.geom_friction[floor, 0] == 0.55
+    assert shipped.geom_friction[floor, 0] == robot.parameters().value("contact", "friction")
+
+
+def test_a_physics_override_of_another_kind_names_the_key(robot: Robot, tmp_path: Path) -> None:
+    path = tmp_path / "bad.toml"
+    path.write_text('[contact]\nsolref_timeconst = { value = 5, unit = "m" }\n', "utf-8")
+    with pytest.raises(ValidationError, match=r"contact.solref_timeconst = 5 m is invalid: "):
+        robot.parameters(path)
+
+
+def test_another_robots_parameters_are_refused(robot: Robot) -> None:
+    others = [name for name in ROBOTS if name != robot.name]
+    for other in others:
+        with pytest.raises(ValidationError, match=rf"{robot.name}'s own set"):
+            robot.check_parameters(registry.get(other).parameters())
+    robot.check_parameters(robot.parameters())

@@ -11,10 +11,10 @@ from biped.errors import ValidationError
 from biped.gait.trajectory import JointTrajectory
 from biped.robots.planar6 import Planar6Params
 from biped.robots.planar6.gait import plan_walk
+from biped.robots.planar6.joint_model import planar6_loads, planar6_plant, track_planar6
 from biped.robots.planar6.pattern import Planar6GaitParams
-from biped.sim.closed_loop import track_planar6, track_spatial10
-from biped.sim.joint_loads import JointLoads, planar6_loads
-from biped.sim.joint_plant import planar6_plant, spatial10_plant
+from biped.robots.spatial10.joint_model import spatial10_plant, track_spatial10
+from biped.sim.joint_loads import JointLoads
 from biped.sim.plant import Plant
 
 

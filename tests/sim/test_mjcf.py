@@ -21,8 +21,8 @@ def _model(xml: str) -> mujoco.MjModel:
 
 def test_planar6_lengths_and_masses_equal_the_files() -> None:
     robot = Planar6Params.load()
-    links = load_data_file("motors.toml")["planar6_links"]
-    physics = load_data_file("physics.toml")["planar6_body"]
+    links = load_data_file("planar6.toml")["links"]
+    physics = load_data_file("planar6.toml")["body"]
     model = _model(planar6_model.planar6_mjcf())
     body = {model.body(i).name: i for i in range(model.nbody)}
     assert model.body_pos[body["r_shank"]][2] == pytest.approx(-robot.l2, abs=1e-12)
@@ -54,7 +54,7 @@ def test_planar6_motor_mechanics_are_the_gear_motors() -> None:
 
 def test_spatial10_masses_and_feet_equal_the_files() -> None:
     robot = spatial10.Spatial10Params.load()
-    physics = load_data_file("physics.toml")["spatial10_body"]
+    physics = load_data_file("spatial10.toml")["body"]
     model = _model(spatial10_model.spatial10_mjcf())
     legs = 2 * sum(physics[k].value for k in ("thigh_mass", "shank_mass", "foot_mass"))
     assert model.body_mass.sum() == pytest.approx(robot.total_mass_kg + legs, abs=1e-12)
@@ -86,3 +86,13 @@ def test_spatial10_mjcf_reproduces_the_forward_kinematics(seed: int) -> None:
         np.testing.assert_allclose(in_foot, point - pose.r_ankle_m[0], atol=1e-12)
     l_foot = data.xmat[model.body("l_foot").id].reshape(3, 3)
     np.testing.assert_allclose(rotation.T @ l_foot, pose.rotation_world_l_foot[0], atol=1e-12)
+
+
+def test_planar6_model_puts_the_trunk_at_the_hip_height_of_its_own_parameters() -> None:
+    from biped.robots.planar6.params import shipped_parameters
+
+    shipped = shipped_parameters()
+    lower = shipped.with_overrides({"gait": {"hip_height": {"value": 60, "unit": "cm"}}}, "test")
+    for params, hip_z in ((shipped, 0.64), (lower, 0.60)):
+        model = _model(planar6_model.planar6_mjcf(params, free=True))
+        assert model.body_pos[model.body("trunk").id][2] == pytest.approx(hip_z, abs=1e-12)

@@ -8,7 +8,8 @@ import pytest
 mujoco = pytest.importorskip("mujoco")
 
 from biped.actuation.drive import HBridge  # noqa: E402
-from biped.actuation.motor import load_gear_motor  # noqa: E402
+from biped.actuation.motor import gear_motor_from_section  # noqa: E402
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters  # noqa: E402
 from biped.sim.joint_loads import ChainLink, JointLoads  # noqa: E402
 from biped.sim.joint_plant import JointPlant  # noqa: E402
 from biped.sim.mjcf import single_joint_mjcf  # noqa: E402
@@ -25,7 +26,9 @@ CURRENT_TOLERANCE_A = 0.05
 
 
 def _pair(kind: str, bridge: HBridge | None) -> tuple[MujocoPlant, JointPlant]:
-    motor = load_gear_motor("planar6_knee_ankle_motor")
+    motor = gear_motor_from_section(
+        planar6_parameters().section("knee_ankle_motor"), "planar6_knee_ankle_motor"
+    )
     model = mujoco.MjModel.from_xml_string(single_joint_mjcf(motor, MASS_KG, COM_M, INERTIA_KGM2))
     physics = MujocoPlant(model, ["joint"], [motor], DT_S, kind, bridge)  # type: ignore[arg-type]
     link = ChainLink(0, 1.0, 0.0, -LENGTH_M, 0.0, -COM_M, MASS_KG, INERTIA_KGM2)
@@ -36,7 +39,9 @@ def _pair(kind: str, bridge: HBridge | None) -> tuple[MujocoPlant, JointPlant]:
 
 @pytest.mark.parametrize("kind", ["voltage", "duty"])
 def test_single_joint_matches_the_joint_level_plant(kind: str) -> None:
-    bridge = HBridge.load() if kind == "duty" else None
+    bridge = (
+        HBridge.from_section(planar6_parameters().section("h_bridge")) if kind == "duty" else None
+    )
     physics, joint = _pair(kind, bridge)
     assert isinstance(physics, Plant)
     physics.reset([0.3])

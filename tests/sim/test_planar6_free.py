@@ -19,6 +19,7 @@ from biped.robots.planar6.hip_choice import (
     zmp_from_base_force,
 )
 from biped.robots.planar6.model import PLANAR6_FREE_BASE, planar6_mjcf
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.robots.planar6.pattern import Planar6GaitParams
 
 ROBOT = Planar6Params.load()
@@ -71,7 +72,7 @@ def test_the_planned_zmp_at_rest_is_the_com_projection() -> None:
 
 def test_the_margin_search_beats_the_thesis_choice() -> None:
     gait = Planar6GaitParams.load(steps=4)
-    choice = choose_hip_ratios(ROBOT, gait, grid_step=0.05, refine_step=0.05)
+    choice = choose_hip_ratios(planar6_parameters(), gait, grid_step=0.05, refine_step=0.05)
     assert choice.min_margin_m >= choice.thesis_min_margin_m
     assert choice.min_margin_m == pytest.approx(float(np.nanmax(choice.grid_margin_m)))
     thesis = np.argmin(np.abs(choice.grid_x_sd - THESIS_RATIOS[0]))
@@ -82,7 +83,7 @@ def test_the_margin_search_beats_the_thesis_choice() -> None:
 
 
 def test_the_default_choice_matches_the_documented_numbers() -> None:
-    choice = choose_hip_ratios(ROBOT, Planar6GaitParams.load(steps=10))
+    choice = choose_hip_ratios(planar6_parameters(), Planar6GaitParams.load(steps=10))
     assert (choice.x_sd_ratio, choice.x_ed_ratio) == pytest.approx((0.32, 0.40))
     assert choice.min_margin_m == pytest.approx(0.0207, abs=5e-4)
     assert choice.thesis_min_margin_m == pytest.approx(-0.1677, abs=5e-4)

@@ -18,7 +18,7 @@ ROBOT = Spatial10Params.load()
 
 
 def test_body_coms_and_masses_equal_mujocos_on_a_planned_walk() -> None:
-    model = mujoco.MjModel.from_xml_string(spatial10_mjcf(ROBOT))
+    model = mujoco.MjModel.from_xml_string(spatial10_mjcf())
     masses = Spatial10MassModel.from_model(model, ROBOT)
     walk = plan_walk(ROBOT, brisk_gait(3))
     rows = np.arange(0, walk.joints.t.shape[0], 97)
@@ -39,7 +39,7 @@ def test_body_coms_and_masses_equal_mujocos_on_a_planned_walk() -> None:
 
 
 def test_standing_still_puts_the_zmp_under_mujocos_whole_body_com() -> None:
-    model = mujoco.MjModel.from_xml_string(spatial10_mjcf(ROBOT))
+    model = mujoco.MjModel.from_xml_string(spatial10_mjcf())
     masses = Spatial10MassModel.from_model(model, ROBOT)
     walk = plan_walk(ROBOT, brisk_gait(3))
     # The first second is standing still; the knees bent ahead of the pelvis put the COM, and
@@ -58,7 +58,7 @@ def test_standing_still_puts_the_zmp_under_mujocos_whole_body_com() -> None:
 
 
 def test_one_second_stage_pass_makes_the_models_zmp_follow_the_plan() -> None:
-    model = mujoco.MjModel.from_xml_string(spatial10_mjcf(ROBOT))
+    model = mujoco.MjModel.from_xml_string(spatial10_mjcf())
     masses = Spatial10MassModel.from_model(model, ROBOT)
     gait = brisk_gait(6)
     thesis = plan_walk(ROBOT, gait)
@@ -77,7 +77,7 @@ def test_one_second_stage_pass_makes_the_models_zmp_follow_the_plan() -> None:
 
 
 def test_zmp_passes_must_be_a_positive_count() -> None:
-    model = mujoco.MjModel.from_xml_string(spatial10_mjcf(ROBOT))
+    model = mujoco.MjModel.from_xml_string(spatial10_mjcf())
     masses = Spatial10MassModel.from_model(model, ROBOT)
     with pytest.raises(ValidationError) as caught:
         plan_walk(ROBOT, brisk_gait(3), masses.zmp_m, 0)

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from numpy.typing import NDArray
 
+from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.sim.free_support import sole_contacts, support_margin_m
 from biped.sim.free_walk_metrics import LOG_PERIOD_S, SETTLE_S, FreeWalkMetrics
-from biped.sim.mjcf_parts import PhysicsParams
 from biped.sim.walk_verdict import (
     Check,
     VerdictLimits,
@@ -225,7 +225,7 @@ def test_hung_walks_answer_only_tracking() -> None:
 
 
 def test_shipped_limits_are_read_in_si() -> None:
-    limits = VerdictLimits.from_section(PhysicsParams.load().sections["verdict"])
+    limits = VerdictLimits.from_section(planar6_parameters().section("verdict"))
     assert limits == VerdictLimits(
         support_margin_m=pytest.approx(0.005, abs=1e-15),  # type: ignore[arg-type]
         edge_time_s=pytest.approx(0.05, abs=1e-15),  # type: ignore[arg-type]

@@ -20,13 +20,14 @@ limit (a chopping current limit seen through the motor's resistance).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import ValidationError
-from biped.params import load_data_file
+from biped.params import Quantity
 
 __all__ = ["HBridge"]
 
@@ -56,9 +57,12 @@ class HBridge:
             raise ValidationError("pwm_bits", self.pwm_bits, "an integer from 1 to 16")
 
     @classmethod
-    def load(cls) -> HBridge:
-        """The bridge of ``motors.toml`` [h_bridge] (seed 000, section 2.2.1)."""
-        section = load_data_file("motors.toml")["h_bridge"]
+    def from_section(cls, section: Mapping[str, Quantity]) -> HBridge:
+        """The bridge of a parameter file's ``[h_bridge]`` section (planar6: seed 000, 2.2.1).
+
+        Args:
+            section: The section (``supply_voltage``, ``current_limit``, ``pwm_bits``).
+        """
         return cls(
             supply_voltage_v=section["supply_voltage"].value,
             current_limit_a=section["current_limit"].value,

@@ -30,6 +30,7 @@ Efficiency is applied to the motor torque in both directions, which keeps the mo
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -37,23 +38,17 @@ import scipy.linalg
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import ValidationError
-from biped.params import Section, load_data_file
+from biped.params import Quantity
 
 __all__ = [
     "DCMotor",
     "GearMotor",
     "Gearhead",
     "discretize",
-    "load_gear_motor",
+    "gear_motor_from_section",
 ]
 
 Array = NDArray[np.float64]
-
-MOTOR_SECTIONS: tuple[str, ...] = (
-    "spatial10_motor",
-    "planar6_hip_motor",
-    "planar6_knee_ankle_motor",
-)
 
 
 def _positive(name: str, value: float, unit: str) -> None:
@@ -286,7 +281,19 @@ def discretize(a: ArrayLike, b: ArrayLike, dt_s: float) -> tuple[Array, Array]:
     return exp[:n, :n], exp[:n, n:].reshape(b_arr.shape)
 
 
-def _motor_from_section(section: Section, name: str) -> GearMotor:
+def gear_motor_from_section(section: Mapping[str, Quantity], name: str) -> GearMotor:
+    """A motor and its gearhead from a parameter file's motor section.
+
+    Args:
+        section: The section (``resistance``, ``inductance``, ``torque_constant``,
+            ``rotor_inertia``, ``viscous_friction``, ``coulomb_friction``,
+            ``rated_voltage``, ``gear_ratio``, ``gear_efficiency``).
+        name: The motor's name, e.g. ``"planar6_hip_motor"``, and how errors name the
+            section.
+
+    Raises:
+        ValidationError: A key missing from the section, or a value out of range.
+    """
     try:
         motor = DCMotor(
             resistance_ohm=section["resistance"].value,
@@ -300,20 +307,5 @@ def _motor_from_section(section: Section, name: str) -> GearMotor:
         )
         gear = Gearhead(section["gear_ratio"].value, section["gear_efficiency"].value)
     except KeyError as missing:
-        raise ValidationError(f"motors.toml [{name}]", str(missing), "a complete motor") from None
+        raise ValidationError(f"[{name}]", str(missing), "a complete motor section") from None
     return GearMotor(motor, gear, name)
-
-
-def load_gear_motor(name: str) -> GearMotor:
-    """A motor of ``motors.toml``: ``spatial10_motor`` (Table 5.1), ``planar6_hip_motor``
-    or ``planar6_knee_ankle_motor``.
-
-    Args:
-        name: Section name.
-
-    Raises:
-        ValidationError: An unknown name.
-    """
-    if name not in MOTOR_SECTIONS:
-        raise ValidationError("motor", name, f"one of {list(MOTOR_SECTIONS)}")
-    return _motor_from_section(load_data_file("motors.toml")[name], name)

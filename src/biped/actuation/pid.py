@@ -4,8 +4,8 @@ planar6 (seed 000, eq. 5.4)
 ---------------------------
 Each joint's duty is ``u = u0 + K_p e + K_d ė + K_i ∫e`` with u0 = 50 % (0 V) and
 ``e = θ_desired - α_actual``, ``ė`` the desired minus the measured joint speed, saturated to
-[0, 100 %]. The gains of chapter 6 are stored in ``motors.toml`` in % per radian (the header
-there says why) and used here as duty fractions per radian. The measured speed is the backward
+[0, 100 %]. The gains of chapter 6 are stored in ``planar6.toml`` in % per radian (the file says
+why, above its gain sets) and used here as duty fractions per radian. The measured speed is the backward
 difference of the encoder angle, as a PC program that receives only counts must compute it.
 Beyond the thesis, switchable:
 
@@ -28,13 +28,14 @@ internal sum keeps the unclipped value (no anti-windup) unless ``anti_windup`` i
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import ValidationError
-from biped.params import load_data_file
+from biped.params import ParameterSet, Quantity
 
 __all__ = [
     "GAIN_SETS",
@@ -42,7 +43,7 @@ __all__ = [
     "DutyPID",
     "DutyPIDGains",
     "load_gain_set",
-    "load_spatial10_pid",
+    "pid_from_section",
 ]
 
 Array = NDArray[np.float64]
@@ -82,18 +83,19 @@ class DutyPIDGains:
                 raise ValidationError(field_name, getattr(self, field_name).shape, f"shape ({k},)")
 
 
-def load_gain_set(name: str) -> DutyPIDGains:
+def load_gain_set(name: str, params: ParameterSet) -> DutyPIDGains:
     """A chapter-6 gain set of seed 000, joint order of :data:`biped.robots.planar6.JOINTS`.
 
     Args:
         name: One of :data:`GAIN_SETS`.
+        params: planar6's parameters, whose ``[gains_<name>]`` section holds the set.
 
     Raises:
         ValidationError: An unknown set.
     """
     if name not in GAIN_SETS:
         raise ValidationError("gain set", name, f"one of {list(GAIN_SETS)}")
-    section = load_data_file("motors.toml")[f"gains_{name}"]
+    section = params.section(f"gains_{name}")
 
     def gains(prefix: str) -> Array:
         return np.array(
@@ -288,14 +290,14 @@ class DiscretePIDController:
         return out
 
 
-def load_spatial10_pid(dt_s: float, bounded: bool) -> DiscretePID:
-    """The PID of seed 001, section 5.1.5 (k_p = 417.7, k_i = 21915.4, k_d = 0.6).
+def pid_from_section(section: Mapping[str, Quantity], dt_s: float, bounded: bool) -> DiscretePID:
+    """A voltage PID from a parameter file's section (spatial10: seed 001, section 5.1.5).
 
     Args:
+        section: The section (``kp``, ``ki``, ``kd``, ``voltage_bound``).
         dt_s: Sampling time T in [s].
-        bounded: Clip the output to ±24 V (the bounded case of Figs. 5.14-5.16).
+        bounded: Clip the output to ``voltage_bound`` (the bounded case of Figs. 5.14-5.16).
     """
-    section = load_data_file("motors.toml")["spatial10_pid"]
     return DiscretePID(
         kp=section["kp"].value,
         ki=section["ki"].value,

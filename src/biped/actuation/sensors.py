@@ -19,13 +19,14 @@ angle resolution is the electrical travel over 2^10 - 1 codes.
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import ValidationError
-from biped.params import load_data_file
+from biped.params import Quantity
 
 __all__ = ["Potentiometer", "QuadratureEncoder", "count_pulses"]
 
@@ -72,13 +73,13 @@ class QuadratureEncoder:
             raise ValidationError("gear_ratio", self.gear_ratio, "a ratio > 0")
 
     @classmethod
-    def load(cls, gear_ratio: float) -> QuadratureEncoder:
-        """The encoder of ``motors.toml`` [encoder] behind a gear of ``gear_ratio``.
+    def from_section(cls, section: Mapping[str, Quantity], gear_ratio: float) -> QuadratureEncoder:
+        """The encoder of a parameter file's ``[encoder]`` behind a gear of ``gear_ratio``.
 
         Args:
+            section: The section (``pulses_per_rev``).
             gear_ratio: Motor turns per joint turn N, > 0.
         """
-        section = load_data_file("motors.toml")["encoder"]
         return cls(int(section["pulses_per_rev"].value), gear_ratio)
 
     @property
@@ -157,9 +158,12 @@ class Potentiometer:
             raise ValidationError("range_rad", self.range_rad, "a travel > 0 rad")
 
     @classmethod
-    def load(cls) -> Potentiometer:
-        """The potentiometer of ``motors.toml`` [potentiometer] (seed 001, section 5.2)."""
-        section = load_data_file("motors.toml")["potentiometer"]
+    def from_section(cls, section: Mapping[str, Quantity]) -> Potentiometer:
+        """The potentiometer of a parameter file's ``[potentiometer]`` (spatial10: seed 001, 5.2).
+
+        Args:
+            section: The section (``adc_bits``, ``electrical_range``, ``centre``).
+        """
         return cls(
             int(section["adc_bits"].value),
             section["electrical_range"].value,

@@ -10,7 +10,7 @@ spatial10's motor (Table 5.1) tracks a step and a joint trajectory under three c
 The motor is simulated in its physical state (θ, ω, i), sampled exactly (zero-order hold,
 5.7) at the controller's sampling time; observer and servo use the thesis' phase-variable
 state (θ, θ̇, θ̈), as section 5.1 does. The thesis' sampling time and LQ weights are lost
-from the text; ``motors.toml`` [spatial10_study] states the values used and why.
+from the text; ``spatial10.toml`` [study] states the values used and why.
 
 Figures of merit, for a step from r0 to r1:
 
@@ -32,13 +32,14 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped.actuation.lq_servo import LQServoController, LQServoDesign, design_lq_servo
-from biped.actuation.motor import GearMotor, discretize, load_gear_motor
-from biped.actuation.pid import DiscretePID, load_spatial10_pid
+from biped.actuation.motor import GearMotor, discretize, gear_motor_from_section
+from biped.actuation.pid import DiscretePID, pid_from_section
 from biped.errors import ValidationError
-from biped.params import load_data_file
+from biped.params import ParameterSet
 
 __all__ = [
     "CONTROLLERS",
+    "STUDY_FILE",
     "ControllerMetrics",
     "Response",
     "StudyConfig",
@@ -48,6 +49,9 @@ __all__ = [
     "settling_time_s",
 ]
 
+STUDY_FILE = "spatial10.toml"
+"""The parameter file of the study's robot: the study is seed 001's, on spatial10's motor."""
+
 Array = NDArray[np.float64]
 
 CONTROLLERS: tuple[str, ...] = ("lq_observer", "pid_unbounded", "pid_bounded")
@@ -56,7 +60,7 @@ _UNSTABLE_FACTOR = 1e3
 
 @dataclass(frozen=True)
 class StudyConfig:
-    """Settings of the study (defaults: ``motors.toml`` [spatial10_study]).
+    """Settings of the study (defaults: ``spatial10.toml`` [study]).
 
     Attributes:
         sample_time_s: Sampling time of the LQ servo and observer in [s].
@@ -92,15 +96,16 @@ class StudyConfig:
                 raise ValidationError(name, getattr(self, name), "at most a tenth of duration_s")
 
     @classmethod
-    def load(cls, **changes: float) -> StudyConfig:
-        """The shipped settings, with keyword changes (e.g. ``sample_time_s=2e-3``).
+    def load(cls, params: ParameterSet | None = None, **changes: float) -> StudyConfig:
+        """The settings of a parameter set, with keyword changes (``sample_time_s=2e-3``).
 
         Args:
+            params: The robot's parameters (``[study]``, ``[observer]``, ``[pid]``);
+                spatial10's shipped file when None.
             **changes: Fields to replace.
         """
-        data = load_data_file("motors.toml")
-        study, poles = data["spatial10_study"], data["spatial10_observer"]
-        pid = data["spatial10_pid"]
+        data = (params or ParameterSet.shipped(STUDY_FILE)).sections
+        study, poles, pid = data["study"], data["observer"], data["pid"]
         values: dict[str, object] = {
             "sample_time_s": study["sample_time"].value,
             "q_e": study["q_e"].value,
@@ -373,18 +378,25 @@ def _convergence_s(run: Response) -> float | None:
     return float(run.t[outside[-1] + 1])
 
 
-def run_study(config: StudyConfig | None = None, motor: GearMotor | None = None) -> StudyResult:
+def run_study(
+    config: StudyConfig | None = None,
+    motor: GearMotor | None = None,
+    params: ParameterSet | None = None,
+) -> StudyResult:
     """Run the three controllers on the step and on the joint trajectory.
 
     Args:
         config: Settings; :meth:`StudyConfig.load` when None.
-        motor: The motor; Table 5.1's (``spatial10_motor``) when None.
+        motor: The motor; the ``[motor]`` of ``params`` (Table 5.1's) when None.
+        params: The robot's parameters (its ``[motor]`` and ``[pid]``); spatial10's shipped
+            file when None.
 
     Returns:
         Responses and figures of merit.
     """
-    cfg = config or StudyConfig.load()
-    plant = motor or load_gear_motor("spatial10_motor")
+    params = params or ParameterSet.shipped(STUDY_FILE)
+    cfg = config or StudyConfig.load(params)
+    plant = motor or gear_motor_from_section(params.section("motor"), "spatial10_motor")
     a_m, b_m, c_m = plant.thesis_state_space()
     phi_m, gamma_m = discretize(a_m, b_m, cfg.sample_time_s)
     design = design_lq_servo(
@@ -406,7 +418,7 @@ def run_study(config: StudyConfig | None = None, motor: GearMotor | None = None)
     steps = {"lq_observer": lq_sim.run_lq(controller, step_lq, "lq_observer", np.zeros(3))}
     trajectories = {"lq_observer": lq_sim.run_lq(controller, traj_lq, "lq_observer", np.zeros(3))}
     for name, bounded in (("pid_unbounded", False), ("pid_bounded", True)):
-        pid = load_spatial10_pid(cfg.pid_sample_time_s, bounded)
+        pid = pid_from_section(params.section("pid"), cfg.pid_sample_time_s, bounded)
         if bounded:
             pid = DiscretePID(pid.kp, pid.ki, pid.kd, pid.dt_s, cfg.voltage_bound_v)
         steps[name] = pid_sim.run_pid(pid, step_pid, name)

@@ -59,7 +59,7 @@ def compare_command(
         )
         if value is not None
     }
-    config = StudyConfig.load(**changes)
+    config = StudyConfig.load(None, **changes)
     _check_budget(config, plots=out is not None)
     written: list[Path] = []
     with run_folder(out, overwrite, note_kept) as run:

@@ -76,7 +76,7 @@ def model_command(
         raise ValidationError("--out", str(out), "a file that does not exist yet, or --overwrite")
     if out is not None and out.is_dir():
         raise ValidationError("--out", str(out), "a file name, not a folder")
-    values = chosen.load_params(params) if params is not None else None
+    values = chosen.parameters(params) if params is not None else None
     text = chosen.model(variant, values).xml
     if out is None:
         sys.stdout.write(text)

@@ -11,7 +11,9 @@ from __future__ import annotations
 import json
 import math
 import os
+import sys
 import time
+from dataclasses import replace
 from pathlib import Path
 
 # Headless rendering by default (EGL); set before MuJoCo is first imported.
@@ -115,6 +117,12 @@ def walk_command(
     ),
     video: bool = typer.Option(True, "--video/--no-video", help="Write the animation."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    params: Path | None = typer.Option(
+        None,
+        "--params",
+        help="TOML file overriding entries of the robot's parameter file (any section: "
+        "geometry, motors, gains, contact, ...); each value in the unit of its entry's kind.",
+    ),
 ) -> None:
     """Walk a robot in MuJoCo with motor-driven joints, write a report folder, give a verdict.
 
@@ -136,6 +144,12 @@ def walk_command(
         zmp_passes=zmp_passes,
         force=force,
     )
+    if params is not None:
+        overridden = registry.get(options.robot).parameters(params)
+        options = replace(options, params=overridden)
+        if not as_json:
+            changed = ", ".join(overridden.overridden) or "nothing"
+            print(f"biped: {params} overrides {changed}", file=sys.stderr, flush=True)
     note_long(check_walk_resources(options))  # before anything is made or planned
     target = out if out is not None else fresh_run_folder(Path("out/walk"), robot)
     run = RunFolder(target, overwrite)

@@ -3,8 +3,11 @@
 :func:`run_walk` asks the registry for the robot of :class:`WalkOptions` and for its walk
 experiment (:meth:`biped.robots.robot.Robot.walk_experiments`: ``hung`` picks the hung
 model, the free one otherwise), which turns the options into its own record, plans,
-simulates, judges and writes the report. Nothing here names a robot; each experiment's
-module says what it walks (e.g. :mod:`biped.robots.spatial10.experiments`).
+simulates, judges and writes the report. Every number the walk uses comes from one
+:class:`~biped.params.ParameterSet`, the robot's file with any overrides
+(``WalkOptions.params``; ``biped walk --params FILE``), read once here and passed down.
+Nothing here names a robot; each experiment's module says what it walks (e.g.
+:mod:`biped.robots.spatial10.experiments`).
 
 How fast each walk runs against real time is measured by ``benchmarks/bench_mujoco_walk.py``
 (``make bench``), not stated here.
@@ -22,6 +25,8 @@ from typing import Any
 
 from biped.errors import ValidationError
 from biped.jobs.budget import walk_estimate
+from biped.params import ParameterSet
+from biped.report.files import write_json
 from biped.resources import Estimate, check_size
 from biped.robots import registry
 from biped.robots.experiment import (
@@ -31,10 +36,10 @@ from biped.robots.experiment import (
     WalkOutcome,
     WalkVerdictError,
 )
-from biped.sim.mjcf_parts import PhysicsParams
 from biped.sim.walk_verdict import VerdictLimits
 
 __all__ = [
+    "PARAMETERS_FILE",
     "WalkFailedError",
     "WalkOptions",
     "WalkOutcome",
@@ -43,6 +48,10 @@ __all__ = [
     "run_walk",
     "verdict_limits",
 ]
+
+
+PARAMETERS_FILE = "parameters.json"
+"""The file of a walk's report that records its parameters (:meth:`ParameterSet.as_dict`)."""
 
 
 @dataclass(frozen=True)
@@ -69,6 +78,9 @@ class WalkOptions:
         zmp_passes: Second-stage preview passes that correct the COM pattern for the model's
             leg masses (0: the thesis' plan, legs massless).
         force: Simulate a plan whose own ZMP leaves its support (refused without it).
+        params: Every number of the robot (its file with overrides:
+            :meth:`biped.robots.robot.Robot.parameters`, or
+            :meth:`~biped.params.ParameterSet.with_overrides`); its shipped file when None.
     """
 
     robot: str = "spatial10"
@@ -84,11 +96,16 @@ class WalkOptions:
     drive: str | None = None
     zmp_passes: int | None = None
     force: bool = False
+    params: ParameterSet | None = None
 
     def __post_init__(self) -> None:
         experiment = self.experiment()
         experiment.check_taken(self.given(), _takers)
         object.__setattr__(self, "_options", experiment.options(self.given()))
+        robot = registry.get(self.robot)
+        if self.params is not None:
+            robot.check_parameters(self.params)
+        object.__setattr__(self, "_params", self.params or robot.parameters())
 
     def given(self) -> dict[str, object]:
         """The options given (not None, and ``force`` only when set), by field name."""
@@ -115,6 +132,12 @@ class WalkOptions:
     def experiment_options(self) -> Any:
         """The experiment's own options record."""
         return self.__dict__["_options"]
+
+    @property
+    def parameters(self) -> ParameterSet:
+        """The parameter set the walk uses: :attr:`params`, or the robot's shipped one."""
+        params: ParameterSet = self.__dict__["_params"]
+        return params
 
 
 def _walkers() -> tuple[str, ...]:
@@ -144,7 +167,7 @@ def check_walk_resources(options: WalkOptions) -> Estimate:
         ResourceError: It would need more memory than this machine can give one run; the
             message says how many steps fit.
     """
-    size = options.experiment().size(options.experiment_options)
+    size = options.experiment().size(options.experiment_options, options.parameters)
 
     def estimate(steps: int) -> Estimate:
         plan = size.plan(steps)
@@ -154,9 +177,13 @@ def check_walk_resources(options: WalkOptions) -> Estimate:
     return check_size("--steps", size.steps, estimate, size.min_steps, "steps", "shorten the step")
 
 
-def verdict_limits() -> VerdictLimits:
-    """The verdict's thresholds of the shipped ``physics.toml`` (section ``[verdict]``)."""
-    return VerdictLimits.from_section(PhysicsParams.load().sections["verdict"])
+def verdict_limits(options: WalkOptions) -> VerdictLimits:
+    """The verdict's thresholds of a walk: the ``[verdict]`` of its parameters.
+
+    Args:
+        options: What to walk.
+    """
+    return VerdictLimits.from_section(options.parameters.section("verdict"))
 
 
 def run_walk(
@@ -183,7 +210,24 @@ def run_walk(
         InfeasiblePlanError: The plan's own ZMP leaves its support (unless ``force``),
             before anything is simulated.
         WalkFailedError: The robot fell or lost its gait (after the report is written).
+
+    The report folder also holds :data:`PARAMETERS_FILE`: every parameter of the walk, as
+    written, with its unit and source, the overridden ones listed.
     """
     check_walk_resources(options)
     experiment = options.experiment()
-    return experiment.run(options.experiment_options, out, video, progress, verdict_limits())
+    try:
+        outcome = experiment.run(
+            options.experiment_options, options.parameters, out, video, progress
+        )
+    except WalkFailedError:
+        _record_parameters(options, out)  # a fall's report is complete too
+        raise
+    _record_parameters(options, out)
+    return outcome
+
+
+def _record_parameters(options: WalkOptions, out: Path | None) -> None:
+    if out is not None:
+        out.mkdir(parents=True, exist_ok=True)
+        write_json(out / PARAMETERS_FILE, options.parameters.as_dict())

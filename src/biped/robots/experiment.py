@@ -16,8 +16,9 @@ from pathlib import Path
 from typing import Any, ClassVar
 
 from biped.errors import BipedError, ValidationError
+from biped.params import ParameterSet
 from biped.sim.free_walk_metrics import FreeWalkMetrics
-from biped.sim.walk_verdict import VerdictLimits, WalkVerdict
+from biped.sim.walk_verdict import WalkVerdict
 
 __all__ = [
     "OPTION_NAMES",
@@ -227,30 +228,32 @@ class WalkExperiment(ABC):
         """
 
     @abstractmethod
-    def size(self, options: Any) -> WalkSize:
+    def size(self, options: Any, params: ParameterSet) -> WalkSize:
         """How big the walk is (for the memory check).
 
         Args:
             options: The experiment's options record.
+            params: The robot's parameters.
         """
 
     @abstractmethod
     def run(
         self,
         options: Any,
+        params: ParameterSet,
         out: Path | None,
         video: bool,
         progress: Callable[[float], None] | None,
-        limits: VerdictLimits,
     ) -> WalkOutcome:
         """Plan, simulate, judge and (with ``out``) write the report of one walk.
 
         Args:
             options: The experiment's options record.
+            params: The robot's parameters, every number the walk uses (the verdict's
+                thresholds are its ``[verdict]``).
             out: Report folder; nothing is written when None.
             video: Write the animation into the report.
             progress: Called now and then with the fraction simulated, in [0, 1].
-            limits: The verdict's thresholds.
 
         Raises:
             InfeasiblePlanError: The plan's own ZMP leaves its support (unless forced).

@@ -23,6 +23,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped.errors import ValidationError
+from biped.params import ParameterSet
 
 if TYPE_CHECKING:
     import mujoco
@@ -143,6 +144,37 @@ class Robot(ABC):
         """Actuated joints."""
         return len(self.joints)
 
+    def parameters(self, overrides_path: Path | None = None) -> ParameterSet:
+        """Every parameter of the robot: its file, with an override file applied.
+
+        This is read once, at the edge (the command line, a notebook), and passed down to
+        the model builder, the planners and the experiments.
+
+        Args:
+            overrides_path: A TOML file whose entries replace the file's (``--params``);
+                any entry, gains and physics included.
+
+        Raises:
+            ValidationError: The file cannot be read, or an override names an unknown key,
+                a unit of another kind or a value out of range; the message names the key.
+        """
+        params = ParameterSet.shipped(self.parameter_file)
+        return params if overrides_path is None else params.with_file(overrides_path)
+
+    def check_parameters(self, params: ParameterSet) -> None:
+        """Refuse a parameter set that is not this robot's.
+
+        Args:
+            params: The set to walk with.
+
+        Raises:
+            ValidationError: ``params`` comes from another robot's file.
+        """
+        if params.file != self.parameter_file:
+            raise ValidationError(
+                "parameters", params.file, f"{self.name}'s own set ({self.parameter_file})"
+            )
+
     @abstractmethod
     def load_params(self, overrides_path: Path | None = None) -> Any:
         """The robot's parameters from its shipped file, with an override file applied.
@@ -213,12 +245,13 @@ class Robot(ABC):
         """
 
     @abstractmethod
-    def model(self, variant: str | None = None, params: Any = None) -> RobotModel:
+    def model(self, variant: str | None = None, params: ParameterSet | None = None) -> RobotModel:
         """The robot's MuJoCo model (its MJCF text and the names a run needs).
 
         Args:
             variant: One of :attr:`model_variants`; the first when None.
-            params: The robot's parameters; the shipped ones when None.
+            params: The robot's parameter set (:meth:`parameters`); the shipped one when
+                None.
 
         Raises:
             ValidationError: An unknown variant (the message lists the valid ones).

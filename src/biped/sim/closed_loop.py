@@ -23,14 +23,12 @@ from typing import Protocol
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from biped.actuation.lq_servo import LQServoController, LQServoDesign, design_lq_servo
+from biped.actuation.lq_servo import LQServoController, LQServoDesign
 from biped.actuation.motor import discretize
-from biped.actuation.pid import DutyPID, load_gain_set
 from biped.control.kernels import lti_states
 from biped.errors import ValidationError
 from biped.gait.trajectory import JointTrajectory
-from biped.params import load_data_file
-from biped.sim.joint_plant import JointPlant, planar6_plant, spatial10_plant
+from biped.sim.joint_plant import JointPlant
 from biped.sim.plant import Plant
 
 __all__ = [
@@ -39,9 +37,6 @@ __all__ = [
     "TrackingResult",
     "simulate",
     "simulate_lq_linear",
-    "spatial10_lq_design",
-    "track_planar6",
-    "track_spatial10",
 ]
 
 Array = NDArray[np.float64]
@@ -244,66 +239,3 @@ def simulate_lq_linear(
     return TrackingResult(
         trajectory.t, ref, outputs[0], outputs[1], trajectory.joints, "linear", wall
     )
-
-
-def spatial10_lq_design(plant: JointPlant) -> LQServoDesign:
-    """The LQ servo and observer of ``motors.toml`` [spatial10_study] for a plant's joint.
-
-    Args:
-        plant: A plant of identical joints; the design uses joint 0's motor and load.
-    """
-    data = load_data_file("motors.toml")
-    study, poles = data["spatial10_study"], data["spatial10_observer"]
-    motor = plant.motors[0]
-    a_m, b_m, c_m = motor.thesis_state_space(float(plant.loads.inertia_kgm2[0]))
-    phi, gamma = discretize(a_m, b_m, plant.dt_s)
-    p = [complex(poles[f"pole{i}_re"].value, poles[f"pole{i}_im"].value) for i in (1, 2, 3)]
-    return design_lq_servo(phi, gamma, c_m, study["q_e"].value, study["r"].value, p, plant.dt_s)
-
-
-def track_planar6(
-    trajectory: JointTrajectory,
-    gain_set: str = "pid_II",
-    plant: JointPlant | None = None,
-    anti_windup: bool = False,
-    derivative_filter_s: float | None = None,
-) -> TrackingResult:
-    """planar6's PD/PID on duty (5.4) tracking a joint trajectory on the joint-level plant.
-
-    Args:
-        trajectory: The reference (e.g. ``plan_walk(...).joints``), sampled at the plant's
-            control period.
-        gain_set: One of :data:`biped.actuation.pid.GAIN_SETS`.
-        plant: The plant; :func:`biped.sim.joint_plant.planar6_plant` at the trajectory's
-            sampling period when None.
-        anti_windup: Conditional integration.
-        derivative_filter_s: Speed filter time constant in [s].
-    """
-    p = plant or planar6_plant(dt_s=trajectory.dt_s)
-    controller = DutyPID(
-        load_gain_set(gain_set),
-        p.dt_s,
-        anti_windup=anti_windup,
-        derivative_filter_s=derivative_filter_s,
-    )
-    return simulate(p, controller, trajectory)
-
-
-def track_spatial10(
-    trajectory: JointTrajectory, plant: JointPlant | None = None, method: str = "auto"
-) -> TrackingResult:
-    """spatial10's LQ servo with observer at every joint, tracking a joint trajectory.
-
-    Args:
-        trajectory: The reference, sampled at the plant's control period.
-        plant: The plant; :func:`biped.sim.joint_plant.spatial10_plant` at the trajectory's
-            sampling period when None.
-        method: ``"linear"``, ``"stepped"`` or ``"auto"`` (linear when the plant allows).
-    """
-    if method not in ("auto", "linear", "stepped"):
-        raise ValidationError("method", method, "'auto', 'linear' or 'stepped'")
-    p = plant or spatial10_plant(dt_s=trajectory.dt_s)
-    design = spatial10_lq_design(p)
-    if method == "linear" or (method == "auto" and p.is_linear and p.substeps == 1):
-        return simulate_lq_linear(design, p, trajectory)
-    return simulate(p, LQJointController(design, trajectory.q[0]), trajectory)

@@ -29,12 +29,8 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import ValidationError
-from biped.params import load_data_file
-from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS
-from biped.robots.planar6 import Planar6Params
-from biped.robots.spatial10 import JOINT_SIGNS, JOINTS, Spatial10Params
 
-__all__ = ["GRAVITY_M_S2", "ChainLink", "JointLoads", "planar6_loads", "spatial10_loads"]
+__all__ = ["GRAVITY_M_S2", "ChainLink", "JointLoads", "chain_loads"]
 
 Array = NDArray[np.float64]
 
@@ -167,90 +163,17 @@ def _chain_inertia(chain: tuple[ChainLink, ...], q: Array, k: int) -> Array:
     return out
 
 
-def _loads(
+def chain_loads(
     joints: tuple[str, ...], chains: tuple[tuple[ChainLink, ...], ...], q_nominal: Array
 ) -> JointLoads:
+    """The loads of a robot's legs as chains of links, inertias taken at a nominal posture.
+
+    Args:
+        joints: Joint names, in the order of the joint arrays.
+        chains: Each leg (or each plane of a leg) from the pelvis down.
+        q_nominal: Joint angles of the nominal posture in [rad], shape (k,).
+    """
     inertia = np.zeros(len(joints))
     for chain in chains:
         inertia += _chain_inertia(chain, q_nominal, len(joints))
     return JointLoads(joints, inertia, chains)
-
-
-def planar6_loads(params: Planar6Params | None = None) -> JointLoads:
-    """planar6 hung by its upright trunk: masses of ``motors.toml`` [planar6_links].
-
-    Inertias are taken with the legs straight (all joint angles 0).
-
-    Args:
-        params: Geometry; the shipped ``planar6.toml`` when None.
-    """
-    p = params or Planar6Params.load()
-    links = load_data_file("motors.toml")["planar6_links"]
-
-    def value(key: str) -> float:
-        return links[key].value
-
-    foot_len = p.l_af + p.l_ab
-
-    def leg(hip: int, knee: int, ankle: int, thigh: float, shank: float) -> tuple[ChainLink, ...]:
-        m_t, m_s, m_f = value("thigh_mass"), value("shank_mass"), value("foot_mass")
-        return (
-            ChainLink(hip, 1.0, 0.0, -thigh, 0.0, -value("thigh_com"), m_t, m_t * thigh**2 / 12),
-            ChainLink(knee, 1.0, 0.0, -shank, 0.0, -value("shank_com"), m_s, m_s * shank**2 / 12),
-            # h = -x for a pitch about +y: the foot's COM ahead of the ankle is at -h.
-            ChainLink(
-                ankle,
-                1.0,
-                0.0,
-                0.0,
-                -value("foot_com_forward"),
-                -value("foot_com_down"),
-                m_f,
-                m_f * foot_len**2 / 12,
-            ),
-        )
-
-    chains = (leg(2, 1, 0, p.l2, p.l1), leg(3, 4, 5, p.l4, p.l5))
-    return _loads(PLANAR6_JOINTS, chains, np.zeros(6))
-
-
-def spatial10_loads(params: Spatial10Params | None = None) -> JointLoads:
-    """spatial10 hung by its pelvis: the point masses of ``spatial10.toml``.
-
-    Seed 001 puts all the mass at the pelvis and takes the legs' masses as negligible (text
-    before eq. 2.22), so with the shipped file every load is zero and each joint carries only
-    its motor. Knee and ankle point masses, if given, load the pitch joints in the sagittal
-    plane and the roll joints in the frontal plane (planes treated separately: exact for
-    small roll angles), with the inertia at the standing posture of Table 4.1.
-
-    Args:
-        params: Parameters; the shipped ``spatial10.toml`` when None.
-    """
-    p = params or Spatial10Params.load()
-    m = dict(zip(("m_b", "m_1", "m_2", "m_c", "m_3", "m_4", "m_e"), p.masses_kg, strict=True))
-    q0 = np.asarray(p.initial_q_rad)
-    s = JOINT_SIGNS
-    chains: list[tuple[ChainLink, ...]] = []
-    for hip_p, knee, ankle_p, hip_r, ankle_r, m_knee, m_ankle, upper, lower in (
-        (4, 2, 0, 3, 1, m["m_1"], m["m_b"], p.l2_m, p.l1_m),
-        (6, 7, 9, 5, 8, m["m_4"], m["m_e"], p.l4_m, p.l5_m),
-    ):
-        chains.append(
-            (
-                ChainLink(hip_p, s[hip_p], 0.0, -upper, 0.0, -upper, m_knee),
-                ChainLink(knee, s[knee], 0.0, -lower, 0.0, -lower, m_ankle),
-                ChainLink(ankle_p, s[ankle_p], 0.0, 0.0, 0.0, 0.0, 0.0),
-            )
-        )
-        thigh_pitch = s[hip_p] * q0[hip_p]
-        depth_knee = upper * math.cos(thigh_pitch)
-        depth_ankle = depth_knee + lower * math.cos(thigh_pitch + s[knee] * q0[knee])
-        total = m_knee + m_ankle
-        com = (m_knee * depth_knee + m_ankle * depth_ankle) / total if total > 0 else 0.0
-        chains.append(
-            (
-                ChainLink(hip_r, s[hip_r], 0.0, -depth_ankle, 0.0, -com, total),
-                ChainLink(ankle_r, s[ankle_r], 0.0, 0.0, 0.0, 0.0, 0.0),
-            )
-        )
-    return _loads(JOINTS, tuple(chains), q0)

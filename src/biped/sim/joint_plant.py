@@ -33,13 +33,13 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.actuation.drive import HBridge
-from biped.actuation.motor import GearMotor, discretize, load_gear_motor
+from biped.actuation.motor import GearMotor, discretize
 from biped.actuation.sensors import Potentiometer, QuadratureEncoder, count_pulses
 from biped.errors import ValidationError
-from biped.sim.joint_loads import JointLoads, planar6_loads, spatial10_loads
+from biped.sim.joint_loads import JointLoads
 from biped.sim.plant import CommandKind, Measurement
 
-__all__ = ["JointPlant", "planar6_plant", "spatial10_plant"]
+__all__ = ["JointPlant"]
 
 Array = NDArray[np.float64]
 
@@ -273,63 +273,3 @@ class JointPlant:
         self.last_voltage = u.reshape(-1, k, 2)[-1, :, 0]
         self._t += self._dt
         return self._sensed()
-
-
-def planar6_plant(
-    dt_s: float = 0.01,
-    substep_s: float = 1e-3,
-    encoders: bool = True,
-    quantize_pwm: bool = True,
-    sweeps: int = 2,
-) -> JointPlant:
-    """planar6's six joints: gear-motors of §2.2, LMD18200 bridges, 500-pulse encoders.
-
-    Args:
-        dt_s: Control period in [s] (seed 000: 100 Hz).
-        substep_s: Longest integration sub-step in [s].
-        encoders: Read the joints through the encoders (else ideal angles).
-        quantize_pwm: Round duties to the timer's resolution.
-        sweeps: Fixed-point sweeps per control period.
-    """
-    hip = load_gear_motor("planar6_hip_motor")
-    knee_ankle = load_gear_motor("planar6_knee_ankle_motor")
-    motors = [knee_ankle, knee_ankle, hip, hip, knee_ankle, knee_ankle]
-    encs = [QuadratureEncoder.load(m.gear.ratio) for m in motors] if encoders else None
-    return JointPlant(
-        motors,
-        planar6_loads(),
-        dt_s,
-        substep_s,
-        "duty",
-        HBridge.load(),
-        encs,
-        quantize_pwm=quantize_pwm,
-        sweeps=sweeps,
-    )
-
-
-def spatial10_plant(
-    dt_s: float = 1e-3,
-    substep_s: float = 1e-3,
-    voltage_bound_v: float | None = None,
-    potentiometer: bool = False,
-) -> JointPlant:
-    """spatial10's ten joints: Table 5.1's motor at each, loads from ``spatial10.toml``.
-
-    Args:
-        dt_s: Control period in [s].
-        substep_s: Longest integration sub-step in [s].
-        voltage_bound_v: Clip the voltages to ± this in [V]; None for no bound.
-        potentiometer: Read the joints through the 10-bit ADC (else ideal angles).
-    """
-    motor = load_gear_motor("spatial10_motor")
-    loads = spatial10_loads()
-    return JointPlant(
-        [motor] * len(loads.joints),
-        loads,
-        dt_s,
-        substep_s,
-        "voltage",
-        voltage_bound_v=voltage_bound_v,
-        potentiometer=Potentiometer.load() if potentiometer else None,
-    )

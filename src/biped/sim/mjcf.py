@@ -1,10 +1,9 @@
 """MuJoCo models (MJCF) of planar6 and spatial10, generated from the parameter files.
 
-Nothing here is a number of its own: link lengths and feet come from ``planar6.toml`` and
-``spatial10.toml``, planar6's link masses from ``motors.toml`` [planar6_links], spatial10's
-point masses from ``spatial10.toml`` [mass], the motors from ``motors.toml``, and what the
-theses leave open (inertias, sole shapes, contact, the spatial10 gearhead) from
-``physics.toml``, each entry marked "assumed" with its reason.
+Nothing here is a number of its own: every number comes from the robot's parameter file
+(``planar6.toml``, ``spatial10.toml``): link lengths and feet, masses, the motors, and what
+the theses leave open (inertias, sole shapes, contact, the spatial10 gearhead), each entry
+marked "assumed" with its reason.
 
 Joints
 ------
@@ -33,7 +32,7 @@ Contact
 Only the soles, shanks and trunk collide, and only with the floor (the legs never touch each
 other in these gaits). Soles are boxes (four corner contacts when flat), with elliptic
 friction cones, torsional friction, a stiff critically damped contact (``solref``) and a hard
-impedance (``solimp``), and ``impratio`` > 1 so that static friction holds: ``physics.toml``
+impedance (``solimp``), and ``impratio`` > 1 so that static friction holds: each robot's
 [contact] gives the values and why.
 """
 
@@ -42,11 +41,10 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 
 from biped.actuation.motor import GearMotor
-from biped.sim.mjcf_parts import FLOOR_GEOM, PhysicsParams, fmt, hinge, inertial, motor_actuators
+from biped.sim.mjcf_parts import FLOOR_GEOM, fmt, hinge, inertial, motor_actuators
 
 __all__ = [
     "FLOOR_GEOM",
-    "PhysicsParams",
     "single_joint_mjcf",
 ]
 
@@ -56,7 +54,7 @@ def single_joint_mjcf(
     mass_kg: float,
     com_m: float,
     inertia_kgm2: float,
-    physics: PhysicsParams | None = None,
+    timestep_s: float = 1e-3,
 ) -> str:
     """One motor-driven hinge about world y carrying a hanging link, as MJCF.
 
@@ -68,12 +66,11 @@ def single_joint_mjcf(
         mass_kg: Link mass in [kg], > 0.
         com_m: Distance from the axis to the link's COM in [m], >= 0.
         inertia_kgm2: Link inertia about its COM and the joint axis in [kg·m²], > 0.
-        physics: Physical properties (timestep); the shipped file when None.
+        timestep_s: Physics timestep in [s] (1 ms, as both robots' files have it).
     """
-    physics = physics or PhysicsParams.load()
     root = ET.Element("mujoco", model="single_joint")
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
-    ET.SubElement(root, "option", timestep=fmt(physics.timestep_s), integrator="implicitfast")
+    ET.SubElement(root, "option", timestep=fmt(timestep_s), integrator="implicitfast")
     world = ET.SubElement(root, "worldbody")
     link = ET.SubElement(world, "body", name="link")
     hinge(link, "joint", (0.0, 1.0, 0.0), motor, (-4.0, 4.0))

@@ -6,14 +6,12 @@ See :mod:`biped.sim.mjcf` for the conventions of the models.
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from dataclasses import dataclass
 
 from biped.actuation.motor import GearMotor
-from biped.params import Section, load_data_file
+from biped.params import ParameterSet
 
 __all__ = [
     "FLOOR_GEOM",
-    "PhysicsParams",
     "fmt",
     "hinge",
     "inertial",
@@ -25,36 +23,6 @@ __all__ = [
 
 FLOOR_GEOM = "floor"
 """Name of the floor geom in both models."""
-
-
-@dataclass(frozen=True)
-class PhysicsParams:
-    """The sections of ``physics.toml``, in SI.
-
-    Attributes:
-        sections: Parsed sections (see the file for every key and its source).
-    """
-
-    sections: dict[str, Section]
-
-    @classmethod
-    def load(cls) -> PhysicsParams:
-        """Load the shipped ``physics.toml``."""
-        return cls(load_data_file("physics.toml"))
-
-    def value(self, section: str, key: str) -> float:
-        """One value in SI.
-
-        Args:
-            section: Section name, e.g. ``"contact"``.
-            key: Key in the section, e.g. ``"friction"``.
-        """
-        return self.sections[section][key].value
-
-    @property
-    def timestep_s(self) -> float:
-        """Physics timestep in [s]."""
-        return self.value("simulation", "timestep")
 
 
 def fmt(*values: float) -> str:
@@ -145,7 +113,7 @@ def hinge(
 
 
 def model_root(
-    model_name: str, physics: PhysicsParams, floor_z_m: float
+    model_name: str, physics: ParameterSet, floor_z_m: float
 ) -> tuple[ET.Element, ET.Element]:
     """The model's root with options, contact defaults, visuals, light and floor.
 

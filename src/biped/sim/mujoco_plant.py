@@ -32,7 +32,7 @@ plant), spatial10's through the potentiometers and 10-bit ADC of seed 001 §5.2
 (:class:`biped.actuation.sensors.Potentiometer`, the same rounding as the joint-level plant);
 otherwise angles are ideal.
 
-Contacts: ``physics.toml`` [contact] (see :mod:`biped.sim.mjcf`): stiff, critically
+Contacts: the robot's [contact] (see :mod:`biped.sim.mjcf`): stiff, critically
 damped contacts (``solref`` 5 ms, ``solimp`` 0.95-0.99 over 1 mm) keep a standing
 spatial10 sole within about 1 mm of the floor, and elliptic cones with ``impratio`` = 10 and
 friction 1 keep a loaded sole from creeping; the walks measure both (foot slip, sinking).

@@ -1,7 +1,7 @@
 """A walk's verdict: did the trunk fall, was the walk stable, did it track its plan.
 
 Three questions, each answered by measured figures against thresholds of their own
-(``physics.toml``, section ``[verdict]``), never inferred from the absence of an error:
+(the ``[verdict]`` section of the robot's parameter file), never inferred from the absence of an error:
 
 - *fell*: the fall detector of the walk (pelvis too low, trunk tilted, a leg or the trunk on
   the floor) fired;
@@ -25,6 +25,7 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
+from biped.errors import ValidationError
 from biped.params import Section
 from biped.sim.free_walk_metrics import FreeWalkMetrics
 
@@ -33,7 +34,7 @@ __all__ = ["Check", "VerdictLimits", "WalkVerdict", "free_walk_verdict", "hung_v
 
 @dataclass(frozen=True)
 class VerdictLimits:
-    """Thresholds of the verdict (``physics.toml`` ``[verdict]``, in SI).
+    """Thresholds of the verdict (the robot's ``[verdict]``, in SI).
 
     Attributes:
         support_margin_m: Stable: how far inside the actual contact polygon the centre of
@@ -43,8 +44,8 @@ class VerdictLimits:
         zmp_rms_m: Tracked: largest RMS distance of the centre of pressure from the planned
             ZMP in [m].
         joint_error_rad: Tracked (free walks): largest joint error in [rad].
-        hung_steady_error_rad: Tracked (hung planar6): largest steady-state joint error in
-            [rad].
+        hung_steady_error_rad: Tracked (a hung walk): largest steady-state joint error in
+            [rad]; None for a robot that has no hung walk.
     """
 
     support_margin_m: float
@@ -52,14 +53,15 @@ class VerdictLimits:
     foot_slip_m: float
     zmp_rms_m: float
     joint_error_rad: float
-    hung_steady_error_rad: float
+    hung_steady_error_rad: float | None = None
 
     @classmethod
     def from_section(cls, section: Section) -> VerdictLimits:
-        """Read the ``[verdict]`` section of ``physics.toml``.
+        """Read the ``[verdict]`` section of a robot's parameter file.
 
         Args:
-            section: The parsed section.
+            section: The parsed section; ``hung_steady_error`` only for a robot with a hung
+                walk.
         """
         return cls(
             support_margin_m=section["support_margin"].value,
@@ -67,7 +69,9 @@ class VerdictLimits:
             foot_slip_m=section["foot_slip"].value,
             zmp_rms_m=section["zmp_rms"].value,
             joint_error_rad=section["joint_error"].value,
-            hung_steady_error_rad=section["hung_steady_error"].value,
+            hung_steady_error_rad=(
+                section["hung_steady_error"].value if "hung_steady_error" in section else None
+            ),
         )
 
 
@@ -199,7 +203,12 @@ def hung_verdict(max_steady_error_deg: float, limits: VerdictLimits) -> WalkVerd
     Args:
         max_steady_error_deg: Largest steady-state joint error in [deg].
         limits: The thresholds.
+
+    Raises:
+        ValidationError: ``limits`` has no ``hung_steady_error``.
     """
+    if limits.hung_steady_error_rad is None:
+        raise ValidationError("verdict.hung_steady_error", None, "a joint error for a hung walk")
     check = Check(
         "max_steady_state_error_deg",
         "tracked",

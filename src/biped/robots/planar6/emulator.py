@@ -70,7 +70,7 @@ class Planar6Emulator(BoardsEmulator):
         open_ptys: bool = True,
     ) -> None:
         if plant is None:
-            from biped.sim.joint_plant import planar6_plant
+            from biped.robots.planar6.joint_model import planar6_plant
 
             plant = planar6_plant(dt_s=0.01)
         if plant.command_kind != "duty" or len(plant.joints) != 6:

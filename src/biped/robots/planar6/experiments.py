@@ -17,6 +17,7 @@ from pathlib import Path
 import numpy as np
 
 from biped.errors import ValidationError
+from biped.params import ParameterSet
 from biped.robots.experiment import (
     WalkExperiment,
     WalkFailedError,
@@ -31,7 +32,6 @@ from biped.robots.planar6.hip_choice import THESIS_RATIOS, choose_hip_ratios
 from biped.robots.planar6.hung import HungResult
 from biped.robots.planar6.params import JOINTS, Planar6Params
 from biped.robots.planar6.pattern import Planar6GaitParams
-from biped.sim.mjcf_parts import PhysicsParams
 from biped.sim.walk_verdict import VerdictLimits, free_walk_verdict, hung_verdict
 
 __all__ = [
@@ -98,9 +98,13 @@ class Planar6FreeOptions:
             )
         _check_steps(self.steps)
 
-    def gait_params(self) -> Planar6GaitParams:
-        """Table 4.1's planar6 walk with the step options applied."""
-        gait = Planar6GaitParams.load(steps=self.steps)
+    def gait_params(self, params: ParameterSet) -> Planar6GaitParams:
+        """Table 4.1's planar6 walk with the step options applied.
+
+        Args:
+            params: planar6's parameters (its ``[gait]``).
+        """
+        gait = Planar6GaitParams.from_parameters(params, steps=self.steps)
         changes: dict[str, float] = {}
         if self.step_length_m is not None:
             changes["step_length_m"] = self.step_length_m
@@ -178,9 +182,9 @@ class Planar6FreeWalk(WalkExperiment):
     def options(self, given: Mapping[str, object]) -> Planar6FreeOptions:
         return Planar6FreeOptions(**given)  # type: ignore[arg-type]
 
-    def size(self, options: Planar6FreeOptions) -> WalkSize:
-        dt_s = PhysicsParams.load().timestep_s
-        free = options.gait_params().with_options(rate_hz=1.0 / dt_s)
+    def size(self, options: Planar6FreeOptions, params: ParameterSet) -> WalkSize:
+        dt_s = params.timestep_s
+        free = options.gait_params(params).with_options(rate_hz=1.0 / dt_s)
         return WalkSize(
             steps=free.steps,
             min_steps=3,
@@ -192,19 +196,20 @@ class Planar6FreeWalk(WalkExperiment):
     def run(
         self,
         options: Planar6FreeOptions,
+        params: ParameterSet,
         out: Path | None,
         video: bool,
         progress: Callable[[float], None] | None,
-        limits: VerdictLimits,
     ) -> WalkOutcome:
         from biped.robots.planar6.free_report import write_planar6_free_report
 
-        gait = options.gait_params()
+        limits = VerdictLimits.from_section(params.section("verdict"))
+        gait = options.gait_params(params)
         extra: dict[str, object] = {"hip": options.hip, "thesis_x_sd_x_ed_ratio": THESIS_RATIOS}
         if options.hip == "zmp":
-            robot = Planar6Params.load()
+            robot = Planar6Params.from_parameters(params)
             try:
-                choice = choose_hip_ratios(robot, gait)
+                choice = choose_hip_ratios(params, gait)
             except ValidationError:
                 if options.step_length_m is None:
                     raise
@@ -221,6 +226,7 @@ class Planar6FreeWalk(WalkExperiment):
             options.drive,
             progress=progress,
             min_planned_margin_m=None if options.force else 0.0,
+            params=params,
         )
         verdict = free_walk_verdict(result, limits)
         extra["verdict"] = verdict.summary()
@@ -298,11 +304,12 @@ class Planar6HungWalk(WalkExperiment):
     def options(self, given: Mapping[str, object]) -> Planar6HungOptions:
         return Planar6HungOptions(**given)  # type: ignore[arg-type]
 
-    def size(self, options: Planar6HungOptions) -> WalkSize:
-        physics = PhysicsParams.load()
-        dt_s = physics.timestep_s
-        period_s = physics.value("planar6_experiment", "control_period")
-        gait = Planar6GaitParams.load(steps=options.steps).with_options(rate_hz=1.0 / period_s)
+    def size(self, options: Planar6HungOptions, params: ParameterSet) -> WalkSize:
+        dt_s = params.timestep_s
+        period_s = params.value("experiment", "control_period")
+        gait = Planar6GaitParams.from_parameters(
+            params, steps=options.steps, rate_hz=1.0 / period_s
+        )
         return WalkSize(
             steps=gait.steps,
             min_steps=3,
@@ -315,13 +322,14 @@ class Planar6HungWalk(WalkExperiment):
     def run(
         self,
         options: Planar6HungOptions,
+        params: ParameterSet,
         out: Path | None,
         video: bool,
         progress: Callable[[float], None] | None,
-        limits: VerdictLimits,
     ) -> WalkOutcome:
         from biped.robots.planar6.hung_report import write_hung_report
 
+        limits = VerdictLimits.from_section(params.section("verdict"))
         names = hung.CONTROLLERS if options.controller == "all" else (options.controller,)
         results: list[HungResult] = []
         for number, name in enumerate(names):
@@ -330,7 +338,7 @@ class Planar6HungWalk(WalkExperiment):
                 if progress is not None:
                     progress((number + fraction) / len(names))
 
-            results.append(hung.run_hung(name, options.steps, part))
+            results.append(hung.run_hung(name, options.steps, part, params=params))
         summary = _hung_summary(tuple(results))
         summary["steps_completed"] = options.steps
         single = len(results) == 1

@@ -8,16 +8,16 @@ is Table 4.1's (seed 000) with x_sd, x_ed either the thesis' 0.45 / 0.45 or chos
 
 Control, at 1 kHz without delay (an idealised controller, not the 100 Hz serial link of the
 hung experiment): the computed-torque feed-forward of the planned motion plus a voltage PD
-per joint (``physics.toml`` [planar6_free_control]), bounded by the bridges' supply, the
+per joint (``planar6.toml`` [free_control]), bounded by the bridges' supply, the
 current held to the bridges' limit. The feed-forward is the free model's inverse dynamics on
 the planned motion with the trunk's three components carried by the planned stance feet
 (:func:`biped.sim.free_support.joint_torques_on_stance`; in double support the load is split
 by where the planned ZMP lies between the ankles).
 
-Drive: ``"thesis"`` uses the gear-motors and 12 V / 3 A bridges of seed 000 (``motors.toml``);
-``"geared"`` puts the same motors behind the stronger gearhead and bridge of ``physics.toml``
-[planar6_free_drive], because the thesis' drive cannot carry the robot (seed 000, chapter 7;
-measured here, docs/physics.md).
+Drive: ``"thesis"`` uses the gear-motors and 12 V / 3 A bridges of seed 000 ([hip_motor],
+[knee_ankle_motor], [h_bridge]); ``"geared"`` puts the same motors behind the stronger
+gearhead and bridge of [free_drive], because the thesis' drive cannot carry the robot
+(seed 000, chapter 7; measured here, docs/physics.md).
 
 Measured: the centre of pressure of the floor's forces on the soles (the measured ZMP)
 against the planned ZMP (:func:`biped.robots.planar6.hip_choice.planned_zmp`), its margin in the
@@ -39,17 +39,19 @@ import numpy as np
 from biped.actuation.drive import HBridge
 from biped.actuation.motor import GearMotor
 from biped.errors import InfeasiblePlanError, ValidationError
+from biped.params import ParameterSet
 from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.free_feedforward import feedforward_torques, flat_feet
 from biped.robots.planar6.free_result import CONTROLLER, LOG_PERIOD_S, Planar6FreeResult
 from biped.robots.planar6.gait import plan_walk
 from biped.robots.planar6.hip_choice import planned_zmp
 from biped.robots.planar6.model import planar6_mjcf, planar6_motors, planar6_names
+from biped.robots.planar6.params import shipped_parameters
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import FeedForward, VoltageTracker
 from biped.sim.measures import SaturationRule, foot_slip_m, margin_in_planned_interval
-from biped.sim.mjcf import FLOOR_GEOM, PhysicsParams
+from biped.sim.mjcf import FLOOR_GEOM
 from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog
 from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
@@ -67,22 +69,23 @@ DRIVES: tuple[str, ...] = ("geared", "thesis")
 """Drives of the free planar6; the first is the default."""
 
 
-def free_motors(drive: str, physics: PhysicsParams | None = None) -> tuple[GearMotor, ...]:
+def free_motors(drive: str, params: ParameterSet | None = None) -> tuple[GearMotor, ...]:
     """Gear-motors of the free planar6, order :data:`biped.robots.planar6.JOINTS`.
 
     Args:
         drive: One of :data:`DRIVES` (module notes).
-        physics: Physical properties; the shipped file when None.
+        params: planar6's parameters; the shipped ones when None.
 
     Raises:
         ValidationError: An unknown drive.
     """
     if drive not in DRIVES:
         raise ValidationError("drive", drive, f"one of {list(DRIVES)}")
-    motors = planar6_motors()
+    params = params or shipped_parameters()
+    motors = planar6_motors(params)
     if drive == "thesis":
         return motors
-    section = (physics or PhysicsParams.load()).sections["planar6_free_drive"]
+    section = params.section("free_drive")
     ratio, efficiency = section["gear_ratio"].value, section["gear_efficiency"].value
     return tuple(
         GearMotor(m.motor, replace(m.gear, ratio=ratio, efficiency=efficiency), f"{m.name}_free")
@@ -96,6 +99,7 @@ def run_planar6_free(
     current_limit_a: float | None = None,
     progress: Callable[[float], None] | None = None,
     min_planned_margin_m: float | None = None,
+    params: ParameterSet | None = None,
 ) -> Planar6FreeResult:
     """Walk planar6 free in the sagittal plane in MuJoCo.
 
@@ -103,10 +107,12 @@ def run_planar6_free(
         gait: Gait parameters (its ``rate_hz`` is replaced by the physics rate).
         drive: One of :data:`DRIVES`.
         current_limit_a: Override of the bridges' current limit in [A] (the drive's own:
-            3 A of seed 000 for ``"thesis"``, [planar6_free_drive] for ``"geared"``).
+            3 A of seed 000 for ``"thesis"``, [free_drive] for ``"geared"``).
         progress: Called now and then with the fraction of the walk simulated.
         min_planned_margin_m: Refuse, before simulating, a plan whose ZMP comes closer than
             this to the end of its planned support in [m] (no check when None).
+        params: planar6's parameters (geometry, motors, drive, gains, physics, fall); the
+            shipped ones when None.
 
     Returns:
         The log and figures of merit; a fall is reported in it, never raised.
@@ -116,16 +122,16 @@ def run_planar6_free(
         JointLimitError: The plan leaves a joint's range.
         InfeasiblePlanError: The plan's ZMP leaves its support (``min_planned_margin_m``).
     """
-    physics = PhysicsParams.load()
-    robot = Planar6Params.load()
+    physics = params or shipped_parameters()
+    robot = Planar6Params.from_parameters(physics)
     motors = free_motors(drive, physics)
     dt_s = physics.timestep_s
     walk = plan_walk(robot, gait.with_options(rate_hz=1.0 / dt_s))
-    xml = planar6_mjcf(robot, physics, free=True, motors=motors)
+    xml = planar6_mjcf(physics, free=True, motors=motors)
     model = mujoco.MjModel.from_xml_string(xml)
-    bridge = HBridge.load()
+    bridge = HBridge.from_section(physics.section("h_bridge"))
     if drive == "geared":
-        section = physics.sections["planar6_free_drive"]
+        section = physics.section("free_drive")
         bridge = replace(
             bridge,
             supply_voltage_v=section["supply_voltage"].value,
@@ -141,14 +147,14 @@ def run_planar6_free(
     joints = walk.joints
     torques = feedforward_torques(walk, model, planned, plant.dof_index)
     v_ff = feedforward_voltage(motors, torques, joints.dq)
-    gains = physics.sections["planar6_free_control"]
+    gains = physics.section("free_control")
     bound = bridge.supply_voltage_v
     pid = VoltagePID(gains["kp"].value, gains["kd"].value, 0.0, dt_s, bound, len(JOINTS))
     hip_plan_z = walk.pattern.pose.hip_xz[:, 1]
     n = joints.t.shape[0]
     every = max(1, round(LOG_PERIOD_S / dt_s))
     m = (n - 1) // every + 1
-    fall = physics.sections["fall"]
+    fall = physics.section("fall")
     names = planar6_names(free=True)
     contacts = SoleContactLog(model, names.soles, FLOOR_GEOM, m, along_x=True)
     base = [model.jnt_qposadr[model.joint(j).id] for j in names.base_joints]

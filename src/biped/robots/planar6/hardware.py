@@ -34,7 +34,7 @@ class Planar6Hardware(HardwareStack):
     )
 
     def joint_plant(self, dt_s: float) -> Plant:
-        from biped.sim.joint_plant import planar6_plant
+        from biped.robots.planar6.joint_model import planar6_plant
 
         return planar6_plant(dt_s=dt_s)
 
@@ -77,10 +77,11 @@ class Planar6Hardware(HardwareStack):
         from biped.robots.planar6 import Planar6Params
         from biped.robots.planar6.gait import plan_walk
         from biped.robots.planar6.latency import count_rad
+        from biped.robots.planar6.params import shipped_parameters
         from biped.robots.planar6.program import run_planar6
 
         if not isinstance(gait, Planar6GaitParams):
             raise ValidationError("gait", type(gait).__name__, "a Planar6GaitParams")
         walk = plan_walk(Planar6Params.load(), gait)
-        pid = DutyPID(load_gain_set(controller))
+        pid = DutyPID(load_gain_set(controller, shipped_parameters()))
         return run_planar6(transports, walk.joints, pid, count_rad(), config, log)

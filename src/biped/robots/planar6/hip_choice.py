@@ -44,6 +44,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped.errors import JointLimitError, UnreachableError, ValidationError
+from biped.params import ParameterSet
 from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.gait import Planar6Walk, plan_walk, sole_points
 from biped.robots.planar6.model import PLANAR6_FREE_BASE, planar6_mjcf
@@ -182,22 +183,18 @@ def zmp_from_base_force(
     return zmp
 
 
-def planned_zmp(walk: Planar6Walk, model: mujoco.MjModel | None = None) -> Planar6Zmp:
+def planned_zmp(walk: Planar6Walk, model: mujoco.MjModel) -> Planar6Zmp:
     """ZMP of a planned walk from the free model's inverse dynamics (module notes).
 
     Args:
         walk: The planned walk.
-        model: The free planar6 model, compiled once by the caller (not changed: its
-            contacts are switched off on a copy); :func:`planar6_mjcf` with ``free=True``
-            when None.
+        model: The free planar6 model (:func:`planar6_mjcf` with ``free=True``), compiled
+            once by the caller (not changed: its contacts are switched off on a copy).
 
     Returns:
         ZMP and support interval at every sample of the walk.
     """
-    if model is None:
-        model = mujoco.MjModel.from_xml_string(planar6_mjcf(walk.robot, free=True))
-    else:
-        model = copy.copy(model)
+    model = copy.copy(model)
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     data = mujoco.MjData(model)
     qpos, qvel, qacc = free_coordinates(walk, model)
@@ -256,7 +253,7 @@ def _min_margin(robot: Planar6Params, gait: Planar6GaitParams, model: mujoco.MjM
 
 
 def choose_hip_ratios(
-    robot: Planar6Params,
+    params: ParameterSet,
     gait: Planar6GaitParams,
     grid_step: float = 0.05,
     refine_step: float = 0.01,
@@ -268,7 +265,7 @@ def choose_hip_ratios(
     grid of ``refine_step`` within one coarse step around the best point.
 
     Args:
-        robot: Robot parameters.
+        params: planar6's parameters (geometry and the free model).
         gait: The gait whose hip is chosen (every other parameter is kept).
         grid_step: Coarse grid spacing of the ratios, in (0, 0.5].
         refine_step: Fine grid spacing, in (0, grid_step]; equal to ``grid_step`` for no
@@ -286,7 +283,8 @@ def choose_hip_ratios(
         raise ValidationError("grid_step", grid_step, "in (0, 0.5]")
     if not 0.0 < refine_step <= grid_step:
         raise ValidationError("refine_step", refine_step, f"in (0, grid_step = {grid_step}]")
-    model = mujoco.MjModel.from_xml_string(planar6_mjcf(robot, free=True))
+    robot = Planar6Params.from_parameters(params)
+    model = mujoco.MjModel.from_xml_string(planar6_mjcf(params, free=True))
     coarse = gait.with_options(rate_hz=search_rate_hz)
     grid = np.round(np.arange(0.0, 1.0 - 1e-9, grid_step), 6)
     margins = np.full((grid.size, grid.size), np.nan)

@@ -5,7 +5,7 @@ so the legs carry only themselves; the feet meet the floor as the gait brings th
 push the trunk along. The gait of Table 4.1 (:func:`biped.robots.planar6.gait.plan_walk`) is
 tracked at 100 Hz (seed 000, section 2.3) through the serial link's delay: the command
 computed from the sample taken at t_k reaches the bridges at t_(k+1) and holds until t_(k+2)
-(``physics.toml`` [planar6_experiment] says why one sample).
+(``planar6.toml`` [experiment] says why one sample).
 
 Controllers (:data:`CONTROLLERS`):
 
@@ -37,10 +37,12 @@ from biped.actuation.drive import HBridge
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.actuation.sensors import QuadratureEncoder
 from biped.errors import ValidationError
+from biped.params import ParameterSet
 from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.gait import Planar6Walk, plan_walk
 from biped.robots.planar6.hung_result import THESIS_TABLES_DEG, HungResult, error_table
 from biped.robots.planar6.model import planar6_mjcf, planar6_motors, planar6_names
+from biped.robots.planar6.params import shipped_parameters
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import (
@@ -52,7 +54,6 @@ from biped.sim.episode_control import (
     VoltageTracker,
 )
 from biped.sim.measures import SaturationRule, tracking_error_deg
-from biped.sim.mjcf import PhysicsParams
 from biped.sim.model_parts import ActuatorSchedule
 from biped.sim.monitors import BodyLog, SoleLoadLog
 from biped.sim.mujoco_control import InverseDynamics, VoltagePID, feedforward_voltage
@@ -66,8 +67,9 @@ CONTROLLERS: tuple[str, ...] = ("pd_I", "pd_II", "pid_I", "pid_II", "pid_ff", "c
 _FEEDFORWARD = ("pid_ff", "computed_torque")
 
 
-def _walk(steps: int, rate_hz: float) -> Planar6Walk:
-    return plan_walk(Planar6Params.load(), Planar6GaitParams.load(steps=steps, rate_hz=rate_hz))
+def _walk(params: ParameterSet, steps: int, rate_hz: float) -> Planar6Walk:
+    gait = Planar6GaitParams.from_parameters(params, steps=steps, rate_hz=rate_hz)
+    return plan_walk(Planar6Params.from_parameters(params), gait)
 
 
 def run_hung(
@@ -75,6 +77,7 @@ def run_hung(
     steps: int = 10,
     progress: Callable[[float], None] | None = None,
     current_limit_a: float | None = None,
+    params: ParameterSet | None = None,
 ) -> HungResult:
     """Track the planar6 gait with the trunk hung from the track.
 
@@ -82,8 +85,10 @@ def run_hung(
         controller: One of :data:`CONTROLLERS`.
         steps: Number of steps K of the walk (>= 3, so that a steady window exists).
         progress: Called now and then with the fraction of the walk simulated.
-        current_limit_a: The bridges' current limit in [A]; ``motors.toml`` [h_bridge]
+        current_limit_a: The bridges' current limit in [A]; [h_bridge] of ``params``
             (3 A continuous, seed 000) when None.
+        params: planar6's parameters (geometry, gait, motors, bridges, encoders, gains,
+            the experiment's timing, physics); the shipped ones when None.
 
     Returns:
         The log and the tracking errors.
@@ -95,18 +100,19 @@ def run_hung(
         raise ValidationError("controller", controller, f"one of {list(CONTROLLERS)}")
     if isinstance(steps, bool) or not isinstance(steps, int) or steps < 3:
         raise ValidationError("steps", steps, "an integer >= 3 (a start-up, a steady step, a stop)")
-    physics = PhysicsParams.load()
-    experiment = physics.sections["planar6_experiment"]
+    physics = params or shipped_parameters()
+    experiment = physics.section("experiment")
     dt_s = experiment["control_period"].value
     delay = round(experiment["serial_delay"].value / dt_s)
-    walk = _walk(steps, 1.0 / dt_s)
-    xml = planar6_mjcf(physics=physics)
+    walk = _walk(physics, steps, 1.0 / dt_s)
+    xml = planar6_mjcf(physics)
     model = mujoco.MjModel.from_xml_string(xml)
-    motors = planar6_motors()
-    bridge = HBridge.load()
+    motors = planar6_motors(physics)
+    bridge = HBridge.from_section(physics.section("h_bridge"))
     if current_limit_a is not None:
         bridge = replace(bridge, current_limit_a=current_limit_a)
-    encoders = [QuadratureEncoder.load(m.gear.ratio) for m in motors]
+    encoder = physics.section("encoder")
+    encoders = [QuadratureEncoder.from_section(encoder, m.gear.ratio) for m in motors]
     track = int(model.jnt_qposadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, "track")])
     hip_x = walk.pattern.pose.hip_xz[:, 0]
     hip_v = walk.pattern.velocity.hip_xz[:, 0]
@@ -134,7 +140,7 @@ def run_hung(
         # its feed-forward is the mean of the two ends.
         ahead = np.vstack([v_ff, np.repeat(v_ff[-1:], delay + 1, axis=0)])
         v_ff = 0.5 * (ahead[delay : delay + n] + ahead[delay + 1 : delay + 1 + n])
-        gains = physics.sections["planar6_control"]
+        gains = physics.section("control")
         pid = VoltagePID(
             gains["kp"].value,
             gains["kd"].value,
@@ -145,7 +151,7 @@ def run_hung(
         )
         inner: Controller = InDuty(FeedForward(VoltageTracker(pid, q_ref, dq_ref), v_ff), bridge)
     else:
-        inner = DutyTracker(DutyPID(load_gain_set(controller), dt_s, u0), q_ref, dq_ref)
+        inner = DutyTracker(DutyPID(load_gain_set(controller, physics), dt_s, u0), q_ref, dq_ref)
     # The trolley is set to where the plan has the hip at the period's end.
     following = np.minimum(np.arange(n) + 1, n - 1)
     trolley = ActuatorSchedule(

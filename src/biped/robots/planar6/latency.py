@@ -30,9 +30,11 @@ from numpy.typing import ArrayLike, NDArray
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.gait.trajectory import JointTrajectory
 from biped.hw.transport import wire_time_s
+from biped.robots.planar6.joint_model import planar6_plant
+from biped.robots.planar6.params import shipped_parameters
 from biped.robots.planar6.protocol import DOWN_FRAME_BYTES, UP_FRAME_BYTES
 from biped.sim.closed_loop import simulate
-from biped.sim.joint_plant import JointPlant, planar6_plant
+from biped.sim.joint_plant import JointPlant
 from biped.sim.plant import CommandKind, Measurement
 
 __all__ = [
@@ -159,7 +161,9 @@ def in_process_row(trajectory: JointTrajectory, gain_set: str, delay: int) -> La
         delay: Command delay in periods.
     """
     plant = DelayedPlant(planar6_plant(dt_s=trajectory.dt_s), delay)
-    result = simulate(plant, DutyPID(load_gain_set(gain_set), trajectory.dt_s), trajectory)
+    result = simulate(
+        plant, DutyPID(load_gain_set(gain_set, shipped_parameters()), trajectory.dt_s), trajectory
+    )
     label = "in-process, no delay" if delay == 0 else f"in-process, {delay} period(s)"
     errors = tuple(float(e) for e in np.degrees(result.max_abs_error_rad))
     return LatencyRow(label, None, delay, errors)
@@ -182,7 +186,7 @@ def link_row(
     from biped.robots.planar6.emulator import Planar6Emulator
     from biped.robots.planar6.program import run_planar6
 
-    controller = DutyPID(load_gain_set(gain_set), trajectory.dt_s)
+    controller = DutyPID(load_gain_set(gain_set, shipped_parameters()), trajectory.dt_s)
     emulator = Planar6Emulator(baud=baud, q0_rad=trajectory.q[0], open_ptys=real_time)
     try:
         if real_time:

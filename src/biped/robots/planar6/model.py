@@ -8,13 +8,12 @@ from __future__ import annotations
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 
-from biped.actuation.motor import GearMotor, load_gear_motor
-from biped.params import load_data_file
+from biped.actuation.motor import GearMotor, gear_motor_from_section
+from biped.params import ParameterSet
 from biped.robots.planar6 import JOINTS as PLANAR6_JOINTS
-from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.params import Planar6Params, shipped_parameters
 from biped.robots.robot import ModelNames
 from biped.sim.mjcf_parts import (
-    PhysicsParams,
     fmt,
     hinge,
     inertial,
@@ -45,27 +44,29 @@ def planar6_names(free: bool) -> ModelNames:
     )
 
 
-def planar6_motors() -> tuple[GearMotor, ...]:
+def planar6_motors(params: ParameterSet | None = None) -> tuple[GearMotor, ...]:
     """The gear-motor of each planar6 joint, order :data:`biped.robots.planar6.JOINTS`.
 
-    Hips: ``planar6_hip_motor``; knees and ankles: ``planar6_knee_ankle_motor`` (motors.toml,
-    seed 000 section 2.2).
+    Hips: ``[hip_motor]``; knees and ankles: ``[knee_ankle_motor]`` (seed 000 section 2.2).
+
+    Args:
+        params: planar6's parameters; the shipped ones when None.
     """
-    hip = load_gear_motor("planar6_hip_motor")
-    leg = load_gear_motor("planar6_knee_ankle_motor")
+    params = params or shipped_parameters()
+    hip = gear_motor_from_section(params.section("hip_motor"), "planar6_hip_motor")
+    leg = gear_motor_from_section(params.section("knee_ankle_motor"), "planar6_knee_ankle_motor")
     return tuple(hip if name.endswith("hip") else leg for name in PLANAR6_JOINTS)
 
 
 def planar6_mjcf(
-    robot: Planar6Params | None = None,
-    physics: PhysicsParams | None = None,
+    params: ParameterSet | None = None,
     free: bool = False,
     motors: Sequence[GearMotor] | None = None,
 ) -> str:
     """planar6 of seed 000 as MJCF: hung from its track (Fig. 6.1) or free in the plane.
 
     Hung (default): the trunk rides a track, a slide joint ``track`` along x at the hip
-    height of the gait (``planar6.toml`` [gait] hip_height), its pitch and height held by the
+    height of the gait ([gait] hip_height), its pitch and height held by the
     track, which a stiff trolley servo moves along the planned hip path.
 
     Free: the trunk has the three planar joints of the sagittal plane instead,
@@ -74,23 +75,22 @@ def planar6_mjcf(
     Only the feet on the floor hold it up.
 
     Args:
-        robot: Robot parameters; the shipped ``planar6.toml`` when None.
-        physics: Physical properties; the shipped ``physics.toml`` when None.
+        params: planar6's parameters (geometry, limits, [gait] hip_height, [links],
+            [body], [track], [contact], [simulation]); the shipped ones when None.
         free: The free model instead of the hung one.
         motors: One gear-motor per joint (order :data:`biped.robots.planar6.JOINTS`);
-            :func:`planar6_motors` when None.
+            :func:`planar6_motors` of ``params`` when None.
 
     Returns:
         The MJCF text.
     """
-    robot = robot or Planar6Params.load()
-    physics = physics or PhysicsParams.load()
-    files = load_data_file("planar6.toml")
-    links = load_data_file("motors.toml")["planar6_links"]
-    body = physics.sections["planar6_body"]
-    hip_z = files["gait"]["hip_height"].value
+    physics = params or shipped_parameters()
+    robot = Planar6Params.from_parameters(physics)
+    links = physics.section("links")
+    body = physics.section("body")
+    hip_z = physics.value("gait", "hip_height")
     radius = body["link_radius"].value
-    motor_of = dict(zip(PLANAR6_JOINTS, motors or planar6_motors(), strict=True))
+    motor_of = dict(zip(PLANAR6_JOINTS, motors or planar6_motors(physics), strict=True))
     signs = (1.0, robot.knee_sign, 1.0, 1.0, robot.knee_sign, 1.0)
     limits = {
         name: tuple(sorted((sign * low, sign * high)))
@@ -195,7 +195,7 @@ def planar6_mjcf(
     if free:
         return ET.tostring(root, encoding="unicode")
     # The trolley follows the gait's hip: a stiff servo on the track, position and speed.
-    trolley = physics.sections["planar6_track"]
+    trolley = physics.section("track")
     ET.SubElement(
         actuators,
         "position",

@@ -13,14 +13,35 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import JointLimitError, ValidationError
-from biped.params import Quantity, Section, in_file_terms, load_data_file, merge_overrides
+from biped.params import (
+    ParameterSet,
+    Section,
+    in_file_terms,
+    load_data_file,
+    merge_overrides,
+)
 
-__all__ = ["JOINTS", "Planar6Params", "Planar6Pose", "check_joint_limits"]
+__all__ = [
+    "JOINTS",
+    "PARAMETER_FILE",
+    "Planar6Params",
+    "Planar6Pose",
+    "check_joint_limits",
+    "shipped_parameters",
+]
 
 Array = NDArray[np.float64]
 
 JOINTS: tuple[str, ...] = ("r_ankle", "r_knee", "r_hip", "l_hip", "l_knee", "l_ankle")
 """Joint order of every (n, 6) joint array."""
+
+PARAMETER_FILE = "planar6.toml"
+"""planar6's parameter file in ``biped/robots/data``: every number the robot's runs use."""
+
+
+def shipped_parameters() -> ParameterSet:
+    """planar6's parameters as shipped (no override)."""
+    return ParameterSet.shipped(PARAMETER_FILE)
 
 
 @dataclass(frozen=True)
@@ -100,7 +121,7 @@ class Planar6Params:
     def _from_sections(cls, sections: dict[str, Section]) -> Planar6Params:
         geometry, limits = sections["geometry"], sections["limits"]
 
-        def get(section: dict[str, Quantity], key: str) -> float:
+        def get(section: Section, key: str) -> float:
             return section[key].value
 
         knee = (get(limits, "knee_flexion_min"), get(limits, "knee_flexion_max"))
@@ -121,11 +142,23 @@ class Planar6Params:
         )
 
     @classmethod
+    def from_parameters(cls, params: ParameterSet) -> Planar6Params:
+        """Build from planar6's parameter set (its ``geometry`` and ``limits``).
+
+        Args:
+            params: The set (:func:`shipped_parameters`, or with overrides).
+
+        Raises:
+            ValidationError: A value out of range, named by its file key.
+        """
+        return cls.from_sections(params.plain())
+
+    @classmethod
     def load(
         cls, overrides: dict[str, Any] | None = None, origin: str = "override"
     ) -> Planar6Params:
         """Load the shipped parameter file, optionally with override tables applied."""
-        sections = load_data_file("planar6.toml")
+        sections = load_data_file(PARAMETER_FILE)
         if overrides:
             sections = merge_overrides(sections, overrides, origin)
         return cls.from_sections(sections)

@@ -33,9 +33,10 @@ from scipy.interpolate import PPoly
 
 from biped.errors import ValidationError
 from biped.gait import spline
-from biped.params import Section, in_file_terms, load_data_file, merge_overrides
+from biped.params import ParameterSet, Section, in_file_terms
 from biped.robots.plan_size import PlanSize
 from biped.robots.planar6 import JOINTS, Planar6Params, Planar6Pose
+from biped.robots.planar6.params import shipped_parameters
 
 __all__ = [
     "CSV_VALUES",
@@ -187,17 +188,31 @@ class Planar6GaitParams:
             ValidationError: A value out of range; one that came from ``overrides`` is
                 named by its file key (``gait.period``) and quoted as written.
         """
-        sections = load_data_file("planar6.toml")
+        params = shipped_parameters()
         if overrides:
-            sections = merge_overrides(sections, overrides, "override file")
+            params = params.with_overrides(overrides, "override file")
+        return cls.from_parameters(params, **options)
+
+    @classmethod
+    def from_parameters(cls, params: ParameterSet, **options: Any) -> Planar6GaitParams:
+        """The gait of planar6's parameter set (its ``[gait]``), with options applied.
+
+        Args:
+            params: planar6's parameters.
+            options: Field values that take precedence (``steps=4``, ``period_s=0.8``, …).
+
+        Raises:
+            ValidationError: A value out of range; one that an override set is named by its
+                file key (``gait.period``) and quoted as written.
+        """
         try:
-            return cls.from_section(sections["gait"], **options)
+            return cls.from_section(params.section("gait"), **options)
         except ValidationError as error:
             # The checks name a field by its key, some with a note: "x_sd_ratio (/D_s)".
             key = error.field.partition(" (")[0]
-            if key not in (overrides or {}).get("gait", {}) or _GAIT_KEYS[key] in options:
+            if f"gait.{key}" not in params.overridden or _GAIT_KEYS[key] in options:
                 raise
-            raise in_file_terms(error, sections, {error.field: f"gait.{key}"}) from None
+            raise in_file_terms(error, params.sections, {error.field: f"gait.{key}"}) from None
 
     def with_options(self, **options: Any) -> Planar6GaitParams:
         """A copy with some fields replaced (validated again)."""

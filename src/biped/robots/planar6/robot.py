@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from biped.params import load_toml
+from biped.params import ParameterSet, load_toml
 from biped.robots.experiment import WalkExperiment
 from biped.robots.planar6.kinematics import forward_kinematics, inverse_kinematics
 from biped.robots.planar6.params import JOINTS, Planar6Params, Planar6Pose
@@ -105,7 +105,7 @@ class Planar6Robot(Robot):
 
         return {"free": Planar6FreeWalk(), "hung": Planar6HungWalk()}
 
-    def model(self, variant: str | None = None, params: Planar6Params | None = None) -> RobotModel:
+    def model(self, variant: str | None = None, params: ParameterSet | None = None) -> RobotModel:
         from biped.robots.planar6.model import planar6_mjcf, planar6_names
 
         variant = self.check_variant(variant)

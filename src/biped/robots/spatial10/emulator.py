@@ -36,6 +36,7 @@ from biped.hw.transport import WireClock
 from biped.robots import spatial10
 from biped.robots.spatial10 import Spatial10Params
 from biped.robots.spatial10.firmware import FAULT_PLANT, Spatial10Master
+from biped.robots.spatial10.params import shipped_parameters
 from biped.sim.plant import Measurement, Plant
 
 __all__ = ["SAMPLES_PER_BURST", "Spatial10Emulator", "standing_pose"]
@@ -85,7 +86,7 @@ class Spatial10Emulator(Emulator):
         open_ptys: bool = True,
     ) -> None:
         if plant is None:
-            from biped.sim.joint_plant import spatial10_plant
+            from biped.robots.spatial10.joint_model import spatial10_plant
 
             plant = spatial10_plant(dt_s=1e-3, potentiometer=True)
         self.plant = plant
@@ -96,7 +97,11 @@ class Spatial10Emulator(Emulator):
             motors: tuple[GearMotor, ...] = tuple(getattr(self.plant, "motors", ()))
             servo = "geared" if any(m.gear.ratio != 1.0 for m in motors) else "thesis"
         self.master = Spatial10Master(
-            self.robot, Potentiometer.load(), self.plant.dt_s, watchdog_s, servo
+            self.robot,
+            Potentiometer.from_section(shipped_parameters().section("potentiometer")),
+            self.plant.dt_s,
+            watchdog_s,
+            servo,
         )
         super().__init__(("master controller",), SAMPLES_PER_BURST * self.plant.dt_s, open_ptys)
         self.baud = float(baud)

@@ -1,7 +1,7 @@
 """spatial10's walk experiment: free on flat ground, Table 4.1's walk or the brisk one.
 
 ``gait="table_4_1"`` is seed 001's walk (10 s steps: 10 steps simulate 109 s), ``"brisk"`` the
-1 s steps of ``physics.toml`` [brisk_walk]; the step options change either.
+1 s steps of ``spatial10.toml`` [brisk_walk]; the step options change either.
 """
 
 from __future__ import annotations
@@ -12,6 +12,7 @@ from dataclasses import dataclass
 from pathlib import Path
 
 from biped.errors import ValidationError
+from biped.params import ParameterSet
 from biped.robots.experiment import WalkExperiment, WalkOutcome, WalkSize, fall_error
 from biped.robots.spatial10 import free_walk
 from biped.robots.spatial10.free_result import FreeWalkResult
@@ -21,7 +22,7 @@ from biped.sim.walk_verdict import VerdictLimits, free_walk_verdict
 __all__ = ["GAITS", "Spatial10Walk", "Spatial10WalkOptions"]
 
 GAITS: tuple[str, ...] = ("table_4_1", "brisk")
-"""spatial10's walks: seed 001's Table 4.1 walk, or the brisk one of ``physics.toml``."""
+"""spatial10's walks: seed 001's Table 4.1 walk, or the brisk one of [brisk_walk]."""
 
 
 def _positive(option: str, value: float | None) -> None:
@@ -72,11 +73,16 @@ class Spatial10WalkOptions:
         if self.steps is not None and (isinstance(self.steps, bool) or self.steps < 2):
             raise ValidationError("--steps", self.steps, "an integer >= 2")
 
-    def gait_params(self) -> Spatial10GaitParams:
-        """The gait these options walk."""
+    def gait_params(self, params: ParameterSet) -> Spatial10GaitParams:
+        """The gait these options walk.
+
+        Args:
+            params: spatial10's parameters (``[gait]``, ``[brisk_walk]``).
+        """
         brisk = self.gait == "brisk"
         steps = self.steps if self.steps is not None else (20 if brisk else 10)
-        gait = free_walk.brisk_gait(steps) if brisk else free_walk.table_4_1_gait(steps)
+        make = free_walk.brisk_gait if brisk else free_walk.table_4_1_gait
+        gait = make(steps, params)
         changes: dict[str, float | int] = {
             name: value
             for name, value in (
@@ -121,8 +127,8 @@ class Spatial10Walk(WalkExperiment):
     def options(self, given: Mapping[str, object]) -> Spatial10WalkOptions:
         return Spatial10WalkOptions(**given)  # type: ignore[arg-type]
 
-    def size(self, options: Spatial10WalkOptions) -> WalkSize:
-        gait = options.gait_params()
+    def size(self, options: Spatial10WalkOptions, params: ParameterSet) -> WalkSize:
+        gait = options.gait_params(params)
         return WalkSize(
             steps=gait.steps,
             min_steps=2,
@@ -134,19 +140,21 @@ class Spatial10Walk(WalkExperiment):
     def run(
         self,
         options: Spatial10WalkOptions,
+        params: ParameterSet,
         out: Path | None,
         video: bool,
         progress: Callable[[float], None] | None,
-        limits: VerdictLimits,
     ) -> WalkOutcome:
         from biped.robots.spatial10.report import write_free_report
 
+        limits = VerdictLimits.from_section(params.section("verdict"))
         result = free_walk.run_free_walk(
-            options.gait_params(),
+            options.gait_params(params),
             options.controller,
             progress,
             options.zmp_passes,
             min_planned_margin_m=None if options.force else 0.0,
+            params=params,
         )
         verdict = free_walk_verdict(result, limits)
         summary = {

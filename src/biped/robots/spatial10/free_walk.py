@@ -5,7 +5,7 @@ ZMP-preview COM pattern + swing trajectory + solid-geometry IK
 1 kHz (the gait's T) drive the ten geared motors (:mod:`biped.sim.mjcf`) of a robot whose
 pelvis is free. Nothing steers the pelvis: it goes where the legs and the contacts take it.
 
-Controllers (:data:`CONTROLLERS`), each a voltage PID (``physics.toml`` [spatial10_control])
+Controllers (:data:`CONTROLLERS`), each a voltage PID (``spatial10.toml`` [control])
 bounded by the rated 24 V plus a feed-forward (:mod:`biped.sim.mujoco_control`):
 
 - ``pd``: no feed-forward;
@@ -33,6 +33,7 @@ import mujoco
 import numpy as np
 
 from biped.errors import InfeasiblePlanError, ValidationError
+from biped.params import ParameterSet
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.robots.spatial10.feedforward import feedforward_torques, planned_stance
 from biped.robots.spatial10.free_result import FreeWalkResult
@@ -40,11 +41,12 @@ from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
 from biped.robots.spatial10.gaits import brisk_gait, table_4_1_gait
 from biped.robots.spatial10.mass_model import Spatial10MassModel
 from biped.robots.spatial10.model import spatial10_mjcf, spatial10_motors, spatial10_names
+from biped.robots.spatial10.params import shipped_parameters
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import FeedForward, VoltageTracker
 from biped.sim.free_walk_metrics import LOG_PERIOD_S, SETTLE_S
 from biped.sim.measures import SaturationRule, foot_slip_m, margin_in_planned_polygons
-from biped.sim.mjcf import FLOOR_GEOM, PhysicsParams
+from biped.sim.mjcf import FLOOR_GEOM
 from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog
 from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
@@ -69,6 +71,7 @@ def run_free_walk(
     progress: Callable[[float], None] | None = None,
     zmp_passes: int = 0,
     min_planned_margin_m: float | None = None,
+    params: ParameterSet | None = None,
 ) -> FreeWalkResult:
     """Walk spatial10 free on flat ground in MuJoCo.
 
@@ -81,6 +84,8 @@ def run_free_walk(
             0 walks the thesis' plan, which takes the legs as massless.
         min_planned_margin_m: Refuse, before simulating, a plan whose ZMP comes closer than
             this to the edge of its planned support polygon in [m] (no check when None).
+        params: spatial10's parameters (geometry, masses, motors, drive, gains, physics,
+            fall); the shipped ones when None.
 
     Returns:
         The log and figures of merit; a fall is reported in it, never raised.
@@ -94,14 +99,14 @@ def run_free_walk(
     """
     if controller not in CONTROLLERS:
         raise ValidationError("controller", controller, f"one of {list(CONTROLLERS)}")
-    gait = gait or table_4_1_gait()
-    robot = Spatial10Params.load()
-    physics = PhysicsParams.load()
+    physics = params or shipped_parameters()
+    gait = gait or table_4_1_gait(params=physics)
+    robot = Spatial10Params.from_parameters(physics)
     if abs(gait.dt_s - physics.timestep_s) > 1e-12:
         raise ValidationError("dt_s", gait.dt_s, f"the physics timestep, {physics.timestep_s} s")
     if isinstance(zmp_passes, bool) or not isinstance(zmp_passes, int) or zmp_passes < 0:
         raise ValidationError("zmp_passes", zmp_passes, "an integer >= 0")
-    xml = spatial10_mjcf(robot, physics)
+    xml = spatial10_mjcf(physics)
     model = mujoco.MjModel.from_xml_string(xml)
     if zmp_passes:
         masses = Spatial10MassModel.from_model(model, robot)
@@ -129,7 +134,7 @@ def run_free_walk(
         tau = feedforward_torques(walk, model, plant, stance, dynamic=dynamic)
         speed = joints.dq if controller == "computed_torque" else np.zeros_like(joints.dq)
         v_ff = feedforward_voltage(motors, tau, speed)
-    gains = physics.sections["spatial10_control"]
+    gains = physics.section("control")
     pid = VoltagePID(
         gains["kp"].value, gains["kd"].value, gains["ki"].value, gait.dt_s, bound, len(JOINTS)
     )
@@ -137,7 +142,7 @@ def run_free_walk(
     every = max(1, round(LOG_PERIOD_S / gait.dt_s))
     logged = np.arange(0, n, every)
     m = logged.shape[0]
-    fall = physics.sections["fall"]
+    fall = physics.section("fall")
     names = spatial10_names(stand=False)
     contacts = SoleContactLog(model, names.soles, FLOOR_GEOM, m)
     bodies = BodyLog(model, m, names.feet, com_of=names.trunk)

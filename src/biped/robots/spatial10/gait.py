@@ -39,10 +39,11 @@ from biped.gait.multibody_zmp import correct_com
 from biped.gait.swing import SwingProfile, swing_trajectory
 from biped.gait.trajectory import JointTrajectory
 from biped.gait.zmp import ZmpReference, stability_margin, zmp_reference
-from biped.params import Section, in_file_terms, load_data_file, merge_overrides
+from biped.params import ParameterSet, Section, in_file_terms
 from biped.robots import spatial10
 from biped.robots.plan_size import PlanSize
 from biped.robots.spatial10 import Spatial10Params
+from biped.robots.spatial10.params import shipped_parameters
 
 __all__ = [
     "CSV_VALUES",
@@ -188,16 +189,30 @@ class Spatial10GaitParams:
             ValidationError: A value out of range; one that came from ``overrides`` is
                 named by its file key (``gait.dt``) and quoted as written.
         """
-        sections = load_data_file("spatial10.toml")
+        params = shipped_parameters()
         if overrides:
-            sections = merge_overrides(sections, overrides, "override file")
+            params = params.with_overrides(overrides, "override file")
+        return cls.from_parameters(params, **options)
+
+    @classmethod
+    def from_parameters(cls, params: ParameterSet, **options: Any) -> Spatial10GaitParams:
+        """The gait of spatial10's parameter set (its ``[gait]``), with options applied.
+
+        Args:
+            params: spatial10's parameters.
+            options: Field values that take precedence (``steps=4``, ``dt_s=0.005``, …).
+
+        Raises:
+            ValidationError: A value out of range; one that an override set is named by its
+                file key (``gait.dt``) and quoted as written.
+        """
         try:
-            return cls.from_section(sections["gait"], **options)
+            return cls.from_section(params.section("gait"), **options)
         except ValidationError as error:
             key = _FILE_KEY_OF.get(error.field, "")
-            if key not in (overrides or {}).get("gait", {}) or error.field in options:
+            if f"gait.{key}" not in params.overridden or error.field in options:
                 raise
-            raise in_file_terms(error, sections, {error.field: f"gait.{key}"}) from None
+            raise in_file_terms(error, params.sections, {error.field: f"gait.{key}"}) from None
 
     def with_options(self, **options: Any) -> Spatial10GaitParams:
         """A copy with some fields replaced (validated again).

@@ -52,7 +52,7 @@ class Spatial10Hardware(HardwareStack):
     controllers_note = "lq_servo (on the slaves)"
 
     def joint_plant(self, dt_s: float) -> Plant:
-        from biped.sim.joint_plant import spatial10_plant
+        from biped.robots.spatial10.joint_model import spatial10_plant
 
         return spatial10_plant(dt_s=dt_s, potentiometer=True)
 

@@ -7,12 +7,13 @@ from __future__ import annotations
 
 import xml.etree.ElementTree as ET
 
-from biped.actuation.motor import Gearhead, GearMotor, load_gear_motor
+from biped.actuation.motor import Gearhead, GearMotor, gear_motor_from_section
+from biped.params import ParameterSet
 from biped.robots.robot import ModelNames
 from biped.robots.spatial10 import JOINT_AXES, JOINT_SIGNS, Spatial10Params
 from biped.robots.spatial10 import JOINTS as SPATIAL10_JOINTS
+from biped.robots.spatial10.params import shipped_parameters
 from biped.sim.mjcf_parts import (
-    PhysicsParams,
     fmt,
     hinge,
     inertial,
@@ -45,15 +46,16 @@ def spatial10_names(stand: bool) -> ModelNames:
     )
 
 
-def spatial10_motors(physics: PhysicsParams | None = None) -> tuple[GearMotor, ...]:
+def spatial10_motors(params: ParameterSet | None = None) -> tuple[GearMotor, ...]:
     """The gear-motor of each spatial10 joint: Table 5.1's motor behind the assumed gearhead.
 
     Args:
-        physics: Physical properties (``[spatial10_drive]``); the shipped file when None.
+        params: spatial10's parameters (``[motor]``, ``[drive]``); the shipped ones when
+            None.
     """
-    physics = physics or PhysicsParams.load()
-    base = load_gear_motor("spatial10_motor")
-    drive = physics.sections["spatial10_drive"]
+    params = params or shipped_parameters()
+    base = gear_motor_from_section(params.section("motor"), "spatial10_motor")
+    drive = params.section("drive")
     geared = GearMotor(
         base.motor,
         Gearhead(drive["gear_ratio"].value, drive["gear_efficiency"].value),
@@ -62,21 +64,16 @@ def spatial10_motors(physics: PhysicsParams | None = None) -> tuple[GearMotor, .
     return (geared,) * len(SPATIAL10_JOINTS)
 
 
-def spatial10_floor_z_m(physics: PhysicsParams | None = None) -> float:
+def spatial10_floor_z_m(params: ParameterSet | None = None) -> float:
     """Height of the floor in the spatial10 model in [m]: minus the ankle height.
 
     Args:
-        physics: Physical properties; the shipped file when None.
+        params: spatial10's parameters (``[body]``); the shipped ones when None.
     """
-    physics = physics or PhysicsParams.load()
-    return -physics.value("spatial10_body", "ankle_height")
+    return -(params or shipped_parameters()).value("body", "ankle_height")
 
 
-def spatial10_mjcf(
-    robot: Spatial10Params | None = None,
-    physics: PhysicsParams | None = None,
-    stand: bool = False,
-) -> str:
+def spatial10_mjcf(params: ParameterSet | None = None, stand: bool = False) -> str:
     """spatial10 of seed 001 free on flat ground, as MJCF.
 
     The pelvis has a free joint; heights are measured from the ankle joints as the thesis
@@ -84,17 +81,17 @@ def spatial10_mjcf(
     at z = 0.
 
     Args:
-        robot: Robot parameters; the shipped ``spatial10.toml`` when None.
-        physics: Physical properties; the shipped ``physics.toml`` when None.
+        params: spatial10's parameters (geometry, posture, mass, limits, [body], [motor],
+            [drive], [contact], [simulation]); the shipped ones when None.
         stand: Hold the pelvis on a stand: no free joint, the pelvis is welded to the world
             at z_cd (upright, centred), and the legs hang from it.
 
     Returns:
         The MJCF text.
     """
-    robot = robot or Spatial10Params.load()
-    physics = physics or PhysicsParams.load()
-    body = physics.sections["spatial10_body"]
+    physics = params or shipped_parameters()
+    robot = Spatial10Params.from_parameters(physics)
+    body = physics.section("body")
     motors = spatial10_motors(physics)
     radius = body["link_radius"].value
     ankle_h, sole_t = body["ankle_height"].value, body["sole_thickness"].value

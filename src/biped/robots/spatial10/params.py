@@ -46,7 +46,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import JointLimitError, ValidationError
-from biped.params import Section, in_file_terms, load_data_file, merge_overrides
+from biped.params import ParameterSet, Section, in_file_terms, load_data_file, merge_overrides
 
 __all__ = [
     "JOINTS",
@@ -54,14 +54,25 @@ __all__ = [
     "JOINT_SIGNS",
     "LEFT_LEG",
     "MASS_POINTS",
+    "PARAMETER_FILE",
     "RIGHT_LEG",
     "Leg",
     "Spatial10Params",
     "check_joint_limits",
+    "shipped_parameters",
 ]
 
 Array = NDArray[np.float64]
 Leg = Literal["right", "left"]
+
+PARAMETER_FILE = "spatial10.toml"
+"""spatial10's parameter file in ``biped/robots/data``: every number the robot's runs use."""
+
+
+def shipped_parameters() -> ParameterSet:
+    """spatial10's parameters as shipped (no override)."""
+    return ParameterSet.shipped(PARAMETER_FILE)
+
 
 JOINTS: tuple[str, ...] = (
     "r_ankle_pitch",
@@ -276,6 +287,18 @@ class Spatial10Params:
             ) from None
 
     @classmethod
+    def from_parameters(cls, params: ParameterSet) -> Spatial10Params:
+        """Build from spatial10's parameter set (geometry, posture, mass, limits).
+
+        Args:
+            params: The set (:func:`shipped_parameters`, or with overrides).
+
+        Raises:
+            ValidationError: A value out of range, named by its file key.
+        """
+        return cls.from_sections(params.plain())
+
+    @classmethod
     def load(
         cls, overrides: dict[str, Any] | None = None, origin: str = "override"
     ) -> Spatial10Params:
@@ -288,7 +311,7 @@ class Spatial10Params:
         Raises:
             ValidationError: An unknown key or a value out of its range.
         """
-        sections = load_data_file("spatial10.toml")
+        sections = load_data_file(PARAMETER_FILE)
         if overrides:
             sections = merge_overrides(sections, overrides, origin)
         return cls.from_sections(sections)

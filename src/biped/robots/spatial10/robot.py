@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from biped.params import load_toml
+from biped.params import ParameterSet, load_toml
 from biped.robots.experiment import WalkExperiment
 from biped.robots.robot import Array, Robot, RobotModel
 from biped.robots.spatial10.fk import Spatial10Pose, forward_kinematics
@@ -97,9 +97,7 @@ class Spatial10Robot(Robot):
 
         return {"free": Spatial10Walk()}
 
-    def model(
-        self, variant: str | None = None, params: Spatial10Params | None = None
-    ) -> RobotModel:
+    def model(self, variant: str | None = None, params: ParameterSet | None = None) -> RobotModel:
         from biped.robots.spatial10.model import spatial10_mjcf, spatial10_names
 
         variant = self.check_variant(variant)

@@ -5,14 +5,14 @@ full-order observer (5.8)-(5.10), placed by Ackermann's formula, 1 ms samples, o
 joint.
 
 - ``"thesis"``: seed 001's design, on Table 5.1's motor driving the joint directly with
-  massless legs (:func:`biped.sim.closed_loop.spatial10_lq_design`: the weights of
-  ``motors.toml`` [spatial10_study], the observer poles of §5.1.5), the same at every joint.
+  massless legs (:func:`biped.robots.spatial10.joint_model.spatial10_lq_design`: the
+  weights of [study], the observer poles of §5.1.5), the same at every joint.
   It is the slaves' servo over the joint-level plant, which models that robot.
 - ``"geared"``: designed on the joint the MuJoCo model has: the same motor behind the 50:1
-  gearhead of ``physics.toml`` [spatial10_drive], carrying the links below it, whose inertia
-  about the joint at the standing pose (``physics.toml`` [spatial10_servo]) is added to the
-  reflected rotor's (:meth:`biped.actuation.motor.GearMotor.thesis_state_space`). Its error
-  weight and observer poles are those of [spatial10_servo] (the file says why).
+  gearhead of [drive], carrying the links below it, whose inertia about the joint at the
+  standing pose ([servo]) is added to the reflected rotor's
+  (:meth:`biped.actuation.motor.GearMotor.thesis_state_space`). Its error weight and
+  observer poles are those of [servo] (``spatial10.toml`` says why).
 
 Why the thesis' design fails on the geared joint: it is a model mismatch, not a torque
 limit. Its closed loop on the geared joint has a pole at |z| = 0.9991 without links (a 1.1 s
@@ -31,12 +31,11 @@ from numpy.typing import NDArray
 from biped.actuation.lq_servo import LQServoDesign, design_lq_servo
 from biped.actuation.motor import GearMotor, discretize
 from biped.errors import ValidationError
-from biped.params import load_data_file
+from biped.params import ParameterSet
 from biped.robots.spatial10 import JOINTS
+from biped.robots.spatial10.joint_model import spatial10_lq_design, spatial10_plant
 from biped.robots.spatial10.model import spatial10_motors
-from biped.sim.closed_loop import spatial10_lq_design
-from biped.sim.joint_plant import spatial10_plant
-from biped.sim.mjcf_parts import PhysicsParams
+from biped.robots.spatial10.params import shipped_parameters
 
 __all__ = [
     "SERVO_DESIGNS",
@@ -50,56 +49,54 @@ SERVO_DESIGNS: tuple[str, ...] = ("thesis", "geared")
 """Slave servo designs: seed 001's (massless, direct drive) or the geared model's."""
 
 
-def geared_link_inertias_kgm2(physics: PhysicsParams | None = None) -> tuple[float, ...]:
+def geared_link_inertias_kgm2(params: ParameterSet | None = None) -> tuple[float, ...]:
     """Link inertia each joint carries at the standing pose, in [kg·m²], shape (10,).
 
     Args:
-        physics: Physical properties (``[spatial10_servo]``); the shipped file when None.
+        params: spatial10's parameters (``[servo]``); the shipped ones when None.
     """
-    physics = physics or PhysicsParams.load()
+    params = params or shipped_parameters()
     # Joint names are "r_knee", "l_hip_roll", …: both sides share one entry.
-    return tuple(physics.value("spatial10_servo", f"{name[2:]}_link_inertia") for name in JOINTS)
+    return tuple(params.value("servo", f"{name[2:]}_link_inertia") for name in JOINTS)
 
 
-def geared_observer_poles(physics: PhysicsParams | None = None) -> tuple[complex, ...]:
+def geared_observer_poles(params: ParameterSet | None = None) -> tuple[complex, ...]:
     """The geared design's observer poles, eigenvalues of Φ - L C (5.9).
 
     Args:
-        physics: Physical properties (``[spatial10_servo]``); the shipped file when None.
+        params: spatial10's parameters (``[servo]``); the shipped ones when None.
     """
-    physics = physics or PhysicsParams.load()
+    params = params or shipped_parameters()
     return tuple(
-        complex(
-            physics.value("spatial10_servo", f"pole{i}_re"),
-            physics.value("spatial10_servo", f"pole{i}_im"),
-        )
+        complex(params.value("servo", f"pole{i}_re"), params.value("servo", f"pole{i}_im"))
         for i in (1, 2, 3)
     )
 
 
 def spatial10_servo_designs(
-    kind: str = "thesis", dt_s: float = 1e-3, physics: PhysicsParams | None = None
+    kind: str = "thesis", dt_s: float = 1e-3, params: ParameterSet | None = None
 ) -> tuple[LQServoDesign, ...]:
     """One LQ servo and observer per joint, in the order of :data:`biped.robots.spatial10.JOINTS`.
 
     Args:
         kind: One of :data:`SERVO_DESIGNS`.
         dt_s: Sample time T in [s].
-        physics: Physical properties for ``"geared"``; the shipped file when None.
+        params: spatial10's parameters; the shipped ones when None.
 
     Raises:
         ValidationError: An unknown kind.
     """
     if kind not in SERVO_DESIGNS:
         raise ValidationError("servo design", kind, f"one of {list(SERVO_DESIGNS)}")
+    params = params or shipped_parameters()
     if kind == "thesis":
-        return (spatial10_lq_design(spatial10_plant(dt_s=dt_s)),) * len(JOINTS)
-    physics = physics or PhysicsParams.load()
-    r = load_data_file("motors.toml")["spatial10_study"]["r"].value
-    q_e = physics.value("spatial10_servo", "q_e")
-    poles = geared_observer_poles(physics)
-    motor = spatial10_motors(physics)[0]
-    inertias = geared_link_inertias_kgm2(physics)
+        plant = spatial10_plant(dt_s=dt_s, params=params)
+        return (spatial10_lq_design(plant, params),) * len(JOINTS)
+    r = params.value("study", "r")
+    q_e = params.value("servo", "q_e")
+    poles = geared_observer_poles(params)
+    motor = spatial10_motors(params)[0]
+    inertias = geared_link_inertias_kgm2(params)
     designs: dict[float, LQServoDesign] = {}
     for inertia in inertias:
         if inertia not in designs:
