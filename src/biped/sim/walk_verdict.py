@@ -1,7 +1,8 @@
 """A walk's verdict: did the trunk fall, was the walk stable, did it track its plan.
 
-Three questions, each answered by measured figures against thresholds of their own
-(the ``[verdict]`` section of the robot's parameter file), never inferred from the absence of an error:
+Three questions, each answered by measured figures against thresholds of their own (the
+``[verdict]`` section of the robot's parameter file), never inferred from the absence of an
+error:
 
 - *fell*: the fall detector of the walk (pelvis too low, trunk tilted, a leg or the trunk on
   the floor) fired;
