@@ -6,7 +6,8 @@ Each joint's duty is ``u = u0 + K_p e + K_d ė + K_i ∫e`` with u0 = 50 % (0 V)
 ``e = θ_desired - α_actual``, ``ė`` the desired minus the measured joint speed, saturated to
 [0, 100 %]. The gains of chapter 6 are stored in ``planar6.toml`` in % per radian (the
 file says why, above its gain sets) and used here as duty fractions per radian. The
-measured speed is the backward difference of the encoder angle, as a PC program that receives only counts must compute it.
+measured speed is the backward difference of the encoder angle, as a PC program that
+receives only counts must compute it.
 Beyond the thesis, switchable:
 
 - anti-windup by conditional integration: the integral stops growing while the duty is
