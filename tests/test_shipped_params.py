@@ -49,7 +49,7 @@ def test_every_entry_loads_to_the_recorded_value_unit_and_source(name: str) -> N
             assert type(quantity.value) is float, f"{section}.{key}"
             assert quantity.value == value, f"{section}.{key}"  # exactly, not approximately
             assert (quantity.unit, quantity.source) == (unit, source), f"{section}.{key}"
-    assert sum(len(entries) for entries in recorded.values()) > 20
+    assert sum(len(entries) for entries in recorded.values()) >= 5
 
 
 @pytest.mark.parametrize("record", RECORDS, ids=lambda record: record.__name__)

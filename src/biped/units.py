@@ -95,6 +95,7 @@ UNIT_KINDS: tuple[UnitKind, ...] = (
     UnitKind("current", (("A", 1.0),), -1e4, 1e4),
     UnitKind("torque", (("N*m", 1.0),), -1e6, 1e6),
     UnitKind("torque constant", (("N*m/A", 1.0),), 0.0, 1e3),
+    UnitKind("rotary stiffness", (("N*m/rad", 1.0),), 0.0, 1e9),
     UnitKind("rotary damping", (("N*m*s/rad", 1.0),), 0.0, 1e6),
     UnitKind("moment of inertia", (("kg*m^2", 1.0),), 0.0, 1e6),
     UnitKind("duty cycle", (("%", 1e-2),), 0.0, 1.0),

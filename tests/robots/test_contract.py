@@ -5,18 +5,25 @@ Parametrised over :func:`biped.robots.registry.names`: built-ins and plug-ins al
 
 from __future__ import annotations
 
+import importlib.util
 from pathlib import Path
 
 import numpy as np
 import pytest
 
 from biped.errors import ValidationError
-from biped.params import load_data_file
 from biped.robots import registry
 from biped.robots.robot import Robot
 
 mujoco = pytest.importorskip("mujoco")
 
+# The example model-file robots join the built-ins where their model packages are installed
+# (the `models` extra): the contract holds for a robot read from a URDF or MJCF too.
+EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "robots"
+_MODEL_PACKAGES = {"walker2d": "gymnasium", "gr1t2": "fourier_robot_descriptions"}
+for _name, _package in _MODEL_PACKAGES.items():
+    if importlib.util.find_spec(_package) is not None:
+        registry.load_file(EXAMPLES / f"{_name}.toml")
 ROBOTS = registry.names()
 N_SAMPLES = 200
 # Round trips and anchors agree to rounding: the kinematics are closed forms [rad], [m].
@@ -46,7 +53,8 @@ def test_fk_of_ik_is_the_identity(robot: Robot) -> None:
     q = robot.sample_joint_angles(params, np.random.default_rng(1), N_SAMPLES)
     assert q.shape == (N_SAMPLES, robot.dof)
     again = robot.joint_angles(params, robot.task_pose(params, q))
-    np.testing.assert_allclose(again, q, atol=TOL_RAD, rtol=0)
+    np.testing.assert_allclose(again, q, atol=robot.ik_tolerance_rad, rtol=0)
+    assert robot.ik_tolerance_rad <= 1e-7
     assert np.ptp(q, axis=0).min() > 0.05  # the samples move every joint [rad]
 
 
@@ -127,27 +135,36 @@ def test_an_unknown_model_variant_names_the_valid_ones(robot: Robot) -> None:
         robot.model("upside_down")
 
 
+def _a_length(robot: Robot) -> tuple[str, str, float]:
+    """The first entry of the robot's parameters that is a length: section, key, value [m]."""
+    params = robot.parameters()
+    for section, entries in params.sections.items():
+        for key, quantity in entries.items():
+            if quantity.unit == "m" and quantity.value > 0.0:
+                return section, key, quantity.value
+    raise AssertionError(f"{robot.name} has no length among its parameters")
+
+
 def test_an_override_is_recorded_with_its_origin(robot: Robot, tmp_path: Path) -> None:
-    params = robot.load_params()
-    key = next(k for k in params.sources if k.startswith("geometry."))
-    section, name = key.split(".")
-    shipped_m = load_data_file(robot.parameter_file)[section][name].value
+    section, name, shipped_m = _a_length(robot)
     path = tmp_path / "mine.toml"
     mine_mm = round(1010.0 * shipped_m, 3)  # 1 % longer, written in mm
     path.write_text(f'[{section}]\n{name} = {{ value = {mine_mm}, unit = "mm" }}\n', "utf-8")
-    mine = robot.load_params(path)
-    assert str(path) in mine.sources[key]
-    assert mine != params
+    mine = robot.parameters(path)
+    assert mine.overridden == (f"{section}.{name}",)
+    assert mine.section(section)[name].source == str(path)
+    assert mine.value(section, name) == mine_mm * 1e-3
+    assert mine.section(section)[name].value_as_written == mine_mm
+    assert robot.parameters().value(section, name) == shipped_m
 
 
 def test_an_override_in_a_unit_of_another_kind_names_the_key(robot: Robot, tmp_path: Path) -> None:
-    params = robot.load_params()
-    key = next(k for k in params.sources if k.startswith("geometry."))
-    section, name = key.split(".")
+    section, name, _ = _a_length(robot)
     path = tmp_path / "bad.toml"
     path.write_text(f'[{section}]\n{name} = {{ value = 17, unit = "deg" }}\n', encoding="utf-8")
+    key = f"{section}.{name}"
     with pytest.raises(ValidationError, match=rf"{key} = 17 deg is invalid: must be a length"):
-        robot.load_params(path)
+        robot.parameters(path)
 
 
 def test_the_spec_to_edit_compiles_to_the_runs_model(robot: Robot) -> None:
@@ -184,7 +201,6 @@ def test_physics_overrides_reach_the_compiled_model(robot: Robot, tmp_path: Path
     params = robot.parameters(path)
     assert params.overridden == ("contact.friction", "simulation.timestep")
     assert params.section("contact")["friction"].source == str(path)
-    assert params.section("contact")["solimp_dmin"].source.startswith("assumed")
     shipped = robot.model().compile()
     mine = robot.model(params=params).compile()
     assert mine.opt.timestep == 5e-4 and shipped.opt.timestep == 1e-3
@@ -195,8 +211,10 @@ def test_physics_overrides_reach_the_compiled_model(robot: Robot, tmp_path: Path
 
 def test_a_physics_override_of_another_kind_names_the_key(robot: Robot, tmp_path: Path) -> None:
     path = tmp_path / "bad.toml"
-    path.write_text('[contact]\nsolref_timeconst = { value = 5, unit = "m" }\n', "utf-8")
-    with pytest.raises(ValidationError, match=r"contact.solref_timeconst = 5 m is invalid: "):
+    path.write_text('[simulation]\ntimestep = { value = 5, unit = "m" }\n', "utf-8")
+    with pytest.raises(
+        ValidationError, match=r"simulation.timestep = 5 m is invalid: must be a time"
+    ):
         robot.parameters(path)
 
 

@@ -9,16 +9,19 @@ A robot is found without editing anything here:
   my_biped = "my_package.robot:ROBOT"``).
 
 Robots are loaded on first use; a plug-in that fails to load is reported with its entry
-point and the error, and the others are still listed.
+point and the error, and the others are still listed. A robot described by a model file
+(``--robot-file``) joins them for the session through :func:`load_file`.
 """
 
 from __future__ import annotations
 
 import importlib
+import os
 import pkgutil
 from dataclasses import dataclass
 from functools import cache
 from importlib.metadata import entry_points
+from pathlib import Path
 
 from biped.errors import BipedError, ValidationError
 from biped.robots.robot import Robot
@@ -29,6 +32,7 @@ __all__ = [
     "Registered",
     "failures",
     "get",
+    "load_file",
     "names",
     "registered",
 ]
@@ -130,6 +134,27 @@ def failures() -> tuple[PluginError, ...]:
 def names() -> tuple[str, ...]:
     """The names of every robot, built-ins first."""
     return tuple(_load()[0])
+
+
+def load_file(path: str | os.PathLike[str]) -> Robot:
+    """Register, for this process, the robot a robot file describes; return it.
+
+    Args:
+        path: The TOML robot file (:mod:`biped.robots.model_file.description`).
+
+    Raises:
+        ValidationError: The file or its model is not valid (the field is named), or its
+            robot's name is taken by another robot.
+    """
+    from biped.robots.model_file.file_robot import FileRobot
+
+    robot = FileRobot.from_file(Path(path))
+    robots = _load()[0]
+    taken = robots.get(robot.name)
+    if taken is not None and taken.origin != f"robot file {robot.parameter_file}":
+        raise ValidationError("robot.name", robot.name, f"a name not taken ({taken.origin})")
+    robots[robot.name] = Registered(robot, f"robot file {robot.parameter_file}")
+    return robot
 
 
 def get(name: str) -> Robot:

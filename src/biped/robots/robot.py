@@ -116,7 +116,10 @@ class Robot(ABC):
         name: The name users give (``--robot NAME``).
         title: What it is, in a few words.
         source: Where its design comes from (a thesis, a model file).
-        parameter_file: Its parameter file in ``biped/robots/data`` (units and sources).
+        parameter_file: Its parameter file in ``biped/robots/data`` (units and sources), or
+            the robot file of a model-file robot.
+        ik_tolerance_rad: How closely ``joint_angles(task_pose(q))`` gives back ``q`` in
+            [rad]: 1e-9 for closed forms (they agree to rounding), looser for a numerical IK.
         joints: Joint order of every joint array of this robot.
         planar: Whether it walks in the sagittal plane only.
         model_variants: The models :meth:`model` builds, the default first.
@@ -133,6 +136,7 @@ class Robot(ABC):
     title: ClassVar[str]
     source: ClassVar[str]
     parameter_file: ClassVar[str]
+    ik_tolerance_rad: ClassVar[float] = 1e-9
     joints: ClassVar[tuple[str, ...]]
     planar: ClassVar[bool]
     model_variants: ClassVar[tuple[str, ...]]
