@@ -21,10 +21,21 @@ mujoco = pytest.importorskip("mujoco")
 # (the `models` extra): the contract holds for a robot read from a URDF or MJCF too.
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "robots"
 _MODEL_PACKAGES = {"walker2d": "gymnasium", "gr1t2": "fourier_robot_descriptions"}
-for _name, _package in _MODEL_PACKAGES.items():
-    if importlib.util.find_spec(_package) is not None:
-        registry.load_file(EXAMPLES / f"{_name}.toml")
-ROBOTS = registry.names()
+ROBOT_FILES = {
+    name: EXAMPLES / f"{name}.toml"
+    for name, package in _MODEL_PACKAGES.items()
+    if importlib.util.find_spec(package) is not None
+}
+ROBOTS = (*registry.names(), *ROBOT_FILES)
+
+
+def _get(name: str) -> Robot:
+    """A robot by name; a robot file's is registered again where a test cleared the registry."""
+    if name in ROBOT_FILES and name not in registry.names():
+        registry.load_file(ROBOT_FILES[name])
+    return registry.get(name)
+
+
 N_SAMPLES = 200
 # Round trips and anchors agree to rounding: the kinematics are closed forms [rad], [m].
 TOL_RAD = 1e-9
@@ -33,11 +44,11 @@ TOL_M = 1e-9
 
 @pytest.fixture(params=ROBOTS)
 def robot(request: pytest.FixtureRequest) -> Robot:
-    return registry.get(request.param)
+    return _get(request.param)
 
 
 def test_the_built_in_robots_are_registered_and_none_failed() -> None:
-    assert {"planar6", "spatial10"} <= set(ROBOTS)
+    assert {"planar6", "spatial10"} <= set(registry.names())
     assert registry.failures() == ()
 
 
@@ -222,5 +233,5 @@ def test_another_robots_parameters_are_refused(robot: Robot) -> None:
     others = [name for name in ROBOTS if name != robot.name]
     for other in others:
         with pytest.raises(ValidationError, match=rf"{robot.name}'s own set"):
-            robot.check_parameters(registry.get(other).parameters())
+            robot.check_parameters(_get(other).parameters())
     robot.check_parameters(robot.parameters())

@@ -17,14 +17,23 @@ from biped.robots import registry
 __all__ = ["model_command", "robots_command"]
 
 
+_ROBOT_FILE_HELP = (
+    "A robot file (TOML naming a URDF or MJCF and its parts; README, 'Walk your own biped'): "
+    "its robot joins the others for this command."
+)
+
+
 def robots_command(
     as_json: bool = typer.Option(False, "--json", help="Print the list as JSON."),
+    robot_file: list[Path] | None = typer.Option(None, "--robot-file", help=_ROBOT_FILE_HELP),
 ) -> None:
     """List every robot: joints, degrees of freedom, where it comes from, what it can do.
 
-    Robots are built in (packages under biped.robots) or registered by other installed
-    packages through the entry-point group "biped.robots".
+    Robots are built in (packages under biped.robots), registered by other installed
+    packages through the entry-point group "biped.robots", or read from robot files.
     """
+    for path in robot_file or ():
+        registry.load_file(path)
     found = registry.registered()
     for failure in registry.failures():
         print(f"biped: warning: {failure}", file=sys.stderr)
@@ -56,6 +65,7 @@ def model_command(
     params: Path | None = typer.Option(
         None, "--params", help="TOML file overriding entries of the robot's parameter file."
     ),
+    robot_file: Path | None = typer.Option(None, "--robot-file", help=_ROBOT_FILE_HELP),
     out: Path | None = typer.Option(
         None, "--out", help="Write the MJCF to this file (default: print it)."
     ),
@@ -65,6 +75,8 @@ def model_command(
 
     Open it with: python -m mujoco.viewer --mjcf model.xml
     """
+    if robot_file is not None:
+        registry.load_file(robot_file)
     chosen = registry.get(robot)
     if hung and stand:
         raise ValidationError("--hung/--stand", "both", "at most one of them")

@@ -153,7 +153,10 @@ def load_description(path: str | Path) -> RobotDescription:
             unit, or out of range; the model file does not exist. The error names the field.
     """
     path = Path(path)
-    raw = load_toml(path)
+    try:
+        raw = load_toml(path)
+    except ValidationError as error:  # named as what it is here
+        raise ValidationError("robot file", error.value, error.valid) from None
     unknown = sorted(set(raw) - set(_SECTIONS))
     if unknown:
         raise ValidationError(f"{path.name} section", unknown[0], f"one of {list(_SECTIONS)}")
