@@ -31,7 +31,7 @@ def merged(overrides: dict[str, Any], base: dict[str, Any] | None = None) -> dic
 
 def test_each_unit_belongs_to_one_kind_and_the_shipped_files_use_only_known_units() -> None:
     units = [unit for kind in UNIT_KINDS for unit in kind.unit_names]
-    assert len(units) == len(set(units)) == 32
+    assert len(units) == len(set(units)) == 33
     used = set()
     for path in (Path(__file__).parents[1] / "src/biped/robots/data").glob("*.toml"):
         used |= set(re.findall(r'unit = "([^"]*)"', path.read_text(encoding="utf-8")))
