@@ -53,6 +53,7 @@ def _register() -> None:
     # the others; then the groups, with each robot's commands in them (biped gait NAME).
     from biped.cli.hw import emulate_command, run_command
     from biped.cli.motor import motor_app
+    from biped.cli.reproduce import reproduce_command
     from biped.cli.robot_commands import robot_commands
     from biped.cli.robots import model_command, robots_command
     from biped.cli.walk import walk_command
@@ -63,6 +64,7 @@ def _register() -> None:
         "walk": walk_command,
         "robots": robots_command,
         "model": model_command,
+        "reproduce": reproduce_command,
     }
     groups = {"gait": gait_app, "motor": motor_app, "zmp": zmp_app}
     taken = {(name,) for name in (*first, *then, *groups)}

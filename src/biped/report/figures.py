@@ -2,11 +2,12 @@
 
 from __future__ import annotations
 
+import io
 from typing import Any, Literal
 
 from matplotlib.figure import Figure
 
-__all__ = ["figure_axes"]
+__all__ = ["figure_axes", "png_bytes"]
 
 
 def figure_axes(
@@ -33,3 +34,15 @@ def figure_axes(
     """
     figure = Figure(figsize=figsize, dpi=dpi, layout=layout)
     return figure, figure.subplots(rows, cols, sharex=sharex)
+
+
+def png_bytes(figure: Figure, dpi: int = 90) -> bytes:
+    """The figure as PNG bytes (for embedding in a page).
+
+    Args:
+        figure: The figure.
+        dpi: Resolution in dots per inch.
+    """
+    buffer = io.BytesIO()
+    figure.savefig(buffer, format="png", dpi=dpi)
+    return buffer.getvalue()

@@ -28,6 +28,7 @@ from biped.params import ParameterSet
 if TYPE_CHECKING:
     import mujoco
 
+    from biped.report.reproduce import Reproduction
     from biped.robots.experiment import WalkExperiment
     from biped.robots.hardware import HardwareStack
 
@@ -263,6 +264,13 @@ class Robot(ABC):
 
     def hardware(self) -> HardwareStack | None:
         """The robot's boards for ``biped emulate`` and ``biped run``; None without any."""
+        return None
+
+    def reproduction(self) -> Reproduction | None:
+        """What ``biped reproduce`` computes of the robot's source (its rows and errata).
+
+        None by default: a robot without a thesis to reproduce adds no rows.
+        """
         return None
 
     def check_variant(self, variant: str | None) -> str:

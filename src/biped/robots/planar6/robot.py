@@ -14,6 +14,7 @@ from biped.robots.planar6.params import JOINTS, Planar6Params, Planar6Pose
 from biped.robots.robot import Array, Robot, RobotModel
 
 if TYPE_CHECKING:
+    from biped.report.reproduce import Reproduction
     from biped.robots.hardware import HardwareStack
 
 __all__ = ["ROBOT", "Planar6Robot"]
@@ -99,6 +100,13 @@ class Planar6Robot(Robot):
         from biped.robots.planar6.hardware import Planar6Hardware
 
         return Planar6Hardware()
+
+    def reproduction(self) -> Reproduction:
+        from biped.report.reproduce import Reproduction
+        from biped.robots.planar6.errata import errata
+        from biped.robots.planar6.reproduce import ROWS
+
+        return Reproduction("seed 000", ROWS, errata)
 
     def walk_experiments(self) -> dict[str, WalkExperiment]:
         from biped.robots.planar6.experiments import Planar6FreeWalk, Planar6HungWalk

@@ -15,6 +15,7 @@ from biped.robots.spatial10.ik import inverse_kinematics
 from biped.robots.spatial10.params import JOINTS, Spatial10Params
 
 if TYPE_CHECKING:
+    from biped.report.reproduce import Reproduction
     from biped.robots.hardware import HardwareStack
 
 __all__ = ["ROBOT", "Spatial10Robot"]
@@ -91,6 +92,13 @@ class Spatial10Robot(Robot):
         from biped.robots.spatial10.hardware import Spatial10Hardware
 
         return Spatial10Hardware()
+
+    def reproduction(self) -> Reproduction:
+        from biped.report.reproduce import Reproduction
+        from biped.robots.spatial10 import reproduce, reproduce_joint
+        from biped.robots.spatial10.errata import errata
+
+        return Reproduction("seed 001", (*reproduce.ROWS, *reproduce_joint.ROWS), errata)
 
     def walk_experiments(self) -> dict[str, WalkExperiment]:
         from biped.robots.spatial10.experiments import Spatial10Walk

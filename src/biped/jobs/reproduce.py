@@ -1,0 +1,165 @@
+"""``biped reproduce``: every table and figure of the theses beside ours, as one report.
+
+Each registered robot says what it reproduces of its source
+(:meth:`biped.robots.robot.Robot.reproduction`); this job runs every row (or those asked
+for), each computed by the library when it runs, and writes the page
+(:mod:`biped.report.reproduce_page`): ``reproduce.html`` (self-contained),
+``reproduce.md`` with its figures in ``figures/``, and ``reproduce.json`` (every row's
+status and headline values). Expensive results (the walks) are kept in ``cache/`` of the
+output folder, keyed by their inputs and the package version, so that a second run into the
+same folder takes seconds.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+from biped import __version__
+from biped.errors import ValidationError
+from biped.report.files import atomic_write, write_json
+from biped.report.reproduce import Erratum, ReproduceContext, Row, RowSpec
+from biped.report.reproduce_page import ReproduceReport, as_json, html_page, markdown_page
+from biped.report.run_cache import RunCache
+from biped.robots import registry
+
+__all__ = [
+    "CACHE_FOLDER",
+    "REPORT_FILES",
+    "ReproduceOptions",
+    "all_row_ids",
+    "run_reproduce",
+    "write_reproduce",
+]
+
+CACHE_FOLDER = "cache"
+"""The folder of the output folder that keeps the expensive results."""
+
+REPORT_FILES = ("reproduce.html", "reproduce.md", "reproduce.json")
+"""The report's files in the output folder."""
+
+
+@dataclass(frozen=True)
+class ReproduceOptions:
+    """What to reproduce.
+
+    Attributes:
+        only: Row ids to compute (a prefix picks every row under it, ``s001.table_3_2``);
+            every row when empty.
+        figures: Draw the figures (off in a fast run).
+    """
+
+    only: tuple[str, ...] = ()
+    figures: bool = True
+
+
+def _specs() -> list[tuple[str, RowSpec]]:
+    found: list[tuple[str, RowSpec]] = []
+    for name in registry.names():
+        reproduction = registry.get(name).reproduction()
+        if reproduction is not None:
+            found.extend((reproduction.thesis, spec) for spec in reproduction.rows)
+    return found
+
+
+def all_row_ids() -> tuple[str, ...]:
+    """Every row id the registered robots give, in report order."""
+    return tuple(spec.id for _, spec in _specs())
+
+
+def _chosen(only: tuple[str, ...]) -> list[tuple[str, RowSpec]]:
+    specs = _specs()
+    if not only:
+        return specs
+    ids = [spec.id for _, spec in specs]
+    for wanted in only:
+        if not any(i == wanted or i.startswith(wanted + ".") for i in ids):
+            raise ValidationError("--only", wanted, f"a row id or its prefix: one of {ids}")
+    return [
+        (thesis, spec)
+        for thesis, spec in specs
+        if any(spec.id == w or spec.id.startswith(w + ".") for w in only)
+    ]
+
+
+def run_reproduce(
+    options: ReproduceOptions,
+    cache: RunCache | None = None,
+    progress: Callable[[float, str], None] | None = None,
+    command: str = "biped reproduce",
+) -> ReproduceReport:
+    """Compute every row asked for.
+
+    Args:
+        options: Which rows, with figures or not.
+        cache: Where expensive results are kept; in memory only when None.
+        progress: Told the share of the work done, in [0, 1], and the row it starts.
+        command: The command line to name in the report.
+
+    Returns:
+        The report.
+
+    Raises:
+        ValidationError: An ``only`` id names no row (the message lists the valid ids).
+    """
+    chosen = _chosen(options.only)
+    context = ReproduceContext(figures=options.figures, cache=cache or RunCache(None))
+    total = sum(spec.weight for _, spec in chosen) or 1.0
+    done = 0.0
+    start = time.perf_counter()
+    rows: list[Row] = []
+    for _, spec in chosen:
+        if progress is not None:
+            progress(done / total, spec.id)
+        rows.append(spec.compute(context))
+        done += spec.weight
+    if progress is not None:
+        progress(1.0, "errata")
+    theses: list[str] = []
+    errata: list[Erratum] = []
+    for name in registry.names():
+        reproduction = registry.get(name).reproduction()
+        if reproduction is None:
+            continue
+        theses.append(reproduction.thesis)
+        errata.extend(reproduction.errata())
+    return ReproduceReport(
+        title="biped against its two theses: every table and figure, with the errata",
+        command=command,
+        version=__version__,
+        theses=tuple(theses),
+        rows=tuple(rows),
+        errata=tuple(errata),
+        wall_s=time.perf_counter() - start,
+    )
+
+
+def write_reproduce(report: ReproduceReport, folder: Path) -> list[Path]:
+    """Write the report's files and figures into ``folder`` (atomically, file by file).
+
+    Args:
+        report: The report.
+        folder: The output folder (the run folder being written).
+
+    Returns:
+        The files written.
+    """
+    written = []
+    for row in report.rows:
+        for figure in row.figures:
+            path = folder / "figures" / f"{figure.name}.png"
+            written.append(atomic_write(path, _bytes(figure.png)))
+    html, md = html_page(report), markdown_page(report)
+    written.append(atomic_write(folder / REPORT_FILES[0], _bytes(html.encode("utf-8"))))
+    written.append(atomic_write(folder / REPORT_FILES[1], _bytes(md.encode("utf-8"))))
+    written.append(write_json(folder / REPORT_FILES[2], as_json(report)))
+    return written
+
+
+def _bytes(data: bytes) -> Callable[..., None]:
+    def write(stream: object) -> None:
+        stream.write(data)  # type: ignore[attr-defined]
+
+    return write

@@ -1,0 +1,188 @@
+"""The reproduction report's records: one row per table or figure of a thesis, and its errata.
+
+A robot's package says what of its thesis it reproduces (:class:`RowSpec`: an id, the
+thesis' table or figure, and a function that computes the :class:`Row` from the library);
+``biped reproduce`` (:mod:`biped.jobs.reproduce`) runs them and
+:mod:`biped.report.reproduce_page` writes the page. Nothing here computes a result: a row
+holds the thesis' value as printed (read from the thesis data file), ours as computed, the
+difference, and one of three statuses (:class:`Status`).
+"""
+
+from __future__ import annotations
+
+import enum
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field, replace
+from typing import TYPE_CHECKING
+
+from biped.errors import ValidationError
+
+if TYPE_CHECKING:
+    from biped.report.run_cache import RunCache
+
+__all__ = [
+    "Erratum",
+    "Figure",
+    "ReproduceContext",
+    "Reproduction",
+    "Row",
+    "RowSpec",
+    "Status",
+    "status_counts",
+]
+
+
+class Status(enum.StrEnum):
+    """How a row of the report stands against the thesis."""
+
+    REPRODUCED = "reproduced"
+    """Ours equals the thesis' value within the row's stated tolerance."""
+    EXPLAINED = "differs, explained"
+    """Ours differs beyond the tolerance; the row says why, with the evidence."""
+    MISSING = "not reproducible from what the thesis prints"
+    """The thesis does not print what the result needs; the row says what is missing."""
+
+
+@dataclass(frozen=True)
+class Figure:
+    """One of our figures, drawn in the layout of the thesis' figure it answers.
+
+    Attributes:
+        name: File stem, unique in the report (``"fig_4_10"``).
+        caption: What it shows and which thesis figure it is held beside.
+        png: The PNG image.
+    """
+
+    name: str
+    caption: str
+    png: bytes = field(repr=False)
+
+
+@dataclass(frozen=True)
+class Row:
+    """One table or figure of a thesis, the thesis' value beside ours.
+
+    Attributes:
+        id: Unique id (``"s001.table_3_2"``), the ``--only`` name.
+        thesis: Which thesis (``"seed 001"``).
+        ref: Table, figure, section and page of the thesis (``"Table 3.2, §3.5.1, p. 53"``).
+        title: What the row compares.
+        thesis_value: The thesis' value as printed (text; numbers from the data file).
+        ours: Our value as computed (text).
+        difference: Ours against the thesis' (text).
+        status: How they stand.
+        tolerance: The tolerance within which a value counts as reproduced.
+        explanation: Why ours differs, or what the thesis does not print ("" when
+            reproduced without remark).
+        evidence: The command or library call that computes ours.
+        values: Our headline numbers by name, in the units their names say (recorded by the
+            regression test).
+        figures: Our figures in the thesis' layout.
+    """
+
+    id: str
+    thesis: str
+    ref: str
+    title: str
+    thesis_value: str
+    ours: str
+    difference: str
+    status: Status
+    tolerance: str
+    explanation: str
+    evidence: str
+    values: Mapping[str, float] = field(default_factory=dict)
+    figures: tuple[Figure, ...] = ()
+
+    def __post_init__(self) -> None:
+        if self.status is not Status.REPRODUCED and not self.explanation:
+            raise ValidationError(self.id, self.status.value, "a row with an explanation")
+
+    def without_figures(self) -> Row:
+        """The row with no figures (a fast run's)."""
+        return replace(self, figures=())
+
+
+@dataclass(frozen=True)
+class Erratum:
+    """A misprint, inconsistency or missing value of a thesis, and the reading we use.
+
+    Attributes:
+        thesis: Which thesis.
+        where: Equation, table or section, and page.
+        printed: What the thesis prints.
+        consistent: What is consistent (or that the value is missing).
+        how: How we know (the computation, with its numbers).
+        reading: The reading the project uses.
+    """
+
+    thesis: str
+    where: str
+    printed: str
+    consistent: str
+    how: str
+    reading: str
+
+
+@dataclass
+class ReproduceContext:
+    """What every row's computation gets: the options of the run and its shared results.
+
+    Attributes:
+        figures: Draw the figures (a fast run leaves them out).
+        cache: The run's cache of expensive results (walks), in the output folder.
+    """
+
+    figures: bool
+    cache: RunCache
+
+    def __post_init__(self) -> None:
+        self._memo: dict[str, object] = {}
+
+    def shared(self, key: str, compute: Callable[[], object]) -> object:
+        """One in-process result for every row that needs it (computed on first use).
+
+        Args:
+            key: Names the result (``"s001.zmp_study"``).
+            compute: Computes it.
+        """
+        if key not in self._memo:
+            self._memo[key] = compute()
+        return self._memo[key]
+
+
+@dataclass(frozen=True)
+class RowSpec:
+    """A row a robot's package can compute.
+
+    Attributes:
+        id: The row's id.
+        ref: The thesis' table or figure.
+        compute: Computes the row.
+        weight: Relative cost for the progress bar (1 for a fraction of a second).
+    """
+
+    id: str
+    ref: str
+    compute: Callable[[ReproduceContext], Row]
+    weight: float = 1.0
+
+
+@dataclass(frozen=True)
+class Reproduction:
+    """What a robot's package reproduces of its thesis.
+
+    Attributes:
+        thesis: Which thesis (``"seed 000"``) and its title.
+        rows: Its rows, in the thesis' order.
+        errata: Computes the errata (some carry numbers computed when the report runs).
+    """
+
+    thesis: str
+    rows: tuple[RowSpec, ...]
+    errata: Callable[[], tuple[Erratum, ...]]
+
+
+def status_counts(rows: tuple[Row, ...] | list[Row]) -> dict[Status, int]:
+    """How many rows have each status, every status listed."""
+    return {status: sum(row.status is status for row in rows) for status in Status}

@@ -1,0 +1,189 @@
+"""What ``biped reproduce`` computes of seed 001's §5.1.5 and of the walk in physics.
+
+§5.1.5: one joint of Table 5.1's motor under the LQ servo with observer and under the PID
+(:func:`biped.actuation.study.run_study`, ``biped motor compare``). The thesis' sampling
+times and LQ weights are lost from the text, so most of its figures cannot be reproduced;
+the rows say which assumption each of ours rests on.
+
+The walk in MuJoCo (:func:`biped.robots.spatial10.free_walk.run_free_walk`) is not in the
+thesis, which simulates the pattern kinematically in Matlab; its figures are kept in the
+report so that the regression test holds them (the cache keeps each walk's figures).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from biped.actuation.study import StudyResult, run_study
+from biped.params import ParameterSet
+from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status
+from biped.robots.spatial10.free_walk import brisk_gait, run_free_walk, table_4_1_gait
+from biped.robots.spatial10.params import shipped_parameters
+from biped.robots.theses import printed
+
+__all__ = ["ROWS", "free_walk_figures"]
+
+THESIS = "seed 001"
+_SEC = "s001_sec_5_1_5"
+
+
+def _study(context: ReproduceContext) -> StudyResult:
+    result = context.shared("s001.motor_study", run_study)
+    if not isinstance(result, StudyResult):
+        raise TypeError("the shared motor study is not a StudyResult")
+    return result
+
+
+def _observer(context: ReproduceContext) -> Row:
+    study = _study(context)
+    gain = study.design.observer.gain
+    thesis = [printed(_SEC, f"observer_l_{i}") for i in (1, 2, 3)]
+    converges = study.observer_convergence_s
+    thesis_t = printed(_SEC, "observer_converges")
+    ok = converges is not None and abs(converges - thesis_t) <= 0.5 * thesis_t
+    figures: tuple[Figure, ...] = ()
+    if context.figures:
+        from biped.robots.spatial10.thesis_figures import observer_figure
+
+        figures = (observer_figure(study),)
+    return Row(
+        id="s001.sec_5_1_5.observer",
+        thesis=THESIS,
+        ref="§5.1.5, Figs. 5.4-5.7, pp. 135-137",
+        title="full-order observer, poles 0.5, 0.375 ± j0.32: convergence time",
+        thesis_value=f"about {thesis_t:g} s",
+        ours=f"{converges} s (T = {study.config.sample_time_s * 1e3:g} ms, assumed)",
+        difference="" if converges is None else f"{converges - thesis_t:+.3f} s",
+        status=Status.REPRODUCED if ok else Status.EXPLAINED,
+        tolerance="±50 % ('about')",
+        explanation=(
+            "Under the assumed T = 1 ms (the sentence that gave T is cut from the text). The "
+            f"printed gain L = {thesis} is not reproduced: ours is "
+            f"[{', '.join(f'{v:.4g}' for v in gain)}] on the phase-variable state; L depends "
+            "on T, which the thesis does not print (spatial10.toml [study])."
+        ),
+        evidence="biped motor compare --json (observer_convergence_s, observer_gain)",
+        values={"convergence_s": float(converges or np.nan)},
+        figures=figures,
+    )
+
+
+def _controller_row(name: str) -> RowSpec:
+    label = {
+        "lq_observer": ("LQ servo with observer", "Figs. 5.8-5.10", "lq_overshoot", "lq_settles"),
+        "pid_unbounded": ("PID, unbounded", "Figs. 5.11-5.13", "pid_overshoot", "pid_settles"),
+        "pid_bounded": (
+            "PID bounded to ±24 V",
+            "Figs. 5.14-5.16",
+            "bounded_overshoot",
+            "bounded_settles",
+        ),
+    }[name]
+
+    def compute(context: ReproduceContext) -> Row:
+        study = _study(context)
+        m = study.metrics[name]
+        over_t, settle_t = printed(_SEC, label[2]), printed(_SEC, label[3])
+        thesis = f"overshoot {over_t:g} %, settles in {settle_t:g} s"
+        if name == "pid_unbounded":
+            thesis += f", V from {printed(_SEC, 'pid_v_min'):g} to {printed(_SEC, 'pid_v_max'):g} V"
+        ours = f"overshoot {m.overshoot_pct:.1f} %, settles in {m.settling_s:.3g} s"
+        if name == "pid_unbounded":
+            ours += f", V from {m.min_voltage_v:.0f} to {m.max_voltage_v:.0f} V"
+        missing = (
+            "the LQ weights and the sampling time (the sentence that gave them is cut)"
+            if name == "lq_observer"
+            else "the PID's sampling time T of (5.14) and the step's amplitude"
+        )
+        figures: tuple[Figure, ...] = ()
+        if context.figures:
+            from biped.robots.spatial10.thesis_figures import step_figure
+
+            figures = (step_figure(study, name, label[1]),)
+        return Row(
+            id=f"s001.sec_5_1_5.{name}",
+            thesis=THESIS,
+            ref=f"§5.1.5, {label[1]}, pp. 137-142",
+            title=f"{label[0]}: step response of Table 5.1's motor",
+            thesis_value=thesis,
+            ours=ours,
+            difference=f"overshoot {float(m.overshoot_pct or 0) - over_t:+.1f} points",
+            status=Status.MISSING,
+            tolerance="±30 % of each figure",
+            explanation=(
+                f"The thesis does not print {missing}; ours assume T = "
+                f"{m.sample_time_s * 1e3:g} ms and a 1 rad step (spatial10.toml [study]). "
+                "What holds: the LQ servo stays within the rated 24 V "
+                f"({study.metrics['lq_observer'].peak_voltage_v:.1f} V peak) while the "
+                f"unbounded PID needs {study.metrics['pid_unbounded'].peak_voltage_v:.0f} V."
+            ),
+            evidence="biped motor compare --json",
+            values={"overshoot_pct": float(m.overshoot_pct or np.nan)},
+            figures=figures,
+        )
+
+    return RowSpec(f"s001.sec_5_1_5.{name}", label[1], compute, 2.0)
+
+
+_WALKS = {
+    "table_4_1": (table_4_1_gait, 0),
+    "table_4_1_corrected": (table_4_1_gait, 1),
+    "brisk": (brisk_gait, 0),
+    "brisk_corrected": (brisk_gait, 1),
+}
+
+
+def _walk_figures(context: ReproduceContext, name: str, params: ParameterSet) -> dict[str, float]:
+    gait_of, passes = _WALKS[name]
+
+    def run() -> dict[str, np.ndarray]:
+        s = run_free_walk(gait_of(params=params), zmp_passes=passes, params=params).summary()
+        keys = ("zmp_rms_error_m", "zmp_max_error_m", "max_tracking_error_deg", "foot_slip_m")
+        figures = {k: np.array(float(s[k])) for k in keys}  # type: ignore[arg-type]
+        figures["fell"] = np.array(float(bool(s["fell"])))
+        return figures
+
+    inputs = {"walk": name, "zmp_passes": passes, "params": params.as_dict()}
+    return {k: float(v) for k, v in context.cache.arrays(inputs, run).items()}
+
+
+def free_walk_figures(context: ReproduceContext) -> dict[str, dict[str, float]]:
+    """The four free walks' figures (Table 4.1 and brisk, thesis plan and corrected)."""
+    params = shipped_parameters()
+    return {name: _walk_figures(context, name, params) for name in _WALKS}
+
+
+def _physics(context: ReproduceContext) -> Row:
+    walks = free_walk_figures(context)
+    rms = {name: w["zmp_rms_error_m"] * 1e3 for name, w in walks.items()}
+    fell = [name for name, w in walks.items() if w["fell"]]
+    return Row(
+        id="s001.sec_4_3.physics",
+        thesis=THESIS,
+        ref="§4.3 (the walk is simulated kinematically; no dynamics)",
+        title="the Table 4.1 walk and a brisk walk in MuJoCo: centre of pressure against plan",
+        thesis_value="none: the thesis simulates the pattern in Matlab without dynamics",
+        ours=(
+            f"CoP RMS vs plan: Table 4.1 {rms['table_4_1']:.1f} mm (thesis plan) / "
+            f"{rms['table_4_1_corrected']:.1f} mm (leg masses corrected); brisk "
+            f"{rms['brisk']:.1f} / {rms['brisk_corrected']:.1f} mm; fell: {fell or 'none'}"
+        ),
+        difference="—",
+        status=Status.MISSING,
+        tolerance="—",
+        explanation=(
+            "There is no thesis figure to compare with: the thesis' ZMP is the cart-table "
+            "model's. These are the project's physics checks of the same plan (docs/physics.md), "
+            "held by the regression test."
+        ),
+        evidence="biped walk --json; biped walk --zmp-passes 0; biped walk --gait brisk",
+        values={f"{name}_cop_rms_mm": v for name, v in rms.items()},
+    )
+
+
+ROWS: tuple[RowSpec, ...] = (
+    RowSpec("s001.sec_5_1_5.observer", "Figs. 5.4-5.7", _observer, 3.0),
+    *(_controller_row(n) for n in ("lq_observer", "pid_unbounded", "pid_bounded")),
+    RowSpec("s001.sec_4_3.physics", "§4.3", _physics, 60.0),
+)
+"""seed 001's rows of §5.1.5 and the physics walks."""

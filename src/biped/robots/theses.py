@@ -1,0 +1,60 @@
+"""The values the theses print for their computed results (``theses.toml``), for the report.
+
+Each section is one table or section of a thesis (``s001_sec_3_5_2``); each entry has its
+value, unit and where it is printed. :func:`printed` gives the number as the thesis prints
+it (in the unit written: degrees stay degrees), :func:`words` the words of a table that
+prints no numbers (seed 001, Table 3.3).
+"""
+
+from __future__ import annotations
+
+import tomllib
+from functools import cache
+from importlib import resources
+
+from biped.params import Quantity, Section, load_data_file
+
+__all__ = ["THESES_FILE", "printed", "quantity", "section", "words"]
+
+THESES_FILE = "theses.toml"
+"""The data file of the theses' printed results."""
+
+
+def section(name: str) -> Section:
+    """One section of ``theses.toml`` (values in SI)."""
+    return load_data_file(THESES_FILE)[name]
+
+
+def quantity(name: str, key: str) -> Quantity:
+    """One entry of ``theses.toml``.
+
+    Args:
+        name: Section.
+        key: Entry.
+    """
+    return section(name)[key]
+
+
+def printed(name: str, key: str) -> float:
+    """The number as the thesis prints it, in the unit of the file (``deg``, ``mm``).
+
+    Args:
+        name: Section (``"s001_sec_3_5_2"``).
+        key: Entry.
+    """
+    return quantity(name, key).value_as_written
+
+
+@cache
+def _meta() -> dict[str, object]:
+    text = resources.files("biped.robots").joinpath("data", THESES_FILE).read_text("utf-8")
+    meta = tomllib.loads(text)["meta"]
+    assert isinstance(meta, dict)
+    return meta
+
+
+def words(key: str) -> tuple[str, ...]:
+    """The words of a table that prints no numbers (``[meta.words]``)."""
+    found = _meta()["words"]
+    assert isinstance(found, dict)
+    return tuple(str(w) for w in found[key])
