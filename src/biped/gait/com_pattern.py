@@ -5,8 +5,9 @@ ZMP output track the reference, and its state is the COM pattern. Two servos:
 
 - :func:`plan_com_preview`: the discrete LQ preview servo (3.46)-(3.47) on the exact
   zero-order-hold model (3.5)-(3.9), the thesis' choice (§3.5.3). Defaults R = 1, Q_e = 0.1 and
-  N = 1200 samples at T = 1 ms (§3.5.2: R = 1 and Q printed as "0.12", read as Q_e = 0.1 since
-  that reproduces the printed K1e = 0.3142; N = 1200 chosen there and in §4.3).
+  N = 1200 samples at T = 1 ms (§3.5.2: R = 1 and N = 1200, chosen there and in §4.3; its
+  printed Q = 0.12 and gains belong to a design on its misprinted B_d, unstable on the exact
+  plant, so Q_e = 0.1 is the project's weight: see ``biped reproduce``'s errata).
 - :func:`plan_com_servo`: the continuous LQ servo with the double integral of the error
   (3.21), default Q_ec = 1e10 and R_c = 1 (§3.5.1 chooses Q_ec = 1e10), sampled at the
   reference's period with the reference linear between samples.

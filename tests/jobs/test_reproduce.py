@@ -1,0 +1,140 @@
+"""``biped reproduce``: every row's status as recorded, and the headline figures pinned.
+
+The report is computed once for the module (no figures: ``--fast``); the statuses must match
+``tests/data/reproduce_status.json``, so that a figure that stops reproducing, or starts to,
+fails here. The headline figures docs/physics.md quotes are pinned to tight tolerances.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from biped.cli.app import main
+from biped.errors import ValidationError
+from biped.jobs.reproduce import ReproduceOptions, all_row_ids, run_reproduce, write_reproduce
+from biped.report.reproduce import Row, Status
+from biped.report.run_cache import RunCache
+from biped.robots.spatial10.reproduce import printed_plant_servo, project_servo
+from biped.robots.theses import printed
+
+RECORDED = json.loads(
+    (Path(__file__).parents[1] / "data" / "reproduce_status.json").read_text(encoding="utf-8")
+)
+
+
+@pytest.fixture(scope="module")
+def rows() -> dict[str, Row]:
+    report = run_reproduce(ReproduceOptions(figures=False))
+    return {row.id: row for row in report.rows}
+
+
+def test_every_row_is_recorded() -> None:
+    assert list(all_row_ids()) == list(RECORDED)
+
+
+@pytest.mark.slow
+def test_every_row_keeps_its_recorded_status(rows: dict[str, Row]) -> None:
+    changed = {
+        i: f"{RECORDED[i]} -> {row.status.value}"
+        for i, row in rows.items()
+        if row.status.value != RECORDED[i]
+    }
+    assert not changed, changed
+
+
+@pytest.mark.slow
+def test_hung_pid_ii_steady_errors_are_pinned(rows: dict[str, Row]) -> None:
+    # Measured (docs/physics.md): ankle 3.5/9.3, knee 8.2/8.2, hip 6.5/6.7 deg.
+    values = rows["s000.table_6_2.pid_II"].values
+    ours = [
+        values[f"{j}_deg"] for j in ("r_ankle", "r_knee", "r_hip", "l_hip", "l_knee", "l_ankle")
+    ]
+    np.testing.assert_allclose(ours, [3.49, 8.24, 6.49, 6.73, 8.17, 9.34], atol=0.3)
+
+
+@pytest.mark.slow
+def test_hung_computed_torque_errors_are_pinned(rows: dict[str, Row]) -> None:
+    values = rows["s000.sec_6_3.computed_torque"].values
+    ours = [
+        values[f"{j}_deg"] for j in ("r_ankle", "r_knee", "r_hip", "l_hip", "l_knee", "l_ankle")
+    ]
+    np.testing.assert_allclose(ours, [1.74, 1.85, 1.55, 1.33, 1.67, 1.66], atol=0.3)
+
+
+@pytest.mark.slow
+def test_free_walks_centre_of_pressure_rms_is_pinned(rows: dict[str, Row]) -> None:
+    values = rows["s001.sec_4_3.physics"].values
+    # Table 4.1's walk: 12.4 mm on the thesis' plan, 4.9 mm with the leg masses corrected;
+    # the brisk walk: 9.2 and 2.0 mm.
+    assert values["table_4_1_cop_rms_mm"] == pytest.approx(12.45, abs=0.3)
+    assert values["table_4_1_corrected_cop_rms_mm"] == pytest.approx(4.93, abs=0.3)
+    assert values["brisk_cop_rms_mm"] == pytest.approx(9.25, abs=0.3)
+    assert values["brisk_corrected_cop_rms_mm"] == pytest.approx(2.02, abs=0.3)
+
+
+def test_the_printed_gains_come_from_the_printed_plant_and_q() -> None:
+    servo = printed_plant_servo()
+    section = "s001_sec_3_5_2"
+    assert servo.k_e == pytest.approx(printed(section, "k1e"), abs=5e-5)  # 0.31422
+    np.testing.assert_allclose(
+        -servo.k_x,
+        [144.06, printed(section, "minus_k1x_2"), printed(section, "minus_k1x_3")],
+        rtol=2e-5,
+    )
+    # The earlier reading, Q_e = 0.1 on the exact plant, gives K1e = 0.31432 and a K1x far
+    # from the printed one.
+    exact = project_servo()
+    assert exact.k_e == pytest.approx(0.31432, abs=1e-5)
+    np.testing.assert_allclose(-exact.k_x, [235.854, 88.606, 12.072], atol=1e-3)
+
+
+def test_an_unknown_row_is_refused_with_the_valid_ids() -> None:
+    with pytest.raises(ValidationError, match="s001.table_4_1"):
+        run_reproduce(ReproduceOptions(only=("s001.nope",)))
+
+
+def test_cli_refuses_an_unknown_row_in_one_line(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["reproduce", "--only", "nope", "--out", str(tmp_path / "r")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("biped: error: --only = 'nope' is invalid")
+    assert not (tmp_path / "r").exists()
+
+
+def test_cli_writes_a_self_contained_page_and_reuses_its_cache(tmp_path: Path) -> None:
+    out = tmp_path / "report"
+    args = ["reproduce", "--only", "s001.table_4_1", "--only", "s001.fig_3_32", "--out", str(out)]
+    assert main(args) == 0
+    page = (out / "reproduce.html").read_text(encoding="utf-8")
+    assert "data:image/png;base64," in page and 'src="http' not in page
+    assert "<h2>Errata</h2>" in page and "144.06" in page
+    data = json.loads((out / "reproduce.json").read_text(encoding="utf-8"))
+    assert [r["status"] for r in data["rows"]] == [Status.REPRODUCED.value] * 2
+    assert (out / "figures" / "fig_3_32.png").is_file()
+    assert main(args) == 0  # an earlier report is replaced without --overwrite
+
+
+def test_the_cache_returns_what_it_kept(tmp_path: Path) -> None:
+    calls: list[int] = []
+
+    def compute() -> dict[str, np.ndarray]:
+        calls.append(1)
+        return {"rms": np.array(0.0049)}
+
+    first = RunCache(tmp_path / "a").arrays({"walk": "x"}, compute)
+    again = RunCache(tmp_path / "b", earlier=tmp_path / "a").arrays({"walk": "x"}, compute)
+    other = RunCache(tmp_path / "b").arrays({"walk": "y"}, compute)
+    assert len(calls) == 2 and float(again["rms"]) == float(first["rms"]) == float(other["rms"])
+    assert len(list((tmp_path / "b").glob("*.npz"))) == 2  # the earlier entry was carried over
+
+
+def test_written_markdown_has_the_summary_table(tmp_path: Path) -> None:
+    report = run_reproduce(ReproduceOptions(only=("s001.table_3_2",), figures=False))
+    write_reproduce(report, tmp_path)
+    text = (tmp_path / "reproduce.md").read_text(encoding="utf-8")
+    assert "| all | 3 | 1 | 0 | 4 |" in text
