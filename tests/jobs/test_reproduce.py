@@ -8,6 +8,7 @@ fails here. The headline figures docs/physics.md quotes are pinned to tight tole
 from __future__ import annotations
 
 import json
+import re
 from pathlib import Path
 
 import numpy as np
@@ -93,7 +94,7 @@ def test_the_printed_gains_come_from_the_printed_plant_and_q() -> None:
 
 
 def test_an_unknown_row_is_refused_with_the_valid_ids() -> None:
-    with pytest.raises(ValidationError, match="s001.table_4_1"):
+    with pytest.raises(ValidationError, match=re.escape("s001.table_4_1")):
         run_reproduce(ReproduceOptions(only=("s001.nope",)))
 
 

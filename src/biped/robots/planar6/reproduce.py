@@ -88,8 +88,10 @@ def _table_row(controller: str) -> RowSpec:
                 "The thesis measured its robot; ours is the MuJoCo model with assumed link "
                 "masses, friction, backlash-free gears and contact (planar6.toml), driven by "
                 "the thesis' gains through the 100 Hz serial delay, from standing (the thesis' "
-                "first-step gains are not printed). The knees err half as much as the "
-                "thesis'. What holds: the set with the smallest worst error is "
+                "first-step gains are not printed). Our knees err "
+                f"{float(np.mean(ours[[1, 4]]) / np.mean(thesis[[1, 4]])):.2f} times the "
+                "thesis' (mean of both legs). What holds: the set with the smallest worst "
+                "error is "
                 f"{best} in ours, pid_II in the thesis (§6.3)."
             ),
             evidence=f"biped walk --robot planar6 --hung --controller {controller} --json",
