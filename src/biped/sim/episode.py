@@ -32,7 +32,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped.sim.episode_control import Controller
-from biped.sim.mujoco_plant import MujocoPlant
+from biped.sim.plant import EpisodePlant
 
 __all__ = ["Episode", "EpisodeLog", "ModelPart", "Monitor", "run_episode"]
 
@@ -115,7 +115,7 @@ class Episode:
         parts: Model parts acting every period.
     """
 
-    plant: MujocoPlant
+    plant: EpisodePlant
     controller: Controller
     periods: int
     every: int = 1

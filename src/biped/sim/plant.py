@@ -10,15 +10,18 @@ implement it, so one control loop drives each of them.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal, Protocol, runtime_checkable
+from typing import TYPE_CHECKING, Literal, Protocol, runtime_checkable
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-__all__ = ["CommandKind", "Measurement", "Plant"]
+if TYPE_CHECKING:
+    import mujoco
+
+__all__ = ["CommandKind", "EpisodePlant", "Measurement", "Plant"]
 
 Array = NDArray[np.float64]
-CommandKind = Literal["duty", "voltage"]
+CommandKind = Literal["duty", "voltage", "torque"]
 
 
 @dataclass(frozen=True)
@@ -71,4 +74,32 @@ class Plant(Protocol):
         Args:
             commands: Duty cycles or voltages, shape (k,).
         """
+        ...
+
+
+class EpisodePlant(Plant, Protocol):
+    """A MuJoCo plant the episode loop (:mod:`biped.sim.episode`) steps.
+
+    :class:`biped.sim.mujoco_plant.MujocoPlant` (DC motors: duty or volts) and
+    :class:`biped.sim.torque_plant.TorquePlant` (torque motors) implement it.
+    """
+
+    @property
+    def model(self) -> mujoco.MjModel:
+        """The compiled model."""
+        ...
+
+    @property
+    def data(self) -> mujoco.MjData:
+        """The simulation's state (read by the monitors)."""
+        ...
+
+    @property
+    def current_a(self) -> Array:
+        """Armature current at the end of the last period in [A], shape (k,)."""
+        ...
+
+    @property
+    def last_voltage(self) -> Array:
+        """Voltage applied over the last physics step in [V], shape (k,)."""
         ...
