@@ -6,15 +6,19 @@
    range, which bends the knees the way their ranges allow).
 2. Footprints of a straight walk from that stance (:func:`biped.gait.footsteps.straight_walk`,
    the left foot first as in seed 001 §4.2), each the sole's box.
-3. The zigzag ZMP reference of seed 001 Figs 4.8-4.9 (:func:`biped.gait.zmp.zmp_reference`)
-   and the COM pattern of the discrete LQ preview servo (3.46)-(3.47) on the 3D LIPM at the
-   constant height ``com_height`` (:func:`biped.gait.com_pattern.plan_com_preview`).
+3. The zigzag ZMP reference of seed 001 Figs 4.8-4.9 (:func:`biped.gait.zmp.zmp_reference`),
+   in single support under the stance ankle (not the sole's centre: there the ankle needs
+   the least torque, ``M g`` times the ZMP's distance from it; GR1T2's 41.7 N·m ankles carry
+   its 535 N only 7.8 cm off), moved ``zmp_inset`` towards the other foot (a COM that sways
+   less: GR1T2's hips roll only 0.09 rad inwards), and the COM pattern of the discrete LQ
+   preview servo (3.46)-(3.47) on the 3D LIPM at the constant height ``com_height``
+   (:func:`biped.gait.com_pattern.plan_com_preview`).
 4. Sole trajectories: stance soles on their footprints, the swing sole on the quintic profile
    of :mod:`biped.gait.swing` (zero speed and acceleration at lift-off and touchdown;
    assumed: the arc of eq. (4.30) lands with a vertical speed a stiff sole bounces on).
 5. Whole-body IK by ``mink`` every ``ik_period`` (the whole-body COM on the pattern, the soles
    on their trajectories, the trunk upright), warm-started from the previous sample; the
-   joint angles and the base between IK samples are clamped cubic splines through them, and
+   joint angles and the base between IK samples are cubic splines through them (not-a-knot), and
    the rates and accelerations are the splines' derivatives. The splines' own error (the
    soles off their targets between IK samples) is measured by forward kinematics on every
    sample and reported (:attr:`Walk3dPlan.interpolation_error_m`).
@@ -67,8 +71,8 @@ class Walk3dGait:
         ik_period_s: Period of the IK samples in [s], a whole number of ``dt_s``.
         hold_s: Standing time before the first and after the last step in [s].
         n_preview: Preview length N of the COM servo in samples.
-        zmp_inset_m: How far inside each sole's centre, towards the other foot, the ZMP
-            reference runs in [m] (0: at the centre, as seed 001's zigzag).
+        zmp_inset_m: How far inside each ankle, towards the other foot, the ZMP reference
+            runs in single support in [m] (0: under the ankle).
         zmp_passes: Second-stage passes against the model's own ZMP (0: none).
         q_e: Weight Q_e of the COM servo's tracking error (3.29).
         r: Weight R of its input increment (3.29).
@@ -81,7 +85,7 @@ class Walk3dGait:
     foot_lift_m: float
     com_height_m: float
     dt_s: float = 1e-3
-    ik_period_s: float = 0.02
+    ik_period_s: float = 0.04
     hold_s: float = 1.0
     n_preview: int = 1500
     zmp_inset_m: float = 0.0
@@ -228,6 +232,17 @@ def standing_pose(walk: WalkModel, com_height_m: float) -> tuple[Array, Array, A
     return stand.qpos[0], sole_position, sole_rotation
 
 
+def _ankle_offset(walk: WalkModel, stand: Array, sole_position: Array) -> Array:
+    """Each ankle's (last leg joint's) position less its sole centre in x-y, (2, 2) [m]."""
+    model = walk.model
+    data = mujoco.MjData(model)
+    data.qpos[:] = stand
+    mujoco.mj_kinematics(model, data)
+    ankles = [data.xanchor[model.joint(leg[-1]).id, :2] for leg in walk.names.legs]
+    offset: Array = np.array(ankles) - sole_position[:, :2]
+    return offset
+
+
 def _soles(
     plan: FootstepPlan, reference: ZmpReference, height_m: float, lift_m: float
 ) -> tuple[Array, NDArray[np.bool_]]:
@@ -261,7 +276,7 @@ def _soles(
 
 
 def _splines(t: Array, ik_t: Array, qpos: Array, walk: WalkModel) -> tuple[Array, Array, Array]:
-    """qpos, qvel and qacc on every sample from clamped cubic splines through the IK's."""
+    """qpos, qvel and qacc on every sample from cubic splines through the IK's."""
     model = walk.model
     address, dof = _leg_addresses(walk)
     m = qpos.shape[0]
@@ -269,17 +284,15 @@ def _splines(t: Array, ik_t: Array, qpos: Array, walk: WalkModel) -> tuple[Array
     for k in range(m):
         mujoco.mju_quat2Vel(rotation[k], qpos[k, 3:7], 1.0)  # small turns: a rotation vector
     coordinates = np.column_stack([qpos[:, :3], rotation, qpos[:, address]])
-    spline = CubicSpline(ik_t, coordinates, axis=0, bc_type="clamped")
+    spline = CubicSpline(ik_t, coordinates, axis=0)
     value, rate, acceleration = spline(t), spline(t, 1), spline(t, 2)
     n = t.shape[0]
     q = np.broadcast_to(np.asarray(model.qpos0), (n, model.nq)).copy()
     q[:, :3] = value[:, :3]
-    for k in range(n):
-        mujoco.mju_axisAngle2Quat(
-            q[k, 3:7],
-            value[k, 3:6] / max(np.linalg.norm(value[k, 3:6]), 1e-15),
-            float(np.linalg.norm(value[k, 3:6])),
-        )
+    angle = np.linalg.norm(value[:, 3:6], axis=1)
+    axis = value[:, 3:6] / np.maximum(angle, 1e-15)[:, None]
+    q[:, 3] = np.cos(angle / 2.0)
+    q[:, 4:7] = axis * np.sin(angle / 2.0)[:, None]
     q[:, address] = value[:, 6:]
     dq = np.zeros((n, model.nv))
     ddq = np.zeros((n, model.nv))
@@ -336,10 +349,17 @@ def plan_walk3d(walk: WalkModel, gait: Walk3dGait, g: float = 9.81) -> Walk3dPla
         base.foot_length_m,
         base.foot_width_m,
     )
-    # The ZMP reference on footprints moved inwards by the inset; the support stays the soles.
-    inset = np.where(base.y_m > 0.0, -gait.zmp_inset_m, gait.zmp_inset_m)
+    # The ZMP reference under each ankle, moved inwards by the inset (module notes); the
+    # support polygons stay the soles.
+    ankle = _ankle_offset(walk, stand, sole_position)
+    side = np.where(np.array(base.foot) == "right", 0, 1)
+    inset = np.where(side == 1, -gait.zmp_inset_m, gait.zmp_inset_m)
     targets = FootstepPlan(
-        plan.x_m, plan.y_m + inset, plan.foot, plan.foot_length_m, plan.foot_width_m
+        plan.x_m + ankle[side, 0],
+        plan.y_m + ankle[side, 1] + inset,
+        plan.foot,
+        plan.foot_length_m,
+        plan.foot_width_m,
     )
     ds_share = gait.double_support_s / gait.step_period_s
     reference = zmp_reference(
