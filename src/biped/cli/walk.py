@@ -117,6 +117,11 @@ def walk_command(
     ),
     video: bool = typer.Option(True, "--video/--no-video", help="Write the animation."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    robot_file: Path | None = typer.Option(
+        None,
+        "--robot-file",
+        help="A robot file (TOML naming a URDF/MJCF) to load; --robot names it.",
+    ),
     params: Path | None = typer.Option(
         None,
         "--params",
@@ -129,6 +134,8 @@ def walk_command(
     Exit status: 0 walked (did not fall, stable, tracked its plan), 4 fell, 5 walked but
     not stable, 6 walked but left its plan, 2 bad input or a plan refused before simulating.
     """
+    if robot_file is not None:
+        registry.load_file(robot_file)
     options = WalkOptions(
         robot=robot,
         controller=controller,

@@ -86,6 +86,8 @@ class WalkSpec:
         step_period_s: Time of one step in [s].
         double_support_s: Time both feet are down in each step in [s].
         foot_lift_m: Height of the swing foot's apex in [m].
+        zmp_inset_m: How far inside each ankle, towards the other foot, a 3D walk's ZMP
+            reference runs in single support in [m] (optional, 0 by default).
     """
 
     com_height_m: float
@@ -93,6 +95,7 @@ class WalkSpec:
     step_period_s: float
     double_support_s: float
     foot_lift_m: float
+    zmp_inset_m: float = 0.0
 
     def __post_init__(self) -> None:
         if not self.double_support_s < self.step_period_s:
@@ -314,6 +317,7 @@ def _walk(table: Mapping[str, Any]) -> WalkSpec:
         step_period_s=_positive(table, "walk.step_period", "time"),
         double_support_s=_positive(table, "walk.double_support", "time"),
         foot_lift_m=_positive(table, "walk.foot_lift", "length"),
+        zmp_inset_m=_quantity(table, "walk.zmp_inset", "length") if "zmp_inset" in table else 0.0,
     )
 
 

@@ -28,6 +28,7 @@ from biped.robots.robot import Array, Robot, RobotModel
 if TYPE_CHECKING:
     import mujoco
 
+    from biped.robots.experiment import WalkExperiment
     from biped.robots.model_file.model import BuiltModel
 
 __all__ = ["IK_TOLERANCE", "FileRobot", "SolePoses"]
@@ -73,6 +74,8 @@ class FileRobot(Robot):
         self.parameter_file = str(description.path)  # type: ignore[misc]
         self.joints = description.joints  # type: ignore[misc]
         self.planar = description.planar  # type: ignore[misc]
+        if not description.planar:
+            self.experiments = ("model", "walk")  # type: ignore[misc,assignment]
         self._built: dict[float, BuiltModel] = {}
         self._ik: Any = None
 
@@ -103,6 +106,7 @@ class FileRobot(Robot):
             "step_period": Quantity(walk.step_period_s, "s", where),
             "double_support": Quantity(walk.double_support_s, "s", where),
             "foot_lift": Quantity(walk.foot_lift_m, "m", where),
+            "zmp_inset": Quantity(walk.zmp_inset_m, "m", where),
         }
         friction = self._sole_friction()
         sections["contact"] = {
@@ -111,6 +115,15 @@ class FileRobot(Robot):
         frozen = MappingProxyType({k: MappingProxyType(v) for k, v in sections.items()})
         params = ParameterSet(self.parameter_file, frozen)
         return params if overrides_path is None else params.with_file(overrides_path)
+
+    def walk_experiments(self) -> dict[str, WalkExperiment]:
+        """A 3D robot's free walk (:mod:`biped.robots.model_file.walk3d_experiment`); a
+        planar robot walks nothing yet."""
+        if self.planar:
+            return {}
+        from biped.robots.model_file.walk3d_experiment import FileWalk
+
+        return {"free": FileWalk(self)}
 
     def load_params(self, overrides_path: Path | None = None) -> ParameterSet:
         return self.parameters(overrides_path)

@@ -32,7 +32,8 @@ from __future__ import annotations
 
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
+from typing import Any
 
 import mujoco
 import numpy as np
@@ -48,6 +49,7 @@ from biped.gait.trajectory import JointTrajectory
 from biped.gait.zmp import ZmpReference, stability_margin, zmp_reference
 from biped.robots.model_file.walk_model import WalkModel
 from biped.robots.model_file.whole_body_ik import IKSolution, WholeBodyIK
+from biped.robots.plan_size import PlanSize
 
 __all__ = ["Walk3dGait", "Walk3dPlan", "plan_walk3d", "standing_pose"]
 
@@ -121,6 +123,31 @@ class Walk3dGait:
     def samples(self) -> int:
         """Number of samples t = 0, dt, … up to :attr:`duration_s`."""
         return math.floor(self.duration_s / self.dt_s + 1e-9) + 1
+
+    def with_options(self, **options: Any) -> Walk3dGait:
+        """A copy with some fields replaced (validated again).
+
+        Args:
+            options: Field values to replace.
+        """
+        return replace(self, **options)
+
+    def plan_size(self) -> PlanSize:
+        """The size of this walk for the estimates (:mod:`biped.jobs.budget`).
+
+        Priced as spatial10's plan with its model stage, per sample (assumed: both keep a
+        few arrays of the walk's samples; the IK here runs on 1 sample in 40), with no CSV,
+        plots or animation of its own.
+        """
+        return PlanSize(
+            samples=self.samples,
+            plan_part="spatial10_plan",
+            model_plan_part="spatial10_model_plan",
+            csv_values=0,
+            plots_part="spatial10_plots",
+            gif_part="spatial10_gif",
+            gif_frames=0,
+        )
 
 
 @dataclass(frozen=True)
@@ -388,11 +415,11 @@ def plan_walk3d(walk: WalkModel, gait: Walk3dGait, g: float = 9.81) -> Walk3dPla
     start = stand
     passes = 0
     while True:
-        targets = np.column_stack(
+        com_targets = np.column_stack(
             [com.com[ik_index], np.full(ik_index.shape[0], gait.com_height_m)]
         )
         ik = solver.solve(
-            t[ik_index], targets, sole[ik_index], rotations, trunk_rotations, start, hint
+            t[ik_index], com_targets, sole[ik_index], rotations, trunk_rotations, start, hint
         )
         qpos, qvel, qacc = _splines(t, t[ik_index], ik.qpos, walk)
         bodies, sole_done = _kinematics(walk, qpos)
