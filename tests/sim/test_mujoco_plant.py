@@ -9,6 +9,8 @@ mujoco = pytest.importorskip("mujoco")
 
 from biped.actuation.drive import HBridge  # noqa: E402
 from biped.actuation.motor import load_gear_motor  # noqa: E402
+from biped.actuation.sensors import QuadratureEncoder  # noqa: E402
+from biped.errors import ValidationError  # noqa: E402
 from biped.sim.joint_loads import ChainLink, JointLoads  # noqa: E402
 from biped.sim.joint_plant import JointPlant  # noqa: E402
 from biped.sim.mjcf import single_joint_mjcf  # noqa: E402
@@ -58,3 +60,60 @@ def test_single_joint_matches_the_joint_level_plant(kind: str) -> None:
     assert np.max(np.abs(np.subtract(i_physics, i_joint))) < CURRENT_TOLERANCE_A
     if bridge is not None:
         assert np.max(np.abs(i_joint)) == pytest.approx(bridge.current_limit_a, abs=0.02)
+
+
+@pytest.mark.parametrize(
+    ("kind", "sensors", "bound_v"),
+    [("voltage", "ideal", None), ("voltage", "ideal", 4.0), ("duty", "encoders", None)],
+)
+def test_step_into_gives_the_numbers_of_step(
+    kind: str, sensors: str, bound_v: float | None
+) -> None:
+    motor = load_gear_motor("planar6_knee_ankle_motor")
+    xml = single_joint_mjcf(motor, MASS_KG, COM_M, INERTIA_KGM2)
+    bridge = HBridge.load() if kind == "duty" else None
+    encoders = [QuadratureEncoder.load(motor.gear.ratio)] if sensors == "encoders" else None
+    plants = [
+        MujocoPlant(
+            mujoco.MjModel.from_xml_string(xml),
+            ["joint"],
+            [motor],
+            DT_S,
+            kind,  # type: ignore[arg-type]
+            bridge,
+            encoders,
+            voltage_bound_v=bound_v,
+        )
+        for _ in range(2)
+    ]
+    stepped, into = plants
+    t = np.arange(150) * DT_S
+    wave = np.sin(2.0 * np.pi * t)
+    commands = 0.5 + 0.3 * wave if kind == "duty" else 6.0 * wave
+    first = stepped.reset([0.3])
+    q, electric = np.zeros(1), np.zeros((2, 1))
+    np.testing.assert_array_equal(into.reset([0.3]).q_rad, first.q_rad)
+    path = []
+    for command in commands:
+        measurement = stepped.step([command])
+        into.step_into(np.array([command]), q, electric)
+        np.testing.assert_array_equal(q, measurement.q_rad)
+        np.testing.assert_array_equal(electric[0], stepped.current_a)
+        np.testing.assert_array_equal(electric[1], stepped.last_voltage)
+        np.testing.assert_array_equal(into.data.qpos, stepped.data.qpos)
+        path.append(q[0])
+    assert np.ptp(path) > 0.5  # it moved (rad)
+
+
+def test_step_into_refuses_a_wrong_shape_and_a_duty_outside_0_1() -> None:
+    motor = load_gear_motor("planar6_knee_ankle_motor")
+    model = mujoco.MjModel.from_xml_string(single_joint_mjcf(motor, MASS_KG, COM_M, INERTIA_KGM2))
+    plant = MujocoPlant(model, ["joint"], [motor], DT_S, "duty", HBridge.load())
+    plant.reset([0.0])
+    q, electric = np.zeros(1), np.zeros((2, 1))
+    with pytest.raises(ValidationError):
+        plant.step_into(np.array([0.5, 0.5]), q, electric)
+    with pytest.raises(ValidationError):
+        plant.step_into(np.array([0.5]), np.zeros(2), electric)
+    with pytest.raises(ValidationError, match="duty"):
+        plant.step_into(np.array([1.5]), q, electric)

@@ -141,21 +141,22 @@ def run_episode(
     n, every = episode.periods, max(1, episode.every)
     k_joints = len(plant.joints)
     commands = np.zeros((n, k_joints))
-    measured = np.zeros((n, k_joints))
-    current = np.zeros((n, k_joints))
-    volts = np.zeros((n, k_joints))
+    # Row k + 1 is read at the end of period k; the reading after the last one is dropped.
+    measured = np.zeros((n + 1, k_joints))
+    # Per period, the armature current at its end and the voltage over its last step.
+    electric = np.zeros((n, 2, k_joints))
     bias = np.zeros(k_joints)
     monitors, parts = tuple(episode.monitors), tuple(episode.parts)
     controller.reset()
-    measurement = plant.reset(q0_rad)
+    measured[0] = plant.reset(q0_rad).q_rad
     data = plant.data
-    step, plant_step = controller.step, plant.step
+    step, plant_step = controller.step, plant.step_into
     row, stopped, reason = 0, None, ""
+    # The rows of period k: its commands, the reading before it and the one after it, its
+    # electric state (iterated, not indexed: the loop's own cost is part of what it costs).
+    rows = zip(commands, measured[:-1], measured[1:], electric, strict=True)
     start = time.perf_counter()
-    for k in range(n):
-        out = commands[k]
-        q = measured[k]
-        q[:] = measurement.q_rad
+    for k, (out, q, q_next, electric_k) in enumerate(rows):
         step(k, q, bias, out)
         if k % every == 0:
             for monitor in monitors:
@@ -170,10 +171,9 @@ def run_episode(
                 progress(k / n)
         for part in parts:
             part.act(k, data)
-        measurement = plant_step(out)
-        current[k] = plant.current_a
-        volts[k] = plant.last_voltage
+        plant_step(out, q_next, electric_k)
     wall = time.perf_counter() - start
     if progress is not None:
         progress(1.0)
-    return EpisodeLog(commands, measured, current, volts, row, stopped, reason, wall)
+    current, volts = electric[:, 0], electric[:, 1]
+    return EpisodeLog(commands, measured[:n], current, volts, row, stopped, reason, wall)

@@ -59,18 +59,27 @@ class Controller(Protocol):
 
 
 class VoltageTracker:
-    """A voltage PID tracking a joint reference.
+    """A voltage PID tracking a joint reference, with the reference's feed-forward.
+
+    With ``feedforward`` it does what :class:`FeedForward` around it would, in one call.
 
     Args:
         pid: The PID (gains, period, bound).
         q_ref: Reference angles in [rad], shape (n, k).
         dq_ref: Reference speeds in [rad/s], shape (n, k).
+        feedforward: Voltages added to the bias per period in [V], shape (n, k); none when
+            None.
     """
 
-    def __init__(self, pid: VoltagePID, q_ref: Array, dq_ref: Array) -> None:
+    def __init__(
+        self, pid: VoltagePID, q_ref: Array, dq_ref: Array, feedforward: Array | None = None
+    ) -> None:
         self.pid = pid
         self.q_ref = np.ascontiguousarray(q_ref, dtype=float)
         self.dq_ref = np.ascontiguousarray(dq_ref, dtype=float)
+        self.feedforward = (
+            None if feedforward is None else np.ascontiguousarray(feedforward, dtype=float)
+        )
 
     def reset(self) -> None:
         """Forget the integral and the previous measurement."""
@@ -85,7 +94,10 @@ class VoltageTracker:
             bias: Commands to add before the output bound, shape (k,).
             out: The commands, shape (k,); written.
         """
-        self.pid.step_into(self.q_ref[k], self.dq_ref[k], q, bias, out)
+        if self.feedforward is None:
+            self.pid.step_into(self.q_ref[k], self.dq_ref[k], q, bias, out)
+        else:
+            self.pid.step_into(self.q_ref[k], self.dq_ref[k], q, self.feedforward[k], out, bias)
 
 
 class DutyTracker:

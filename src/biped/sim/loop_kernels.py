@@ -20,7 +20,24 @@ from typing import Any, TypeVar, cast
 import numpy as np
 from numpy.typing import NDArray
 
-__all__ = ["armature_substep", "contact_summary", "hull_margin", "voltage_pid"]
+__all__ = [
+    "CONDUCTANCE",
+    "DECAY",
+    "EMF",
+    "MEAN",
+    "SPAN",
+    "TORQUE_PER_AMP",
+    "armature_substep",
+    "body_sample",
+    "bounded_voltage",
+    "contact_summary",
+    "duty_voltage",
+    "hull_margin",
+    "period_end",
+    "sole_contact_sample",
+    "sole_loads",
+    "voltage_pid",
+]
 
 Array = NDArray[np.float64]
 _F = TypeVar("_F", bound=Callable[..., Any])
@@ -39,54 +56,140 @@ except ImportError:  # pragma: no cover - numba is a dependency
         return function
 
 
+# Rows of the plant's per-joint constants (one argument instead of six: a compiled call
+# costs about a tenth of a microsecond per array it is given).
+EMF, SPAN, CONDUCTANCE, MEAN, DECAY, TORQUE_PER_AMP = range(6)
+"""Rows of ``motor`` in :func:`armature_substep`."""
+
+
 @_compiled
 def armature_substep(
     volts: Array,
     qvel: Array,
-    dofs: NDArray[np.intp],
-    emf: Array,
-    span: Array,
-    limited: bool,
-    conductance: Array,
-    mean: Array,
-    decay: Array,
-    torque_per_amp: Array,
-    current: Array,
     ctrl: Array,
-    ctrls: NDArray[np.intp],
-    applied: Array,
+    address: NDArray[np.intp],
+    motor: Array,
+    limited: bool,
+    state: Array,
 ) -> None:
     """One physics step of the armature currents (:mod:`biped.sim.mujoco_plant`).
 
-    Writes the step's mean motor torque into ``ctrl[ctrls]``, the current at the step's end
-    into ``current`` and the voltage the bridge applies into ``applied``.
+    Writes the step's mean motor torque into ``ctrl``, the current at the step's end and the
+    voltage the bridge applies into ``state``.
 
     Args:
         volts: Commanded voltages in [V], shape (k,).
         qvel: The model's generalised velocities (``data.qvel``).
-        dofs: ``qvel`` address of each joint, shape (k,).
-        emf: Back-EMF constant per joint speed in [V·s/rad], shape (k,).
-        span: Half-width of the current-limit voltage window ``R i_max`` in [V], (k,).
-        limited: Whether the current limit applies.
-        conductance: 1 / R in [S], shape (k,).
-        mean: Mean of the current's decay over a step, shape (k,).
-        decay: Decay of the current over a step, shape (k,).
-        torque_per_amp: η N K in [N·m/A], shape (k,).
-        current: Armature currents in [A], shape (k,); updated.
         ctrl: The model's actuator inputs (``data.ctrl``); written.
-        ctrls: ``ctrl`` address of each joint, shape (k,).
-        applied: Voltage applied in [V], shape (k,); written.
+        address: ``qvel`` address (row 0) and ``ctrl`` address (row 1) of each joint, shape
+            (2, k).
+        motor: Per joint, shape (6, k), rows :data:`EMF` (back-EMF constant per joint speed
+            in [V·s/rad]), :data:`SPAN` (half-width ``R i_max`` of the current-limit window
+            in [V]), :data:`CONDUCTANCE` (1 / R in [S]), :data:`MEAN` and :data:`DECAY` (mean
+            and end of the current's decay over a step) and :data:`TORQUE_PER_AMP` (η N K in
+            [N·m/A]).
+        limited: Whether the current limit applies.
+        state: Armature currents in [A] (row 0; updated) and the voltages applied in [V]
+            (row 1; written), shape (2, k).
     """
-    for j in range(current.shape[0]):
-        back_emf = emf[j] * qvel[dofs[j]]
+    for j in range(state.shape[1]):
+        back_emf = motor[EMF, j] * qvel[address[0, j]]
         v = volts[j]
         if limited:
-            v = min(max(v, back_emf - span[j]), back_emf + span[j])
-        steady = (v - back_emf) * conductance[j]
-        change = current[j] - steady
-        ctrl[ctrls[j]] = (steady + change * mean[j]) * torque_per_amp[j]
-        current[j] = steady + change * decay[j]
-        applied[j] = v
+            span = motor[SPAN, j]
+            v = min(max(v, back_emf - span), back_emf + span)
+        steady = (v - back_emf) * motor[CONDUCTANCE, j]
+        change = state[0, j] - steady
+        ctrl[address[1, j]] = (steady + change * motor[MEAN, j]) * motor[TORQUE_PER_AMP, j]
+        state[0, j] = steady + change * motor[DECAY, j]
+        state[1, j] = v
+
+
+@_compiled
+def bounded_voltage(commands: Array, bound_v: float, volts: Array) -> None:
+    """Voltage commands clipped to ``± bound_v`` (``np.clip``), into ``volts``.
+
+    Args:
+        commands: Commanded voltages in [V], shape (k,).
+        bound_v: The bound in [V], > 0.
+        volts: The bounded voltages in [V], shape (k,); written.
+    """
+    for j in range(volts.shape[0]):
+        volts[j] = min(max(commands[j], -bound_v), bound_v)
+
+
+@_compiled
+def duty_voltage(duty: Array, supply_v: float, levels: float, quantize: bool, volts: Array) -> bool:
+    """Armature voltage of H-bridge duties (:class:`biped.actuation.drive.HBridge`).
+
+    ``V_s (2 d - 1)`` of the duty, rounded first to the nearest of the timer's ``levels``
+    compare values when ``quantize`` (``HBridge.quantize`` then ``HBridge.voltage``).
+
+    Args:
+        duty: Duty cycles in [0, 1], shape (k,).
+        supply_v: The bridge's supply voltage V_s in [V].
+        levels: Largest timer compare value (``HBridge.pwm_levels``).
+        quantize: Round to the timer's resolution.
+        volts: The voltages in [V], shape (k,); written only when every duty is valid.
+
+    Returns:
+        False, with nothing written, when a duty is outside [0, 1] (or NaN).
+    """
+    for j in range(duty.shape[0]):
+        if not (duty[j] >= 0.0 and duty[j] <= 1.0):
+            return False
+    for j in range(duty.shape[0]):
+        d = np.rint(duty[j] * levels) / levels if quantize else duty[j]
+        volts[j] = supply_v * (2.0 * d - 1.0)
+    return True
+
+
+@_compiled
+def period_end(
+    qpos: Array,
+    qpos_index: NDArray[np.intp],
+    count_rad: Array,
+    counts: NDArray[np.int64],
+    first: bool,
+    state: Array,
+    q: Array,
+    electric: Array,
+) -> None:
+    """What a plant reports at the end of a control period (:mod:`biped.sim.mujoco_plant`).
+
+    The measured joint angles: the true ones ``qpos[qpos_index]``, or through encoders when
+    ``count_rad`` has an entry per joint (the rule of
+    :func:`biped.actuation.sensors.count_pulses` on ``qpos / count_rad`` pulses, then
+    ``counts * count_rad``); and a copy of the armature state.
+
+    Args:
+        qpos: The model's generalised positions (``data.qpos``).
+        qpos_index: ``qpos`` address of each joint, shape (k,).
+        count_rad: Joint angle of one encoder count in [rad], shape (k,); empty for true
+            angles.
+        counts: The encoders' counts, shape (k,); updated (unused without encoders).
+        first: The encoders' first reading (the counts start at ``floor(pulses)``).
+        state: The armature currents in [A] and the voltages applied in [V], shape (2, k)
+            (:func:`armature_substep`).
+        q: Measured joint angles in [rad], shape (k,); written.
+        electric: ``state``, shape (2, k); written.
+    """
+    encoders = count_rad.shape[0] > 0
+    for j in range(q.shape[0]):
+        if encoders:
+            pulses = qpos[qpos_index[j]] / count_rad[j]
+            low = np.int64(math.floor(pulses))
+            if first:
+                count = low
+            else:
+                high = np.int64(math.floor(pulses + 0.5))
+                count = min(max(counts[j], low), high)
+            counts[j] = count
+            q[j] = count * count_rad[j]
+        else:
+            q[j] = qpos[qpos_index[j]]
+        electric[0, j] = state[0, j]
+        electric[1, j] = state[1, j]
 
 
 @_compiled
@@ -94,14 +197,12 @@ def voltage_pid(
     q_ref: Array,
     dq_ref: Array,
     q: Array,
+    bias_v: Array,
     v_ff: Array,
-    kp: Array,
-    kd: Array,
-    ki: Array,
+    gains: Array,
     dt_s: float,
     bound_v: float,
-    integral: Array,
-    previous: Array,
+    state: Array,
     started: bool,
     out: Array,
 ) -> None:
@@ -111,26 +212,34 @@ def voltage_pid(
         q_ref: Desired angles in [rad], shape (k,).
         dq_ref: Desired speeds in [rad/s], shape (k,).
         q: Measured angles in [rad], shape (k,).
+        bias_v: Voltages the feed-forward is added to in [V] (``bias_v + v_ff``), shape
+            (k,); empty for none.
         v_ff: Feed-forward voltages in [V], shape (k,).
-        kp: Proportional gains in [V/rad], shape (k,).
-        kd: Derivative gains in [V·s/rad], shape (k,).
-        ki: Integral gains in [V/(rad·s)], shape (k,).
+        gains: Proportional [V/rad], derivative [V·s/rad] and integral [V/(rad·s)] gains,
+            one row each, shape (3, k).
         dt_s: Control period in [s].
         bound_v: Output bound ± in [V].
-        integral: Integrated error in [rad·s], shape (k,); updated.
-        previous: The previous measurement in [rad], shape (k,); set to ``q``.
-        started: Whether ``previous`` holds a measurement (else the speed is ``dq_ref``).
+        state: Integrated error in [rad·s] (row 0; updated) and the previous measurement in
+            [rad] (row 1; set to ``q``), shape (2, k).
+        started: Whether the previous measurement is one (else the speed is ``dq_ref``).
         out: Bounded voltages in [V], shape (k,); written.
     """
+    biased = bias_v.shape[0] > 0
     for j in range(out.shape[0]):
-        speed = (q[j] - previous[j]) / dt_s if started else dq_ref[j]
-        previous[j] = q[j]
+        speed = (q[j] - state[1, j]) / dt_s if started else dq_ref[j]
+        state[1, j] = q[j]
         error = q_ref[j] - q[j]
-        candidate = integral[j] + error * dt_s
-        raw = v_ff[j] + kp[j] * error + kd[j] * (dq_ref[j] - speed) + ki[j] * candidate
+        candidate = state[0, j] + error * dt_s
+        feedforward = bias_v[j] + v_ff[j] if biased else v_ff[j]
+        raw = (
+            feedforward
+            + gains[0, j] * error
+            + gains[1, j] * (dq_ref[j] - speed)
+            + gains[2, j] * candidate
+        )
         pushing_out = (raw > bound_v and error > 0.0) or (raw < -bound_v and error < 0.0)
         if not pushing_out:
-            integral[j] = candidate
+            state[0, j] = candidate
         out[j] = min(max(raw, -bound_v), bound_v)
 
 
@@ -255,3 +364,156 @@ def hull_margin(points: Array, count: int, x: float, y: float, hull: Array) -> f
             inside = False
     distance = math.sqrt(nearest2)
     return distance if inside else -distance
+
+
+@_compiled
+def _normal_forces(efc_address: NDArray[np.int32], efc_force: Array, normal: Array) -> None:
+    """Elliptic cones: a contact's normal force is its first constraint force (0 when the
+    contact has none), as ``np.where(address >= 0, force[max(address, 0)], 0)``."""
+    for i in range(efc_address.shape[0]):
+        a = efc_address[i]
+        normal[i] = efc_force[a] if a >= 0 else 0.0
+
+
+@_compiled
+def sole_contact_sample(
+    geom: NDArray[np.int32],
+    pos: Array,
+    dist: Array,
+    efc_address: NDArray[np.int32],
+    efc_force: Array,
+    direct: bool,
+    normal: Array,
+    soles: NDArray[np.intp],
+    floor: int,
+    along_x: bool,
+    points: Array,
+    hull: Array,
+    cop: Array,
+    result: Array,
+) -> int:
+    """The floor's contacts with the soles at one sample (:class:`SoleContactLog`).
+
+    :func:`contact_summary`, then the centre of pressure and its margin in the contact
+    polygon of :func:`biped.sim.free_support.support_margin_m` (on the contacts' x range when
+    ``along_x``, else on their convex hull by :func:`hull_margin`), both NaN in the air (a
+    total normal force of 1e-6 N or less, or no point with a positive one).
+
+    Args:
+        geom: The two geoms of each contact, shape (c, 2).
+        pos: Contact positions in [m], shape (c, 3).
+        dist: Contact distances in [m] (negative: penetration), shape (c,).
+        efc_address: Each contact's first constraint row (-1: none), shape (c,).
+        efc_force: The constraint forces (``data.efc_force``).
+        direct: Elliptic cones: the normal forces are read from ``efc_force``.
+        normal: Normal force of each contact in [N], shape (>= c,): written when ``direct``,
+            else given.
+        soles: Geom ids of the soles.
+        floor: Geom id of the floor.
+        along_x: The margin along x alone.
+        points: Scratch for the sole contact points, shape (>= c, 2).
+        hull: Scratch for their hull, shape (>= 2 c + 1, 2).
+        cop: Centre of pressure (x, y) in [m], shape (2,); written.
+        result: :func:`contact_summary`'s five figures, then the margin in [m] (NaN when
+            left to the caller), shape (6,); written.
+
+    Returns:
+        0, or the number of sole contact points (in ``points``) when their hull has fewer
+        than three vertices: the margin on a segment or a point is left to the caller
+        (:func:`biped.sim.free_support.support_margin_m`).
+    """
+    if direct:
+        _normal_forces(efc_address, efc_force, normal)
+    count = contact_summary(geom, pos, dist, normal, soles, floor, points, result)
+    result[5] = math.nan
+    if not (result[0] > 1e-6 and count):
+        cop[0] = math.nan
+        cop[1] = math.nan
+        return 0
+    cop[0] = result[1]
+    cop[1] = result[2]
+    if along_x:
+        low = points[0, 0]
+        high = points[0, 0]
+        for i in range(1, count):
+            low = min(low, points[i, 0])
+            high = max(high, points[i, 0])
+        result[5] = min(cop[0] - low, high - cop[0])
+        return 0
+    if count >= 3:
+        result[5] = hull_margin(points, count, cop[0], cop[1], hull)
+        if math.isfinite(result[5]):
+            return 0
+    return count
+
+
+@_compiled
+def sole_loads(
+    geom: NDArray[np.int32],
+    efc_address: NDArray[np.int32],
+    efc_force: Array,
+    direct: bool,
+    normal: Array,
+    soles: NDArray[np.intp],
+    load: Array,
+) -> None:
+    """Add each contact's normal force to the load of the soles it touches
+    (:class:`SoleLoadLog`), contact by contact.
+
+    Args:
+        geom: The two geoms of each contact, shape (c, 2).
+        efc_address: Each contact's first constraint row (-1: none), shape (c,).
+        efc_force: The constraint forces (``data.efc_force``).
+        direct: Elliptic cones: the normal forces are read from ``efc_force``.
+        normal: Normal force of each contact in [N], shape (>= c,): written when ``direct``,
+            else given.
+        soles: Geom ids of the soles, shape (s,).
+        load: Normal force on each sole in [N], shape (s,); added to.
+    """
+    if direct:
+        _normal_forces(efc_address, efc_force, normal)
+    for i in range(geom.shape[0]):
+        g1, g2 = geom[i, 0], geom[i, 1]
+        for j in range(soles.shape[0]):
+            if soles[j] == g1 or soles[j] == g2:
+                load[j] += normal[i]
+
+
+@_compiled
+def body_sample(
+    xpos: Array,
+    qpos: Array,
+    subtree_com: Array,
+    bodies: NDArray[np.intp],
+    qpos_index: NDArray[np.intp],
+    com_body: int,
+    all_m: Array,
+    chosen_m: Array,
+    chosen_qpos: Array,
+    com_m: Array,
+) -> None:
+    """Copy where the bodies are at one sample (:class:`BodyLog`).
+
+    Args:
+        xpos: World position of every body in [m] (``data.xpos``), shape (nbody, 3).
+        qpos: The model's generalised positions (``data.qpos``).
+        subtree_com: Each body's subtree centre of mass in [m] (``data.subtree_com``).
+        bodies: Ids of the bodies logged on their own, shape (b,).
+        qpos_index: ``qpos`` addresses logged, shape (a,).
+        com_body: Body whose subtree's centre of mass is logged; none when negative.
+        all_m: ``xpos``, shape (nbody, 3); written.
+        chosen_m: ``xpos[bodies]``, shape (b, 3); written.
+        chosen_qpos: ``qpos[qpos_index]``, shape (a,); written.
+        com_m: ``subtree_com[com_body]``, shape (3,); written when ``com_body >= 0``.
+    """
+    for b in range(xpos.shape[0]):
+        for axis in range(3):
+            all_m[b, axis] = xpos[b, axis]
+    for i in range(bodies.shape[0]):
+        for axis in range(3):
+            chosen_m[i, axis] = xpos[bodies[i], axis]
+    for i in range(qpos_index.shape[0]):
+        chosen_qpos[i] = qpos[qpos_index[i]]
+    if com_body >= 0:
+        for axis in range(3):
+            com_m[axis] = subtree_com[com_body, axis]

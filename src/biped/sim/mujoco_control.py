@@ -162,15 +162,19 @@ class VoltagePID:
             raise ValidationError("dt_s", dt_s, "a control period > 0 s")
         if not (math.isfinite(bound_v) and bound_v > 0.0):
             raise ValidationError("bound_v", bound_v, "a voltage bound > 0 V")
-        self.kp = np.broadcast_to(np.asarray(kp, dtype=float), (joints,)).copy()
-        self.kd = np.broadcast_to(np.asarray(kd, dtype=float), (joints,)).copy()
-        self.ki = np.broadcast_to(np.asarray(ki, dtype=float), (joints,)).copy()
+        # The gains and the state in one array each: one argument each to the compiled step.
+        self._gains = np.empty((3, joints))
+        for row, gain in enumerate((kp, kd, ki)):
+            self._gains[row] = np.broadcast_to(np.asarray(gain, dtype=float), (joints,))
+        self.kp, self.kd, self.ki = self._gains
         self.dt_s = float(dt_s)
         self.bound_v = float(bound_v)
-        self._integral = np.zeros(joints)
-        self._previous = np.zeros(joints)
+        # The integrated error (row 0) and the previous measurement (row 1).
+        self._state = np.zeros((2, joints))
+        self._integral, self._previous = self._state
         self._started = False
         self._out = np.zeros(joints)
+        self._no_bias = np.zeros(0)
         zero = np.zeros(joints)
         self.step_into(zero, zero, zero, zero, np.zeros(joints))  # compile (or load) now
         self.reset()
@@ -197,7 +201,13 @@ class VoltagePID:
         return out.copy()
 
     def step_into(
-        self, q_ref: Array, dq_ref: Array, q_measured: Array, v_ff: Array, out: Array
+        self,
+        q_ref: Array,
+        dq_ref: Array,
+        q_measured: Array,
+        v_ff: Array,
+        out: Array,
+        bias_v: Array | None = None,
     ) -> None:
         """:meth:`step` writing the voltages into ``out`` instead of a new array.
 
@@ -207,22 +217,26 @@ class VoltagePID:
             q_measured: Measured angles in [rad], shape (k,).
             v_ff: Feed-forward voltages in [V], added before the bound, shape (k,).
             out: The voltages in [V], shape (k,); written.
+            bias_v: Voltages the feed-forward is added to (``bias_v + v_ff``) in [V], shape
+                (k,); none when None.
         """
-        k = self._integral.shape[0]
-        if not (q_ref.shape == dq_ref.shape == q_measured.shape == v_ff.shape == out.shape == (k,)):
-            raise ValidationError("PID inputs", q_measured.shape, f"shape ({k},)")
+        shape = self._integral.shape
+        bias = self._no_bias if bias_v is None else bias_v
+        if not (
+            q_ref.shape == dq_ref.shape == q_measured.shape == v_ff.shape == out.shape == shape
+            and (bias_v is None or bias_v.shape == shape)
+        ):
+            raise ValidationError("PID inputs", q_measured.shape, f"shape {shape}")
         voltage_pid(
             q_ref,
             dq_ref,
             q_measured,
+            bias,
             v_ff,
-            self.kp,
-            self.kd,
-            self.ki,
+            self._gains,
             self.dt_s,
             self.bound_v,
-            self._integral,
-            self._previous,
+            self._state,
             self._started,
             out,
         )

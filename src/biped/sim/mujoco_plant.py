@@ -49,9 +49,20 @@ from numpy.typing import ArrayLike, NDArray
 
 from biped.actuation.drive import HBridge
 from biped.actuation.motor import GearMotor
-from biped.actuation.sensors import Potentiometer, QuadratureEncoder, count_pulses
+from biped.actuation.sensors import Potentiometer, QuadratureEncoder
 from biped.errors import ValidationError
-from biped.sim.loop_kernels import armature_substep
+from biped.sim.loop_kernels import (
+    CONDUCTANCE,
+    DECAY,
+    EMF,
+    MEAN,
+    SPAN,
+    TORQUE_PER_AMP,
+    armature_substep,
+    bounded_voltage,
+    duty_voltage,
+    period_end,
+)
 from biped.sim.plant import CommandKind, Measurement
 
 __all__ = ["MujocoPlant"]
@@ -133,37 +144,55 @@ class MujocoPlant:
         resistance = np.array([m.motor.resistance_ohm for m in motors])
         inductance = np.array([m.motor.inductance_h for m in motors])
         decay = np.exp(-h * resistance / inductance)
-        self._decay = decay
+        motor = np.empty((6, k))
+        motor[DECAY] = decay
         # Average of the exponential over a step: (1 - e^{-h/τ}) τ / h.
-        self._mean = (1.0 - decay) * (inductance / resistance) / h
-        self._conductance = 1.0 / resistance
-        self._emf = np.array([m.emf_per_joint_speed_v_s for m in motors])
-        self._torque_per_amp = np.array([m.torque_per_amp_nm_a for m in motors])
-        self._span = resistance * (0.0 if bridge is None else bridge.current_limit_a)
-        self._count_rad = None if encoders is None else np.array([e.count_rad for e in encoders])
-        self._limited = bool(self._span.any())
+        motor[MEAN] = (1.0 - decay) * (inductance / resistance) / h
+        motor[CONDUCTANCE] = 1.0 / resistance
+        motor[EMF] = [m.emf_per_joint_speed_v_s for m in motors]
+        motor[TORQUE_PER_AMP] = [m.torque_per_amp_nm_a for m in motors]
+        motor[SPAN] = resistance * (0.0 if bridge is None else bridge.current_limit_a)
+        self._motor = motor
+        self._address = np.array([self.dof_index, self.ctrl_index], dtype=np.intp)
+        self._limited = bool(motor[SPAN].any())
+        # An empty row for true angles (the compiled reading's way of saying "no encoders").
+        self._count_rad = np.array([] if encoders is None else [e.count_rad for e in encoders])
+        self._counts = np.zeros(k, dtype=np.int64)
+        self._counted = False  # whether the encoders have been read since the reset
+        self._levels = 0.0 if bridge is None else float(bridge.pwm_levels)
+        self._qpos = self.data.qpos
         self._qvel = self.data.qvel
         self._ctrl = self.data.ctrl
-        self._applied = np.zeros(k)
-        self.current_a = np.zeros(k)
-        # Compile (or load) the kernel now, not in the first period of a real-time loop.
+        # Armature currents (row 0) and the voltages applied over the last physics step.
+        self._state = np.zeros((2, k))
+        self.current_a: Array = self._state[0]
+        self._applied: Array = self._state[1]
+        self._volts = np.zeros(k)
+        self._electric = np.zeros((2, k))
+        self._substep_args = (
+            self._qvel,
+            self._ctrl,
+            self._address,
+            motor,
+            self._limited,
+            self._state,
+        )
+        # Compile (or load) the kernels now, not in the first period of a real-time loop.
         armature_substep(
             np.zeros(k),
             np.zeros(model.nv),
-            self.dof_index,
-            self._emf,
-            self._span,
-            self._limited,
-            self._conductance,
-            self._mean,
-            self._decay,
-            self._torque_per_amp,
-            np.zeros(k),
             np.zeros(model.nu),
-            self.ctrl_index,
-            np.zeros(k),
+            self._address,
+            motor,
+            self._limited,
+            np.zeros((2, k)),
         )
-        self._counts: NDArray[np.int64] | None = None
+        self._read(np.zeros(k), self._electric)
+        self._counted = False
+        if command_kind == "duty":
+            duty_voltage(np.full(k, 0.5), 1.0, self._levels, quantize_pwm, np.zeros(k))
+        elif voltage_bound_v is not None:
+            bounded_voltage(np.zeros(k), voltage_bound_v, np.zeros(k))
 
     @property
     def joints(self) -> tuple[str, ...]:
@@ -206,15 +235,35 @@ class MujocoPlant:
         """Motor torque at each joint over the last physics step in [N·m], shape (k,)."""
         return np.array(self.data.ctrl[self.ctrl_index])
 
-    def _sensed(self) -> Measurement:
-        q = self.data.qpos[self.qpos_index]
+    def _read(self, q: Array, electric: Array) -> NDArray[np.int64] | None:
+        """Read the sensors: the measured angles into ``q`` and the armature state into
+        ``electric``; the raw values (the ADC codes, the encoders' counts: the plant's own
+        array) or None."""
         if self.potentiometer is not None:
-            codes = self.potentiometer.code(q)
-            return Measurement(self.time_s, self.potentiometer.angle(codes), codes)
-        if self._count_rad is None:
-            return Measurement(self.time_s, np.array(q))
-        self._counts = count_pulses(self._counts, q / self._count_rad)
-        return Measurement(self.time_s, self._counts * self._count_rad, self._counts.copy())
+            codes = self.potentiometer.code(self._qpos[self.qpos_index])
+            q[:] = self.potentiometer.angle(codes)
+            electric[:] = self._state
+            return codes
+        first = not self._counted
+        period_end(
+            self._qpos,
+            self.qpos_index,
+            self._count_rad,
+            self._counts,
+            first,
+            self._state,
+            q,
+            electric,
+        )
+        if not self._count_rad.shape[0]:
+            return None
+        self._counted = True
+        return self._counts
+
+    def _sensed(self) -> Measurement:
+        q = np.empty(len(self._joints))
+        raw = self._read(q, self._electric)
+        return Measurement(self.time_s, q, None if raw is None else raw.copy())
 
     def reset(self, q0_rad: ArrayLike, dq0_rad_s: ArrayLike | None = None) -> Measurement:
         """Base at ``base_qpos``, joints at ``q0_rad`` (at rest unless ``dq0_rad_s``), t = 0.
@@ -230,8 +279,8 @@ class MujocoPlant:
         if dq0_rad_s is not None:
             self.data.qvel[self.dof_index] = np.broadcast_to(np.asarray(dq0_rad_s, float), (k,))
         mujoco.mj_forward(self.model, self.data)
-        self.current_a = np.zeros(k)
-        self._counts = None
+        self.current_a[:] = 0.0
+        self._counted = False
         return self._sensed()
 
     def voltage(self, commands: ArrayLike) -> Array:
@@ -263,32 +312,51 @@ class MujocoPlant:
         self.advance(self.voltage(commands))
         return self._sensed()
 
+    def step_into(self, commands: Array, q: Array, electric: Array) -> None:
+        """:meth:`step` writing into the caller's arrays (no :class:`Measurement`).
+
+        The same numbers as :meth:`step`, with no array made per period: for a loop that
+        keeps its own logs (:func:`biped.sim.episode.run_episode`).
+
+        Args:
+            commands: Duty cycles in [0, 1] or voltages in [V], float array of shape (k,).
+            q: Measured joint angles at the end of the period in [rad], shape (k,); written.
+            electric: The armature currents at the end of the period in [A] (row 0) and the
+                voltages applied over its last physics step in [V] (row 1), shape (2, k);
+                written.
+
+        Raises:
+            ValidationError: Arrays of other shapes, or a duty outside [0, 1].
+        """
+        volts = self._volts
+        shape = volts.shape
+        if commands.shape != shape or q.shape != shape or electric.shape != self._state.shape:
+            raise ValidationError("commands", commands.shape, f"shape {shape}")
+        if self._kind == "duty" and self.bridge is not None:
+            supply_v = float(self.bridge.supply_voltage_v)
+            if not duty_voltage(commands, supply_v, self._levels, self.quantize_pwm, volts):
+                self.voltage(commands)  # raises the bridge's error
+        elif self.voltage_bound_v is not None:
+            bounded_voltage(commands, self.voltage_bound_v, volts)
+        else:
+            volts = commands
+        self._run(volts)
+        self._read(q, electric)
+
     def advance(self, volts: Array) -> None:
         """Apply armature voltages for one control period (no sensor reading).
 
         Args:
             volts: Voltages in [V], shape (k,), already bounded.
         """
-        model, data, step = self.model, self.data, mujoco.mj_step
         volts = np.ascontiguousarray(volts, dtype=float)
         if volts.shape != self._applied.shape:
             raise ValidationError("volts", volts.shape, f"shape {self._applied.shape}")
-        current, applied = self.current_a, self._applied
-        args = (
-            self._qvel,
-            self.dof_index,
-            self._emf,
-            self._span,
-            self._limited,
-            self._conductance,
-            self._mean,
-            self._decay,
-            self._torque_per_amp,
-            current,
-            self._ctrl,
-            self.ctrl_index,
-            applied,
-        )
+        self._run(volts)
+
+    def _run(self, volts: Array) -> None:
+        model, data, step = self.model, self.data, mujoco.mj_step
+        args = self._substep_args
         for _ in range(self.substeps):
             armature_substep(volts, *args)
             step(model, data)

@@ -41,7 +41,7 @@ from biped.robots.spatial10.gaits import brisk_gait, table_4_1_gait
 from biped.robots.spatial10.mass_model import Spatial10MassModel
 from biped.robots.spatial10.model import spatial10_mjcf, spatial10_motors, spatial10_names
 from biped.sim.episode import Episode, run_episode
-from biped.sim.episode_control import FeedForward, VoltageTracker
+from biped.sim.episode_control import VoltageTracker
 from biped.sim.free_walk_metrics import LOG_PERIOD_S, SETTLE_S
 from biped.sim.measures import SaturationRule, foot_slip_m, margin_in_planned_polygons
 from biped.sim.mjcf import FLOOR_GEOM, PhysicsParams
@@ -133,7 +133,7 @@ def run_free_walk(
     pid = VoltagePID(
         gains["kp"].value, gains["kd"].value, gains["ki"].value, gait.dt_s, bound, len(JOINTS)
     )
-    tracker = VoltageTracker(pid, joints.q, joints.dq)
+    tracker = VoltageTracker(pid, joints.q, joints.dq, v_ff)
     every = max(1, round(LOG_PERIOD_S / gait.dt_s))
     logged = np.arange(0, n, every)
     m = logged.shape[0]
@@ -150,7 +150,7 @@ def run_free_walk(
         contacts,
     )
     monitors = (contacts, bodies, detector)
-    episode = Episode(plant, FeedForward(tracker, v_ff), n, every, monitors)
+    episode = Episode(plant, tracker, n, every, monitors)
     log = run_episode(episode, joints.q[0], progress)
     fell, reason = log.stopped_at is not None, log.reason
     k = n - 1 if log.stopped_at is None else log.stopped_at
