@@ -33,7 +33,8 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from biped.sim.free_support import ContactReader
+from biped.sim.free_support import ContactReader, support_margin_m
+from biped.sim.loop_kernels import body_sample, sole_contact_sample, sole_loads
 
 __all__ = ["BodyLog", "FallDetector", "SoleContactLog", "SoleLoadLog"]
 
@@ -42,6 +43,28 @@ Array = NDArray[np.float64]
 
 def _ids(model: mujoco.MjModel, kind: mujoco.mjtObj, names: Sequence[str]) -> NDArray[np.intp]:
     return np.array([mujoco.mj_name2id(model, kind, n) for n in names], dtype=np.intp)
+
+
+def _elliptic(model: mujoco.MjModel) -> bool:
+    """Elliptic cones: a contact's normal force is its first constraint force."""
+    return int(model.opt.cone) == int(mujoco.mjtCone.mjCONE_ELLIPTIC)
+
+
+class _ContactBuffers:
+    """Scratch for a sample's contacts (normal forces, sole points, their hull), grown on
+    demand."""
+
+    def __init__(self) -> None:
+        self.normal = np.zeros(0)
+        self.points = np.zeros((0, 2))
+        self.hull = np.zeros((1, 2))
+
+    def fit(self, contacts: int) -> None:
+        """Room for ``contacts`` contacts (twice as many when it grows)."""
+        if self.normal.shape[0] < contacts:
+            self.normal = np.zeros(2 * contacts)
+            self.points = np.zeros((2 * contacts, 2))
+            self.hull = np.zeros((4 * contacts + 1, 2))
 
 
 class SoleContactLog:
@@ -77,6 +100,9 @@ class SoleContactLog:
         self.support_margin_m = np.full(rows, np.nan)
         self.deepest_m = 0.0
         self.other = False
+        self._direct = _elliptic(model)
+        self._buffers = _ContactBuffers()
+        self._result = np.zeros(6)
 
     def observe(self, row: int, k: int, data: mujoco.MjData) -> str:
         """Read the contacts of sample ``row``; never stops the episode.
@@ -86,9 +112,33 @@ class SoleContactLog:
             k: Control period index.
             data: The simulation's state.
         """
-        cop, self.support_margin_m[row], depth, self.other = self.reader.read(data, self.along_x)
-        self.cop_m[row] = cop
-        self.deepest_m = max(self.deepest_m, depth)
+        contact, buffers, result = data.contact, self._buffers, self._result
+        buffers.fit(data.ncon)
+        normal = buffers.normal if self._direct else self.reader.normal_forces(data)
+        cop = self.cop_m[row]
+        segment = sole_contact_sample(
+            contact.geom,
+            contact.pos,
+            contact.dist,
+            contact.efc_address,
+            data.efc_force,
+            self._direct,
+            normal,
+            self.reader.soles,
+            self.reader.floor,
+            self.along_x,
+            buffers.points,
+            buffers.hull,
+            cop,
+            result,
+        )
+        if segment:
+            margin = support_margin_m(buffers.points[:segment], cop, self.along_x)
+            self.support_margin_m[row] = margin
+        else:
+            self.support_margin_m[row] = result[5]
+        self.deepest_m = max(self.deepest_m, float(result[3]))
+        self.other = bool(result[4])
         return ""
 
 
@@ -108,6 +158,8 @@ class SoleLoadLog:
         self.soles = [int(i) for i in _ids(model, mujoco.mjtObj.mjOBJ_GEOM, soles)]
         self.reader = ContactReader(model, tuple(self.soles), -1)
         self.load_n = np.zeros((rows, len(self.soles)))
+        self._direct = _elliptic(model)
+        self._buffers = _ContactBuffers()
 
     def observe(self, row: int, k: int, data: mujoco.MjData) -> str:
         """Read the soles' loads of sample ``row``; never stops the episode.
@@ -119,14 +171,18 @@ class SoleLoadLog:
         """
         if not data.ncon:
             return ""
-        out = self.load_n[row]
-        normal = self.reader.normal_forces(data)
-        geom = data.contact.geom
-        for i in range(data.ncon):
-            g1, g2 = geom[i]
-            for j, sole in enumerate(self.soles):
-                if sole in (g1, g2):
-                    out[j] += normal[i]
+        contact = data.contact
+        self._buffers.fit(data.ncon)
+        normal = self._buffers.normal if self._direct else self.reader.normal_forces(data)
+        sole_loads(
+            contact.geom,
+            contact.efc_address,
+            data.efc_force,
+            self._direct,
+            normal,
+            self.reader.soles,
+            self.load_n[row],
+        )
         return ""
 
 
@@ -172,12 +228,18 @@ class BodyLog:
             k: Control period index.
             data: The simulation's state.
         """
-        xpos = data.xpos
-        self.all_m[row] = xpos
-        self.chosen_m[row] = xpos[self.body_ids]
-        self.qpos[row] = data.qpos[self.qpos_index]
-        if self.com_body >= 0:
-            self.com_m[row] = data.subtree_com[self.com_body]
+        body_sample(
+            data.xpos,
+            data.qpos,
+            data.subtree_com,
+            self.body_ids,
+            self.qpos_index,
+            self.com_body,
+            self.all_m[row],
+            self.chosen_m[row],
+            self.qpos[row],
+            self.com_m[row],
+        )
         return ""
 
 
