@@ -23,14 +23,12 @@ from biped.sim.loop_kernels import (
     SPAN,
     TORQUE_PER_AMP,
     armature_substep,
-    body_sample,
     bounded_voltage,
     duty_voltage,
     period_end,
-    sole_contact_sample,
-    sole_loads,
     voltage_pid,
 )
+from biped.sim.monitor_kernels import body_sample, sole_contact_sample, sole_loads
 
 EXACT = {"rtol": 0.0, "atol": 0.0}
 SUMMED = {"rtol": 1e-12, "atol": 1e-15}

@@ -7,7 +7,8 @@ commands into an array the episode owns, so that nothing is allocated per period
 its state in arrays (a batch of episodes can later be stepped together, one row each).
 
 - :class:`VoltageTracker`: a voltage PID (:class:`biped.sim.mujoco_control.VoltagePID`)
-  tracking a joint reference; the bias enters before the bound and the anti-windup;
+  tracking a joint reference and adding its feed-forward; the bias enters before the bound
+  and the anti-windup;
 - :class:`DutyTracker`: planar6's duty-cycle PD/PID (:class:`biped.actuation.pid.DutyPID`)
   tracking a joint reference (it takes no bias);
 - :class:`FeedForward`: wraps a controller and adds a precomputed feed-forward to its bias;

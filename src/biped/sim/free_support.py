@@ -25,7 +25,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped.gait.footsteps import signed_distance_to_polygon
-from biped.sim.loop_kernels import contact_summary, hull_margin
+from biped.sim.monitor_kernels import contact_summary, hull_margin
 
 __all__ = [
     "ContactReader",

@@ -34,7 +34,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.sim.free_support import ContactReader, support_margin_m
-from biped.sim.loop_kernels import body_sample, sole_contact_sample, sole_loads
+from biped.sim.monitor_kernels import body_sample, sole_contact_sample, sole_loads
 
 __all__ = ["BodyLog", "FallDetector", "SoleContactLog", "SoleLoadLog"]
 

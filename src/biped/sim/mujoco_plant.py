@@ -169,6 +169,15 @@ class MujocoPlant:
         self._applied: Array = self._state[1]
         self._volts = np.zeros(k)
         self._electric = np.zeros((2, k))
+        self._joint_shape, self._state_shape = (k,), (2, k)
+        # The supply of the bridge that turns duties into volts; None for voltage commands.
+        self._duty_supply_v = (
+            float(bridge.supply_voltage_v)
+            if command_kind == "duty" and bridge is not None
+            else None
+        )
+        # The reading's arguments that never change (period_end).
+        self._reading = (self._qpos, self.qpos_index, self._count_rad, self._counts)
         self._substep_args = (
             self._qvel,
             self._ctrl,
@@ -190,7 +199,7 @@ class MujocoPlant:
         self._read(np.zeros(k), self._electric)
         self._counted = False
         if command_kind == "duty":
-            duty_voltage(np.full(k, 0.5), 1.0, self._levels, quantize_pwm, np.zeros(k))
+            duty_voltage(np.full(k, 0.5), 12.0, self._levels, quantize_pwm, np.zeros(k))
         elif voltage_bound_v is not None:
             bounded_voltage(np.zeros(k), voltage_bound_v, np.zeros(k))
 
@@ -244,17 +253,7 @@ class MujocoPlant:
             q[:] = self.potentiometer.angle(codes)
             electric[:] = self._state
             return codes
-        first = not self._counted
-        period_end(
-            self._qpos,
-            self.qpos_index,
-            self._count_rad,
-            self._counts,
-            first,
-            self._state,
-            q,
-            electric,
-        )
+        period_end(*self._reading, not self._counted, self._state, q, electric)
         if not self._count_rad.shape[0]:
             return None
         self._counted = True
@@ -328,20 +327,29 @@ class MujocoPlant:
         Raises:
             ValidationError: Arrays of other shapes, or a duty outside [0, 1].
         """
-        volts = self._volts
-        shape = volts.shape
-        if commands.shape != shape or q.shape != shape or electric.shape != self._state.shape:
+        # Written out, not split into helpers: this runs every period of every episode, and
+        # each Python call in it costs about as much as one of its compiled ones.
+        shape = self._joint_shape
+        if commands.shape != shape or q.shape != shape or electric.shape != self._state_shape:
             raise ValidationError("commands", commands.shape, f"shape {shape}")
-        if self._kind == "duty" and self.bridge is not None:
-            supply_v = float(self.bridge.supply_voltage_v)
+        volts = self._volts
+        supply_v = self._duty_supply_v
+        if supply_v is not None:
             if not duty_voltage(commands, supply_v, self._levels, self.quantize_pwm, volts):
                 self.voltage(commands)  # raises the bridge's error
         elif self.voltage_bound_v is not None:
             bounded_voltage(commands, self.voltage_bound_v, volts)
         else:
             volts = commands
-        self._run(volts)
-        self._read(q, electric)
+        model, data, step, args = self.model, self.data, mujoco.mj_step, self._substep_args
+        for _ in range(self.substeps):
+            armature_substep(volts, *args)
+            step(model, data)
+        if self.potentiometer is None:
+            period_end(*self._reading, not self._counted, self._state, q, electric)
+            self._counted = True
+        else:
+            self._read(q, electric)
 
     def advance(self, volts: Array) -> None:
         """Apply armature voltages for one control period (no sensor reading).
