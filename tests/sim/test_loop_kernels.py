@@ -154,7 +154,7 @@ def test_voltage_pid_is_the_numpy_pid_over_many_periods(
         q_ref, dq_ref, q = rng.normal(0.0, 0.3, (3, K))
         v_ff, bias = rng.normal(0.0, 3.0, (2, K))
         started = period > 0
-        voltage_pid(
+        assert voltage_pid(
             q_ref,
             dq_ref,
             q,
@@ -323,3 +323,35 @@ def test_body_sample_copies_the_chosen_rows(rng: np.random.Generator, com_body: 
         np.testing.assert_array_equal(com_m, subtree_com[com_body])
     else:
         assert np.isnan(com_m).all()
+
+
+@pytest.mark.parametrize("short", ["q_ref", "dq_ref", "q", "bias_v", "v_ff", "gains", "state"])
+def test_voltage_pid_refuses_arrays_of_other_sizes_and_writes_nothing(short: str) -> None:
+    arrays = {
+        "q_ref": np.zeros(K),
+        "dq_ref": np.zeros(K),
+        "q": np.zeros(K),
+        "bias_v": np.zeros(K),
+        "v_ff": np.ones(K),
+        "gains": np.ones((3, K)),
+        "state": np.zeros((2, K)),
+    }
+    arrays[short] = arrays[short][..., :-1]
+    out = np.full(K, 9.0)
+    a = arrays
+    ok = voltage_pid(
+        a["q_ref"],
+        a["dq_ref"],
+        a["q"],
+        a["bias_v"],
+        a["v_ff"],
+        a["gains"],
+        0.001,
+        6.0,
+        a["state"],
+        True,
+        out,
+    )
+    assert not ok
+    np.testing.assert_array_equal(out, 9.0)
+    np.testing.assert_array_equal(a["state"], 0.0)

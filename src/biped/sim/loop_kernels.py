@@ -205,8 +205,10 @@ def voltage_pid(
     state: Array,
     started: bool,
     out: Array,
-) -> None:
+) -> bool:
     """One period of a voltage PID with conditional anti-windup (:class:`VoltagePID`).
+
+    The sizes are checked here, where it costs nothing, rather than by the caller.
 
     Args:
         q_ref: Desired angles in [rad], shape (k,).
@@ -223,9 +225,18 @@ def voltage_pid(
             [rad] (row 1; set to ``q``), shape (2, k).
         started: Whether the previous measurement is one (else the speed is ``dq_ref``).
         out: Bounded voltages in [V], shape (k,); written.
+
+    Returns:
+        False, with nothing written, when an array is not of k joints.
     """
+    k = out.shape[0]
     biased = bias_v.shape[0] > 0
-    for j in range(out.shape[0]):
+    for size in (q_ref.shape[0], dq_ref.shape[0], q.shape[0], v_ff.shape[0]):
+        if size != k:
+            return False
+    if gains.shape[1] != k or state.shape[1] != k or (biased and bias_v.shape[0] != k):
+        return False
+    for j in range(k):
         speed = (q[j] - state[1, j]) / dt_s if started else dq_ref[j]
         state[1, j] = q[j]
         error = q_ref[j] - q[j]
@@ -241,3 +252,4 @@ def voltage_pid(
         if not pushing_out:
             state[0, j] = candidate
         out[j] = min(max(raw, -bound_v), bound_v)
+    return True

@@ -219,15 +219,12 @@ class VoltagePID:
             out: The voltages in [V], shape (k,); written.
             bias_v: Voltages the feed-forward is added to (``bias_v + v_ff``) in [V], shape
                 (k,); none when None.
+
+        Raises:
+            ValidationError: An array not of the PID's k joints.
         """
-        shape = self._integral.shape
         bias = self._no_bias if bias_v is None else bias_v
-        if not (
-            q_ref.shape == dq_ref.shape == q_measured.shape == v_ff.shape == out.shape == shape
-            and (bias_v is None or bias_v.shape == shape)
-        ):
-            raise ValidationError("PID inputs", q_measured.shape, f"shape {shape}")
-        voltage_pid(
+        if not voltage_pid(
             q_ref,
             dq_ref,
             q_measured,
@@ -239,5 +236,7 @@ class VoltagePID:
             self._state,
             self._started,
             out,
-        )
+        ):
+            shape = self._integral.shape
+            raise ValidationError("PID inputs", q_measured.shape, f"shape {shape}")
         self._started = True
