@@ -103,3 +103,14 @@ class EpisodePlant(Plant, Protocol):
     def last_voltage(self) -> Array:
         """Voltage applied over the last physics step in [V], shape (k,)."""
         ...
+
+    def step_into(self, commands: Array, q: Array, electric: Array) -> None:
+        """One control period, the angles read into ``q`` and the electric state into
+        ``electric`` (current row 0, voltage row 1), with no array made.
+
+        Args:
+            commands: The period's commands, shape (k,).
+            q: Joint angles at the period's end in [rad], shape (k,); written.
+            electric: Armature currents [A] and voltages [V], shape (2, k); written.
+        """
+        ...

@@ -121,3 +121,15 @@ class TorquePlant:
         for _ in range(self.substeps):
             mujoco.mj_step(model, data)
         return Measurement(float(data.time), np.array(data.qpos[self.qpos_index]))
+
+    def step_into(self, commands: Array, q: Array, electric: Array) -> None:
+        """:meth:`step`, writing into the caller's arrays (:func:`biped.sim.episode.run_episode`).
+
+        Args:
+            commands: Joint torques in [N·m], shape (k,); clipped to each torque limit.
+            q: Joint angles at the end of the period in [rad], shape (k,); written.
+            electric: Current (row 0) and voltage (row 1), shape (2, k): a torque motor has
+                neither, so both stay zero.
+        """
+        self.step(commands)
+        q[:] = self.data.qpos[self.qpos_index]
