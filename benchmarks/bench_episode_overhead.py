@@ -19,6 +19,7 @@ be a loop that costs nothing besides the physics.
 
 from __future__ import annotations
 
+import argparse
 import contextlib
 import json
 import time
@@ -124,15 +125,21 @@ def _planar6_hung() -> tuple[float, float]:
     return float(result.t[-1] - result.t[0]) + float(result.t[1] - result.t[0]), result.wall_s
 
 
-def main() -> dict[str, float]:
-    """Time the three walks and bare stepping along them; print and return the figures."""
+def main(rounds: int = ROUNDS) -> dict[str, float]:
+    """Time the three walks and bare stepping along them; print and return the figures.
+
+    Args:
+        rounds: Rounds of walk and bare replay per walk (more on a loaded machine).
+    """
     figures: dict[str, float] = {}
-    figures |= _compare("spatial10_brisk", _spatial10)
-    figures |= _compare("planar6_free", _planar6_free)
-    figures |= _compare("planar6_hung", _planar6_hung)
+    figures |= _compare("spatial10_brisk", _spatial10, rounds)
+    figures |= _compare("planar6_free", _planar6_free, rounds)
+    figures |= _compare("planar6_hung", _planar6_hung, rounds)
     print(json.dumps(figures, indent=2))
     return figures
 
 
 if __name__ == "__main__":
-    main()
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--rounds", type=int, default=ROUNDS, help="rounds per walk")
+    main(parser.parse_args().rounds)
