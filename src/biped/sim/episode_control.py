@@ -60,27 +60,32 @@ class Controller(Protocol):
 
 
 class VoltageTracker:
-    """A voltage PID tracking a joint reference, with the reference's feed-forward.
+    """A voltage PID tracking a joint reference.
 
-    With ``feedforward`` it does what :class:`FeedForward` around it would, in one call.
+    Wrapped in :class:`FeedForward`, it adds the feed-forward inside its compiled PID call
+    (:meth:`with_feedforward`), the same sum in the same order as the wrapper's own.
 
     Args:
         pid: The PID (gains, period, bound).
         q_ref: Reference angles in [rad], shape (n, k).
         dq_ref: Reference speeds in [rad/s], shape (n, k).
-        feedforward: Voltages added to the bias per period in [V], shape (n, k); none when
-            None.
     """
 
-    def __init__(
-        self, pid: VoltagePID, q_ref: Array, dq_ref: Array, feedforward: Array | None = None
-    ) -> None:
+    def __init__(self, pid: VoltagePID, q_ref: Array, dq_ref: Array) -> None:
         self.pid = pid
         self.q_ref = np.ascontiguousarray(q_ref, dtype=float)
         self.dq_ref = np.ascontiguousarray(dq_ref, dtype=float)
-        self.feedforward = (
-            None if feedforward is None else np.ascontiguousarray(feedforward, dtype=float)
-        )
+        self.feedforward: Array | None = None
+
+    def with_feedforward(self, feedforward: Array) -> VoltageTracker:
+        """This tracker with voltages added to its bias per period, in one compiled call.
+
+        Args:
+            feedforward: Voltages in [V], shape (n, k).
+        """
+        fused = VoltageTracker(self.pid, self.q_ref, self.dq_ref)
+        fused.feedforward = np.ascontiguousarray(feedforward, dtype=float)
+        return fused
 
     def reset(self) -> None:
         """Forget the integral and the previous measurement."""
@@ -143,6 +148,11 @@ class FeedForward:
         self.inner = inner
         self.feedforward = np.ascontiguousarray(feedforward, dtype=float)
         self._bias = np.zeros(self.feedforward.shape[1])
+        # A controller that can add it in its own compiled call does (same sum, same order):
+        # one Python call per period fewer, on the loop's hottest path.
+        fuse = getattr(inner, "with_feedforward", None)
+        if fuse is not None:
+            self.step = fuse(self.feedforward).step  # type: ignore[method-assign]
 
     def reset(self) -> None:
         """Reset the wrapped controller."""

@@ -49,7 +49,7 @@ from biped.robots.planar6.model import planar6_mjcf, planar6_motors, planar6_nam
 from biped.robots.planar6.params import shipped_parameters
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.sim.episode import Episode, run_episode
-from biped.sim.episode_control import VoltageTracker
+from biped.sim.episode_control import FeedForward, VoltageTracker
 from biped.sim.measures import SaturationRule, foot_slip_m, margin_in_planned_interval
 from biped.sim.mjcf import FLOOR_GEOM
 from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog
@@ -168,7 +168,7 @@ def run_planar6_free(
         contacts,
         pitch_qpos=base[2],
     )
-    tracker = VoltageTracker(pid, joints.q, joints.dq, v_ff)
+    tracker = FeedForward(VoltageTracker(pid, joints.q, joints.dq), v_ff)
     episode = Episode(plant, tracker, n, every, (contacts, bodies, detector))
     log = run_episode(episode, joints.q[0], progress)
     fell, row = log.stopped_at is not None, log.rows

@@ -49,6 +49,7 @@ from biped.sim.episode_control import (
     Controller,
     Delayed,
     DutyTracker,
+    FeedForward,
     InDuty,
     VoltageTracker,
 )
@@ -148,7 +149,7 @@ def run_hung(
             bridge.supply_voltage_v,
             len(JOINTS),
         )
-        inner: Controller = InDuty(VoltageTracker(pid, q_ref, dq_ref, v_ff), bridge)
+        inner: Controller = InDuty(FeedForward(VoltageTracker(pid, q_ref, dq_ref), v_ff), bridge)
     else:
         inner = DutyTracker(DutyPID(load_gain_set(controller, physics), dt_s, u0), q_ref, dq_ref)
     # The trolley is set to where the plan has the hip at the period's end.

@@ -43,7 +43,7 @@ from biped.robots.spatial10.mass_model import Spatial10MassModel
 from biped.robots.spatial10.model import spatial10_mjcf, spatial10_motors, spatial10_names
 from biped.robots.spatial10.params import shipped_parameters
 from biped.sim.episode import Episode, run_episode
-from biped.sim.episode_control import VoltageTracker
+from biped.sim.episode_control import FeedForward, VoltageTracker
 from biped.sim.free_walk_metrics import LOG_PERIOD_S, SETTLE_S
 from biped.sim.measures import SaturationRule, foot_slip_m, margin_in_planned_polygons
 from biped.sim.mjcf import FLOOR_GEOM
@@ -138,7 +138,7 @@ def run_free_walk(
     pid = VoltagePID(
         gains["kp"].value, gains["kd"].value, gains["ki"].value, gait.dt_s, bound, len(JOINTS)
     )
-    tracker = VoltageTracker(pid, joints.q, joints.dq, v_ff)
+    tracker = FeedForward(VoltageTracker(pid, joints.q, joints.dq), v_ff)
     every = max(1, round(LOG_PERIOD_S / gait.dt_s))
     logged = np.arange(0, n, every)
     m = logged.shape[0]
