@@ -9,6 +9,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from biped.errors import ValidationError
 from biped.hw.emulator import Emulator
@@ -16,8 +17,10 @@ from biped.hw.run import ProgramConfig, RunResult
 from biped.hw.transport import Transport
 from biped.robots.hardware import HardwareStack, check_steps, require_mujoco
 from biped.robots.plan_size import PlannedGait
-from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.sim.plant import Plant
+
+if TYPE_CHECKING:
+    from biped.robots.planar6.pattern import Planar6GaitParams
 
 __all__ = ["Planar6Hardware"]
 
@@ -62,6 +65,8 @@ class Planar6Hardware(HardwareStack):
         return controller
 
     def run_gait(self, steps: int) -> Planar6GaitParams:
+        from biped.robots.planar6.pattern import Planar6GaitParams
+
         return Planar6GaitParams(steps=steps)
 
     def run(
@@ -78,6 +83,7 @@ class Planar6Hardware(HardwareStack):
         from biped.robots.planar6.gait import plan_walk
         from biped.robots.planar6.latency import count_rad
         from biped.robots.planar6.params import shipped_parameters
+        from biped.robots.planar6.pattern import Planar6GaitParams
         from biped.robots.planar6.program import run_planar6
 
         if not isinstance(gait, Planar6GaitParams):

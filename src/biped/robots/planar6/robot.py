@@ -8,13 +8,13 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from biped.params import ParameterSet, load_toml
-from biped.robots.experiment import WalkExperiment
 from biped.robots.planar6.kinematics import forward_kinematics, inverse_kinematics
 from biped.robots.planar6.params import JOINTS, Planar6Params, Planar6Pose
 from biped.robots.robot import Array, Robot, RobotModel
 
 if TYPE_CHECKING:
     from biped.report.reproduce import Reproduction
+    from biped.robots.experiment import WalkExperiment
     from biped.robots.hardware import HardwareStack
 
 __all__ = ["ROBOT", "Planar6Robot"]

@@ -10,6 +10,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from biped.errors import ValidationError
 from biped.hw.emulator import Emulator
@@ -17,8 +18,10 @@ from biped.hw.run import ProgramConfig, RunResult
 from biped.hw.transport import Transport
 from biped.robots.hardware import HardwareStack, check_steps, require_mujoco
 from biped.robots.plan_size import PlannedGait
-from biped.robots.spatial10.gait import Spatial10GaitParams, Spatial10Walk
 from biped.sim.plant import Plant
+
+if TYPE_CHECKING:
+    from biped.robots.spatial10.gait import Spatial10GaitParams, Spatial10Walk
 
 __all__ = ["Spatial10Hardware", "check_fits_the_master"]
 
@@ -79,6 +82,8 @@ class Spatial10Hardware(HardwareStack):
         return "lq_servo"
 
     def run_gait(self, steps: int) -> Spatial10GaitParams:
+        from biped.robots.spatial10.gait import Spatial10GaitParams
+
         return Spatial10GaitParams.load(
             steps=steps, step_period_s=1.0, double_support_s=0.4, hold_s=0.5, n_preview=600
         )
@@ -93,7 +98,7 @@ class Spatial10Hardware(HardwareStack):
         log: Path | None,
     ) -> RunResult:
         from biped.robots.spatial10 import Spatial10Params
-        from biped.robots.spatial10.gait import plan_walk
+        from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
         from biped.robots.spatial10.program import run_spatial10
 
         if not isinstance(gait, Spatial10GaitParams):

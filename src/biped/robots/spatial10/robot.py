@@ -8,7 +8,6 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from biped.params import ParameterSet, load_toml
-from biped.robots.experiment import WalkExperiment
 from biped.robots.robot import Array, Robot, RobotModel
 from biped.robots.spatial10.fk import Spatial10Pose, forward_kinematics
 from biped.robots.spatial10.ik import inverse_kinematics
@@ -16,6 +15,7 @@ from biped.robots.spatial10.params import JOINTS, Spatial10Params
 
 if TYPE_CHECKING:
     from biped.report.reproduce import Reproduction
+    from biped.robots.experiment import WalkExperiment
     from biped.robots.hardware import HardwareStack
 
 __all__ = ["ROBOT", "Spatial10Robot"]
