@@ -12,9 +12,9 @@ from biped import resources
 from biped.cli.app import main
 from biped.jobs.budget import gait_estimate
 from biped.robots.plan_size import PlannedGait
-from biped.robots.planar6 import cli as gait_planar6
+from biped.robots.planar6 import gait as gait_planar6
 from biped.robots.planar6.pattern import Planar6GaitParams
-from biped.robots.spatial10 import cli as gait_spatial10
+from biped.robots.spatial10 import gait as gait_spatial10
 from biped.robots.spatial10.gait import Spatial10GaitParams
 
 GIB = 2**30

@@ -12,19 +12,19 @@ from __future__ import annotations
 import json
 from collections.abc import Callable, Sequence
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import numpy as np
 from numpy.typing import NDArray
-from rich.console import Console
-from rich.table import Table
 
 from biped.cli.budget import check_decimate, note_long
-from biped.gait.trajectory import JointTrajectory
-from biped.jobs.budget import gait_estimate
 from biped.params import load_toml
-from biped.report.files import output_folder, write_csv_columns, write_json
 from biped.resources import check_size
+
+if TYPE_CHECKING:
+    from rich.table import Table
+
+    from biped.gait.trajectory import JointTrajectory
 
 __all__ = [
     "CsvTable",
@@ -67,6 +67,8 @@ def check_plan_size(
         decimate: Every ``decimate``-th sample goes to the CSV files.
         hint: What else shrinks the plan (e.g. "lower --rate").
     """
+    from biped.jobs.budget import gait_estimate
+
     check_decimate(decimate)
     note_long(
         check_size(
@@ -114,6 +116,8 @@ def write_plan_data(
     Raises:
         ValidationError: ``folder`` exists and is not a folder.
     """
+    from biped.report.files import output_folder, write_csv_columns, write_json
+
     output_folder(folder)
     header = ["t"] + [f"q_{j}" for j in joints.joints] + [f"dq_{j}" for j in joints.joints]
     every = [("joints.csv", header, (joints.t, joints.q, joints.dq)), *tables]
@@ -142,6 +146,8 @@ def show_summary(
         summary["files"] = [str(path) for path in written]
         print(json.dumps(summary, indent=2))
         return
+    from rich.console import Console
+
     table, totals = describe()
     console = Console()
     console.print(table)

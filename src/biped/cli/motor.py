@@ -6,16 +6,15 @@ import json
 import math
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
-from biped.actuation.study import CONTROLLERS, StudyConfig, StudyResult, run_study
 from biped.cli.budget import note_kept, note_long
-from biped.jobs.budget import motor_study_estimate
-from biped.report.files import run_folder
 from biped.resources import check_memory, largest_fitting
+
+if TYPE_CHECKING:
+    from biped.actuation.study import StudyConfig, StudyResult
 
 __all__ = ["compare_command", "motor_app"]
 
@@ -48,6 +47,10 @@ def compare_command(
     as_json: bool = typer.Option(False, "--json", help="Print the figures as JSON."),
 ) -> None:
     """Compare the LQ servo with observer against the PID, unbounded and bounded to ±24 V."""
+    # Imported here, not above, so that ``biped --help`` does not load python-control.
+    from biped.actuation.study import StudyConfig, run_study
+    from biped.report.files import run_folder
+
     changes = {
         key: value
         for key, value in (
@@ -82,6 +85,8 @@ def _check_budget(config: StudyConfig, plots: bool) -> None:
     The finer of the two sampling times sets the size of the study; the refusal names it and
     the shortest value that fits.
     """
+    from biped.jobs.budget import motor_study_estimate
+
     estimate = motor_study_estimate(config, plots)
     pid_finer = config.pid_sample_time_s <= config.sample_time_s
     option = "--pid-dt-ms" if pid_finer else "--dt-ms"
@@ -110,6 +115,11 @@ def _check_budget(config: StudyConfig, plots: bool) -> None:
 
 
 def _print(result: StudyResult, written: list[Path]) -> None:
+    from rich.console import Console
+    from rich.table import Table
+
+    from biped.actuation.study import CONTROLLERS
+
     console = Console()
     c = result.config
     table = Table(

@@ -15,24 +15,18 @@ import sys
 import time
 from dataclasses import replace
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 # Headless rendering by default (EGL); set before MuJoCo is first imported.
 os.environ.setdefault("MUJOCO_GL", "egl")
 
 import typer
-from rich.console import Console
-from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
 from biped.cli.budget import note_long
-from biped.jobs.walk import (
-    WalkFailedError,
-    WalkOptions,
-    WalkOutcome,
-    check_walk_resources,
-    run_walk,
-)
-from biped.report.files import RunFolder, fresh_run_folder
 from biped.robots import registry
+
+if TYPE_CHECKING:
+    from biped.jobs.walk import WalkOutcome
 
 __all__ = ["walk_command"]
 
@@ -134,6 +128,13 @@ def walk_command(
     Exit status: 0 walked (did not fall, stable, tracked its plan), 4 fell, 5 walked but
     not stable, 6 walked but left its plan, 2 bad input or a plan refused before simulating.
     """
+    # Imported here, not above, so that ``biped --help`` does not load MuJoCo and the planners.
+    from rich.console import Console
+    from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
+
+    from biped.jobs.walk import WalkFailedError, WalkOptions, check_walk_resources, run_walk
+    from biped.report.files import RunFolder, fresh_run_folder
+
     if robot_file is not None:
         registry.load_file(robot_file)
     options = WalkOptions(
@@ -213,6 +214,8 @@ def walk_command(
 
 
 def _print_summary(summary: dict[str, object], outcome: WalkOutcome, elapsed: float) -> None:
+    from rich.console import Console
+
     console = Console()
     console.print(outcome.headline)
     console.print(f"report in {summary['report']} ({len(outcome.report)} files, {elapsed:.1f} s)")

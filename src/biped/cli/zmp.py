@@ -5,16 +5,15 @@ from __future__ import annotations
 import json
 from dataclasses import asdict
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
-from rich.console import Console
-from rich.table import Table
 
 from biped.cli.budget import note_kept, note_long
-from biped.gait.zmp_study import ZmpStudy, run_zmp_study
-from biped.jobs.budget import zmp_study_estimate
-from biped.report.files import run_folder
 from biped.resources import check_memory
+
+if TYPE_CHECKING:
+    from biped.gait.zmp_study import ZmpStudy
 
 __all__ = ["compare_command", "study_summary", "zmp_app"]
 
@@ -54,6 +53,14 @@ def compare_command(
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace a non-empty --out whole."),
 ) -> None:
     """Compare the servos of §3.5 on the rectangular reference of Figs. 3.3-3.4."""
+    # Imported here, not above, so that ``biped --help`` does not load SciPy and the servos.
+    from rich.console import Console
+    from rich.table import Table
+
+    from biped.gait.zmp_study import run_zmp_study
+    from biped.jobs.budget import zmp_study_estimate
+    from biped.report.files import run_folder
+
     estimate = zmp_study_estimate(plots=out is not None)
     check_memory(
         "biped zmp compare",

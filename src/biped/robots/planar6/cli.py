@@ -7,10 +7,9 @@ import json
 import math
 import time
 from pathlib import Path
-from typing import Any
+from typing import TYPE_CHECKING, Any
 
 import typer
-from rich.table import Table
 
 from biped.cli.budget import note_kept
 from biped.cli.gait_common import (
@@ -21,10 +20,11 @@ from biped.cli.gait_common import (
     write_plan_data,
 )
 from biped.errors import ValidationError
-from biped.report.files import run_folder
-from biped.robots.planar6 import JOINTS, Planar6Params
-from biped.robots.planar6.gait import Planar6Walk, plan_walk
-from biped.robots.planar6.pattern import Planar6GaitParams
+
+if TYPE_CHECKING:
+    from rich.table import Table
+
+    from biped.robots.planar6.gait import Planar6Walk
 
 __all__ = ["COMMANDS", "latency_command", "planar6_command", "write_walk"]
 
@@ -73,6 +73,12 @@ def planar6_command(
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
     """Plan the planar6 walk of seed 000 (Table 4.1 by default) and summarise it."""
+    # Imported here, not above, so that ``biped --help`` does not load the planner.
+    from biped.report.files import run_folder
+    from biped.robots.planar6 import Planar6Params
+    from biped.robots.planar6.gait import plan_walk
+    from biped.robots.planar6.pattern import Planar6GaitParams
+
     overrides, origin = load_overrides(params)
     robot = Planar6Params.load(overrides, origin)
     gait = Planar6GaitParams.load(
@@ -155,6 +161,10 @@ def write_walk(
 
 
 def _describe(walk: Planar6Walk) -> tuple[Table, str]:
+    from rich.table import Table
+
+    from biped.robots.planar6 import JOINTS
+
     summary = walk.summary
     table = Table(title=f"planar6 walk: {summary.samples} samples, {summary.duration_s:.2f} s")
     for column in (

@@ -4,9 +4,9 @@ walk of seed 001 and writes its results."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
-from rich.table import Table
 
 from biped.cli.budget import note_kept
 from biped.cli.gait_common import (
@@ -16,9 +16,11 @@ from biped.cli.gait_common import (
     show_summary,
     write_plan_data,
 )
-from biped.report.files import run_folder
-from biped.robots.spatial10 import JOINTS, Spatial10Params
-from biped.robots.spatial10.gait import Spatial10GaitParams, Spatial10Walk, plan_walk
+
+if TYPE_CHECKING:
+    from rich.table import Table
+
+    from biped.robots.spatial10.gait import Spatial10Walk
 
 __all__ = ["COMMANDS", "spatial10_command", "write_walk"]
 
@@ -62,6 +64,11 @@ def spatial10_command(
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
     """Plan the spatial10 walk of seed 001 (section 4.3 by default) and summarise it."""
+    # Imported here, not above, so that ``biped --help`` does not load the planner.
+    from biped.report.files import run_folder
+    from biped.robots.spatial10 import Spatial10Params
+    from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
+
     overrides, origin = load_overrides(params)
     robot = Spatial10Params.load(overrides, origin)
     gait = Spatial10GaitParams.load(
@@ -130,6 +137,10 @@ def write_walk(
 
 
 def _describe(walk: Spatial10Walk) -> tuple[Table, str]:
+    from rich.table import Table
+
+    from biped.robots.spatial10 import JOINTS
+
     summary = walk.summary
     table = Table(title=f"spatial10 walk: {summary.samples} samples, {summary.duration_s:.2f} s")
     for column in ("joint", "min [deg]", "max [deg]", "max speed [deg/s]"):
