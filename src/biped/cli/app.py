@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import signal
 import sys
+import textwrap
 import threading
 from collections.abc import Callable
 from types import FrameType
@@ -16,10 +17,25 @@ from biped.robots import registry
 
 __all__ = ["app", "main"]
 
+
+def _description() -> str:
+    """What ``biped`` does, then each registered robot: what it is and where it comes from."""
+    robots = [entry.robot for entry in registry.registered().values()]
+    column = max((len(robot.name) for robot in robots), default=0) + 2
+    lines = ["\b", "Robots (biped robots describes them):"]
+    for robot in robots:
+        # What it is, then where it comes from; "\b" keeps the lines as they are, so each
+        # is wrapped here to 78 characters with the indentation of the help.
+        text = textwrap.wrap(robot.title, 74 - column) + textwrap.wrap(robot.source, 74 - column)
+        lines.append(f"  {robot.name:{column}s}{text[0]}")
+        lines += [" " * (2 + column) + line for line in text[1:]]
+    return "Plan, control and simulate two-legged walking robots.\n\n" + "\n".join(lines)
+
+
 app = typer.Typer(
     rich_markup_mode=None,
     name="biped",
-    help=f"Plan, control and simulate two-legged walking robots ({', '.join(registry.names())}).",
+    help=_description(),
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,

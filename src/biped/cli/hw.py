@@ -17,7 +17,9 @@ from typing import TYPE_CHECKING
 
 import typer
 
+from biped.cli.choices import choices
 from biped.errors import RunStoppedError, ValidationError
+from biped.hw.emulator import PLANTS
 from biped.robots import registry
 from biped.robots.hardware import FIRMWARES
 
@@ -89,7 +91,7 @@ def _limit_max_deg(robot: str) -> float:
 
 
 # The options' help, each robot's part from its stack.
-_ROBOTS_HELP = " or ".join(_STACKS) + "."
+_ROBOTS_HELP = "The robot: " + " or ".join(_STACKS) + "."
 _FIRMWARE_HELP = " ".join(
     f"{name} boards: {stack.firmware_note}."
     for name, stack in _STACKS.items()
@@ -121,12 +123,19 @@ _STEPS_HELP = (
 
 def emulate_command(
     robot: str = typer.Argument(..., help=_ROBOTS_HELP),
-    baud: int = typer.Option(9600, "--baud", help="Line rate [bit/s] (seed 000: 9600)."),
-    plant: str = typer.Option("joint", "--plant", help="joint (joint-level) or mujoco."),
+    baud: int = typer.Option(9600, "--baud", help="Line rate [bit/s] (planar6's thesis: 9600)."),
+    plant: str = typer.Option(
+        "joint",
+        "--plant",
+        metavar=choices(PLANTS),
+        help="joint (joint-level) or mujoco (the robot on a test stand).",
+    ),
     duration: float | None = typer.Option(
         None, "--duration", help="Stop after this many seconds (default: until Ctrl-C)."
     ),
-    firmware: str = typer.Option("python", "--firmware", help=_FIRMWARE_HELP),
+    firmware: str = typer.Option(
+        "python", "--firmware", metavar=choices(FIRMWARES), help=_FIRMWARE_HELP
+    ),
 ) -> None:
     """Emulate the robot's microcontrollers on pseudo-terminals and print their paths."""
     stack = _stack(robot)
@@ -161,7 +170,7 @@ def run_command(
     ),
     as_json: bool = typer.Option(False, "--json", help="Print the figures as JSON."),
 ) -> None:
-    """Walk the robot through its microcontrollers (real ports or ``biped emulate``).
+    """Walk the robot through its microcontrollers (real ports or biped emulate).
 
     The boards are checked first (which leg on which port, protocol version); exit status 0
     when the walk completed, 3 when the robot was stopped safely part-way, 2 on bad input.

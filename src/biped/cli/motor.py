@@ -20,7 +20,7 @@ __all__ = ["compare_command", "motor_app"]
 
 motor_app = typer.Typer(
     rich_markup_mode=None,
-    help="DC-motor joint control: the single-joint study of seed 001.",
+    help="DC-motor joint control: the single-joint study of spatial10's thesis (section 5.1.5).",
     no_args_is_help=True,
 )
 

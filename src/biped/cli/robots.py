@@ -58,7 +58,7 @@ def robots_command(
 
 def model_command(
     robot: str = typer.Argument(
-        ..., help=f"The robot: {', '.join(registry.names())} (biped robots lists them)."
+        ..., help=f"The robot: {' or '.join(registry.names())} (biped robots describes them)."
     ),
     hung: bool = typer.Option(False, "--hung", help="The model hung from its track."),
     stand: bool = typer.Option(False, "--stand", help="The model held on a stand."),

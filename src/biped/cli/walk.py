@@ -23,6 +23,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import typer
 
 from biped.cli.budget import note_long
+from biped.cli.choices import choices
 from biped.robots import registry
 
 if TYPE_CHECKING:
@@ -49,7 +50,8 @@ def walk_command(
     robot: str = typer.Option(
         "spatial10",
         "--robot",
-        help=f"The robot: {', '.join(_WALKERS)} (biped robots describes them).",
+        metavar=choices(_WALKERS),
+        help="The robot (biped robots describes them).",
     ),
     controller: str | None = typer.Option(
         None,
@@ -69,8 +71,8 @@ def walk_command(
     drive: str | None = typer.Option(
         None,
         "--drive",
-        help="Free planar6: geared (default; 100:1, 24 V / 5 A, assumed) or thesis (seed "
-        "000's drive).",
+        help="Free planar6: geared (default; 100:1, 24 V / 5 A, assumed) or thesis (the drive of "
+        "planar6's thesis).",
     ),
     steps: int | None = typer.Option(
         None, "--steps", help="Number of steps (10; 20 for --gait brisk)."

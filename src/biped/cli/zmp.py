@@ -19,7 +19,8 @@ __all__ = ["compare_command", "study_summary", "zmp_app"]
 
 zmp_app = typer.Typer(
     rich_markup_mode=None,
-    help="ZMP tracking control: continuous LQ servo against LQ preview servo.",
+    help="ZMP tracking control: continuous LQ servo against LQ preview servo "
+    "(spatial10's thesis, section 3.5).",
     no_args_is_help=True,
 )
 

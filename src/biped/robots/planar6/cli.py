@@ -11,7 +11,9 @@ from typing import TYPE_CHECKING, Any
 
 import typer
 
+from biped.actuation.pid import GAIN_SETS
 from biped.cli.budget import note_kept
+from biped.cli.choices import choices
 from biped.cli.gait_common import (
     check_plan_size,
     given_options,
@@ -26,7 +28,11 @@ if TYPE_CHECKING:
 
     from biped.robots.planar6.gait import Planar6Walk
 
-__all__ = ["COMMANDS", "latency_command", "planar6_command", "write_walk"]
+__all__ = ["COMMANDS", "FOOT_SPLINES", "latency_command", "planar6_command", "write_walk"]
+
+FOOT_SPLINES = ("cubic", "quintic")
+"""What ``--foot-spline`` takes (``biped.robots.planar6.pattern.FootSpline``, which this
+module does not import before a command runs: it loads SciPy)."""
 
 
 def planar6_command(
@@ -54,7 +60,9 @@ def planar6_command(
         None, help="Heel-strike angle θ_f [deg] (assumed 15)."
     ),
     foot_spline: str = typer.Option(
-        "cubic", help="'cubic' (thesis) or 'quintic' (C² at touchdown)."
+        "cubic",
+        metavar=choices(FOOT_SPLINES),
+        help="cubic (the thesis) or quintic (C² at touchdown).",
     ),
     params: Path | None = typer.Option(
         None, "--params", help="TOML file overriding [geometry], [limits] or [gait] entries."
@@ -72,7 +80,7 @@ def planar6_command(
     plots: bool = typer.Option(True, "--plots/--no-plots", help="Write the PNG plots."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
-    """Plan the planar6 walk of seed 000 (Table 4.1 by default) and summarise it."""
+    """Plan planar6's walk (its thesis' Table 4.1 by default) and summarise it."""
     # Imported here, not above, so that ``biped --help`` does not load the planner.
     from biped.report.files import run_folder
     from biped.robots.planar6 import Planar6Params
@@ -194,11 +202,12 @@ def _describe(walk: Planar6Walk) -> tuple[Table, str]:
 
 def latency_command(
     steps: int = typer.Option(3, "--steps", help="Steps of the planar6 walk."),
-    controller: str = typer.Option("pid_II", "--controller", help="Chapter-6 gain set."),
+    controller: str = typer.Option(
+        "pid_II", "--controller", metavar=choices(GAIN_SETS), help="Chapter-6 gain set."
+    ),
     as_json: bool = typer.Option(False, "--json", help="Print the table as JSON."),
 ) -> None:
     """Tracking error of planar6 at 9600 and 115200 baud over the emulator, and in process."""
-    from biped.actuation.pid import GAIN_SETS
     from biped.robots.planar6 import Planar6Params
     from biped.robots.planar6.gait import plan_walk
     from biped.robots.planar6.latency import latency_study

@@ -9,6 +9,7 @@ from typing import TYPE_CHECKING
 import typer
 
 from biped.cli.budget import note_kept
+from biped.cli.choices import choices
 from biped.cli.gait_common import (
     check_plan_size,
     given_options,
@@ -16,6 +17,7 @@ from biped.cli.gait_common import (
     show_summary,
     write_plan_data,
 )
+from biped.gait.swing import SwingProfile
 
 if TYPE_CHECKING:
     from rich.table import Table
@@ -44,7 +46,9 @@ def spatial10_command(
     dt: float | None = typer.Option(None, "--dt", help="Sample period T [s] (0.001)."),
     swing_height: float | None = typer.Option(None, help="Swing apex height [m] (0.1)."),
     swing_profile: str | None = typer.Option(
-        None, help="'arc' (thesis), 'arc_quintic' or 'quintic' (smooth lift-off/touchdown)."
+        None,
+        metavar=choices(SwingProfile),
+        help="arc (the thesis), arc_quintic or quintic (smooth lift-off/touchdown).",
     ),
     params: Path | None = typer.Option(
         None, "--params", help="TOML file overriding spatial10.toml entries."
@@ -63,7 +67,7 @@ def spatial10_command(
     plots: bool = typer.Option(True, "--plots/--no-plots", help="Write the PNG plots."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
-    """Plan the spatial10 walk of seed 001 (section 4.3 by default) and summarise it."""
+    """Plan spatial10's ZMP-preview walk (its thesis' section 4.3 by default) and summarise it."""
     # Imported here, not above, so that ``biped --help`` does not load the planner.
     from biped.report.files import run_folder
     from biped.robots.spatial10 import Spatial10Params
