@@ -13,6 +13,7 @@ one in ``budget.toml``; re-measure after a change that moves memory, and update 
 from __future__ import annotations
 
 import contextlib
+import importlib
 import io
 import math
 import os
@@ -31,6 +32,19 @@ from biped.robots.planar6.pattern import CSV_VALUES as _CSV_PLANAR6
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.robots.spatial10.gait import CSV_VALUES as _CSV_SPATIAL10
 from biped.robots.spatial10.gait import Spatial10GaitParams
+
+# What the commands import when they run, not at start-up (so that --help stays quick):
+# imported here, before any fork, so that each figure is what the run adds, as budget.toml
+# prices it (the commands' memory checks come after these imports).
+for _module in (
+    "rich.console",
+    "rich.table",
+    "biped.actuation.study",
+    "biped.gait.zmp_study",
+    "biped.report.files",
+    "biped.robots.planar6.gait",
+):
+    importlib.import_module(_module)
 
 
 def _run(argv: list[str]) -> Estimate:

@@ -99,6 +99,13 @@ _MEASURE = textwrap.dedent(
     from biped.cli.app import main
     from biped.resources import measure
 
+    # What the commands import when they run, not at start-up (so that --help stays quick):
+    # imported before the fork, so that each figure is what the run adds, as the estimates
+    # price it (the memory check itself comes after these imports).
+    import rich.console, rich.table
+    import biped.actuation.study, biped.gait.zmp_study, biped.jobs.budget, biped.report.files
+    import biped.robots.planar6.gait, biped.robots.spatial10.gait
+
     def command(argv):
         def run():
             with contextlib.redirect_stdout(io.StringIO()):
