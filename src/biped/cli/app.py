@@ -24,9 +24,11 @@ def _description() -> str:
     column = max((len(robot.name) for robot in robots), default=0) + 2
     lines = ["\b", "Robots (biped robots describes them):"]
     for robot in robots:
-        # What it is, then where it comes from; "\b" keeps the lines as they are, so each
-        # is wrapped here to 78 characters with the indentation of the help.
-        text = textwrap.wrap(robot.title, 74 - column) + textwrap.wrap(robot.source, 74 - column)
+        # What it is, then where it comes from ("" where a plug-in leaves one out, which must
+        # not stop the command); "\b" keeps the lines as they are, so each is wrapped here to
+        # 78 characters with the indentation of the help.
+        parts = (str(getattr(robot, part, "")) for part in ("title", "source"))
+        text = [line for part in parts for line in textwrap.wrap(part, 74 - column)] or [""]
         lines.append(f"  {robot.name:{column}s}{text[0]}")
         lines += [" " * (2 + column) + line for line in text[1:]]
     return "Plan, control and simulate two-legged walking robots.\n\n" + "\n".join(lines)
