@@ -58,7 +58,9 @@ def robots_command(
 
 def model_command(
     robot: str = typer.Argument(
-        ..., help=f"The robot: {' or '.join(registry.names())} (biped robots describes them)."
+        ...,
+        help=f"The robot: {' or '.join(registry.names())} (biped robots describes them), or "
+        "the one of --robot-file.",
     ),
     hung: bool = typer.Option(False, "--hung", help="The model hung from its track."),
     stand: bool = typer.Option(False, "--stand", help="The model held on a stand."),

@@ -51,7 +51,7 @@ def walk_command(
         "spatial10",
         "--robot",
         metavar=choices(_WALKERS),
-        help="The robot (biped robots describes them).",
+        help="The robot (biped robots describes them), or the one of --robot-file.",
     ),
     controller: str | None = typer.Option(
         None,
