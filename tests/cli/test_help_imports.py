@@ -1,9 +1,11 @@
 """``biped --help`` and every command's ``--help`` load none of the heavy libraries.
 
 The command modules import MuJoCo, SciPy, Matplotlib, Numba and python-control inside the
-commands, where they are used, so that the help and the registry stay quick; this checks
-what a fresh interpreter has in ``sys.modules`` after each help screen (timings are
-``benchmarks/bench_cli_help.py``'s).
+commands, where they are used, so that the help and the registry stay quick; and a help
+screen has Typer convert no value, which would load pydantic
+(:data:`biped.cli.options.GROUP_SETTINGS`). This checks what a fresh interpreter has in
+``sys.modules`` after each help screen, beyond what ``import typer`` loads itself (timings
+are ``benchmarks/bench_cli_help.py``'s).
 """
 
 from __future__ import annotations
@@ -16,7 +18,7 @@ from pathlib import Path
 
 import biped
 
-HEAVY = ("mujoco", "scipy", "matplotlib", "numba", "control")
+HEAVY = ("mujoco", "scipy", "matplotlib", "numba", "control", "pydantic")
 
 # In a fresh interpreter: import the app, run each help screen, and print, for the import
 # and each screen, the heavy libraries it loaded first.
@@ -27,11 +29,13 @@ heavy = tuple(sys.argv[1:])
 def loaded():
     return sorted({name.split(".")[0] for name in sys.modules} & set(heavy))
 
-from biped.cli.app import app, main
 import typer.main
+typer_own = set(loaded())  # Typer's own: not the commands' to avoid
 
-found = {"import biped.cli.app": loaded()}
-before = set(found["import biped.cli.app"])
+from biped.cli.app import app, main
+
+found = {"import biped.cli.app": sorted(set(loaded()) - typer_own)}
+before = set(loaded())
 
 def paths(command, path=()):
     yield path

@@ -12,6 +12,7 @@ from types import FrameType
 import typer
 
 from biped import __version__
+from biped.cli.options import GROUP_SETTINGS
 from biped.errors import BipedError
 from biped.robots import registry
 
@@ -38,6 +39,7 @@ app = typer.Typer(
     rich_markup_mode=None,
     name="biped",
     help=_description(),
+    context_settings=GROUP_SETTINGS,
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
@@ -45,6 +47,7 @@ app = typer.Typer(
 gait_app = typer.Typer(
     rich_markup_mode=None,
     help="Plan a walking pattern and its joint trajectories.",
+    context_settings=GROUP_SETTINGS,
     no_args_is_help=True,
 )
 app.add_typer(gait_app, name="gait")

@@ -17,7 +17,7 @@ from typing import TYPE_CHECKING
 
 import typer
 
-from biped.cli.choices import choices
+from biped.cli.options import choices
 from biped.errors import RunStoppedError, ValidationError
 from biped.hw.emulator import PLANTS
 from biped.robots import registry

@@ -11,6 +11,7 @@ from typing import TYPE_CHECKING
 import typer
 
 from biped.cli.budget import note_kept, note_long
+from biped.cli.options import GROUP_SETTINGS
 from biped.resources import check_memory, largest_fitting
 
 if TYPE_CHECKING:
@@ -21,6 +22,7 @@ __all__ = ["compare_command", "motor_app"]
 motor_app = typer.Typer(
     rich_markup_mode=None,
     help="DC-motor joint control: the single-joint study of spatial10's thesis (section 5.1.5).",
+    context_settings=GROUP_SETTINGS,
     no_args_is_help=True,
 )
 

@@ -23,7 +23,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 import typer
 
 from biped.cli.budget import note_long
-from biped.cli.choices import choices
+from biped.cli.options import choices
 from biped.robots import registry
 
 if TYPE_CHECKING:

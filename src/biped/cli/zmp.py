@@ -10,6 +10,7 @@ from typing import TYPE_CHECKING
 import typer
 
 from biped.cli.budget import note_kept, note_long
+from biped.cli.options import GROUP_SETTINGS
 from biped.resources import check_memory
 
 if TYPE_CHECKING:
@@ -21,6 +22,7 @@ zmp_app = typer.Typer(
     rich_markup_mode=None,
     help="ZMP tracking control: continuous LQ servo against LQ preview servo "
     "(spatial10's thesis, section 3.5).",
+    context_settings=GROUP_SETTINGS,
     no_args_is_help=True,
 )
 

@@ -13,7 +13,6 @@ import typer
 
 from biped.actuation.pid import GAIN_SETS
 from biped.cli.budget import note_kept
-from biped.cli.choices import choices
 from biped.cli.gait_common import (
     check_plan_size,
     given_options,
@@ -21,6 +20,7 @@ from biped.cli.gait_common import (
     show_summary,
     write_plan_data,
 )
+from biped.cli.options import choices
 from biped.errors import ValidationError
 
 if TYPE_CHECKING:

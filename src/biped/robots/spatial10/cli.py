@@ -9,7 +9,6 @@ from typing import TYPE_CHECKING
 import typer
 
 from biped.cli.budget import note_kept
-from biped.cli.choices import choices
 from biped.cli.gait_common import (
     check_plan_size,
     given_options,
@@ -17,6 +16,7 @@ from biped.cli.gait_common import (
     show_summary,
     write_plan_data,
 )
+from biped.cli.options import choices
 from biped.gait.swing import SwingProfile
 
 if TYPE_CHECKING:
