@@ -16,9 +16,8 @@ GROUP_SETTINGS: dict[str, Any] = {"default_map": {"help": False}}
 """The context settings of ``biped`` and of each command group: a --help not given is False.
 
 Typer converts an option's value unless it is a bool; the value of a --help not given is
-None, whose converter loads pydantic, which takes about half as long as Python with numpy
-and Typer starts. With False as its default, ``biped CMD --help`` converts no value of the
-groups above CMD.
+None, and building its converter loads pydantic, which no help screen needs. With False as
+its default, ``biped CMD --help`` converts no value of the groups above CMD.
 """
 
 
