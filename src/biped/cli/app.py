@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import signal
 import sys
+import textwrap
 import threading
 from collections.abc import Callable
 from types import FrameType
@@ -11,15 +12,34 @@ from types import FrameType
 import typer
 
 from biped import __version__
+from biped.cli.options import GROUP_SETTINGS
 from biped.errors import BipedError
 from biped.robots import registry
 
 __all__ = ["app", "main"]
 
+
+def _description() -> str:
+    """What ``biped`` does, then each registered robot: what it is and where it comes from."""
+    robots = [entry.robot for entry in registry.registered().values()]
+    column = max((len(robot.name) for robot in robots), default=0) + 2
+    lines = ["\b", "Robots (biped robots describes them):"]
+    for robot in robots:
+        # What it is, then where it comes from ("" where a plug-in leaves one out, which must
+        # not stop the command); "\b" keeps the lines as they are, so each is wrapped here to
+        # 78 characters with the indentation of the help.
+        parts = (str(getattr(robot, part, "")) for part in ("title", "source"))
+        text = [line for part in parts for line in textwrap.wrap(part, 74 - column)] or [""]
+        lines.append(f"  {robot.name:{column}s}{text[0]}")
+        lines += [" " * (2 + column) + line for line in text[1:]]
+    return "Plan, control and simulate two-legged walking robots.\n\n" + "\n".join(lines)
+
+
 app = typer.Typer(
     rich_markup_mode=None,
     name="biped",
-    help=f"Plan, control and simulate two-legged walking robots ({', '.join(registry.names())}).",
+    help=_description(),
+    context_settings=GROUP_SETTINGS,
     no_args_is_help=True,
     add_completion=False,
     pretty_exceptions_enable=False,
@@ -27,6 +47,7 @@ app = typer.Typer(
 gait_app = typer.Typer(
     rich_markup_mode=None,
     help="Plan a walking pattern and its joint trajectories.",
+    context_settings=GROUP_SETTINGS,
     no_args_is_help=True,
 )
 app.add_typer(gait_app, name="gait")

@@ -4,9 +4,9 @@ walk of seed 001 and writes its results."""
 from __future__ import annotations
 
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import typer
-from rich.table import Table
 
 from biped.cli.budget import note_kept
 from biped.cli.gait_common import (
@@ -16,9 +16,13 @@ from biped.cli.gait_common import (
     show_summary,
     write_plan_data,
 )
-from biped.report.files import run_folder
-from biped.robots.spatial10 import JOINTS, Spatial10Params
-from biped.robots.spatial10.gait import Spatial10GaitParams, Spatial10Walk, plan_walk
+from biped.cli.options import choices
+from biped.gait.swing import SwingProfile
+
+if TYPE_CHECKING:
+    from rich.table import Table
+
+    from biped.robots.spatial10.gait import Spatial10Walk
 
 __all__ = ["COMMANDS", "spatial10_command", "write_walk"]
 
@@ -42,7 +46,9 @@ def spatial10_command(
     dt: float | None = typer.Option(None, "--dt", help="Sample period T [s] (0.001)."),
     swing_height: float | None = typer.Option(None, help="Swing apex height [m] (0.1)."),
     swing_profile: str | None = typer.Option(
-        None, help="'arc' (thesis), 'arc_quintic' or 'quintic' (smooth lift-off/touchdown)."
+        None,
+        metavar=choices(SwingProfile),
+        help="arc (the thesis), arc_quintic or quintic (smooth lift-off/touchdown).",
     ),
     params: Path | None = typer.Option(
         None, "--params", help="TOML file overriding spatial10.toml entries."
@@ -61,7 +67,12 @@ def spatial10_command(
     plots: bool = typer.Option(True, "--plots/--no-plots", help="Write the PNG plots."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
 ) -> None:
-    """Plan the spatial10 walk of seed 001 (section 4.3 by default) and summarise it."""
+    """Plan spatial10's ZMP-preview walk (its thesis' section 4.3 by default) and summarise it."""
+    # Imported here, not above, so that ``biped --help`` does not load the planner.
+    from biped.report.files import run_folder
+    from biped.robots.spatial10 import Spatial10Params
+    from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
+
     overrides, origin = load_overrides(params)
     robot = Spatial10Params.load(overrides, origin)
     gait = Spatial10GaitParams.load(
@@ -130,6 +141,10 @@ def write_walk(
 
 
 def _describe(walk: Spatial10Walk) -> tuple[Table, str]:
+    from rich.table import Table
+
+    from biped.robots.spatial10 import JOINTS
+
     summary = walk.summary
     table = Table(title=f"spatial10 walk: {summary.samples} samples, {summary.duration_s:.2f} s")
     for column in ("joint", "min [deg]", "max [deg]", "max speed [deg/s]"):
