@@ -234,3 +234,12 @@ def test_robots_and_model_take_a_robot_file(
         + str(tmp_path / "none.toml")
         + "' is invalid: must be an existing TOML file"
     )
+
+
+def test_a_model_in_a_package_not_installed_says_how_to_get_it(tmp_path: Path) -> None:
+    model = 'model = { package = "no_such_models", path = "a.xml" }'
+    path = _toy(tmp_path, replace=('model = "toy.xml"', model))
+    with pytest.raises(ValidationError, match=r"robot\.model\.package = 'no_such_models' is "
+                       r"invalid: must be an installed package \(pip install it; the examples' "
+                       r"models come with pip install 'biped\[models\]'\)"):  # fmt: skip
+        FileRobot.from_file(path)

@@ -339,7 +339,10 @@ def _model_path(value: object, robot_file: Path) -> Path:
         spec = importlib.util.find_spec(package) if _NAME.fullmatch(package) else None
         if spec is None or spec.origin is None:
             raise ValidationError(
-                "robot.model.package", package, "an installed package (pip install it)"
+                "robot.model.package",
+                package,
+                "an installed package (pip install it; the examples' models come with "
+                "pip install 'biped[models]')",
             )
         path = Path(spec.origin).parent / inside
     else:
