@@ -10,7 +10,7 @@ A robot is found without editing anything here:
 
 Robots are loaded on first use; a plug-in that fails to load is reported with its entry
 point and the error, and the others are still listed. A robot described by a model file
-(``--robot-file``) joins them for the session through :func:`load_file`.
+(``--robot-file``) joins them for the process through :func:`load_file`.
 """
 
 from __future__ import annotations

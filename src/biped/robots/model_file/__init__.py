@@ -4,5 +4,5 @@
 - :mod:`biped.robots.model_file.model`: its MuJoCo model with a base, soles, floor, motors;
 - :mod:`biped.robots.model_file.file_robot`: the robot behind the ``Robot`` interface.
 
-``biped.robots.registry.load_file`` registers one for the session.
+``biped.robots.registry.load_file`` registers one for the process.
 """
