@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import math
 from pathlib import Path
 
 import pytest
@@ -35,7 +36,9 @@ def test_spatial10_json_has_the_main_keys(
     assert data["min_support_margin_m"] > 0.005  # the CoP well inside the soles' contacts
     assert data["steps_completed"] == 4
     assert data["zmp_passes"] == 1  # the default: the plan corrected for the leg masses
-    assert data["real_time_factor"] > 1.0
+    assert (
+        math.isfinite(data["real_time_factor"]) and data["real_time_factor"] > 0.0
+    )  # speed: make bench
     assert 0.0 < data["zmp_rms_error_m"] < 0.05
     for name in ("summary.md", "summary.json", "log.csv", "zmp.png", "margin.png"):
         assert (out / name).is_file()
