@@ -63,7 +63,7 @@ from biped.sim.loop_kernels import (
     duty_voltage,
     period_end,
 )
-from biped.sim.plant import CommandKind, Measurement
+from biped.sim.plant import CommandKind, Measurement, reset_state
 
 __all__ = ["MujocoPlant"]
 
@@ -271,13 +271,7 @@ class MujocoPlant:
             q0_rad: Joint angles in [rad], shape (k,).
             dq0_rad_s: Joint speeds in [rad/s], shape (k,).
         """
-        mujoco.mj_resetData(self.model, self.data)
-        k = len(self._joints)
-        self.data.qpos[:] = self.base_qpos
-        self.data.qpos[self.qpos_index] = np.broadcast_to(np.asarray(q0_rad, float), (k,))
-        if dq0_rad_s is not None:
-            self.data.qvel[self.dof_index] = np.broadcast_to(np.asarray(dq0_rad_s, float), (k,))
-        mujoco.mj_forward(self.model, self.data)
+        reset_state(self, q0_rad, dq0_rad_s)
         self.current_a[:] = 0.0
         self._counted = False
         return self._sensed()

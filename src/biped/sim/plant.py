@@ -18,7 +18,7 @@ from numpy.typing import ArrayLike, NDArray
 if TYPE_CHECKING:
     import mujoco
 
-__all__ = ["CommandKind", "EpisodePlant", "Measurement", "Plant"]
+__all__ = ["CommandKind", "EpisodePlant", "Measurement", "Plant", "reset_state"]
 
 Array = NDArray[np.float64]
 CommandKind = Literal["duty", "voltage", "torque"]
@@ -114,3 +114,24 @@ class EpisodePlant(Plant, Protocol):
             electric: Armature currents [A] and voltages [V], shape (2, k); written.
         """
         ...
+
+
+def reset_state(plant: EpisodePlant, q0_rad: ArrayLike, dq0_rad_s: ArrayLike | None = None) -> None:
+    """A MuJoCo plant's state reset: base at its ``base_qpos``, joints at ``q0_rad``, t = 0.
+
+    Args:
+        plant: The plant (its ``model``, ``data``, ``base_qpos``, ``qpos_index``,
+            ``dof_index``, ``joints``).
+        q0_rad: Joint angles in [rad], shape (k,).
+        dq0_rad_s: Joint speeds in [rad/s], shape (k,); at rest when None.
+    """
+    import mujoco
+
+    model, data = plant.model, plant.data
+    mujoco.mj_resetData(model, data)
+    k = len(plant.joints)
+    data.qpos[:] = plant.base_qpos  # type: ignore[attr-defined]
+    data.qpos[plant.qpos_index] = np.broadcast_to(np.asarray(q0_rad, float), (k,))  # type: ignore[attr-defined]
+    if dq0_rad_s is not None:
+        data.qvel[plant.dof_index] = np.broadcast_to(np.asarray(dq0_rad_s, float), (k,))  # type: ignore[attr-defined]
+    mujoco.mj_forward(model, data)

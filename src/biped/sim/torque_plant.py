@@ -20,7 +20,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import ValidationError
-from biped.sim.plant import CommandKind, Measurement
+from biped.sim.plant import CommandKind, Measurement, reset_state
 
 __all__ = ["TorquePlant"]
 
@@ -99,13 +99,7 @@ class TorquePlant:
             q0_rad: Joint angles in [rad], shape (k,).
             dq0_rad_s: Joint speeds in [rad/s], shape (k,).
         """
-        mujoco.mj_resetData(self.model, self.data)
-        k = len(self._joints)
-        self.data.qpos[:] = self.base_qpos
-        self.data.qpos[self.qpos_index] = np.broadcast_to(np.asarray(q0_rad, float), (k,))
-        if dq0_rad_s is not None:
-            self.data.qvel[self.dof_index] = np.broadcast_to(np.asarray(dq0_rad_s, float), (k,))
-        mujoco.mj_forward(self.model, self.data)
+        reset_state(self, q0_rad, dq0_rad_s)
         self.torque_nm[:] = 0.0
         return Measurement(0.0, np.array(self.data.qpos[self.qpos_index]))
 
