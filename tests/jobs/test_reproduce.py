@@ -2,7 +2,8 @@
 
 The report is computed once for the module (no figures: ``--fast``); the statuses must match
 ``tests/data/reproduce_status.json``, so that a figure that stops reproducing, or starts to,
-fails here. The headline figures docs/physics.md quotes are pinned to tight tolerances.
+fails here. The headline figures docs/physics.md quotes are pinned to tight tolerances. A
+second run into the same folder must compute nothing: every row comes from the cache.
 """
 
 from __future__ import annotations
@@ -17,10 +18,13 @@ import pytest
 from biped.cli.app import main
 from biped.errors import ValidationError
 from biped.jobs.reproduce import ReproduceOptions, all_row_ids, run_reproduce, write_reproduce
-from biped.report.reproduce import Row, Status
-from biped.report.run_cache import RunCache
+from biped.report.reproduce import Coverage, Row, Status
+from biped.report.run_cache import RunCache, cache_key, source_hash
+from biped.robots.planar6.hung_result import thesis_tables_deg
+from biped.robots.planar6.reproduce import tolerance_deg
+from biped.robots.planar6.reproduce_ch6 import figure_number
 from biped.robots.spatial10.reproduce import printed_plant_servo, project_servo
-from biped.robots.theses import printed
+from biped.robots.theses import inventory, printed
 
 RECORDED = json.loads(
     (Path(__file__).parents[1] / "data" / "reproduce_status.json").read_text(encoding="utf-8")
@@ -138,4 +142,94 @@ def test_written_markdown_has_the_summary_table(tmp_path: Path) -> None:
     report = run_reproduce(ReproduceOptions(only=("s001.table_3_2",), figures=False))
     write_reproduce(report, tmp_path)
     text = (tmp_path / "reproduce.md").read_text(encoding="utf-8")
-    assert "| all | 3 | 1 | 0 | 4 |" in text
+    assert "| all | 3 | 1 | 0 | 0 | 4 |" in text
+    assert "## Every numbered figure and table" in text and "Figs. 6.2-6.49" in text
+
+
+def test_a_second_run_recomputes_nothing(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> None:
+    options = ReproduceOptions(only=("s001.fig_3_4", "s001.table_4_1"))
+    first_cache = RunCache(tmp_path / "a")
+    first = run_reproduce(options, first_cache)
+    assert first_cache.hits == [] and len(first_cache.misses) == 4  # 2 rows, 2 theses' errata
+
+    def refuse(*args: object, **kwargs: object) -> None:
+        raise AssertionError("recomputed")
+
+    # Every library call the two rows and the errata make now fails: they must not run.
+    monkeypatch.setattr("biped.gait.zmp_study.load_study_parameters", refuse)
+    monkeypatch.setattr("biped.robots.spatial10.reproduce.inverse_kinematics", refuse)
+    monkeypatch.setattr("biped.robots.spatial10.reproduce.printed_plant_servo", refuse)
+    again_cache = RunCache(tmp_path / "b", earlier=tmp_path / "a")
+    again = run_reproduce(options, again_cache)
+    assert again_cache.misses == [] and sorted(again_cache.hits) == sorted(first_cache.misses)
+    assert again.rows == first.rows and again.errata == first.errata
+    assert [f.png for f in again.rows[0].figures] == [f.png for f in first.rows[0].figures]
+    changed = RunCache(tmp_path / "c", earlier=tmp_path / "a")
+    monkeypatch.undo()
+    run_reproduce(ReproduceOptions(only=("s001.table_4_1",), figures=False), changed)
+    assert len(changed.misses) == 1  # the row without figures is another entry; errata hit
+
+
+def test_a_cache_key_names_every_input() -> None:
+    base = cache_key({"row": "x", "figures": True})
+    assert base == cache_key({"figures": True, "row": "x"})  # canonical order
+    assert base != cache_key({"row": "x", "figures": False})
+    assert len(source_hash()) == 64 and source_hash() == source_hash()
+
+
+def test_a_row_survives_its_cache_document() -> None:
+    report = run_reproduce(ReproduceOptions(only=("s001.fig_3_4",)))
+    row = report.rows[0]
+    assert row.figures and Row.from_document(json.loads(json.dumps(row.as_document()))) == row
+    with pytest.raises(ValidationError, match="cache entry"):
+        Row.from_document({"id": "x"})
+
+
+def test_every_row_and_every_numbered_figure_is_in_the_inventory() -> None:
+    coverage = inventory()
+    ids = all_row_ids()
+    assert [i for i in ids if not any(c.covers(i) for c in coverage)] == []
+    # Every name an item gives is a row (or the prefix of rows); every item without rows
+    # says why.
+    for item in coverage:
+        for name in item.rows:
+            assert any(Coverage("", "", "", (name,), "").covers(i) for i in ids), name
+        assert item.rows or item.reason
+    assert {c.thesis for c in coverage} == {"seed 000", "seed 001"}
+
+
+def test_chapter_6_figures_are_numbered_as_the_list_of_figures() -> None:
+    # List of Figures, seed 000: 6.2 right ankle (I), 6.17 error right knee (II),
+    # 6.37 performance left hip (II) of the PID, 6.49 its error.
+    assert figure_number("pd", "performance", 0, 0) == 2
+    assert figure_number("pd", "error", 1, 1) == 17
+    assert figure_number("pid", "performance", 5, 1) == 37
+    assert figure_number("pid", "error", 5, 1) == 49
+    numbers = [int(i.rsplit("_", 1)[1]) for i in all_row_ids() if i.startswith("s000.fig_6_")]
+    assert numbers == list(range(2, 50))
+    # The hung rows' tolerance is the thesis' own left/right spread: Table 6.1, PD II hips.
+    assert tolerance_deg() == pytest.approx(abs(7.42 - 9.445), abs=1e-12)
+    assert thesis_tables_deg()["pid_II"]["knee"] == (17.18, 17.52)
+
+
+@pytest.mark.slow
+def test_the_error_figures_carry_the_tables_values(rows: dict[str, Row]) -> None:
+    # Fig. 6.41, the right knee's error under PID set II, is Table 6.2's 17.18°; ours is the
+    # table row's right knee.
+    row = rows["s000.fig_6_41"]
+    assert row.thesis_value.startswith("17.18°")
+    table = rows["s000.table_6_2.pid_II"].values
+    assert row.values["steady_error_deg"] == table["r_knee_deg"]
+    assert rows["s000.fig_6_49"].values["steady_error_deg"] == table["l_hip_deg"]
+    # Figs. 5.19-5.28: the emulated stack completes its walk and tracks within a degree.
+    for n in range(19, 29):
+        values = rows[f"s001.fig_5_{n}"].values
+        assert values["completed"] == 1.0 and 0.0 < values["rms_error_deg"] < 1.0, n
+
+
+def test_json_output_is_only_json(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:
+    args = ["reproduce", "--only", "s001.table_4_1", "--json", "--out", str(tmp_path / "r")]
+    assert main(args) == 0
+    captured = capsys.readouterr()
+    assert json.loads(captured.out)["rows"][0]["id"] == "s001.table_4_1"
+    assert captured.err == ""  # no progress bar with --json

@@ -7,7 +7,7 @@ import pytest
 
 pytest.importorskip("mujoco")
 
-from biped.robots.planar6.hung import THESIS_TABLES_DEG, error_table, run_hung
+from biped.robots.planar6.hung import error_table, run_hung, thesis_tables_deg
 
 
 @pytest.fixture(scope="module")
@@ -26,7 +26,7 @@ def test_computed_torque_tracks_within_the_measured_bound(runs: dict) -> None:
 
 def test_thesis_gain_sets_give_errors_of_the_thesis_order(runs: dict) -> None:
     pid = runs["pid_II"]
-    thesis = THESIS_TABLES_DEG["pid_II"]
+    thesis = thesis_tables_deg()["pid_II"]
     worst_thesis = max(max(v) for v in thesis.values())
     # Tables 6.1-6.2 report 5.1-17.5 deg for set II; our plant gives 3.5-9.3 deg.
     assert 5.0 < pid.max_steady_error_deg.max() < 2.0 * worst_thesis

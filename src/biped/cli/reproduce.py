@@ -25,7 +25,9 @@ def reproduce_command(
     overwrite: bool = typer.Option(
         False, "--overwrite", help="Replace a non-empty --out that is not an earlier report."
     ),
-    as_json: bool = typer.Option(False, "--json", help="Print every row as JSON."),
+    as_json: bool = typer.Option(
+        False, "--json", help="Print every row as JSON (no progress bar)."
+    ),
 ) -> None:
     """Reproduce the theses' tables and figures: HTML, Markdown and JSON in --out."""
     from rich.console import Console
@@ -58,6 +60,7 @@ def reproduce_command(
             TimeElapsedColumn(),
             console=console,
             transient=True,
+            disable=as_json,
         ) as bar:
             task = bar.add_task("reproduce", total=1.0)
 

@@ -5,13 +5,15 @@ Each registered robot says what it reproduces of its source
 for), each computed by the library when it runs, and writes the page
 (:mod:`biped.report.reproduce_page`): ``reproduce.html`` (self-contained),
 ``reproduce.md`` with its figures in ``figures/``, and ``reproduce.json`` (every row's
-status and headline values). Expensive results (the walks) are kept in ``cache/`` of the
-output folder, keyed by their inputs and the package version, so that a second run into the
-same folder takes seconds.
+status and headline values). Every row, with its figures, is kept in ``cache/`` of the
+output folder (:class:`biped.report.run_cache.RunCache`), keyed by its id, the options and
+the package's code and data (:func:`biped.report.run_cache.source_hash`), and so are the
+walks inside a row; a second run into the same folder reads them back and takes seconds.
 """
 
 from __future__ import annotations
 
+import dataclasses
 import time
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -20,10 +22,11 @@ from pathlib import Path
 from biped import __version__
 from biped.errors import ValidationError
 from biped.report.files import atomic_write, write_json
-from biped.report.reproduce import Erratum, ReproduceContext, Row, RowSpec
+from biped.report.reproduce import Erratum, ReproduceContext, Reproduction, Row, RowSpec
 from biped.report.reproduce_page import ReproduceReport, as_json, html_page, markdown_page
 from biped.report.run_cache import RunCache
 from biped.robots import registry
+from biped.robots.theses import inventory
 
 __all__ = [
     "CACHE_FOLDER",
@@ -113,7 +116,7 @@ def run_reproduce(
     for _, spec in chosen:
         if progress is not None:
             progress(done / total, spec.id)
-        rows.append(spec.compute(context))
+        rows.append(_row(spec, context))
         done += spec.weight
     if progress is not None:
         progress(1.0, "errata")
@@ -124,7 +127,7 @@ def run_reproduce(
         if reproduction is None:
             continue
         theses.append(reproduction.thesis)
-        errata.extend(reproduction.errata())
+        errata.extend(_errata(reproduction, context.cache))
     return ReproduceReport(
         title="biped against its two theses: every table and figure, with the errata",
         command=command,
@@ -133,7 +136,27 @@ def run_reproduce(
         rows=tuple(rows),
         errata=tuple(errata),
         wall_s=time.perf_counter() - start,
+        coverage=inventory(),
     )
+
+
+def _errata(reproduction: Reproduction, cache: RunCache) -> list[Erratum]:
+    """A thesis' errata (some computed): from the cache when this package made them before."""
+
+    def compute() -> dict[str, object]:
+        return {"errata": [dataclasses.asdict(e) for e in reproduction.errata()]}
+
+    found = cache.document({"errata": reproduction.thesis}, compute)["errata"]
+    if not isinstance(found, list):
+        raise ValidationError("cache entry", type(found).__name__, "a list of errata")
+    return [Erratum(**{k: str(v) for k, v in e.items()}) for e in found]
+
+
+def _row(spec: RowSpec, context: ReproduceContext) -> Row:
+    """One row: from the cache when this package computed it before with these options."""
+    inputs = {"row": spec.id, "figures": context.figures}
+    document = context.cache.document(inputs, lambda: spec.compute(context).as_document())
+    return Row.from_document(document)
 
 
 def write_reproduce(report: ReproduceReport, folder: Path) -> list[Path]:

@@ -7,7 +7,7 @@ from typing import Any, Literal
 
 from matplotlib.figure import Figure
 
-__all__ = ["figure_axes", "png_bytes"]
+__all__ = ["figure_axes", "fixed_axes", "png_bytes"]
 
 
 def figure_axes(
@@ -34,6 +34,26 @@ def figure_axes(
     """
     figure = Figure(figsize=figsize, dpi=dpi, layout=layout)
     return figure, figure.subplots(rows, cols, sharex=sharex)
+
+
+def fixed_axes(
+    figsize: tuple[float, float],
+    rect: tuple[float, float, float, float] = (0.15, 0.16, 0.81, 0.74),
+) -> tuple[Figure, Any]:
+    """A new figure with one axes at a fixed place: no layout engine, half the drawing time.
+
+    For the many small figures of a report (one line plot each), whose labels fit the
+    default margins.
+
+    Args:
+        figsize: Size (width, height) in [in].
+        rect: The axes' (left, bottom, width, height) as shares of the figure.
+
+    Returns:
+        The figure and its axes.
+    """
+    figure = Figure(figsize=figsize)
+    return figure, figure.add_axes(rect)
 
 
 def png_bytes(figure: Figure, dpi: int = 90) -> bytes:

@@ -5,11 +5,12 @@ thesis' table or figure, and a function that computes the :class:`Row` from the 
 ``biped reproduce`` (:mod:`biped.jobs.reproduce`) runs them and
 :mod:`biped.report.reproduce_page` writes the page. Nothing here computes a result: a row
 holds the thesis' value as printed (read from the thesis data file), ours as computed, the
-difference, and one of three statuses (:class:`Status`).
+difference, and one of four statuses (:class:`Status`).
 """
 
 from __future__ import annotations
 
+import base64
 import enum
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field, replace
@@ -21,6 +22,7 @@ if TYPE_CHECKING:
     from biped.report.run_cache import RunCache
 
 __all__ = [
+    "Coverage",
     "Erratum",
     "Figure",
     "ReproduceContext",
@@ -41,6 +43,9 @@ class Status(enum.StrEnum):
     """Ours differs beyond the tolerance; the row says why, with the evidence."""
     MISSING = "not reproducible from what the thesis prints"
     """The thesis does not print what the result needs; the row says what is missing."""
+    OURS = "ours only (the thesis has no such result)"
+    """The project's own result beside a thesis' section that has none (a physics check, a
+    suggestion the thesis did not try); the row says what it shows and why it is kept."""
 
 
 @dataclass(frozen=True)
@@ -102,6 +107,58 @@ class Row:
         """The row with no figures (a fast run's)."""
         return replace(self, figures=())
 
+    def as_document(self) -> dict[str, object]:
+        """The row as a JSON-able mapping, figures as base64 PNG (for the run's cache)."""
+        document: dict[str, object] = {name: getattr(self, name) for name in _TEXT_FIELDS}
+        document["status"] = self.status.value
+        document["values"] = {k: float(v) for k, v in self.values.items()}
+        document["figures"] = [
+            {"name": f.name, "caption": f.caption, "png": base64.b64encode(f.png).decode("ascii")}
+            for f in self.figures
+        ]
+        return document
+
+    @classmethod
+    def from_document(cls, document: Mapping[str, object]) -> Row:
+        """The row :meth:`as_document` wrote.
+
+        Args:
+            document: The mapping.
+
+        Raises:
+            ValidationError: The mapping is not a row's (a damaged cache entry).
+        """
+        try:
+            figures = document["figures"]
+            values = document["values"]
+            if not isinstance(figures, list) or not isinstance(values, dict):
+                raise TypeError("figures and values")
+            return cls(
+                **{name: str(document[name]) for name in _TEXT_FIELDS},
+                status=Status(str(document["status"])),
+                values={str(k): float(v) for k, v in values.items()},
+                figures=tuple(
+                    Figure(str(f["name"]), str(f["caption"]), base64.b64decode(f["png"]))
+                    for f in figures
+                ),
+            )
+        except (KeyError, TypeError, ValueError) as error:
+            raise ValidationError("cache entry", repr(error), "a row's document") from error
+
+
+_TEXT_FIELDS = (
+    "id",
+    "thesis",
+    "ref",
+    "title",
+    "thesis_value",
+    "ours",
+    "difference",
+    "tolerance",
+    "explanation",
+    "evidence",
+)
+
 
 @dataclass(frozen=True)
 class Erratum:
@@ -122,6 +179,43 @@ class Erratum:
     consistent: str
     how: str
     reading: str
+
+
+@dataclass(frozen=True)
+class Coverage:
+    """Numbered figures or tables of a thesis and the rows that answer them, or why none does.
+
+    Attributes:
+        thesis: Which thesis.
+        items: The figures and tables, by number (``"Figs. 6.2-6.49"``).
+        what: What they show.
+        rows: Row ids, or prefixes of them (``"s000.table_6_1"`` names its rows; a name
+            ending in ``_`` every id it starts), that answer them; empty when none does.
+        reason: Why no row answers them ("" when rows do).
+    """
+
+    thesis: str
+    items: str
+    what: str
+    rows: tuple[str, ...]
+    reason: str
+
+    def __post_init__(self) -> None:
+        if not self.rows and not self.reason:
+            raise ValidationError(self.items, "no rows", "rows, or the reason there are none")
+
+    def covers(self, row_id: str) -> bool:
+        """Whether ``row_id`` is one of :attr:`rows` or under one of them.
+
+        Args:
+            row_id: A row's id.
+        """
+        return any(
+            row_id == name
+            or row_id.startswith(name + ".")
+            or (name.endswith("_") and row_id.startswith(name))
+            for name in self.rows
+        )
 
 
 @dataclass

@@ -2,7 +2,9 @@
 
 The HTML embeds every figure as a base64 PNG, so the page is one file; the Markdown links
 the same PNGs, written beside it in ``figures/``. Both open with the count of each status,
-then one table per thesis, then each row's explanation and figures, then the errata.
+then one table per thesis, then each row's explanation and figures, then every numbered
+figure and table of the theses with the rows that answer it (or why none does), then the
+errata.
 """
 
 from __future__ import annotations
@@ -12,11 +14,16 @@ import html
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-from biped.report.reproduce import Erratum, Row, Status, status_counts
+from biped.report.reproduce import Coverage, Erratum, Row, Status, status_counts
 
 __all__ = ["ReproduceReport", "as_json", "html_page", "markdown_page", "summary_markdown"]
 
-_STATUS_CLASS = {Status.REPRODUCED: "ok", Status.EXPLAINED: "explained", Status.MISSING: "missing"}
+_STATUS_CLASS = {
+    Status.REPRODUCED: "ok",
+    Status.EXPLAINED: "explained",
+    Status.MISSING: "missing",
+    Status.OURS: "ours",
+}
 
 
 @dataclass(frozen=True)
@@ -31,6 +38,8 @@ class ReproduceReport:
         rows: Every row, in the order of the theses and their tables.
         errata: Every erratum.
         wall_s: How long the report took in [s].
+        coverage: Every numbered figure and table of the theses, with the rows that answer
+            it or why none does.
     """
 
     title: str
@@ -40,6 +49,7 @@ class ReproduceReport:
     rows: tuple[Row, ...]
     errata: tuple[Erratum, ...]
     wall_s: float
+    coverage: tuple[Coverage, ...] = ()
 
 
 def summary_markdown(report: ReproduceReport) -> str:
@@ -100,9 +110,52 @@ def markdown_page(report: ReproduceReport, figure_folder: str = "figures") -> st
             out += ["", f"Computed by: `{r.evidence}`", ""]
             for f in r.figures:
                 out += [f"![{f.caption}]({figure_folder}/{f.name}.png)", "", f"*{f.caption}*", ""]
+    out += _coverage_md(report.coverage)
     out += ["## Errata", ""]
     out += _errata_md(report.errata)
     return "\n".join(out) + "\n"
+
+
+_COVERAGE_INTRO = (
+    "Every numbered figure and table of both theses (their Lists of Figures and Tables), "
+    "with the rows that answer it, or why none does."
+)
+
+
+def _coverage_md(coverage: Sequence[Coverage]) -> list[str]:
+    if not coverage:
+        return []
+    lines = [
+        "## Every numbered figure and table",
+        "",
+        _COVERAGE_INTRO,
+        "",
+        "| thesis | figures, tables | what | rows | why no row |",
+        "|---|---|---|---|---|",
+    ]
+    for c in coverage:
+        cells = (c.thesis, c.items, c.what, ", ".join(c.rows) or "—", c.reason or "—")
+        lines.append("| " + " | ".join(_md_cell(x) for x in cells) + " |")
+    return [*lines, ""]
+
+
+def _coverage_html(report: ReproduceReport) -> list[str]:
+    if not report.coverage:
+        return []
+    parts = [
+        f"<h2>Every numbered figure and table</h2><p>{_e(_COVERAGE_INTRO)}</p><table><tr>",
+        "".join(f"<th>{h}</th>" for h in ("thesis", "figures, tables", "what", "rows"))
+        + "<th>why no row</th></tr>",
+    ]
+    for c in report.coverage:
+        ids = [r.id for r in report.rows if c.covers(r.id)]
+        links = ", ".join(f'<a href="#{_e(i)}">{_e(i)}</a>' for i in ids) or "—"
+        parts.append(
+            f"<tr><td>{_e(c.thesis)}</td><td>{_e(c.items)}</td><td>{_e(c.what)}</td>"
+            f"<td>{links}</td><td>{_e(c.reason) or '—'}</td></tr>"
+        )
+    parts.append("</table>")
+    return parts
 
 
 def _errata_md(errata: Sequence[Erratum]) -> list[str]:
@@ -122,6 +175,7 @@ table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.9em; }
 th, td { border: 1px solid #bbb; padding: 0.25em 0.5em; vertical-align: top; text-align: left; }
 th { background: #eee; }
 .ok { background: #dff3df; } .explained { background: #fff3cd; } .missing { background: #f3dede; }
+.ours { background: #dde8f6; }
 figure { display: inline-block; margin: 0.5em; max-width: 46em; }
 figure img { max-width: 100%; border: 1px solid #ddd; }
 code { background: #f4f4f4; padding: 0 0.2em; }
@@ -194,6 +248,7 @@ def html_page(report: ReproduceReport) -> str:
                     f'<figure><img alt="{_e(f.caption)}" src="data:image/png;base64,{data}">'
                     f"<figcaption>{_e(f.caption)}</figcaption></figure>"
                 )
+    parts += _coverage_html(report)
     parts.append("<h2>Errata</h2><table><tr>")
     parts.append(
         "".join(
@@ -236,4 +291,8 @@ def as_json(report: ReproduceReport) -> dict[str, object]:
             for r in report.rows
         ],
         "errata": [e.__dict__ for e in report.errata],
+        "coverage": [
+            {"thesis": c.thesis, "items": c.items, "rows": list(c.rows), "reason": c.reason}
+            for c in report.coverage
+        ],
     }

@@ -1,10 +1,12 @@
-"""A cache of expensive results (a walk's figures and traces) in a report's output folder.
+"""A cache of expensive results (a report row, a walk's figures) in a report's output folder.
 
-Each entry is one ``.npz`` file named by the SHA-256 of its key: the inputs that made it
-(parameters, options) and the package version, written as canonical JSON. A second run of
-``biped reproduce --out DIR`` finds its walks there and takes seconds; a changed parameter, a
-changed option or another version of biped misses and recomputes. Files are written
-atomically (:func:`biped.report.files.atomic_write`).
+Each entry is one file named by the SHA-256 of its key: the inputs that made it (parameters,
+options), the package version and the hash of the package's own files (:func:`source_hash`:
+every module and data file of ``biped``), written as canonical JSON. Arrays are kept as
+``.npz``, documents (a row with its figures) as ``.json``. A second run of ``biped reproduce
+--out DIR`` finds every row there and takes seconds; a changed parameter, a changed option,
+an edited module or data file, or another version of biped misses and recomputes. Files are
+written atomically (:func:`biped.report.files.atomic_write`).
 """
 
 from __future__ import annotations
@@ -13,23 +15,49 @@ import hashlib
 import io
 import json
 from collections.abc import Callable, Mapping
+from functools import cache
 from pathlib import Path
 from typing import IO
 
 import numpy as np
 from numpy.typing import NDArray
 
+import biped
 from biped import __version__
 from biped.report.files import atomic_write
 
-__all__ = ["RunCache", "cache_key"]
+__all__ = ["RunCache", "cache_key", "source_hash"]
 
 Arrays = dict[str, NDArray[np.float64]]
+Document = dict[str, object]
+
+
+@cache
+def source_hash() -> str:
+    """The SHA-256 (hex) of every file of the installed ``biped`` package (code and data).
+
+    Compiled files (``__pycache__``) are left out; each file enters with its path relative to
+    the package, so a renamed module changes the hash as an edited one does.
+    """
+    root = Path(biped.__file__).parent
+    digest = hashlib.sha256()
+    for path in sorted(root.rglob("*")):
+        if not path.is_file() or "__pycache__" in path.parts:
+            continue
+        digest.update(path.relative_to(root).as_posix().encode("utf-8") + b"\0")
+        digest.update(hashlib.sha256(path.read_bytes()).digest())
+    return digest.hexdigest()
 
 
 def cache_key(inputs: Mapping[str, object]) -> str:
-    """The SHA-256 (hex) of ``inputs`` and the package version, as canonical JSON."""
-    text = json.dumps({"biped": __version__, **inputs}, sort_keys=True, default=repr)
+    """The SHA-256 (hex) of ``inputs``, the package version and :func:`source_hash`.
+
+    Args:
+        inputs: Everything the result depends on besides the package (JSON-able; others by
+            ``repr``).
+    """
+    key = {"biped": __version__, "source": source_hash(), **inputs}
+    text = json.dumps(key, sort_keys=True, default=repr)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
 
@@ -50,6 +78,24 @@ class RunCache:
         self.hits: list[str] = []
         self.misses: list[str] = []
 
+    def _found(self, key: str, suffix: str) -> bytes | None:
+        """An entry's bytes from the folder or the earlier one (copied over), or None."""
+        path = None if self.folder is None else self.folder / f"{key}{suffix}"
+        earlier = None if self.earlier is None else self.earlier / f"{key}{suffix}"
+        for found in (path, earlier):
+            if found is not None and found.is_file():
+                data = found.read_bytes()
+                if path is not None and found != path:
+                    atomic_write(path, _writer(data))
+                self.hits.append(key)
+                return data
+        self.misses.append(key)
+        return None
+
+    def _keep(self, key: str, suffix: str, data: bytes) -> None:
+        if self.folder is not None:
+            atomic_write(self.folder / f"{key}{suffix}", _writer(data))
+
     def arrays(self, inputs: Mapping[str, object], compute: Callable[[], Arrays]) -> Arrays:
         """The arrays computed from ``inputs``: read from the folder, or computed and kept.
 
@@ -58,21 +104,31 @@ class RunCache:
             compute: Computes the result: named float arrays (scalars as 0-d arrays).
         """
         key = cache_key(inputs)
-        path = None if self.folder is None else self.folder / f"{key}.npz"
-        for found in (path, None if self.earlier is None else self.earlier / f"{key}.npz"):
-            if found is not None and found.is_file():
-                data = found.read_bytes()
-                if path is not None and found != path:
-                    atomic_write(path, _writer(data))
-                with np.load(io.BytesIO(data)) as stored:
-                    self.hits.append(key)
-                    return {n: np.array(stored[n], dtype=np.float64) for n in stored.files}
+        data = self._found(key, ".npz")
+        if data is not None:
+            with np.load(io.BytesIO(data)) as stored:
+                return {n: np.array(stored[n], dtype=np.float64) for n in stored.files}
         result = compute()
-        self.misses.append(key)
-        if path is not None:
-            buffer = io.BytesIO()
-            np.savez_compressed(buffer, **result)  # type: ignore[arg-type]
-            atomic_write(path, _writer(buffer.getvalue()))
+        buffer = io.BytesIO()
+        np.savez_compressed(buffer, **result)  # type: ignore[arg-type]
+        self._keep(key, ".npz", buffer.getvalue())
+        return result
+
+    def document(self, inputs: Mapping[str, object], compute: Callable[[], Document]) -> Document:
+        """The JSON document computed from ``inputs``: read from the folder, or computed and kept.
+
+        Args:
+            inputs: Everything the result depends on (JSON-able; others by ``repr``).
+            compute: Computes the result: a JSON-able mapping.
+        """
+        key = cache_key(inputs)
+        data = self._found(key, ".json")
+        if data is not None:
+            found = json.loads(data.decode("utf-8"))
+            if isinstance(found, dict):
+                return found
+        result = compute()
+        self._keep(key, ".json", json.dumps(result, sort_keys=True).encode("utf-8"))
         return result
 
 

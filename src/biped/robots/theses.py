@@ -13,8 +13,9 @@ from functools import cache
 from importlib import resources
 
 from biped.params import Quantity, Section, load_data_file
+from biped.report.reproduce import Coverage
 
-__all__ = ["THESES_FILE", "printed", "quantity", "section", "words"]
+__all__ = ["THESES_FILE", "inventory", "printed", "quantity", "section", "words"]
 
 THESES_FILE = "theses.toml"
 """The data file of the theses' printed results."""
@@ -58,3 +59,21 @@ def words(key: str) -> tuple[str, ...]:
     found = _meta()["words"]
     assert isinstance(found, dict)
     return tuple(str(w) for w in found[key])
+
+
+def inventory() -> tuple[Coverage, ...]:
+    """Every numbered figure and table of both theses and the rows that answer it
+    (``[[meta.inventory]]``), in the theses' order."""
+    found = _meta()["inventory"]
+    if not isinstance(found, list):
+        raise TypeError("theses.toml: [[meta.inventory]] is not an array of tables")
+    return tuple(
+        Coverage(
+            thesis=str(item["thesis"]),
+            items=str(item["items"]),
+            what=str(item["what"]),
+            rows=tuple(str(r) for r in item["rows"]),
+            reason=str(item["reason"]),
+        )
+        for item in found
+    )

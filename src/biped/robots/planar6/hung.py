@@ -40,7 +40,7 @@ from biped.errors import ValidationError
 from biped.params import ParameterSet
 from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.gait import Planar6Walk, plan_walk
-from biped.robots.planar6.hung_result import THESIS_TABLES_DEG, HungResult, error_table
+from biped.robots.planar6.hung_result import HungResult, error_table, thesis_tables_deg
 from biped.robots.planar6.model import planar6_mjcf, planar6_motors, planar6_names
 from biped.robots.planar6.params import shipped_parameters
 from biped.robots.planar6.pattern import Planar6GaitParams
@@ -59,7 +59,7 @@ from biped.sim.monitors import BodyLog, SoleLoadLog
 from biped.sim.mujoco_control import InverseDynamics, VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
 
-__all__ = ["CONTROLLERS", "THESIS_TABLES_DEG", "HungResult", "error_table", "run_hung"]
+__all__ = ["CONTROLLERS", "HungResult", "error_table", "run_hung", "thesis_tables_deg"]
 
 CONTROLLERS: tuple[str, ...] = ("pd_I", "pd_II", "pid_I", "pid_II", "pid_ff", "computed_torque")
 """Controllers of the hung experiment: the thesis' four gain sets, then the better two."""

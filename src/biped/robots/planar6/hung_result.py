@@ -6,24 +6,43 @@ The run itself is :func:`biped.robots.planar6.hung.run_hung`.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cache
+from typing import TYPE_CHECKING
 
-import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
 from biped.robots.planar6 import JOINTS
+from biped.robots.theses import printed
 
-__all__ = ["THESIS_TABLES_DEG", "HungResult", "error_table"]
+if TYPE_CHECKING:
+    import mujoco
+
+__all__ = ["HungResult", "error_table", "thesis_tables_deg"]
 
 Array = NDArray[np.float64]
 
-THESIS_TABLES_DEG: dict[str, dict[str, tuple[float, float]]] = {
-    "pd_I": {"ankle": (12.48, 14.05), "knee": (21.65, 21.75), "hip": (9.511, 9.33)},
-    "pd_II": {"ankle": (5.825, 6.972), "knee": (20.40, 21.35), "hip": (7.42, 9.445)},
-    "pid_I": {"ankle": (8.682, 9.104), "knee": (28.28, 30.05), "hip": (9.725, 11.21)},
-    "pid_II": {"ankle": (5.755, 5.059), "knee": (17.18, 17.52), "hip": (5.975, 7.69)},
-}
-"""Maximum steady-state errors (right, left) in [deg] of seed 000, Tables 6.1 and 6.2."""
+_THESIS_TABLE = {"pd_I": "6_1", "pd_II": "6_1", "pid_I": "6_2", "pid_II": "6_2"}
+
+
+@cache
+def thesis_tables_deg() -> dict[str, dict[str, tuple[float, float]]]:
+    """Maximum steady-state errors (right, left) in [deg] of seed 000, Tables 6.1 and 6.2.
+
+    Read from the theses' data file (``theses.toml``, sections ``s000_table_6_1`` and
+    ``s000_table_6_2``), the one place the printed values are kept; keyed by gain set, then
+    joint (``ankle``, ``knee``, ``hip``).
+    """
+    return {
+        controller: {
+            joint: (
+                printed(f"s000_table_{table}", f"{controller}_{joint}_right"),
+                printed(f"s000_table_{table}", f"{controller}_{joint}_left"),
+            )
+            for joint in ("ankle", "knee", "hip")
+        }
+        for controller, table in _THESIS_TABLE.items()
+    }
 
 
 @dataclass(frozen=True)
@@ -90,14 +109,15 @@ def error_table(results: list[HungResult], thesis: bool = True) -> str:
     )
     rule = "|---|" + "---|---|" * len(results)
     lines = [header, rule]
+    tables = thesis_tables_deg()
     for part in ("ankle", "knee", "hip"):
         cells = []
         for r in results:
             errors = r.steady_errors_deg()
             for side, index in (("r", 0), ("l", 1)):
                 cell = f"{errors[f'{side}_{part}']:.2f}"
-                if thesis and r.controller in THESIS_TABLES_DEG:
-                    cell += f" ({THESIS_TABLES_DEG[r.controller][part][index]:.2f})"
+                if thesis and r.controller in tables:
+                    cell += f" ({tables[r.controller][part][index]:.2f})"
                 cells.append(cell)
         lines.append(f"| {part.capitalize()} | " + " | ".join(cells) + " |")
     return "\n".join(lines) + "\n"

@@ -9,17 +9,22 @@ are in :mod:`biped.robots.planar6.errata`.
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from biped.report.figures import figure_axes, png_bytes
 from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status
-from biped.robots.planar6.gait import Planar6Walk, plan_walk
-from biped.robots.planar6.hung import HungResult, run_hung
-from biped.robots.planar6.params import JOINTS, Planar6Params, shipped_parameters
-from biped.robots.planar6.pattern import Planar6GaitParams
+from biped.robots.planar6.params import JOINTS
 from biped.robots.theses import printed
 
-__all__ = ["ROWS", "hung_errors_deg"]
+if TYPE_CHECKING:
+    from biped.robots.planar6.gait import Planar6Walk
+    from biped.robots.planar6.hung import HungResult
+
+# The rows import the planner, MuJoCo and matplotlib when they compute (a second report
+# run reads every row from its cache and needs none of them).
+
+__all__ = ["ROWS", "THESIS", "hung_errors_deg", "hung_run", "tolerance_deg"]
 
 THESIS = "seed 000"
 _SIDES = ("right", "left")
@@ -33,14 +38,38 @@ _COLUMNS = (
     ("ankle", "left"),
 )
 _TABLE = {"pd_I": "6_1", "pd_II": "6_1", "pid_I": "6_2", "pid_II": "6_2"}
-_TOLERANCE_DEG = 2.0
 
 
-def _hung(context: ReproduceContext, controller: str) -> HungResult:
+def hung_run(context: ReproduceContext, controller: str) -> HungResult:
+    """One hung run of Table 4.1's 10-step walk, shared by every row of the report run.
+
+    Args:
+        context: The report run (its shared runs).
+        controller: One of the hung experiment's controllers.
+    """
+    from biped.robots.planar6.hung import HungResult, run_hung
+
     result = context.shared(f"s000.hung.{controller}", lambda: run_hung(controller, steps=10))
     if not isinstance(result, HungResult):
         raise TypeError("the shared hung run is not a HungResult")
     return result
+
+
+def tolerance_deg() -> float:
+    """The tolerance on a hung row in [deg]: the thesis' own spread between its two legs.
+
+    Both legs are alike and ran the same gains at once, so the largest |right - left| of
+    Tables 6.1-6.2 (2.025° at the hips, PD set II) is what the thesis' own measurement
+    repeats to; a model's value within it of the printed one cannot be told from the robot.
+    """
+    from biped.robots.planar6.hung_result import thesis_tables_deg
+
+    spread = [
+        abs(right - left)
+        for joints in thesis_tables_deg().values()
+        for right, left in joints.values()
+    ]
+    return max(spread)
 
 
 def hung_errors_deg(context: ReproduceContext, controller: str) -> dict[str, float]:
@@ -50,7 +79,7 @@ def hung_errors_deg(context: ReproduceContext, controller: str) -> dict[str, flo
         context: The report run (its shared runs).
         controller: One of the hung experiment's controllers.
     """
-    return _hung(context, controller).steady_errors_deg()
+    return hung_run(context, controller).steady_errors_deg()
 
 
 def _thesis_deg(controller: str) -> np.ndarray:
@@ -63,16 +92,15 @@ def _table_row(controller: str) -> RowSpec:
     title = controller.replace("_", " ").replace("pid", "PID").replace("pd", "PD")
 
     def compute(context: ReproduceContext) -> Row:
-        result = _hung(context, controller)
+        result = hung_run(context, controller)
         ours = result.max_steady_error_deg
         thesis = _thesis_deg(controller)
         diff = ours - thesis
-        ok = bool(np.all(np.abs(diff) <= _TOLERANCE_DEG))
-        worst = {c: float(_hung(context, c).max_steady_error_deg.max()) for c in _TABLE}
+        tolerance = tolerance_deg()
+        ok = bool(np.all(np.abs(diff) <= tolerance))
+        within = [f"{j}" for j, d in zip(_labels(), diff, strict=True) if abs(d) <= tolerance]
+        worst = {c: float(hung_run(context, c).max_steady_error_deg.max()) for c in _TABLE}
         best = min(worst, key=worst.__getitem__)
-        figures: tuple[Figure, ...] = (
-            (_error_figure(result),) if context.figures and controller == "pid_II" else ()
-        )
         return Row(
             id=f"s000.table_{_TABLE[controller]}.{controller}",
             thesis=THESIS,
@@ -83,7 +111,8 @@ def _table_row(controller: str) -> RowSpec:
             ours=_pairs(ours),
             difference=f"{diff.min():+.1f} … {diff.max():+.1f}°",
             status=Status.REPRODUCED if ok else Status.EXPLAINED,
-            tolerance=f"±{_TOLERANCE_DEG:g}° on every joint",
+            tolerance=f"±{tolerance:.3g}° on every joint: the thesis' own spread between its "
+            "two legs under the same gains (the largest |right - left| of Tables 6.1-6.2)",
             explanation=(
                 "The thesis measured its robot; ours is the MuJoCo model with assumed link "
                 "masses, friction, backlash-free gears and contact (planar6.toml), driven by "
@@ -92,14 +121,18 @@ def _table_row(controller: str) -> RowSpec:
                 f"{float(np.mean(ours[[1, 4]]) / np.mean(thesis[[1, 4]])):.2f} times the "
                 "thesis' (mean of both legs). What holds: the set with the smallest worst "
                 "error is "
-                f"{best} in ours, pid_II in the thesis (§6.3)."
+                f"{best} in ours, pid_II in the thesis (§6.3). Within the tolerance: "
+                f"{', '.join(within) or 'no joint'}."
             ),
             evidence=f"biped walk --robot planar6 --hung --controller {controller} --json",
             values={f"{j}_deg": float(e) for j, e in zip(JOINTS, ours, strict=True)},
-            figures=figures,
         )
 
-    return RowSpec(f"s000.table_{_TABLE[controller]}.{controller}", f"Table {table}", compute)
+    return RowSpec(f"s000.table_{_TABLE[controller]}.{controller}", f"Table {table}", compute, 2.0)
+
+
+def _labels() -> list[str]:
+    return [f"{side} {joint}" for joint, side in _COLUMNS]
 
 
 def _pairs(values: np.ndarray) -> str:
@@ -111,9 +144,9 @@ def _pairs(values: np.ndarray) -> str:
 
 
 def _better_control(context: ReproduceContext) -> Row:
-    best = _hung(context, "computed_torque").max_steady_error_deg
-    ff = _hung(context, "pid_ff").max_steady_error_deg
-    pid = _hung(context, "pid_II").max_steady_error_deg
+    best = hung_run(context, "computed_torque").max_steady_error_deg
+    ff = hung_run(context, "pid_ff").max_steady_error_deg
+    pid = hung_run(context, "pid_II").max_steady_error_deg
     holds = float(best.max()) < float(pid.max())
     return Row(
         id="s000.sec_6_3.computed_torque",
@@ -121,17 +154,22 @@ def _better_control(context: ReproduceContext) -> Row:
         ref="§6.3 (last paragraph)",
         title="'smaller tracking errors might be achieved by ... PID control with gravity "
         "compensation, ... computed torque control'",
-        thesis_value="a suggestion, not tried; the design objective is 1°",
+        thesis_value="a suggestion, not tried: no result",
         ours=f"computed torque {best.min():.2f}-{best.max():.2f}°; PID + gravity/friction "
         f"feed-forward {ff.min():.1f}-{ff.max():.1f}°; PID II {pid.min():.1f}-{pid.max():.1f}°",
         difference=f"computed torque's worst {best.max():.2f}° against PID II's {pid.max():.2f}°",
-        status=Status.REPRODUCED if holds else Status.EXPLAINED,
-        tolerance="the claim: smaller errors than the best PID (set II)",
+        status=Status.OURS,
+        tolerance="the suggestion holds when computed torque's worst joint errs less than PID II's",
         explanation=(
-            "Computed torque beats PID II, but not the 1° objective: the hips sit at the "
+            "The thesis suggests these controllers and tries none, so there is no result of "
+            "its to reproduce; ours tests the suggestion on the model: "
+            + ("it holds" if holds else "it does not hold")
+            + f" (computed torque's worst joint {best.max():.2f}° against PID II's "
+            f"{pid.max():.2f}°). Computed torque does not reach 0°: the hips sit at the "
             "bridges' 3 A limit part of the time and the stance leg closes a chain with the "
             "held trunk (docs/physics.md). One voltage gain set with gravity feed-forward is "
-            "worse than the thesis' tuned set II."
+            "worse than the thesis' tuned set II. The thesis' 'design objectives' are not "
+            "given in numbers."
         ),
         evidence="biped walk --robot planar6 --hung --controller computed_torque --json",
         values={f"{j}_deg": float(e) for j, e in zip(JOINTS, best, strict=True)},
@@ -139,6 +177,10 @@ def _better_control(context: ReproduceContext) -> Row:
 
 
 def _pattern(context: ReproduceContext) -> Row:
+    from biped.robots.planar6.gait import Planar6Walk, plan_walk
+    from biped.robots.planar6.params import Planar6Params, shipped_parameters
+    from biped.robots.planar6.pattern import Planar6GaitParams
+
     def plan() -> Planar6Walk:
         params = shipped_parameters()
         gait = Planar6GaitParams.from_parameters(params)
@@ -177,6 +219,8 @@ def _pattern(context: ReproduceContext) -> Row:
 
 
 def _pattern_figure(walk: Planar6Walk) -> Figure:
+    from biped.report.figures import figure_axes, png_bytes
+
     t = walk.pattern.t
     pose = walk.pattern.pose
     fig, axes = figure_axes(2, 3, figsize=(12.0, 6.0), sharex=True)
@@ -212,31 +256,10 @@ def _pattern_figure(walk: Planar6Walk) -> Figure:
     )
 
 
-def _error_figure(result: HungResult) -> Figure:
-    fig, axes = figure_axes(1, 3, figsize=(12.0, 3.4))
-    t_ms = result.t * 1e3
-    error = np.degrees(result.q_ref - result.q)
-    for ax, (name, (right, left)) in zip(
-        axes, (("ankle", (0, 5)), ("knee", (1, 4)), ("hip", (2, 3))), strict=True
-    ):
-        ax.plot(t_ms, error[:, right], label="right")
-        ax.plot(t_ms, error[:, left], "--", label="left")
-        ax.set_xlabel("Time (ms)")
-        ax.set_ylabel(f"{name} tracking error (degree)")
-        ax.axvspan(*(1e3 * np.array(result.steady_window_s)), alpha=0.1)
-        ax.legend()
-        ax.grid(True)
-    return Figure(
-        "figs_6_38_6_49",
-        "Figs. 6.38-6.49 (PID, control parameters II): tracking errors; shaded: the steady "
-        "window of the table",
-        png_bytes(fig),
-    )
-
-
 ROWS: tuple[RowSpec, ...] = (
     RowSpec("s000.figs_4_3_4_18", "Figs. 4.3-4.18", _pattern, 2.0),
     *(_table_row(c) for c in _TABLE),
     RowSpec("s000.sec_6_3.computed_torque", "§6.3", _better_control, 3.0),
 )
-"""seed 000's rows, in the thesis' order."""
+"""seed 000's rows of chapter 4 and Tables 6.1-6.2 (Figs. 6.2-6.49 are
+:mod:`biped.robots.planar6.reproduce_ch6`'s)."""

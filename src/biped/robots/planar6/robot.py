@@ -103,10 +103,10 @@ class Planar6Robot(Robot):
 
     def reproduction(self) -> Reproduction:
         from biped.report.reproduce import Reproduction
+        from biped.robots.planar6 import reproduce, reproduce_ch6
         from biped.robots.planar6.errata import errata
-        from biped.robots.planar6.reproduce import ROWS
 
-        return Reproduction("seed 000", ROWS, errata)
+        return Reproduction("seed 000", (*reproduce.ROWS, *reproduce_ch6.ROWS), errata)
 
     def walk_experiments(self) -> dict[str, WalkExperiment]:
         from biped.robots.planar6.experiments import Planar6FreeWalk, Planar6HungWalk

@@ -6,10 +6,14 @@ when the report runs, so their numbers come from the library.
 
 from __future__ import annotations
 
-from biped.control.preview import PreviewServo
+from typing import TYPE_CHECKING
+
 from biped.report.reproduce import Erratum
 from biped.robots.spatial10.reproduce import printed_plant_servo, project_servo
 from biped.robots.theses import printed
+
+if TYPE_CHECKING:
+    from biped.control.preview import PreviewServo
 
 __all__ = ["errata"]
 

@@ -15,21 +15,25 @@ the same plant with the printed Q = 0.12, and on the plant *as printed*
 from __future__ import annotations
 
 import dataclasses
+from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
-from biped.control.preview import PreviewServo, design_preview_servo, run_preview
-from biped.control.servo import continuous_lq_servo
 from biped.gait.lipm import ZmpModel
-from biped.gait.zmp_study import ZmpStudy, axis_metrics, load_study_parameters, run_zmp_study
 from biped.params import load_data_file
 from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status
-from biped.robots.spatial10.gait import Spatial10Walk, plan_walk
-from biped.robots.spatial10.gaits import table_4_1_gait
 from biped.robots.spatial10.ik import inverse_kinematics
 from biped.robots.spatial10.params import Spatial10Params, shipped_parameters
 from biped.robots.theses import printed, words
+
+if TYPE_CHECKING:
+    from biped.control.preview import PreviewServo
+    from biped.gait.zmp_study import ZmpStudy
+    from biped.robots.spatial10.gait import Spatial10Walk
+
+# The servos, the study and the planner (scipy, numba) are imported where a row computes: a
+# second report run reads every row from its cache and needs none of them.
 
 __all__ = ["ROWS", "printed_plant_servo", "project_servo"]
 
@@ -40,12 +44,17 @@ _SEC = "s001_sec_3_5_2"
 
 def _gain_model() -> ZmpModel:
     """The plant of Table 3.2 and §3.5.2: z_c / g = 0.05 (``zmp_study.toml`` [gain_check])."""
+    from biped.gait.zmp_study import load_study_parameters
+
     z_c = load_data_file("zmp_study.toml")["gain_check"]["z_c"].value
     return ZmpModel(z_c, load_study_parameters().g)
 
 
 def printed_plant_servo(n_preview: int = 0) -> PreviewServo:
     """§3.5.2's servo on the plant as printed (B_d of ``theses.toml``), Q = 0.12, R = 1."""
+    from biped.control.preview import design_preview_servo
+    from biped.gait.zmp_study import load_study_parameters
+
     a_d, _, c_d = _gain_model().discrete(load_study_parameters().dt_s)
     b_printed = np.array([printed(_SEC, f"b_d_{i}") for i in (1, 2, 3)])
     return design_preview_servo(
@@ -60,6 +69,9 @@ def project_servo(q_e: float | None = None, n_preview: int = 0) -> PreviewServo:
         q_e: Weight on e²; zmp_study.toml's Q_e (0.1) when None.
         n_preview: Number N of preview gains.
     """
+    from biped.control.preview import design_preview_servo
+    from biped.gait.zmp_study import load_study_parameters
+
     study = load_study_parameters()
     return design_preview_servo(
         *_gain_model().discrete(study.dt_s),
@@ -81,10 +93,64 @@ def _fmt(values: Array | list[float], digits: int = 5) -> str:
     return "[" + ", ".join(f"{v:.{digits}g}" for v in values) + "]"
 
 
+def _fig_3_4(context: ReproduceContext) -> Row:
+    from biped.gait.zmp_study import load_study_parameters
+
+    study = load_study_parameters()
+    reference = study.reference()
+    single = [p for p in reference.phases if len(p.feet) == 1]
+    double = [p for p in reference.phases if len(p.feet) == 2 and p.start_s > 0.0]
+    period = (single[0].end_s - single[0].start_s) + (double[0].end_s - double[0].start_s)
+    plan = study.plan()  # Fig. 3.3's footprints, whose centres the reference joins
+    forward = np.diff(plan.x_m)
+    forward = forward[np.abs(forward) > 1e-12]
+    step = float(forward.max())
+    step_spread = float(forward.max() - forward.min())
+    across = float(np.abs(np.diff(plan.y_m)).max())
+    thesis = {k: printed("s001_fig_3_4", k) for k in ("step_period", "step_length")}
+    thesis["segments"] = printed("s001_fig_3_4", "single_support_segments")
+    thesis["across"] = printed("s001_fig_3_4", "feet_distance")
+    ours = {"step_period": period, "step_length": step, "segments": len(single), "across": across}
+    ok = ours["segments"] == thesis["segments"] and step_spread <= 1e-9
+    lengths = ("step_period", "step_length", "across")
+    ok = ok and all(abs(ours[k] - thesis[k]) <= 1e-9 for k in lengths)
+    figures: tuple[Figure, ...] = ()
+    if context.figures:
+        from biped.robots.spatial10.thesis_figures import reference_figure
+
+        figures = (reference_figure(reference, "fig_3_4", "Fig. 3.4: rectangular"),)
+    return Row(
+        id="s001.fig_3_4",
+        thesis=THESIS,
+        ref="Fig. 3.4, §3.2, pp. 36-37 (footprints: Fig. 3.3, Table 3.1)",
+        title="the rectangular ZMP reference against time: x and y of the ZMP to be tracked",
+        thesis_value=f"T_w = {thesis['step_period']:g} s, {thesis['segments']:g} single-support "
+        f"segments (t2 … t10), steps of {thesis['step_length']:g} m, feet "
+        f"{thesis['across']:g} m apart",
+        ours=f"T_w = {period:g} s, {len(single)} single-support segments, {forward.size} steps "
+        f"of {step:.4g} m, footprint centres {across:.4g} m apart in y",
+        difference="none" if ok else "differs",
+        status=Status.REPRODUCED if ok else Status.EXPLAINED,
+        tolerance="the segment count exactly; T_w, step and width to 1e-9",
+        explanation=(
+            "What Fig. 3.4 shows is an input, not a result: the reference every servo of §3.5 "
+            "tracks. Its time axis is not legible in the text, so how T_w splits into single "
+            f"and double support is assumed ({study.double_support_share:g} of T_w, as §4.3 "
+            f"does) and the standing time before and after ({study.hold_s:g} s) too "
+            "(zmp_study.toml); what the text prints is reproduced."
+        ),
+        evidence="biped.gait.zmp_study.load_study_parameters().reference()",
+        values={"step_period_s": period, "segments": float(len(single))},
+        figures=figures,
+    )
+
+
 def _table_3_2_row(q_ec: float, exponent: int) -> RowSpec:
     key = f"q1e{exponent}"
 
     def compute(context: ReproduceContext) -> Row:
+        from biped.control.servo import continuous_lq_servo
+
         servo = continuous_lq_servo(*_gain_model().continuous(), q_e=q_ec, r=1.0)
         ours = np.concatenate((-servo.k1, [servo.k2, servo.k3]))
         names = ("k1_1", "k1_2", "k1_3", "k2", "k3")
@@ -182,6 +248,8 @@ def _preview_gains_exact(context: ReproduceContext) -> Row:
 
 
 def _study(context: ReproduceContext) -> ZmpStudy:
+    from biped.gait.zmp_study import ZmpStudy, run_zmp_study
+
     study = context.shared("s001.zmp_study", run_zmp_study)
     if not isinstance(study, ZmpStudy):
         raise TypeError("the shared study is not a ZmpStudy")
@@ -189,6 +257,9 @@ def _study(context: ReproduceContext) -> ZmpStudy:
 
 
 def _preview_errors(context: ReproduceContext) -> Row:
+    from biped.control.preview import run_preview
+    from biped.gait.zmp_study import axis_metrics
+
     study = _study(context)
     longest = study.rows[-1]
     reference = study.reference
@@ -326,6 +397,9 @@ def _figs_3_8(context: ReproduceContext) -> Row:
 
 
 def _walk_plan(context: ReproduceContext) -> Spatial10Walk:
+    from biped.robots.spatial10.gait import Spatial10Walk, plan_walk
+    from biped.robots.spatial10.gaits import table_4_1_gait
+
     def plan() -> Spatial10Walk:
         params = shipped_parameters()
         return plan_walk(Spatial10Params.from_parameters(params), table_4_1_gait(params=params))
@@ -365,6 +439,8 @@ def _table_4_1(context: ReproduceContext) -> Row:
 
 
 def _walk_errors(context: ReproduceContext) -> Row:
+    from biped.control.preview import run_preview
+
     walk = _walk_plan(context)
     error = np.abs(walk.com.zmp_error)
     ours = error.max(axis=0) * 1e3
@@ -407,6 +483,7 @@ def _walk_errors(context: ReproduceContext) -> Row:
 
 
 ROWS: tuple[RowSpec, ...] = (
+    RowSpec("s001.fig_3_4", "Fig. 3.4", _fig_3_4),
     *(_table_3_2_row(10.0**e, e) for e in (5, 8, 10, 12)),
     RowSpec("s001.figs_3_8_3_31", "Figs. 3.8-3.31", _figs_3_8, 5.0),
     RowSpec("s001.sec_3_5_2.gains", "§3.5.2", _preview_gains_printed),

@@ -6,20 +6,27 @@ times and LQ weights are lost from the text, so most of its figures cannot be re
 the rows say which assumption each of ours rests on.
 
 The walk in MuJoCo (:func:`biped.robots.spatial10.free_walk.run_free_walk`) is not in the
-thesis, which simulates the pattern kinematically in Matlab; its figures are kept in the
-report so that the regression test holds them (the cache keeps each walk's figures).
+thesis, which simulates the pattern kinematically in Matlab; its row is the project's own
+(status *ours only*), kept in the report so that the regression test holds its figures (the
+cache keeps each walk's figures).
 """
 
 from __future__ import annotations
 
+from typing import TYPE_CHECKING
+
 import numpy as np
 
-from biped.actuation.study import StudyResult, run_study
 from biped.params import ParameterSet
 from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status
-from biped.robots.spatial10.free_walk import brisk_gait, run_free_walk, table_4_1_gait
 from biped.robots.spatial10.params import shipped_parameters
 from biped.robots.theses import printed
+
+if TYPE_CHECKING:
+    from biped.actuation.study import StudyResult
+
+# The study and MuJoCo are imported where a row computes (a second report run reads every
+# row from its cache and needs neither).
 
 __all__ = ["ROWS", "free_walk_figures"]
 
@@ -28,6 +35,8 @@ _SEC = "s001_sec_5_1_5"
 
 
 def _study(context: ReproduceContext) -> StudyResult:
+    from biped.actuation.study import StudyResult, run_study
+
     result = context.shared("s001.motor_study", run_study)
     if not isinstance(result, StudyResult):
         raise TypeError("the shared motor study is not a StudyResult")
@@ -126,17 +135,20 @@ def _controller_row(name: str) -> RowSpec:
 
 
 _WALKS = {
-    "table_4_1": (table_4_1_gait, 0),
-    "table_4_1_corrected": (table_4_1_gait, 1),
-    "brisk": (brisk_gait, 0),
-    "brisk_corrected": (brisk_gait, 1),
+    "table_4_1": ("table_4_1", 0),
+    "table_4_1_corrected": ("table_4_1", 1),
+    "brisk": ("brisk", 0),
+    "brisk_corrected": ("brisk", 1),
 }
 
 
 def _walk_figures(context: ReproduceContext, name: str, params: ParameterSet) -> dict[str, float]:
-    gait_of, passes = _WALKS[name]
+    gait_name, passes = _WALKS[name]
 
     def run() -> dict[str, np.ndarray]:
+        from biped.robots.spatial10.free_walk import brisk_gait, run_free_walk, table_4_1_gait
+
+        gait_of = table_4_1_gait if gait_name == "table_4_1" else brisk_gait
         s = run_free_walk(gait_of(params=params), zmp_passes=passes, params=params).summary()
         keys = ("zmp_rms_error_m", "zmp_max_error_m", "max_tracking_error_deg", "foot_slip_m")
         figures = {k: np.array(float(s[k])) for k in keys}  # type: ignore[arg-type]
@@ -169,12 +181,13 @@ def _physics(context: ReproduceContext) -> Row:
             f"{rms['brisk']:.1f} / {rms['brisk_corrected']:.1f} mm; fell: {fell or 'none'}"
         ),
         difference="—",
-        status=Status.MISSING,
+        status=Status.OURS,
         tolerance="—",
         explanation=(
-            "There is no thesis figure to compare with: the thesis' ZMP is the cart-table "
-            "model's. These are the project's physics checks of the same plan (docs/physics.md), "
-            "held by the regression test."
+            "The thesis has no such result: its ZMP is the cart-table model's, simulated "
+            "kinematically, so there is nothing to reproduce and nothing missing from its "
+            "text. These are the project's physics checks of the same plan (docs/physics.md), "
+            "kept in the report so that the regression test holds them."
         ),
         evidence="biped walk --json; biped walk --zmp-passes 0; biped walk --gait brisk",
         values={f"{name}_cop_rms_mm": v for name, v in rms.items()},

@@ -95,10 +95,11 @@ class Spatial10Robot(Robot):
 
     def reproduction(self) -> Reproduction:
         from biped.report.reproduce import Reproduction
-        from biped.robots.spatial10 import reproduce, reproduce_joint
+        from biped.robots.spatial10 import reproduce, reproduce_hardware, reproduce_joint
         from biped.robots.spatial10.errata import errata
 
-        return Reproduction("seed 001", (*reproduce.ROWS, *reproduce_joint.ROWS), errata)
+        rows = (*reproduce.ROWS, *reproduce_joint.ROWS, *reproduce_hardware.ROWS)
+        return Reproduction("seed 001", rows, errata)
 
     def walk_experiments(self) -> dict[str, WalkExperiment]:
         from biped.robots.spatial10.experiments import Spatial10Walk

@@ -11,14 +11,39 @@ import numpy as np
 
 from biped.actuation.study import StudyResult
 from biped.control.preview import PreviewServo, run_preview
+from biped.gait.zmp import ZmpReference
 from biped.gait.zmp_study import ZmpStudy
 from biped.report.figures import figure_axes, png_bytes
 from biped.report.reproduce import Figure
 from biped.robots.spatial10.gait import Spatial10Walk
 
-__all__ = ["k2_figure", "observer_figure", "preview_study_figures", "step_figure", "walk_figures"]
+__all__ = [
+    "k2_figure",
+    "observer_figure",
+    "preview_study_figures",
+    "reference_figure",
+    "step_figure",
+    "walk_figures",
+]
 
 _THETA = ("θ1", "θ2", "θ3", "θ4", "θ5", "θ6", "θ7", "θ8", "θ9", "θ10")
+
+
+def reference_figure(reference: ZmpReference, name: str, what: str) -> Figure:
+    """Fig. 3.4 (or 4.9): the ZMP reference's x and y against time.
+
+    Args:
+        reference: The reference.
+        name: The figure's file stem.
+        what: Its caption's start (``"Fig. 3.4: rectangular"``).
+    """
+    fig, axes = figure_axes(2, 1, figsize=(7.0, 4.5), sharex=True)
+    for ax, axis, col in zip(axes, "xy", (0, 1), strict=True):
+        ax.plot(reference.t, reference.zmp[:, col])
+        ax.set_ylabel(f"{axis} ZMP reference [m]")
+        ax.grid(True)
+    axes[-1].set_xlabel("time [sec]")
+    return Figure(name, f"{what} ZMP reference input trajectory versus time", png_bytes(fig))
 
 
 def k2_figure(exact: PreviewServo, printed_plant: PreviewServo) -> Figure:
