@@ -19,6 +19,7 @@ from biped.cli.app import main
 from biped.errors import ValidationError
 from biped.jobs.reproduce import ReproduceOptions, all_row_ids, run_reproduce, write_reproduce
 from biped.report.reproduce import Coverage, Row, Status
+from biped.report.reproduce_page import ReproduceReport, summary_markdown
 from biped.report.run_cache import RunCache, cache_key, source_hash
 from biped.robots.planar6.hung_result import thesis_tables_deg
 from biped.robots.planar6.reproduce import tolerance_deg
@@ -32,9 +33,19 @@ RECORDED = json.loads(
 
 
 @pytest.fixture(scope="module")
-def rows() -> dict[str, Row]:
-    report = run_reproduce(ReproduceOptions(figures=False))
+def report() -> ReproduceReport:
+    return run_reproduce(ReproduceOptions(figures=False))
+
+
+@pytest.fixture(scope="module")
+def rows(report: ReproduceReport) -> dict[str, Row]:
     return {row.id: row for row in report.rows}
+
+
+@pytest.mark.slow
+def test_the_readme_shows_the_reports_summary(report: ReproduceReport) -> None:
+    readme = (Path(__file__).parents[2] / "README.md").read_text(encoding="utf-8")
+    assert summary_markdown(report) in readme
 
 
 def test_every_row_is_recorded() -> None:
@@ -163,6 +174,7 @@ def test_a_second_run_recomputes_nothing(tmp_path: Path, monkeypatch: pytest.Mon
     again = run_reproduce(options, again_cache)
     assert again_cache.misses == [] and sorted(again_cache.hits) == sorted(first_cache.misses)
     assert again.rows == first.rows and again.errata == first.errata
+    assert (first.cached_rows, again.cached_rows) == (0, 2)
     assert [f.png for f in again.rows[0].figures] == [f.png for f in first.rows[0].figures]
     changed = RunCache(tmp_path / "c", earlier=tmp_path / "a")
     monkeypatch.undo()

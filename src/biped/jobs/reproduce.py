@@ -24,7 +24,7 @@ from biped.errors import ValidationError
 from biped.report.files import atomic_write, write_json
 from biped.report.reproduce import Erratum, ReproduceContext, Reproduction, Row, RowSpec
 from biped.report.reproduce_page import ReproduceReport, as_json, html_page, markdown_page
-from biped.report.run_cache import RunCache
+from biped.report.run_cache import RunCache, cache_key
 from biped.robots import registry
 from biped.robots.theses import inventory
 
@@ -113,10 +113,13 @@ def run_reproduce(
     done = 0.0
     start = time.perf_counter()
     rows: list[Row] = []
+    cached = 0
     for _, spec in chosen:
         if progress is not None:
             progress(done / total, spec.id)
-        rows.append(_row(spec, context))
+        row, from_cache = _row(spec, context)
+        rows.append(row)
+        cached += from_cache
         done += spec.weight
     if progress is not None:
         progress(1.0, "errata")
@@ -137,6 +140,7 @@ def run_reproduce(
         errata=tuple(errata),
         wall_s=time.perf_counter() - start,
         coverage=inventory(),
+        cached_rows=cached,
     )
 
 
@@ -152,11 +156,12 @@ def _errata(reproduction: Reproduction, cache: RunCache) -> list[Erratum]:
     return [Erratum(**{k: str(v) for k, v in e.items()}) for e in found]
 
 
-def _row(spec: RowSpec, context: ReproduceContext) -> Row:
-    """One row: from the cache when this package computed it before with these options."""
+def _row(spec: RowSpec, context: ReproduceContext) -> tuple[Row, bool]:
+    """One row, and whether it came from the cache (this package made it before with these
+    options)."""
     inputs = {"row": spec.id, "figures": context.figures}
     document = context.cache.document(inputs, lambda: spec.compute(context).as_document())
-    return Row.from_document(document)
+    return Row.from_document(document), cache_key(inputs) in context.cache.hits
 
 
 def write_reproduce(report: ReproduceReport, folder: Path) -> list[Path]:

@@ -40,6 +40,8 @@ class ReproduceReport:
         wall_s: How long the report took in [s].
         coverage: Every numbered figure and table of the theses, with the rows that answer
             it or why none does.
+        cached_rows: Rows read from the output folder's cache, computed by an earlier run
+            of the same package with the same options.
     """
 
     title: str
@@ -50,6 +52,16 @@ class ReproduceReport:
     errata: tuple[Erratum, ...]
     wall_s: float
     coverage: tuple[Coverage, ...] = ()
+    cached_rows: int = 0
+
+
+def _cached(report: ReproduceReport) -> str:
+    if not report.cached_rows:
+        return ""
+    return (
+        f" ({report.cached_rows} of {len(report.rows)} rows read from the folder's cache, "
+        "computed by an earlier run of this same code and data)"
+    )
 
 
 def summary_markdown(report: ReproduceReport) -> str:
@@ -86,9 +98,9 @@ def markdown_page(report: ReproduceReport, figure_folder: str = "figures") -> st
     out = [
         f"# {report.title}",
         "",
-        f"Made by `{report.command}` (biped {report.version}) in {report.wall_s:.0f} s. Every "
-        "value of the column *ours* is computed by the library when the report runs; the "
-        "thesis' values come from `src/biped/robots/data/theses.toml`.",
+        f"Made by `{report.command}` (biped {report.version}) in {report.wall_s:.0f} s"
+        f"{_cached(report)}. Every value of the column *ours* is computed by the library when "
+        "the report runs; the thesis' values come from `src/biped/robots/data/theses.toml`.",
         "",
         summary_markdown(report),
     ]
@@ -195,7 +207,8 @@ def html_page(report: ReproduceReport) -> str:
         f"<title>{_e(report.title)}</title><style>{_STYLE}</style></head><body>",
         f"<h1>{_e(report.title)}</h1>",
         f"<p>Made by <code>{_e(report.command)}</code> (biped {_e(report.version)}) in "
-        f"{report.wall_s:.0f} s. Every value in the column <em>ours</em> is computed by the "
+        f"{report.wall_s:.0f} s{_e(_cached(report))}. Every value in the column <em>ours</em> "
+        "is computed by the "
         "library when the report runs; the thesis' values come from "
         "<code>src/biped/robots/data/theses.toml</code>.</p>",
         "<h2>Summary</h2><table><tr><th>thesis</th>"
@@ -271,6 +284,7 @@ def as_json(report: ReproduceReport) -> dict[str, object]:
         "command": report.command,
         "version": report.version,
         "wall_s": report.wall_s,
+        "cached_rows": report.cached_rows,
         "summary": {s.value: n for s, n in status_counts(report.rows).items()},
         "rows": [
             {

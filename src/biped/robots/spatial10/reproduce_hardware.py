@@ -112,8 +112,8 @@ def _spec(joint: int) -> RowSpec:
                 "resolution, the causes the thesis gives for its vibration, are not modelled "
                 "beyond the potentiometer's quantisation."
             ),
-            evidence="biped emulate spatial10 --plant joint, then biped run spatial10 --port PTY "
-            "--baud 9600 --steps 3 --log run.csv",
+            evidence="biped emulate spatial10 --plant joint --baud 115200, then biped run "
+            "spatial10 --port PTY --baud 115200 --steps 3 --log run.csv",
             values={"rms_error_deg": rms, "completed": float(completed)},
             figures=figures,
         )
