@@ -245,3 +245,22 @@ def test_json_output_is_only_json(tmp_path: Path, capsys: pytest.CaptureFixture[
     captured = capsys.readouterr()
     assert json.loads(captured.out)["rows"][0]["id"] == "s001.table_4_1"
     assert captured.err == ""  # no progress bar with --json
+
+
+@pytest.mark.slow
+def test_a_separate_row_comes_back_through_the_cache(tmp_path: Path) -> None:
+    # The MuJoCo walks' row is computed in a worker process; here a cheap row takes its way.
+    from dataclasses import replace
+
+    from biped.jobs.reproduce import _specs, _Workers
+    from biped.report.reproduce import ReproduceContext
+
+    spec = replace(next(s for _, s in _specs() if s.id == "s001.table_4_1"), separate=True)
+    cache = RunCache(tmp_path / "cache")
+    with _Workers([spec], ReproduceContext(figures=False, cache=cache)) as workers:
+        assert workers.wait(spec.id) and not workers.wait("s001.fig_3_32")
+    assert cache.has({"row": spec.id, "figures": False}) and cache.misses == []
+    here = run_reproduce(ReproduceOptions(only=(spec.id,), figures=False), cache)
+    assert cache_key({"row": spec.id, "figures": False}) in cache.hits
+    assert len(cache.misses) == 2  # only the two theses' errata were computed here
+    assert here.rows[0].status is Status.REPRODUCED

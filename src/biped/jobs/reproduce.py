@@ -14,8 +14,10 @@ walks inside a row; a second run into the same folder reads them back and takes 
 from __future__ import annotations
 
 import dataclasses
+import multiprocessing
 import time
 from collections.abc import Callable
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -114,13 +116,15 @@ def run_reproduce(
     start = time.perf_counter()
     rows: list[Row] = []
     cached = 0
-    for _, spec in chosen:
-        if progress is not None:
-            progress(done / total, spec.id)
-        row, from_cache = _row(spec, context)
-        rows.append(row)
-        cached += from_cache
-        done += spec.weight
+    with _Workers([spec for _, spec in chosen], context) as workers:
+        for _, spec in chosen:
+            if progress is not None:
+                progress(done / total, spec.id)
+            worked = workers.wait(spec.id)
+            row, from_cache = _row(spec, context)
+            rows.append(row)
+            cached += from_cache and not worked
+            done += spec.weight
     if progress is not None:
         progress(1.0, "errata")
     theses: list[str] = []
@@ -142,6 +146,62 @@ def run_reproduce(
         coverage=inventory(),
         cached_rows=cached,
     )
+
+
+class _Workers:
+    """The rows marked ``separate``, computed in one worker process into the cache folder.
+
+    Each enters the cache there as it would here; :meth:`wait` blocks until a row's worker
+    is done, and the row is then read from the cache. A worker that fails is ignored: the
+    row is computed here, and raises here if it must.
+    """
+
+    def __init__(self, specs: list[RowSpec], context: ReproduceContext) -> None:
+        self._futures: dict[str, Future[None]] = {}
+        self._pool: ProcessPoolExecutor | None = None
+        cache = context.cache
+        if cache.folder is None:
+            return
+        todo = [
+            s.id
+            for s in specs
+            if s.separate and not cache.has({"row": s.id, "figures": context.figures})
+        ]
+        if not todo:
+            return
+        self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+        for row_id in todo:
+            self._futures[row_id] = self._pool.submit(
+                _compute_separately, row_id, context.figures, cache.folder, cache.earlier
+            )
+
+    def __enter__(self) -> _Workers:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+
+    def wait(self, row_id: str) -> bool:
+        """Wait for the worker of ``row_id``; whether it left the row in the cache.
+
+        Args:
+            row_id: A row's id.
+        """
+        future = self._futures.get(row_id)
+        if future is None:
+            return False
+        try:
+            future.result()
+        except Exception:
+            return False
+        return True
+
+
+def _compute_separately(row_id: str, figures: bool, folder: Path, earlier: Path | None) -> None:
+    """A worker process's job: compute one row into the cache folder."""
+    spec = next(spec for _, spec in _specs() if spec.id == row_id)
+    _row(spec, ReproduceContext(figures=figures, cache=RunCache(folder, earlier)))
 
 
 def _errata(reproduction: Reproduction, cache: RunCache) -> list[Erratum]:

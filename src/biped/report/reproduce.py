@@ -254,12 +254,16 @@ class RowSpec:
         ref: The thesis' table or figure.
         compute: Computes the row.
         weight: Relative cost for the progress bar (1 for a fraction of a second).
+        separate: Compute it in a worker process, started with the report, while the other
+            rows compute here (for a long row that shares nothing with the others); only
+            when the run has a cache folder, through which the row comes back.
     """
 
     id: str
     ref: str
     compute: Callable[[ReproduceContext], Row]
     weight: float = 1.0
+    separate: bool = False
 
 
 @dataclass(frozen=True)

@@ -92,6 +92,19 @@ class RunCache:
         self.misses.append(key)
         return None
 
+    def has(self, inputs: Mapping[str, object], suffix: str = ".json") -> bool:
+        """Whether an entry for ``inputs`` is on disk (not counted as a hit).
+
+        Args:
+            inputs: The entry's inputs.
+            suffix: ``.json`` for a document, ``.npz`` for arrays.
+        """
+        key = cache_key(inputs)
+        return any(
+            folder is not None and (folder / f"{key}{suffix}").is_file()
+            for folder in (self.folder, self.earlier)
+        )
+
     def _keep(self, key: str, suffix: str, data: bytes) -> None:
         if self.folder is not None:
             atomic_write(self.folder / f"{key}{suffix}", _writer(data))

@@ -197,6 +197,6 @@ def _physics(context: ReproduceContext) -> Row:
 ROWS: tuple[RowSpec, ...] = (
     RowSpec("s001.sec_5_1_5.observer", "Figs. 5.4-5.7", _observer, 3.0),
     *(_controller_row(n) for n in ("lq_observer", "pid_unbounded", "pid_bounded")),
-    RowSpec("s001.sec_4_3.physics", "§4.3", _physics, 60.0),
+    RowSpec("s001.sec_4_3.physics", "§4.3", _physics, 60.0, separate=True),
 )
 """seed 001's rows of §5.1.5 and the physics walks."""
