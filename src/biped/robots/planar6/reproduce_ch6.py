@@ -186,7 +186,7 @@ def _figure(result: HungResult, column: int, kind: str, number: int, label: str)
     ax.grid(True)
     caption = f"Fig. 6.{number}: {what.lower()} for the {label} (ours)"
     ax.set_title(f"{what}, {label}", fontsize=9)
-    return Figure(f"fig_6_{number}", caption, png_bytes(fig, dpi=72))
+    return Figure(f"fig_6_{number}", caption, png_bytes(fig))
 
 
 ROWS: tuple[RowSpec, ...] = tuple(

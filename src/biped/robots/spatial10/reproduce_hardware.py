@@ -136,7 +136,7 @@ def _figure(run: dict[str, np.ndarray], joint: int, number: int) -> Figure:
         f"Fig. 5.{number}: simulation and experimental results of joint {_THETA[joint]} "
         "(ours: reference and the emulated boards' measured angle)"
     )
-    return Figure(f"fig_5_{number}", caption, png_bytes(fig, dpi=72))
+    return Figure(f"fig_5_{number}", caption, png_bytes(fig))
 
 
 ROWS: tuple[RowSpec, ...] = tuple(_spec(j) for j in range(10))
