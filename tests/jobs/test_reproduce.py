@@ -20,7 +20,7 @@ from biped.errors import ValidationError
 from biped.jobs.reproduce import ReproduceOptions, all_row_ids, run_reproduce, write_reproduce
 from biped.report.reproduce import Coverage, Row, Status
 from biped.report.reproduce_page import ReproduceReport, summary_markdown
-from biped.report.run_cache import RunCache, cache_key, source_hash
+from biped.report.run_cache import RunCache, cache_key, dependency_versions, source_hash
 from biped.robots.planar6.hung_result import thesis_tables_deg
 from biped.robots.planar6.reproduce import tolerance_deg
 from biped.robots.planar6.reproduce_ch6 import figure_number
@@ -187,6 +187,7 @@ def test_a_cache_key_names_every_input() -> None:
     assert base == cache_key({"figures": True, "row": "x"})  # canonical order
     assert base != cache_key({"row": "x", "figures": False})
     assert len(source_hash()) == 64 and source_hash() == source_hash()
+    assert set(dependency_versions()) >= {"numpy", "scipy", "mujoco"}
 
 
 def test_a_row_survives_its_cache_document() -> None:

@@ -1,12 +1,13 @@
 """A cache of expensive results (a report row, a walk's figures) in a report's output folder.
 
 Each entry is one file named by the SHA-256 of its key: the inputs that made it (parameters,
-options), the package version and the hash of the package's own files (:func:`source_hash`:
-every module and data file of ``biped``), written as canonical JSON. Arrays are kept as
-``.npz``, documents (a row with its figures) as ``.json``. A second run of ``biped reproduce
---out DIR`` finds every row there and takes seconds; a changed parameter, a changed option,
-an edited module or data file, or another version of biped misses and recomputes. Files are
-written atomically (:func:`biped.report.files.atomic_write`).
+options), the package version, the hash of the package's own files (:func:`source_hash`:
+every module and data file of ``biped``) and the numerical libraries' versions, written as
+canonical JSON. Arrays are kept as ``.npz``, documents (a row with its figures) as
+``.json``. A second run of ``biped reproduce --out DIR`` finds every row there and takes
+seconds; a changed parameter, a changed option, an edited module or data file, another
+version of biped or of numpy, scipy, MuJoCo … misses and recomputes. Files are written
+atomically (:func:`biped.report.files.atomic_write`).
 """
 
 from __future__ import annotations
@@ -16,6 +17,7 @@ import io
 import json
 from collections.abc import Callable, Mapping
 from functools import cache
+from importlib import metadata
 from pathlib import Path
 from typing import IO
 
@@ -26,7 +28,7 @@ import biped
 from biped import __version__
 from biped.report.files import atomic_write
 
-__all__ = ["RunCache", "cache_key", "source_hash"]
+__all__ = ["RunCache", "cache_key", "dependency_versions", "source_hash"]
 
 Arrays = dict[str, NDArray[np.float64]]
 Document = dict[str, object]
@@ -49,14 +51,36 @@ def source_hash() -> str:
     return digest.hexdigest()
 
 
+# The libraries whose numbers the cached results carry: another version misses.
+_NUMERIC_DEPENDENCIES = ("numpy", "scipy", "mujoco", "numba", "matplotlib", "control")
+
+
+@cache
+def dependency_versions() -> dict[str, str]:
+    """The installed versions of the numerical libraries (read without importing them)."""
+    found = {}
+    for name in _NUMERIC_DEPENDENCIES:
+        try:
+            found[name] = metadata.version(name)
+        except metadata.PackageNotFoundError:
+            found[name] = "absent"
+    return found
+
+
 def cache_key(inputs: Mapping[str, object]) -> str:
-    """The SHA-256 (hex) of ``inputs``, the package version and :func:`source_hash`.
+    """The SHA-256 (hex) of ``inputs``, the package version, :func:`source_hash` and the
+    numerical libraries' versions (:func:`dependency_versions`).
 
     Args:
         inputs: Everything the result depends on besides the package (JSON-able; others by
             ``repr``).
     """
-    key = {"biped": __version__, "source": source_hash(), **inputs}
+    key = {
+        "biped": __version__,
+        "source": source_hash(),
+        "dependencies": dependency_versions(),
+        **inputs,
+    }
     text = json.dumps(key, sort_keys=True, default=repr)
     return hashlib.sha256(text.encode("utf-8")).hexdigest()
 
