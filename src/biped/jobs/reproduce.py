@@ -5,25 +5,30 @@ Each registered robot says what it reproduces of its source
 for), each computed by the library when it runs, and writes the page
 (:mod:`biped.report.reproduce_page`): ``reproduce.html`` (self-contained),
 ``reproduce.md`` with its figures in ``figures/``, and ``reproduce.json`` (every row's
-status and headline values). Expensive results (the walks) are kept in ``cache/`` of the
-output folder, keyed by their inputs and the package version, so that a second run into the
-same folder takes seconds.
+status and headline values). Every row, with its figures, is kept in ``cache/`` of the
+output folder (:class:`biped.report.run_cache.RunCache`), keyed by its id, the options and
+the package's code and data (:func:`biped.report.run_cache.source_hash`), and so are the
+walks inside a row; a second run into the same folder reads them back and takes seconds.
 """
 
 from __future__ import annotations
 
+import dataclasses
+import multiprocessing
 import time
 from collections.abc import Callable
+from concurrent.futures import Future, ProcessPoolExecutor
 from dataclasses import dataclass
 from pathlib import Path
 
 from biped import __version__
 from biped.errors import ValidationError
 from biped.report.files import atomic_write, write_json
-from biped.report.reproduce import Erratum, ReproduceContext, Row, RowSpec
+from biped.report.reproduce import Erratum, ReproduceContext, Reproduction, Row, RowSpec
 from biped.report.reproduce_page import ReproduceReport, as_json, html_page, markdown_page
-from biped.report.run_cache import RunCache
+from biped.report.run_cache import RunCache, cache_key
 from biped.robots import registry
+from biped.robots.theses import inventory
 
 __all__ = [
     "CACHE_FOLDER",
@@ -110,11 +115,16 @@ def run_reproduce(
     done = 0.0
     start = time.perf_counter()
     rows: list[Row] = []
-    for _, spec in chosen:
-        if progress is not None:
-            progress(done / total, spec.id)
-        rows.append(spec.compute(context))
-        done += spec.weight
+    cached = 0
+    with _Workers([spec for _, spec in chosen], context) as workers:
+        for _, spec in chosen:
+            if progress is not None:
+                progress(done / total, spec.id)
+            worked = workers.wait(spec.id)
+            row, from_cache = _row(spec, context)
+            rows.append(row)
+            cached += from_cache and not worked
+            done += spec.weight
     if progress is not None:
         progress(1.0, "errata")
     theses: list[str] = []
@@ -124,7 +134,7 @@ def run_reproduce(
         if reproduction is None:
             continue
         theses.append(reproduction.thesis)
-        errata.extend(reproduction.errata())
+        errata.extend(_errata(reproduction, context.cache))
     return ReproduceReport(
         title="biped against its two theses: every table and figure, with the errata",
         command=command,
@@ -133,7 +143,85 @@ def run_reproduce(
         rows=tuple(rows),
         errata=tuple(errata),
         wall_s=time.perf_counter() - start,
+        coverage=inventory(),
+        cached_rows=cached,
     )
+
+
+class _Workers:
+    """The rows marked ``separate``, computed in one worker process into the cache folder.
+
+    Each enters the cache there as it would here; :meth:`wait` blocks until a row's worker
+    is done, and the row is then read from the cache. A worker that fails is ignored: the
+    row is computed here, and raises here if it must.
+    """
+
+    def __init__(self, specs: list[RowSpec], context: ReproduceContext) -> None:
+        self._futures: dict[str, Future[None]] = {}
+        self._pool: ProcessPoolExecutor | None = None
+        cache = context.cache
+        if cache.folder is None:
+            return
+        todo = [
+            s.id
+            for s in specs
+            if s.separate and not cache.has({"row": s.id, "figures": context.figures})
+        ]
+        if not todo:
+            return
+        self._pool = ProcessPoolExecutor(1, mp_context=multiprocessing.get_context("spawn"))
+        for row_id in todo:
+            self._futures[row_id] = self._pool.submit(
+                _compute_separately, row_id, context.figures, cache.folder, cache.earlier
+            )
+
+    def __enter__(self) -> _Workers:
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        if self._pool is not None:
+            self._pool.shutdown(wait=False, cancel_futures=True)
+
+    def wait(self, row_id: str) -> bool:
+        """Wait for the worker of ``row_id``; whether it left the row in the cache.
+
+        Args:
+            row_id: A row's id.
+        """
+        future = self._futures.get(row_id)
+        if future is None:
+            return False
+        try:
+            future.result()
+        except Exception:
+            return False
+        return True
+
+
+def _compute_separately(row_id: str, figures: bool, folder: Path, earlier: Path | None) -> None:
+    """A worker process's job: compute one row into the cache folder."""
+    spec = next(spec for _, spec in _specs() if spec.id == row_id)
+    _row(spec, ReproduceContext(figures=figures, cache=RunCache(folder, earlier)))
+
+
+def _errata(reproduction: Reproduction, cache: RunCache) -> list[Erratum]:
+    """A thesis' errata (some computed): from the cache when this package made them before."""
+
+    def compute() -> dict[str, object]:
+        return {"errata": [dataclasses.asdict(e) for e in reproduction.errata()]}
+
+    found = cache.document({"errata": reproduction.thesis}, compute)["errata"]
+    if not isinstance(found, list):
+        raise ValidationError("cache entry", type(found).__name__, "a list of errata")
+    return [Erratum(**{k: str(v) for k, v in e.items()}) for e in found]
+
+
+def _row(spec: RowSpec, context: ReproduceContext) -> tuple[Row, bool]:
+    """One row, and whether it came from the cache (this package made it before with these
+    options)."""
+    inputs = {"row": spec.id, "figures": context.figures}
+    document = context.cache.document(inputs, lambda: spec.compute(context).as_document())
+    return Row.from_document(document), cache_key(inputs) in context.cache.hits
 
 
 def write_reproduce(report: ReproduceReport, folder: Path) -> list[Path]:
