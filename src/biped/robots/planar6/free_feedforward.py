@@ -3,9 +3,10 @@
 The free model's inverse dynamics (contacts and the Coulomb constraint off: the voltage's
 explicit friction term, :func:`biped.sim.mujoco_control.feedforward_voltage`, takes it) on the
 planned motion gives the generalised force it needs; its three trunk components are carried
-by the planned stance feet (:func:`biped.sim.free_support.joint_torques_on_stance`), in double
-support split by where the planned ZMP lies between the ankles, and the joints supply the
-rest. :func:`flat_feet` says where the plan has each foot flat and at rest (for the slip).
+by the planned stance feet (:func:`biped.sim.planar_stance.stance_torques`, any planar
+biped's), in double support split by where the planned ZMP lies between the ankles, and the
+joints supply the rest. :func:`flat_feet` says where the plan has each foot flat and at
+rest (for the slip).
 """
 
 from __future__ import annotations
@@ -16,11 +17,10 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from biped.robots.planar6 import JOINTS
 from biped.robots.planar6.gait import Planar6Walk
 from biped.robots.planar6.hip_choice import Planar6Zmp, free_coordinates
 from biped.robots.planar6.model import planar6_names
-from biped.sim.free_support import joint_torques_on_stance
+from biped.sim.planar_stance import stance_torques
 
 __all__ = ["feedforward_torques", "flat_feet"]
 
@@ -44,35 +44,11 @@ def feedforward_torques(
     model = copy.copy(model)
     model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
     model.dof_frictionloss[:] = 0.0  # the explicit Coulomb term of feedforward_voltage
-    data = mujoco.MjData(model)
-    qpos, qvel, qacc = free_coordinates(walk, model)
     feet = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f) for f in planar6_names(True).feet]
     ankles = (walk.pattern.pose.right_ankle_xz[:, 0], walk.pattern.pose.left_ankle_xz[:, 0])
-    jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
-    n = qpos.shape[0]
-    tau = np.empty((n, len(JOINTS)))
-    for k in range(n):
-        data.qpos[:], data.qvel[:], data.qacc[:] = qpos[k], qvel[k], qacc[k]
-        mujoco.mj_inverse(model, data)
-        down = planned.feet_down[k]
-        if down.all():
-            # Share of the front foot from where the planned ZMP lies between the ankles.
-            rear, front = sorted((0, 1), key=lambda f: ankles[f][k])
-            span = ankles[front][k] - ankles[rear][k]
-            along = (planned.zmp_x_m[k] - ankles[rear][k]) / span if span > 1e-6 else 0.5
-            share = [0.0, 0.0]
-            share[front] = float(np.clip(along, 0.02, 0.98))
-            share[rear] = 1.0 - share[front]
-        else:
-            share = [1.0 if d else 0.0 for d in down]
-        blocks, weights = [], []
-        for foot, body in enumerate(feet):
-            if share[foot] > 0.0:
-                mujoco.mj_jacBody(model, data, jacp, jacr, body)
-                blocks.append(np.vstack([jacp[[0, 2]], jacr[[1]]]))  # F_x, F_z, M_y at the ankle
-                weights.append(share[foot])
-        tau[k] = joint_torques_on_stance(np.array(data.qfrc_inverse), blocks, weights, 3)[dofs]
-    return tau
+    return stance_torques(
+        model, free_coordinates(walk, model), feet, planned.feet_down, planned.zmp_x_m, ankles, dofs
+    )
 
 
 def flat_feet(walk: Planar6Walk) -> NDArray[np.bool_]:

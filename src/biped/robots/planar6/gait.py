@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped.errors import UnreachableError, ValidationError
+from biped.gait import planar_pattern
 from biped.gait.joint_extremes import joint_entries, joint_extremes, per_joint
 from biped.gait.trajectory import JointTrajectory
 from biped.robots.planar6 import (
@@ -97,17 +98,7 @@ def sole_points(robot: Planar6Params, ankle_xz: Array, pitch: Array) -> tuple[Ar
         ankle_xz: Ankle positions in [m], shape (n, 2).
         pitch: Foot pitches in [rad], shape (n,).
     """
-    cos, sin = np.cos(pitch)[:, None], np.sin(pitch)[:, None]
-
-    def point(forward_m: float) -> Array:
-        # A point (forward, -l_an) of the foot, turned by the pitch about +y.
-        local = np.array([forward_m, -robot.l_an])
-        turned: Array = np.hstack(
-            [local[0] * cos + local[1] * sin, -local[0] * sin + local[1] * cos]
-        )
-        return ankle_xz + turned
-
-    return point(robot.l_af), point(-robot.l_ab)
+    return planar_pattern.sole_points(robot, ankle_xz, pitch)
 
 
 def _reach_margin_m(robot: Planar6Params, pose: Planar6Pose) -> float:
@@ -162,18 +153,9 @@ def _joint_trajectory(robot: Planar6Params, pattern: Planar6Pattern) -> JointTra
 
 def _longest_step_m(robot: Planar6Params, gait: Planar6GaitParams) -> float:
     """Longest reachable step length for otherwise equal parameters, by bisection, in [m]."""
-    coarse = gait.with_options(rate_hz=min(gait.rate_hz, 200.0))
-    low, high = 0.0, gait.step_length_m
-    for _ in range(30):
-        middle = 0.5 * (low + high)
-        try:
-            pattern = plan_pattern(robot, coarse.with_options(step_length_m=middle))
-            inverse_kinematics(robot, pattern.pose, pattern.t)
-        except UnreachableError:
-            high = middle
-        else:
-            low = middle
-    return low
+    return planar_pattern.longest_step_m(
+        robot, gait, lambda pattern: inverse_kinematics(robot, pattern.pose, pattern.t)
+    )
 
 
 def plan_walk(

@@ -15,38 +15,35 @@ at (x_h, z_h). A force (F_x, F_z) acting at the floor point (p, 0) has that mome
 Every link's mass and inertia, the swing leg's included, is in it; at rest it is the ground
 projection of the whole-body COM (tested).
 
-Support polygon
----------------
-In the sagittal plane it is an interval of x, the hull of the sole points the plan has on the
-floor (:func:`support_interval`): of each foot that is not swinging (between toe-off and heel
-strike), its toe and heel where they are within :data:`CONTACT_TOLERANCE_M` of the floor (a
-flat foot from heel to toe, a foot rolling onto its toe at the toe, a foot lowering from heel
-strike at the heel until its toe is nearly down). The stability margin is the signed distance
-of the ZMP to the interval's nearer end (negative outside).
-
-Choice of x_sd, x_ed
---------------------
-As Huang et al. (reference [1] of seed 000) choose the hip's distances behind and ahead of the
-stance ankle at the start and end of single support (seed 000, section 4.4, eq. 4.25),
-:func:`choose_hip_ratios` searches (x_sd / D_s, x_ed / D_s) on a grid, then on a finer grid
-around the best point, for the largest smallest margin over the whole walk; gaits that the
-legs cannot reach or whose joints leave their ranges are skipped.
+Support interval and choice of x_sd, x_ed
+-----------------------------------------
+Any planar biped's (:mod:`biped.gait.planar_hip`): the hull of the sole points the plan has
+on the floor, and a grid search of (x_sd / D_s, x_ed / D_s) for the largest smallest margin
+over the whole walk, skipping gaits the legs cannot reach or whose joints leave their ranges.
 """
 
 from __future__ import annotations
 
 import copy
 import math
-from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from biped.errors import JointLimitError, UnreachableError, ValidationError
+from biped.errors import JointLimitError, UnreachableError
+from biped.gait.planar_hip import (
+    CONTACT_TOLERANCE_M,
+    THESIS_RATIOS,
+    HipChoice,
+    PlanarZmp,
+    search_hip_ratios,
+)
+from biped.gait.planar_hip import support_interval as _support_interval
+from biped.gait.planar_hip import zmp_from_base_force as _zmp_from_base_force
 from biped.params import ParameterSet
 from biped.robots.planar6 import JOINTS, Planar6Params
-from biped.robots.planar6.gait import Planar6Walk, plan_walk, sole_points
+from biped.robots.planar6.gait import Planar6Walk, plan_walk
 from biped.robots.planar6.model import PLANAR6_FREE_BASE, planar6_mjcf
 from biped.robots.planar6.pattern import Planar6GaitParams, Planar6Pattern
 
@@ -64,47 +61,15 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-THESIS_RATIOS: tuple[float, float] = (0.45, 0.45)
-"""x_sd / D_s and x_ed / D_s of seed 000, Table 4.1."""
-
-CONTACT_TOLERANCE_M = 0.005
-"""A toe or heel of a foot that is not swinging supports the robot up to this height [m]."""
-
-
-@dataclass(frozen=True)
-class Planar6Zmp:
-    """ZMP of a planned walk and its support interval.
-
-    Attributes:
-        t: Sample times in [s], shape (n,).
-        zmp_x_m: ZMP x in [m], shape (n,).
-        support_m: Support interval (rear end, front end) in x in [m], shape (n, 2).
-        feet_down: Whether the plan has the right, left foot on the floor, shape (n, 2).
-    """
-
-    t: Array
-    zmp_x_m: Array
-    support_m: Array
-    feet_down: NDArray[np.bool_]
-
-    @property
-    def margin_m(self) -> Array:
-        """Signed distance of the ZMP to the nearer end of the support in [m], shape (n,)."""
-        margin: Array = np.minimum(
-            self.zmp_x_m - self.support_m[:, 0], self.support_m[:, 1] - self.zmp_x_m
-        )
-        return margin
-
-    @property
-    def min_margin_m(self) -> float:
-        """Smallest stability margin over the walk in [m]."""
-        return float(self.margin_m.min())
+Planar6Zmp = PlanarZmp
+"""ZMP of a planned planar6 walk and its support interval (a
+:class:`biped.gait.planar_hip.PlanarZmp`)."""
 
 
 def support_interval(
     robot: Planar6Params, pattern: Planar6Pattern, tolerance_m: float = CONTACT_TOLERANCE_M
 ) -> tuple[Array, NDArray[np.bool_]]:
-    """Support interval in x and the feet on the floor at every sample (module notes).
+    """Support interval in x and the feet on the floor at every sample.
 
     Args:
         robot: Robot geometry (feet).
@@ -115,30 +80,7 @@ def support_interval(
     Returns:
         (support (n, 2) rear and front end in [m], feet_down (n, 2) right and left).
     """
-    t = pattern.t
-    n = t.shape[0]
-    pose = pattern.pose
-    feet = (
-        (pose.right_ankle_xz, pose.right_foot_pitch, "right"),
-        (pose.left_ankle_xz, pose.left_foot_pitch, "left"),
-    )
-    low = np.full(n, np.inf)
-    high = np.full(n, -np.inf)
-    down = np.zeros((n, 2), dtype=bool)
-    for column, (ankle, pitch, name) in enumerate(feet):
-        toe, heel = sole_points(robot, ankle, pitch)
-        air = np.zeros(n, dtype=bool)
-        for knots in pattern.foot_knots:
-            if knots.foot == name:  # from toe-off to heel strike the foot swings
-                air |= (t >= knots.t_s[1]) & (t < knots.t_s[3])
-        lowest = np.minimum(toe[:, 1], heel[:, 1])
-        use_toe = ~air & ((toe[:, 1] <= tolerance_m) | (toe[:, 1] <= lowest))
-        use_heel = ~air & ((heel[:, 1] <= tolerance_m) | (heel[:, 1] <= lowest))
-        down[:, column] = ~air
-        for used, point in ((use_toe, toe[:, 0]), (use_heel, heel[:, 0])):
-            low = np.where(used, np.minimum(low, point), low)
-            high = np.where(used, np.maximum(high, point), high)
-    return np.column_stack([low, high]), down
+    return _support_interval(robot, pattern, tolerance_m)
 
 
 def free_coordinates(walk: Planar6Walk, model: mujoco.MjModel) -> tuple[Array, Array, Array]:
@@ -179,8 +121,7 @@ def zmp_from_base_force(
         moment_y_nm: Moment about +y through the hip in [N·m], shape (n,).
         hip_xz: Hip position in [m], shape (n, 2).
     """
-    zmp: Array = hip_xz[:, 0] - (moment_y_nm + hip_xz[:, 1] * force_x_n) / force_z_n
-    return zmp
+    return _zmp_from_base_force(force_x_n, force_z_n, moment_y_nm, hip_xz)
 
 
 def planned_zmp(walk: Planar6Walk, model: mujoco.MjModel) -> Planar6Zmp:
@@ -211,36 +152,6 @@ def planned_zmp(walk: Planar6Walk, model: mujoco.MjModel) -> Planar6Zmp:
     zmp = zmp_from_base_force(needed[:, 0], needed[:, 1], needed[:, 2], hip)
     support, down = support_interval(walk.robot, walk.pattern)
     return Planar6Zmp(walk.joints.t, zmp, support, down)
-
-
-@dataclass(frozen=True)
-class HipChoice:
-    """The hip's (x_sd, x_ed) chosen for the largest smallest ZMP stability margin.
-
-    Attributes:
-        x_sd_ratio: Chosen x_sd / D_s.
-        x_ed_ratio: Chosen x_ed / D_s.
-        min_margin_m: Smallest margin over the walk with the chosen values in [m].
-        thesis_min_margin_m: The same with the thesis' 0.45 / 0.45 in [m].
-        grid_x_sd: Coarse grid of x_sd / D_s, shape (a,).
-        grid_x_ed: Coarse grid of x_ed / D_s, shape (b,).
-        grid_margin_m: Smallest margin on the coarse grid in [m], shape (a, b); NaN where
-            the legs cannot reach the pattern or a joint leaves its range.
-        evaluations: Number of gaits planned.
-    """
-
-    x_sd_ratio: float
-    x_ed_ratio: float
-    min_margin_m: float
-    thesis_min_margin_m: float
-    grid_x_sd: Array
-    grid_x_ed: Array
-    grid_margin_m: Array
-    evaluations: int
-
-    def gait(self, gait: Planar6GaitParams) -> Planar6GaitParams:
-        """``gait`` with the chosen ratios."""
-        return gait.with_options(x_sd_ratio=self.x_sd_ratio, x_ed_ratio=self.x_ed_ratio)
 
 
 def _min_margin(robot: Planar6Params, gait: Planar6GaitParams, model: mujoco.MjModel) -> float:
@@ -279,51 +190,8 @@ def choose_hip_ratios(
         ValidationError: Bad grid steps, or no point of the grid gives a gait the legs can
             follow.
     """
-    if not 0.0 < grid_step <= 0.5:
-        raise ValidationError("grid_step", grid_step, "in (0, 0.5]")
-    if not 0.0 < refine_step <= grid_step:
-        raise ValidationError("refine_step", refine_step, f"in (0, grid_step = {grid_step}]")
     robot = Planar6Params.from_parameters(params)
     model = mujoco.MjModel.from_xml_string(planar6_mjcf(params, free=True))
-    coarse = gait.with_options(rate_hz=search_rate_hz)
-    grid = np.round(np.arange(0.0, 1.0 - 1e-9, grid_step), 6)
-    margins = np.full((grid.size, grid.size), np.nan)
-    for i, x_sd in enumerate(grid):
-        for j, x_ed in enumerate(grid):
-            margins[i, j] = _min_margin(
-                robot, coarse.with_options(x_sd_ratio=float(x_sd), x_ed_ratio=float(x_ed)), model
-            )
-    evaluations = margins.size
-    thesis = _min_margin(
-        robot, coarse.with_options(x_sd_ratio=THESIS_RATIOS[0], x_ed_ratio=THESIS_RATIOS[1]), model
-    )
-    if np.all(np.isnan(margins)):
-        raise ValidationError(
-            "gait", "every x_sd, x_ed", "a gait the legs reach: shorten the step or lower the hip"
-        )
-    i, j = (int(v) for v in np.unravel_index(int(np.nanargmax(margins)), margins.shape))
-    best = (float(margins[i, j]), float(grid[i]), float(grid[j]))
-    if refine_step < grid_step:
-        offsets = np.arange(-grid_step, grid_step + 1e-9, refine_step)
-        for x_sd in np.round(grid[i] + offsets, 6):
-            for x_ed in np.round(grid[j] + offsets, 6):
-                if not (0.0 <= x_sd < 1.0 and 0.0 <= x_ed < 1.0):
-                    continue
-                value = _min_margin(
-                    robot,
-                    coarse.with_options(x_sd_ratio=float(x_sd), x_ed_ratio=float(x_ed)),
-                    model,
-                )
-                evaluations += 1
-                if value > best[0]:
-                    best = (value, float(x_sd), float(x_ed))
-    return HipChoice(
-        x_sd_ratio=best[1],
-        x_ed_ratio=best[2],
-        min_margin_m=best[0],
-        thesis_min_margin_m=thesis,
-        grid_x_sd=grid,
-        grid_x_ed=grid,
-        grid_margin_m=margins,
-        evaluations=evaluations + 1,
+    return search_hip_ratios(
+        gait, lambda g: _min_margin(robot, g, model), grid_step, refine_step, search_rate_hz
     )

@@ -28,6 +28,10 @@ All six angles are zero when the robot stands straight with its feet flat and tr
 The knee bends forward of the hip-ankle line (flexion positive) with ``knee_sign = +1``;
 ``knee_sign = -1`` selects the branch that eq. (3.16), sin θ3 < 0, gives when read
 literally with (3.14)-(3.15): a knee behind that line.
+
+The leg's closed-form IK and its rates are any planar biped's
+(:mod:`biped.gait.planar_ik`), called here with planar6's link lengths; the D-H chain and
+the thesis' angles are planar6's own.
 """
 
 from __future__ import annotations
@@ -37,7 +41,8 @@ from dataclasses import dataclass
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from biped.errors import UnreachableError, ValidationError
+from biped.errors import ValidationError
+from biped.gait import planar_ik
 from biped.robots.dh import dh_transform
 from biped.robots.planar6.params import JOINTS, Planar6Params, Planar6Pose, check_joint_limits
 
@@ -56,10 +61,6 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
-
-# Reach is checked with this slack so that a fully stretched leg sampled exactly at the
-# limit does not fail on rounding [m].
-_REACH_SLACK_M = 1e-12
 
 
 @dataclass(frozen=True)
@@ -163,11 +164,6 @@ def forward_kinematics(
     return Planar6Frames(frames)
 
 
-def _down(pitch: Array) -> Array:
-    """Unit vector of a downward link with the given pitch, (n, 2) as (x, z)."""
-    return np.column_stack([-np.sin(pitch), -np.cos(pitch)])
-
-
 def _leg_lengths(params: Planar6Params, leg: str) -> tuple[float, float]:
     return (params.l2, params.l1) if leg == "right" else (params.l4, params.l5)
 
@@ -183,22 +179,9 @@ def _leg_ik(
 ) -> Array:
     """(hip, knee, ankle) angles of one leg, shape (n, 3); eqs. (3.14)-(3.27) in our frame."""
     thigh, shank = _leg_lengths(params, leg)
-    d = ankle_xz - hip_xz
-    reach = np.hypot(d[:, 0], d[:, 1])
-    longest = thigh + shank
-    bad = np.flatnonzero(reach > longest + _REACH_SLACK_M)
-    if bad.size:
-        i = int(bad[0])
-        raise UnreachableError(float(t_s[i]), leg, float(reach[i]), longest)
-    # Law of cosines, as D_r of eq. (3.16); the sign picks the knee branch.
-    cos_knee = (reach**2 - thigh**2 - shank**2) / (2.0 * thigh * shank)
-    knee = params.knee_sign * np.arccos(np.clip(cos_knee, -1.0, 1.0))
-    # Pitch of the hip-ankle line, then the thigh by the triangle's angle at the hip.
-    line_pitch = np.arctan2(-d[:, 0], -d[:, 1])
-    thigh_pitch = line_pitch - np.arctan2(shank * np.sin(knee), thigh + shank * np.cos(knee))
-    hip = thigh_pitch - trunk_pitch
-    ankle = foot_pitch - (thigh_pitch + knee)
-    return np.column_stack([hip, knee, ankle])
+    return planar_ik.leg_angles(
+        thigh, shank, params.knee_sign, hip_xz, ankle_xz, foot_pitch, trunk_pitch, t_s, leg
+    )
 
 
 def inverse_kinematics(
@@ -258,37 +241,13 @@ def leg_jacobian(
         raise ValidationError("leg", leg, "'right' or 'left'")
     q_leg = np.atleast_2d(np.asarray(q_leg, dtype=float))
     thigh, shank = _leg_lengths(params, leg)
-    thigh_pitch = np.asarray(trunk_pitch, dtype=float) + q_leg[:, 0]
-    shank_pitch = thigh_pitch + q_leg[:, 1]
-    n = q_leg.shape[0]
-    jac = np.zeros((n, 3, 3))
-    # d = thigh * down(a1) + shank * down(a2), d/da down(a) = (-cos a, sin a).
-    jac[:, 0, 0] = -thigh * np.cos(thigh_pitch) - shank * np.cos(shank_pitch)
-    jac[:, 1, 0] = thigh * np.sin(thigh_pitch) + shank * np.sin(shank_pitch)
-    jac[:, 0, 1] = -shank * np.cos(shank_pitch)
-    jac[:, 1, 1] = shank * np.sin(shank_pitch)
-    jac[:, 2, :] = 1.0
-    return jac
+    return planar_ik.leg_jacobian(thigh, shank, q_leg, trunk_pitch)
 
 
 def _leg_slices(leg: str) -> tuple[list[int], str, str, str]:
     if leg == "right":
         return [2, 1, 0], "right_ankle_xz", "right_foot_pitch", "right"
     return [3, 4, 5], "left_ankle_xz", "left_foot_pitch", "left"
-
-
-def _solve_leg(jac: Array, rhs: Array) -> Array:
-    """Solve J·x = rhs for stacked leg Jacobians, (n, 3, 3) and (n, 3) → (n, 3).
-
-    J is block lower-triangular (the ankle angle moves only the foot pitch), so the 2×2
-    position block is solved by Cramer's rule and the ankle follows from the pitch row; this
-    is the same solution as ``np.linalg.solve`` at a fraction of the cost.
-    """
-    a, b, c, d = jac[:, 0, 0], jac[:, 0, 1], jac[:, 1, 0], jac[:, 1, 1]
-    det = a * d - b * c
-    first = (rhs[:, 0] * d - b * rhs[:, 1]) / det
-    second = (a * rhs[:, 1] - c * rhs[:, 0]) / det
-    return np.column_stack([first, second, rhs[:, 2] - first - second])
 
 
 def _task_rates(pose_rate: Planar6Pose, ankle: str, foot: str) -> Array:
@@ -318,11 +277,11 @@ def joint_velocities(
     out = np.empty_like(q)
     for leg in ("right", "left"):
         cols, ankle, foot, name = _leg_slices(leg)
-        jac = leg_jacobian(params, name, q[:, cols], trunk_pitch)
-        rhs = _task_rates(pose_velocity, ankle, foot)
-        # The trunk's own pitch rate moves the leg as a rotation of the hip joint would.
-        rhs = rhs - jac[:, :, 0] * pose_velocity.trunk_pitch[:, None]
-        out[:, cols] = _solve_leg(jac, rhs)
+        thigh, shank = _leg_lengths(params, name)
+        rates = _task_rates(pose_velocity, ankle, foot)
+        out[:, cols] = planar_ik.leg_velocities(
+            thigh, shank, q[:, cols], rates, trunk_pitch, pose_velocity.trunk_pitch
+        )
     return out
 
 
@@ -350,18 +309,14 @@ def joint_accelerations(
     for leg in ("right", "left"):
         cols, ankle, foot, name = _leg_slices(leg)
         thigh, shank = _leg_lengths(params, name)
-        jac = leg_jacobian(params, name, q[:, cols], trunk_pitch)
-        thigh_pitch = np.asarray(trunk_pitch, dtype=float) + q[:, cols[0]]
-        shank_pitch = thigh_pitch + q[:, cols[1]]
-        thigh_rate = pose_velocity.trunk_pitch + dq[:, cols[0]]
-        shank_rate = thigh_rate + dq[:, cols[1]]
-        # J̇·q̇ for the position rows: the centripetal terms of the two links.
-        centripetal = -(
-            thigh * _down(thigh_pitch) * thigh_rate[:, None] ** 2
-            + shank * _down(shank_pitch) * shank_rate[:, None] ** 2
+        out[:, cols] = planar_ik.leg_accelerations(
+            thigh,
+            shank,
+            q[:, cols],
+            dq[:, cols],
+            _task_rates(pose_acceleration, ankle, foot),
+            trunk_pitch,
+            pose_velocity.trunk_pitch,
+            pose_acceleration.trunk_pitch,
         )
-        rhs = _task_rates(pose_acceleration, ankle, foot)
-        rhs[:, :2] -= centripetal
-        rhs = rhs - jac[:, :, 0] * pose_acceleration.trunk_pitch[:, None]
-        out[:, cols] = _solve_leg(jac, rhs)
     return out

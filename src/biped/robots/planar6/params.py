@@ -13,6 +13,7 @@ import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import JointLimitError, ValidationError
+from biped.gait.planar_pose import PlanarPose
 from biped.params import (
     ParameterSet,
     Section,
@@ -164,39 +165,9 @@ class Planar6Params:
         return cls.from_sections(sections)
 
 
-@dataclass(frozen=True)
-class Planar6Pose:
-    """Task-space pose of planar6 (or its rates), each field over n samples.
-
-    Positions in [m] (x, z columns), pitches in [rad]; for rates, [m/s] and [rad/s] and so on.
-
-    Attributes:
-        hip_xz: Hip joint position (frame 3 = frame 6 in the x-z plane), shape (n, 2).
-        trunk_pitch: Trunk pitch, 0 upright, shape (n,).
-        right_ankle_xz: Right ankle joint, shape (n, 2).
-        right_foot_pitch: Right foot pitch (θ1), shape (n,).
-        left_ankle_xz: Left ankle joint, shape (n, 2).
-        left_foot_pitch: Left foot pitch, shape (n,).
-    """
-
-    hip_xz: Array
-    trunk_pitch: Array
-    right_ankle_xz: Array
-    right_foot_pitch: Array
-    left_ankle_xz: Array
-    left_foot_pitch: Array
-
-    def __post_init__(self) -> None:
-        n = self.trunk_pitch.shape[0]
-        for name in ("hip_xz", "right_ankle_xz", "left_ankle_xz"):
-            if getattr(self, name).shape != (n, 2):
-                raise ValidationError(name, getattr(self, name).shape, f"shape ({n}, 2)")
-        for name in ("right_foot_pitch", "left_foot_pitch"):
-            if getattr(self, name).shape != (n,):
-                raise ValidationError(name, getattr(self, name).shape, f"shape ({n},)")
-
-    def __len__(self) -> int:
-        return int(self.trunk_pitch.shape[0])
+Planar6Pose = PlanarPose
+"""Task-space pose of planar6: the planar biped's (:class:`biped.gait.planar_pose.PlanarPose`);
+its hip is frame 3 = frame 6 in the x-z plane, its right foot pitch θ1."""
 
 
 def check_joint_limits(params: Planar6Params, q: ArrayLike, t_s: ArrayLike) -> None:
