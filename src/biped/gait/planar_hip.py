@@ -30,6 +30,7 @@ cannot follow (the margin function gives NaN) are skipped.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
@@ -175,7 +176,10 @@ class HipChoice:
         Args:
             gait: The gait.
         """
-        return gait.with_options(x_sd_ratio=self.x_sd_ratio, x_ed_ratio=self.x_ed_ratio)
+        low = min(gait.hip_ratio_min, self.x_sd_ratio, self.x_ed_ratio)
+        return gait.with_options(
+            x_sd_ratio=self.x_sd_ratio, x_ed_ratio=self.x_ed_ratio, hip_ratio_min=low
+        )
 
 
 def search_hip_ratios(
@@ -184,8 +188,10 @@ def search_hip_ratios(
     grid_step: float = 0.05,
     refine_step: float = 0.01,
     search_rate_hz: float = 100.0,
+    x_sd_min: float = 0.0,
+    x_ed_min: float = 0.0,
 ) -> HipChoice:
-    """Search x_sd / D_s and x_ed / D_s in [0, 1) for the largest smallest ZMP margin.
+    """Search x_sd / D_s and x_ed / D_s for the largest smallest ZMP margin.
 
     A coarse grid of ``grid_step`` (which holds the thesis' 0.45 / 0.45 as well), then a
     grid of ``refine_step`` within one coarse step around the best point.
@@ -198,6 +204,9 @@ def search_hip_ratios(
         refine_step: Fine grid spacing, in (0, grid_step]; equal to ``grid_step`` for no
             refinement.
         search_rate_hz: Sampling rate of the gaits planned in the search in [Hz].
+        x_sd_min: Lowest x_sd / D_s searched, a multiple of ``grid_step`` in (-1, 0] (0 in
+            the thesis); the highest is below 1.
+        x_ed_min: Lowest x_ed / D_s searched, the same.
 
     Returns:
         The choice and the coarse grid of margins.
@@ -210,14 +219,22 @@ def search_hip_ratios(
         raise ValidationError("grid_step", grid_step, "in (0, 0.5]")
     if not 0.0 < refine_step <= grid_step:
         raise ValidationError("refine_step", refine_step, f"in (0, grid_step = {grid_step}]")
-    coarse = gait.with_options(rate_hz=search_rate_hz)
-    grid = np.round(np.arange(0.0, 1.0 - 1e-9, grid_step), 6)
-    margins = np.full((grid.size, grid.size), np.nan)
-    for i, x_sd in enumerate(grid):
-        for j, x_ed in enumerate(grid):
-            margins[i, j] = min_margin(
-                coarse.with_options(x_sd_ratio=float(x_sd), x_ed_ratio=float(x_ed))
-            )
+    lows = (x_sd_min, x_ed_min)
+    for name, low in zip(("x_sd_min", "x_ed_min"), lows, strict=True):
+        if not -1.0 < low <= 0.0:
+            raise ValidationError(name, low, "in (-1, 0]")
+    coarse = gait.with_options(rate_hz=search_rate_hz, hip_ratio_min=min(lows))
+    grid_sd, grid_ed = (np.round(np.arange(low, 1.0 - 1e-9, grid_step), 6) for low in lows)
+    margins = np.full((grid_sd.size, grid_ed.size), np.nan)
+
+    def evaluate(x_sd: float, x_ed: float) -> float:
+        if x_sd + x_ed < 0.0:  # the hip would move backward over the stance foot
+            return math.nan
+        return min_margin(coarse.with_options(x_sd_ratio=x_sd, x_ed_ratio=x_ed))
+
+    for i, x_sd in enumerate(grid_sd):
+        for j, x_ed in enumerate(grid_ed):
+            margins[i, j] = evaluate(float(x_sd), float(x_ed))
     evaluations = margins.size
     thesis = min_margin(
         coarse.with_options(x_sd_ratio=THESIS_RATIOS[0], x_ed_ratio=THESIS_RATIOS[1])
@@ -227,16 +244,14 @@ def search_hip_ratios(
             "gait", "every x_sd, x_ed", "a gait the legs reach: shorten the step or lower the hip"
         )
     i, j = (int(v) for v in np.unravel_index(int(np.nanargmax(margins)), margins.shape))
-    best = (float(margins[i, j]), float(grid[i]), float(grid[j]))
+    best = (float(margins[i, j]), float(grid_sd[i]), float(grid_ed[j]))
     if refine_step < grid_step:
         offsets = np.arange(-grid_step, grid_step + 1e-9, refine_step)
-        for x_sd in np.round(grid[i] + offsets, 6):
-            for x_ed in np.round(grid[j] + offsets, 6):
-                if not (0.0 <= x_sd < 1.0 and 0.0 <= x_ed < 1.0):
+        for x_sd in np.round(grid_sd[i] + offsets, 6):
+            for x_ed in np.round(grid_ed[j] + offsets, 6):
+                if not (x_sd_min <= x_sd < 1.0 and x_ed_min <= x_ed < 1.0):
                     continue
-                value = min_margin(
-                    coarse.with_options(x_sd_ratio=float(x_sd), x_ed_ratio=float(x_ed))
-                )
+                value = evaluate(float(x_sd), float(x_ed))
                 evaluations += 1
                 if value > best[0]:
                     best = (value, float(x_sd), float(x_ed))
@@ -245,8 +260,8 @@ def search_hip_ratios(
         x_ed_ratio=best[2],
         min_margin_m=best[0],
         thesis_min_margin_m=thesis,
-        grid_x_sd=grid,
-        grid_x_ed=grid,
+        grid_x_sd=grid_sd,
+        grid_x_ed=grid_ed,
         grid_margin_m=margins,
         evaluations=evaluations + 1,
     )

@@ -96,6 +96,10 @@ class PlanarGait:
             lift-off and touchdown) or ``"quintic"`` (zero end slope and curvature).
         trunk_pitch_rad: Constant trunk pitch in [rad] (0, upright, in the thesis; > 0
             leans forward).
+        hip_ratio_min: Lowest x_sd / D_s and x_ed / D_s allowed, in (-1, 0]: 0 in the thesis
+            (the hip behind the stance ankle when single support starts, ahead of it when
+            it ends); below 0 the hip may pass the ankle, for feet that reach far ahead of
+            or behind it.
         sources: Where each value came from.
     """
 
@@ -114,6 +118,7 @@ class PlanarGait:
     rate_hz: float = 100.0
     foot_spline: FootSpline = "cubic"
     trunk_pitch_rad: float = 0.0
+    hip_ratio_min: float = 0.0
     sources: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -140,9 +145,18 @@ class PlanarGait:
             raise ValidationError(
                 "apex_forward_ratio (l_ao/D_s)", self.apex_forward_ratio, "in (0, 2)"
             )
+        if not -1.0 < self.hip_ratio_min <= 0.0:
+            raise ValidationError("hip_ratio_min", self.hip_ratio_min, "in (-1, 0]")
+        low = self.hip_ratio_min
         for name in ("x_sd_ratio", "x_ed_ratio"):
-            if not 0.0 <= getattr(self, name) < 1.0:
-                raise ValidationError(f"{name} (/D_s)", getattr(self, name), "in [0, 1)")
+            if not low <= getattr(self, name) < 1.0:
+                raise ValidationError(f"{name} (/D_s)", getattr(self, name), f"in [{low:g}, 1)")
+        if self.x_sd_ratio + self.x_ed_ratio < 0.0:
+            raise ValidationError(
+                "x_sd_ratio + x_ed_ratio",
+                self.x_sd_ratio + self.x_ed_ratio,
+                ">= 0: the hip moves forward over the stance foot in single support",
+            )
         for name, value in (
             ("toe_off_angle (θ_b)", self.toe_off_angle_rad),
             ("heel_strike_angle (θ_f)", self.heel_strike_angle_rad),

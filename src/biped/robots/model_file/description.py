@@ -88,6 +88,10 @@ class WalkSpec:
         foot_lift_m: Height of the swing foot's apex in [m].
         zmp_inset_m: How far inside each ankle, towards the other foot, a 3D walk's ZMP
             reference runs in single support in [m] (optional, 0 by default).
+        trunk_pitch_rad: A planar walk's constant trunk pitch in [rad] (optional, 0: upright;
+            > 0 leans forward).
+        foot_angles_rad: A planar walk's toe-off and heel-strike angles in [rad] (optional:
+            None takes the defaults', seed 000's 15 deg).
     """
 
     com_height_m: float
@@ -96,6 +100,8 @@ class WalkSpec:
     double_support_s: float
     foot_lift_m: float
     zmp_inset_m: float = 0.0
+    trunk_pitch_rad: float = 0.0
+    foot_angles_rad: tuple[float, float] | None = None
 
     def __post_init__(self) -> None:
         if not self.double_support_s < self.step_period_s:
@@ -193,7 +199,7 @@ def load_description(path: str | Path) -> RobotDescription:
         feet=feet,
         drives=_drives(_table(raw, "drive"), joints),
         posture_rad=held,
-        walk=_walk(_table(raw, "walk")),
+        walk=_walk(_table(raw, "walk"), _bool(robot, "robot.planar")),
     )
 
 
@@ -310,7 +316,22 @@ def _drives(table: Mapping[str, Any], joints: tuple[str, ...]) -> dict[str, Driv
     return drives
 
 
-def _walk(table: Mapping[str, Any]) -> WalkSpec:
+_PLANAR_WALK = ("trunk_pitch", "toe_off_angle", "heel_strike_angle")
+
+
+def _walk(table: Mapping[str, Any], planar: bool) -> WalkSpec:
+    for key in _PLANAR_WALK:
+        if key in table and not planar:
+            raise ValidationError(f"walk.{key}", table[key], "left out (a planar robot's only)")
+    trunk = _quantity(table, "walk.trunk_pitch", "angle") if "trunk_pitch" in table else 0.0
+    if not abs(trunk) < math.pi / 4:
+        raise ValidationError("walk.trunk_pitch", trunk, "an angle within ±45 deg", "rad")
+    angles = None
+    if "toe_off_angle" in table or "heel_strike_angle" in table:
+        angles = (
+            _foot_angle(table, "walk.toe_off_angle"),
+            _foot_angle(table, "walk.heel_strike_angle"),
+        )
     return WalkSpec(
         com_height_m=_positive(table, "walk.com_height", "length"),
         step_length_m=_positive(table, "walk.step_length", "length"),
@@ -318,7 +339,16 @@ def _walk(table: Mapping[str, Any]) -> WalkSpec:
         double_support_s=_positive(table, "walk.double_support", "time"),
         foot_lift_m=_positive(table, "walk.foot_lift", "length"),
         zmp_inset_m=_quantity(table, "walk.zmp_inset", "length") if "zmp_inset" in table else 0.0,
+        trunk_pitch_rad=trunk,
+        foot_angles_rad=angles,
     )
+
+
+def _foot_angle(table: Mapping[str, Any], field: str) -> float:
+    value = _quantity(table, field, "angle")
+    if not 0.0 < value < math.pi / 2:
+        raise ValidationError(field, value, "an angle in (0, 90) deg", "rad")
+    return value
 
 
 def _positive(table: Mapping[str, Any], field: str, kind: str) -> float:

@@ -74,8 +74,7 @@ class FileRobot(Robot):
         self.parameter_file = str(description.path)  # type: ignore[misc]
         self.joints = description.joints  # type: ignore[misc]
         self.planar = description.planar  # type: ignore[misc]
-        if not description.planar:
-            self.experiments = ("model", "walk")  # type: ignore[misc,assignment]
+        self.experiments = ("model", "walk")  # type: ignore[misc,assignment]
         self._built: dict[float, BuiltModel] = {}
         self._ik: Any = None
 
@@ -108,6 +107,12 @@ class FileRobot(Robot):
             "foot_lift": Quantity(walk.foot_lift_m, "m", where),
             "zmp_inset": Quantity(walk.zmp_inset_m, "m", where),
         }
+        if self.planar:
+            sections["walk"]["trunk_pitch"] = Quantity(walk.trunk_pitch_rad, "rad", where)
+            if walk.foot_angles_rad is not None:
+                toe_off, heel_strike = walk.foot_angles_rad
+                sections["walk"]["toe_off_angle"] = Quantity(toe_off, "rad", where)
+                sections["walk"]["heel_strike_angle"] = Quantity(heel_strike, "rad", where)
         friction = self._sole_friction()
         sections["contact"] = {
             "friction": Quantity(friction, "1", "model file: the soles' sliding friction")
@@ -117,10 +122,13 @@ class FileRobot(Robot):
         return params if overrides_path is None else params.with_file(overrides_path)
 
     def walk_experiments(self) -> dict[str, WalkExperiment]:
-        """A 3D robot's free walk (:mod:`biped.robots.model_file.walk3d_experiment`); a
-        planar robot walks nothing yet."""
+        """The robot's free walk: a 3D robot's by seed 001's method
+        (:mod:`biped.robots.model_file.walk3d_experiment`), a planar one's by seed 000's
+        (:mod:`biped.robots.model_file.planar_experiment`)."""
         if self.planar:
-            return {}
+            from biped.robots.model_file.planar_experiment import PlanarFileWalk
+
+            return {"free": PlanarFileWalk(self)}
         from biped.robots.model_file.walk3d_experiment import FileWalk
 
         return {"free": FileWalk(self)}

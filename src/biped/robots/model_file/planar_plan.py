@@ -1,0 +1,450 @@
+"""The plan of a planar model-file biped's walk: seed 000's method on the model's own legs.
+
+Footsteps and hip by seed 000's splines (:mod:`biped.gait.planar_pattern`) on the feet read
+from the model (:mod:`biped.robots.model_file.planar_legs`), the legs' angles by the analytic
+2-link IK with their rates (:mod:`biped.gait.planar_ik`) for the model's link lengths, mapped
+onto the model's joints; the hip's x_sd, x_ed chosen for the largest smallest ZMP margin
+(:func:`biped.gait.planar_hip.search_hip_ratios`) as planar6's free walk does.
+
+The ZMP of a planned motion is the model's own: ``mj_inverse`` on a contact-free copy gives
+the force and moment the base needs (slides x, z and the pitch hinge), which the floor must
+supply (:func:`biped.gait.planar_hip.zmp_from_base_force`, the moment about the hinge's
+anchor). The search plans :data:`SEARCH_STEPS` steps: steps 2 … K-1 of a walk repeat one
+periodic cycle, so a 4-step walk holds every phase a longer one has (the start, the cycle
+after the start and before the stop, the stop) and the same smallest margin.
+
+The trunk keeps the gait's constant pitch (``[walk] trunk_pitch``, 0 upright by default).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+import time
+from dataclasses import dataclass
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from biped.errors import JointLimitError, UnreachableError, ValidationError
+from biped.gait import planar_ik
+from biped.gait.planar_hip import (
+    HipChoice,
+    PlanarZmp,
+    search_hip_ratios,
+    support_interval,
+    zmp_from_base_force,
+)
+from biped.gait.planar_pattern import PlanarGait, PlanarPattern, longest_step_m, plan_pattern
+from biped.params import ParameterSet
+from biped.robots.model_file.planar_legs import PlanarLegs
+from biped.robots.plan_size import PlanSize
+
+__all__ = [
+    "GRID_STEP",
+    "REFINE_STEP",
+    "SEARCH_STEPS",
+    "BaseFrame",
+    "PlanarFileGait",
+    "PlanarFilePlan",
+    "PlanarRows",
+    "base_frame",
+    "contact_free",
+    "leg_angles",
+    "model_rows",
+    "plan_planar",
+    "planar_gait",
+    "planned_zmp",
+]
+
+Array = NDArray[np.float64]
+
+SEARCH_STEPS = 4
+"""Steps of the gaits planned in the hip search (module notes)."""
+
+GRID_STEP = 0.1
+"""Coarse grid of the hip search, x_sd / D_s and x_ed / D_s; refined by :data:`REFINE_STEP`
+(twice planar6's 0.05 and 0.01: the model's inverse dynamics in Python costs more)."""
+
+REFINE_STEP = 0.02
+"""Fine grid of the hip search."""
+
+
+@dataclass(frozen=True)
+class PlanarFileGait(PlanarGait):
+    """Seed 000's gait of a planar robot file (:class:`~biped.gait.planar_pattern.PlanarGait`,
+    every field described there), with the size of its plan for the estimates."""
+
+    def plan_size(self) -> PlanSize:
+        """The size of this walk for the estimates (:mod:`biped.jobs.budget`).
+
+        Priced as planar6's plan per sample (assumed: both keep the same arrays of the
+        pattern and its joint rows), with no CSV, plots or animation of its own.
+        """
+        return PlanSize(
+            samples=self.samples,
+            plan_part="planar6_plan",
+            model_plan_part="planar6_plan",
+            csv_values=0,
+            plots_part="planar6_plots",
+            gif_part="planar6_gif",
+            gif_frames=0,
+        )
+
+
+@dataclass(frozen=True)
+class PlanarRows:
+    """A planned motion in the model's coordinates.
+
+    Attributes:
+        q: Leg joint angles in [rad], shape (n, 6), order :attr:`PlanarLegs.joints`.
+        dq: Their rates in [rad/s].
+        ddq: Their accelerations in [rad/s²].
+        qpos: The model's ``qpos`` rows, shape (n, nq).
+        qvel: ``qvel`` rows, shape (n, nv).
+        qacc: ``qacc`` rows, shape (n, nv).
+    """
+
+    q: Array
+    dq: Array
+    ddq: Array
+    qpos: Array
+    qvel: Array
+    qacc: Array
+
+
+@dataclass(frozen=True)
+class PlanarFilePlan:
+    """A planned walk of a planar model-file robot.
+
+    Attributes:
+        gait: The gait planned (its x_sd, x_ed the chosen ones).
+        legs: The legs it was planned for.
+        pattern: Feet and hip in task space.
+        rows: The motion in the model's coordinates.
+        zmp: The plan's own ZMP and its support interval.
+        hip: The hip search (None when the gait's own x_sd, x_ed were kept).
+        trunk_height_m: Planned height of the trunk body's origin in [m], shape (n,).
+        plan_wall_s: Wall-clock time of the planning in [s].
+    """
+
+    gait: PlanarGait
+    legs: PlanarLegs
+    pattern: PlanarPattern
+    rows: PlanarRows
+    zmp: PlanarZmp
+    hip: HipChoice | None
+    trunk_height_m: Array
+    plan_wall_s: float
+
+    @property
+    def t(self) -> Array:
+        """Sample times in [s], shape (n,)."""
+        return self.pattern.t
+
+
+def planar_gait(
+    params: ParameterSet,
+    feet_l_an_m: float,
+    steps: int,
+    step_length_m: float | None = None,
+    step_period_s: float | None = None,
+    double_support_s: float | None = None,
+) -> PlanarFileGait:
+    """Seed 000's gait of a planar robot file's ``[walk]``, at the physics rate.
+
+    ``com_height`` is the hip height, ``foot_lift`` the ankle's rise at the swing apex,
+    ``trunk_pitch`` (optional, 0) the trunk's lean; the toe-off and heel-strike angles are
+    the robot file's (``[walk]``, optional) or the defaults' ``[planar_walk]``, which gives
+    the rest of Table 4.1 (apex time and place).
+
+    Args:
+        params: The robot's parameters (``[walk]``, ``[planar_walk]``, ``[simulation]``).
+        feet_l_an_m: Ankle height above the sole in [m].
+        steps: Number of steps.
+        step_length_m: Override of the step length in [m].
+        step_period_s: Override of the step period in [s].
+        double_support_s: Override of the double-support time in [s].
+
+    Raises:
+        ValidationError: A value out of range (named as the gait's field).
+    """
+    walk, table = params.section("walk"), params.section("planar_walk")
+    period = float(walk["step_period"].value) if step_period_s is None else step_period_s
+    double = float(walk["double_support"].value) if double_support_s is None else double_support_s
+    length = float(walk["step_length"].value) if step_length_m is None else step_length_m
+    trunk = float(walk["trunk_pitch"].value) if "trunk_pitch" in walk else 0.0
+
+    def angle(key: str) -> float:
+        return float((walk[key] if key in walk else table[key]).value)
+
+    return PlanarFileGait(
+        steps=steps,
+        step_length_m=length,
+        period_s=period,
+        double_support_ratio=double / period,
+        apex_time_ratio=float(table["apex_time_ratio"].value),
+        apex_forward_ratio=float(table["apex_forward_ratio"].value),
+        apex_height_m=feet_l_an_m + float(walk["foot_lift"].value),
+        hip_height_m=float(walk["com_height"].value),
+        toe_off_angle_rad=angle("toe_off_angle"),
+        heel_strike_angle_rad=angle("heel_strike_angle"),
+        rate_hz=1.0 / params.timestep_s,
+        trunk_pitch_rad=trunk,
+    )
+
+
+def _leg_columns(legs: PlanarLegs, side: int) -> slice:
+    return slice(3 * side, 3 * side + 3)
+
+
+def leg_angles(legs: PlanarLegs, pattern: PlanarPattern) -> tuple[Array, Array, Array]:
+    """Planner angles, rates and accelerations of both legs, each (n, 6) (hip, knee, ankle).
+
+    Args:
+        legs: The legs.
+        pattern: The planned pattern.
+
+    Raises:
+        UnreachableError: A hip-ankle distance exceeds thigh + shank.
+    """
+    pose, velocity, acceleration = pattern.pose, pattern.velocity, pattern.acceleration
+    n = len(pose)
+    q, dq, ddq = np.empty((n, 6)), np.empty((n, 6)), np.empty((n, 6))
+    for side, name in enumerate(("right", "left")):
+        thigh, shank, knee = legs.thigh_m[side], legs.shank_m[side], legs.knee_sign[side]
+        ankle, foot = f"{name}_ankle_xz", f"{name}_foot_pitch"
+        cols = _leg_columns(legs, side)
+        q[:, cols] = planar_ik.leg_angles(
+            thigh,
+            shank,
+            knee,
+            pose.hip_xz,
+            getattr(pose, ankle),
+            getattr(pose, foot),
+            pose.trunk_pitch,
+            pattern.t,
+            name,
+        )
+        rate = np.column_stack(
+            [getattr(velocity, ankle) - velocity.hip_xz, getattr(velocity, foot)]
+        )
+        dq[:, cols] = planar_ik.leg_velocities(
+            thigh, shank, q[:, cols], rate, pose.trunk_pitch, velocity.trunk_pitch
+        )
+        accel = np.column_stack(
+            [getattr(acceleration, ankle) - acceleration.hip_xz, getattr(acceleration, foot)]
+        )
+        ddq[:, cols] = planar_ik.leg_accelerations(
+            thigh,
+            shank,
+            q[:, cols],
+            dq[:, cols],
+            accel,
+            pose.trunk_pitch,
+            velocity.trunk_pitch,
+            acceleration.trunk_pitch,
+        )
+    return q, dq, ddq
+
+
+@dataclass(frozen=True)
+class BaseFrame:
+    """Where the base puts the hip, at one trunk pitch.
+
+    Attributes:
+        hip_xz: The hip's (x, z) at the reference slides in [m], shape (2,).
+        axes: The slides' x-z axes as columns, shape (2, 2): the hip moves by
+            ``axes @ (slide - slide0)``.
+        hinge: Joint id of the base's pitch hinge.
+        data: A scratch ``MjData`` of the model.
+    """
+
+    hip_xz: Array
+    axes: Array
+    hinge: int
+    data: mujoco.MjData
+
+
+def base_frame(model: mujoco.MjModel, legs: PlanarLegs, pitch_rad: float) -> BaseFrame:
+    """The hip and the slides' axes at the reference slides, the trunk at ``pitch_rad``.
+
+    Args:
+        model: The walk model (or its contact-free copy).
+        legs: Its legs.
+        pitch_rad: Trunk pitch in [rad].
+    """
+    data = mujoco.MjData(model)
+    data.qpos[:] = model.qpos0
+    data.qpos[legs.base_qpos_index[2]] += legs.pitch_sign * pitch_rad
+    mujoco.mj_kinematics(model, data)
+    hip = np.array(data.xanchor[model.joint(legs.hip_joint).id][[0, 2]])
+    ids = [int(np.flatnonzero(model.jnt_qposadr == a)[0]) for a in legs.base_qpos_index]
+    axes = np.column_stack([data.xaxis[j][[0, 2]] for j in ids[:2]])
+    return BaseFrame(hip, axes, ids[2], data)
+
+
+def model_rows(
+    model: mujoco.MjModel,
+    legs: PlanarLegs,
+    frame: BaseFrame,
+    pattern: PlanarPattern,
+    angles: tuple[Array, ...],
+) -> PlanarRows:
+    """The pattern and its leg angles in the model's coordinates.
+
+    Args:
+        model: The walk model.
+        legs: Its legs.
+        frame: The base at the pattern's trunk pitch (:func:`base_frame`).
+        pattern: The pattern (constant trunk pitch).
+        angles: Planner angles, rates and accelerations of the legs, each (n, 6).
+    """
+    q, dq, ddq = angles
+    pitch = float(pattern.gait.trunk_pitch_rad)
+    hip0, axes = frame.hip_xz, frame.axes
+    n = q.shape[0]
+    qpos = np.tile(model.qpos0, (n, 1))
+    qvel, qacc = np.zeros((n, model.nv)), np.zeros((n, model.nv))
+    slides = legs.base_qpos_index[:2]
+    qpos[:, slides] += np.linalg.solve(axes, (pattern.pose.hip_xz - hip0).T).T
+    qpos[:, legs.base_qpos_index[2]] += legs.pitch_sign * pitch
+    # The base's three joints come first: their qpos and qvel addresses are the same.
+    qvel[:, slides] = np.linalg.solve(axes, pattern.velocity.hip_xz.T).T
+    qacc[:, slides] = np.linalg.solve(axes, pattern.acceleration.hip_xz.T).T
+    q_model = legs.to_model(q)
+    dq_model, ddq_model = legs.sign * dq, legs.sign * ddq
+    qpos[:, legs.qpos_index] = q_model
+    qvel[:, legs.dof_index] = dq_model
+    qacc[:, legs.dof_index] = ddq_model
+    return PlanarRows(q_model, dq_model, ddq_model, qpos, qvel, qacc)
+
+
+def contact_free(model: mujoco.MjModel) -> mujoco.MjModel:
+    """A copy of the model with contacts switched off (for its inverse dynamics).
+
+    Args:
+        model: The walk model (not changed).
+    """
+    free = copy.copy(model)
+    free.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    return free
+
+
+def planned_zmp(
+    free: mujoco.MjModel,
+    legs: PlanarLegs,
+    frame: BaseFrame,
+    pattern: PlanarPattern,
+    rows: PlanarRows,
+) -> PlanarZmp:
+    """The plan's own ZMP from the model's inverse dynamics, and its support (module notes).
+
+    Args:
+        free: The walk model with contacts off (:func:`contact_free`).
+        legs: Its legs.
+        frame: The base of ``free`` at the pattern's trunk pitch (:func:`base_frame`).
+        pattern: The pattern.
+        rows: The motion in the model's coordinates.
+    """
+    data, hinge, axes = frame.data, frame.hinge, frame.axes
+    base = legs.base_qpos_index
+    n = rows.qpos.shape[0]
+    needed, anchor = np.empty((n, 3)), np.empty((n, 2))
+    for k in range(n):
+        data.qpos[:], data.qvel[:], data.qacc[:] = rows.qpos[k], rows.qvel[k], rows.qacc[k]
+        mujoco.mj_inverse(free, data)
+        needed[k] = data.qfrc_inverse[base]
+        anchor[k] = data.xanchor[hinge][[0, 2]]
+    # The slides' forces are axesᵀ·F.
+    force = np.asarray(np.linalg.solve(axes.T, needed[:, :2].T).T, dtype=float)
+    zmp = zmp_from_base_force(force[:, 0], force[:, 1], legs.pitch_sign * needed[:, 2], anchor)
+    support, down = support_interval(legs.feet, pattern)
+    return PlanarZmp(pattern.t, zmp, support, down)
+
+
+def _reach_error(legs: PlanarLegs, gait: PlanarGait, error: UnreachableError) -> Exception:
+    def reach(pattern: PlanarPattern) -> object:
+        return leg_angles(legs, pattern)
+
+    longest = longest_step_m(legs.feet, gait, reach)
+    if longest <= 1e-6:
+        return error
+    return ValidationError(
+        "step_length",
+        gait.step_length_m,
+        f"at most {math.floor(longest * 1e4) / 1e4:.4f} m for these legs at hip height "
+        f"{gait.hip_height_m:g} m ({error})",
+    )
+
+
+def _min_margin(
+    model: mujoco.MjModel, legs: PlanarLegs, frame: BaseFrame, gait: PlanarGait
+) -> float:
+    """Smallest planned ZMP margin in [m]; NaN for a gait the legs cannot follow."""
+    pattern = plan_pattern(legs.feet, gait)
+    try:
+        angles = leg_angles(legs, pattern)
+        rows = model_rows(model, legs, frame, pattern, angles)
+        legs.check_limits(rows.q, pattern.t)
+    except (UnreachableError, JointLimitError):
+        return math.nan
+    return planned_zmp(model, legs, frame, pattern, rows).min_margin_m
+
+
+def _lowest_ratio(reach_m: float, step_m: float) -> float:
+    """The lowest x_sd (x_ed) / D_s searched: the hip at most the toe (heel) ahead of (behind)
+    the stance ankle, on the coarse grid, above -1."""
+    steps = math.floor(min(reach_m / step_m, 0.95) / GRID_STEP + 1e-9)
+    return -steps * GRID_STEP if steps else 0.0
+
+
+def plan_planar(
+    model: mujoco.MjModel, legs: PlanarLegs, gait: PlanarGait, choose_hip: bool = True
+) -> PlanarFilePlan:
+    """Plan a planar model-file walk (module notes).
+
+    Args:
+        model: The walk model.
+        legs: Its legs.
+        gait: The gait (at the physics rate).
+        choose_hip: Search x_sd, x_ed for the largest smallest ZMP margin; False keeps the
+            gait's.
+
+    Raises:
+        ValidationError: The step is too long for the legs (names the longest that fits),
+            or no x_sd, x_ed gives a gait the legs follow.
+        UnreachableError: The hip is too high for the legs even for short steps.
+        JointLimitError: A planned joint angle leaves the model's range.
+    """
+    start = time.perf_counter()
+    free = contact_free(model)
+    frame = base_frame(free, legs, gait.trunk_pitch_rad)
+    pattern = plan_pattern(legs.feet, gait)
+    try:
+        leg_angles(legs, pattern)
+    except UnreachableError as error:
+        raise _reach_error(legs, gait, error) from error
+    hip: HipChoice | None = None
+    if choose_hip:
+        search = gait.with_options(steps=min(gait.steps, SEARCH_STEPS))
+        hip = search_hip_ratios(
+            search,
+            lambda g: _min_margin(free, legs, frame, g),
+            grid_step=GRID_STEP,
+            refine_step=REFINE_STEP,
+            x_sd_min=_lowest_ratio(legs.feet.l_af, gait.step_length_m),
+            x_ed_min=_lowest_ratio(legs.feet.l_ab, gait.step_length_m),
+        )
+        gait = hip.gait(gait)
+        pattern = plan_pattern(legs.feet, gait)
+    rows = model_rows(model, legs, frame, pattern, leg_angles(legs, pattern))
+    legs.check_limits(rows.q, pattern.t)
+    zmp = planned_zmp(free, legs, frame, pattern, rows)
+    data = mujoco.MjData(model)
+    data.qpos[:] = rows.qpos[0]
+    mujoco.mj_kinematics(model, data)
+    trunk = model.jnt_bodyid[int(np.flatnonzero(model.jnt_qposadr == legs.base_qpos_index[2])[0])]
+    height = np.full(pattern.t.shape[0], float(data.xpos[trunk, 2]))
+    return PlanarFilePlan(gait, legs, pattern, rows, zmp, hip, height, time.perf_counter() - start)

@@ -1,0 +1,95 @@
+"""The report folder of a planar model-file robot's walk: summary, log, plots.
+
+Files: ``summary.json`` (the walk's summary with its verdict), ``summary.md`` (the same as a
+table), ``log.csv`` (every logged sample), ``tracking.png`` (each leg joint against its
+plan), ``zmp.png`` (the measured centre of pressure against the plan's ZMP and its support
+interval), ``margin.png`` (the ZMP margins, planned and measured). The shared pieces are
+those of :mod:`biped.report.walk_report`.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from biped.report.figures import figure_axes
+from biped.report.files import write_csv, write_json
+from biped.report.walk_report import joint_grid, markdown_table, save_figure, write_text
+from biped.robots.model_file.planar_walk import PlanarFileWalkResult
+
+__all__ = ["write_planar_report"]
+
+_NESTED = ("verdict", "saturated_pct", "standing_torque_nm", "foot_m", "added")
+
+
+def write_planar_report(
+    result: PlanarFileWalkResult, summary: dict[str, Any], folder: Path
+) -> list[Path]:
+    """Write the report of a planar model-file walk; returns the files written.
+
+    Args:
+        result: The walk.
+        summary: Its summary, with the verdict (``summary.json``).
+        folder: Destination folder (created if missing).
+    """
+    folder.mkdir(parents=True, exist_ok=True)
+    t, joints = result.t, result.joints
+    files = [write_json(folder / "summary.json", summary)]
+    header = ["t_s", *(f"{j}_ref_rad" for j in joints), *(f"{j}_rad" for j in joints)]
+    header += ["trunk_x_m", "trunk_z_m", "trunk_pitch_rad", "zmp_x_m", "zmp_plan_x_m"]
+    header += ["margin_m", "margin_plan_m", "support_margin_m"]
+    header += [f"{j}_torque_nm" for j in joints]
+    table = np.column_stack(
+        [
+            t,
+            result.q_ref,
+            result.q,
+            result.trunk,
+            result.zmp_m,
+            result.zmp_plan_m,
+            result.margin_m,
+            result.margin_plan_m,
+            result.support_margin_m,
+            result.torque_nm,
+        ]
+    )
+    files.append(write_csv(folder / "log.csv", header, table))
+    title = f"{result.robot} joint tracking"
+    files.append(
+        save_figure(joint_grid(t, result.q_ref, result.q, joints, title), folder / "tracking.png")
+    )
+    support = result.plan.zmp.support_m[np.round(t * result.plan.gait.rate_hz).astype(int)]
+    figure, ax = figure_axes(figsize=(8.0, 3.5))
+    ax.fill_between(t, support[:, 0], support[:, 1], color="0.85", label="planned support")
+    ax.plot(t, result.zmp_plan_m, "k--", label="planned ZMP")
+    ax.plot(t, result.zmp_m, color="tab:blue", linewidth=0.8, label="measured (CoP)")
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("x [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    files.append(save_figure(figure, folder / "zmp.png"))
+    figure, ax = figure_axes(figsize=(8.0, 3.0))
+    ax.plot(t, result.margin_plan_m, "k--", label="planned ZMP in planned support")
+    ax.plot(t, result.margin_m, color="tab:blue", linewidth=0.8, label="CoP in planned support")
+    ax.plot(
+        t, result.support_margin_m, color="tab:red", linewidth=0.8, label="CoP in contact interval"
+    )
+    ax.set_xlabel("t [s]")
+    ax.set_ylabel("ZMP margin [m]")
+    ax.grid(alpha=0.3)
+    ax.legend(loc="best", fontsize=8)
+    files.append(save_figure(figure, folder / "margin.png"))
+    rows = [(key, _cell(value)) for key, value in summary.items() if key not in _NESTED]
+    verdict = summary.get("verdict", {})
+    rows.insert(0, ("verdict", str(verdict.get("status", "")) if isinstance(verdict, dict) else ""))
+    text = f"# {result.robot} walk (seed 000's method)\n\n" + markdown_table(rows)
+    files.append(write_text(folder / "summary.md", text))
+    return files
+
+
+def _cell(value: object) -> str:
+    if isinstance(value, float):
+        return f"{value:.4g}"
+    return str(value)
