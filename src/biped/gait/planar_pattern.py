@@ -48,6 +48,7 @@ __all__ = [
     "longest_step_m",
     "plan_pattern",
     "sole_points",
+    "with_hip_ratios",
 ]
 
 Array = NDArray[np.float64]
@@ -460,6 +461,45 @@ def plan_pattern(feet: FootGeometry, gait: PlanarGait) -> PlanarPattern:
         velocity=evaluate_pose(splines, height, t, 1, trunk),
         acceleration=evaluate_pose(splines, height, t, 2, trunk),
         foot_knots=tuple(motions),
+        hip_knot_t_s=hip_t,
+        hip_knot_x_m=hip_xs,
+        splines=splines,
+        gait=gait,
+    )
+
+
+def with_hip_ratios(pattern: PlanarPattern, x_sd_ratio: float, x_ed_ratio: float) -> PlanarPattern:
+    """The same pattern with the hip's x_sd, x_ed changed (and the gait's ``hip_ratio_min``
+    lowered to them where needed): the feet's splines are kept.
+
+    The same as :func:`plan_pattern` with the new ratios (the feet do not depend on them),
+    for searches over the hip that plan many.
+
+    Args:
+        pattern: A planned pattern.
+        x_sd_ratio: The new x_sd / D_s.
+        x_ed_ratio: The new x_ed / D_s.
+    """
+    low = min(pattern.gait.hip_ratio_min, x_sd_ratio, x_ed_ratio)
+    gait = pattern.gait.with_options(
+        x_sd_ratio=x_sd_ratio, x_ed_ratio=x_ed_ratio, hip_ratio_min=low
+    )
+    hip_x, hip_t, hip_xs = _hip_spline(gait)
+    splines = {**pattern.splines, "hip_x": hip_x}
+    t, height = pattern.t, gait.hip_height_m
+    hip = [hip_x(t, nu) for nu in range(3)]
+    poses = [
+        replace(
+            pose,
+            hip_xz=np.column_stack([hip[nu], np.full(t.shape[0], height if nu == 0 else 0.0)]),
+        )
+        for nu, pose in enumerate((pattern.pose, pattern.velocity, pattern.acceleration))
+    ]
+    return replace(
+        pattern,
+        pose=poses[0],
+        velocity=poses[1],
+        acceleration=poses[2],
         hip_knot_t_s=hip_t,
         hip_knot_x_m=hip_xs,
         splines=splines,

@@ -8,8 +8,8 @@ onto the model's joints; the hip's x_sd, x_ed chosen for the largest smallest ZM
 
 The ZMP of a planned motion is the model's own: ``mj_inverse`` on a contact-free copy gives
 the force and moment the base needs (slides x, z and the pitch hinge), which the floor must
-supply (:func:`biped.gait.planar_hip.zmp_from_base_force`, the moment about the hinge's
-anchor). The search plans :data:`SEARCH_STEPS` steps: steps 2 … K-1 of a walk repeat one
+supply (:func:`biped.gait.planar_hip.zmp_from_base_force`, the hinge's moment moved to the
+hip). The search plans :data:`SEARCH_STEPS` steps: steps 2 … K-1 of a walk repeat one
 periodic cycle, so a 4-step walk holds every phase a longer one has (the start, the cycle
 after the start and before the stop, the stop) and the same smallest margin.
 
@@ -36,7 +36,13 @@ from biped.gait.planar_hip import (
     support_interval,
     zmp_from_base_force,
 )
-from biped.gait.planar_pattern import PlanarGait, PlanarPattern, longest_step_m, plan_pattern
+from biped.gait.planar_pattern import (
+    PlanarGait,
+    PlanarPattern,
+    longest_step_m,
+    plan_pattern,
+    with_hip_ratios,
+)
 from biped.params import ParameterSet
 from biped.robots.model_file.planar_legs import PlanarLegs
 from biped.robots.plan_size import PlanSize
@@ -44,6 +50,7 @@ from biped.robots.plan_size import PlanSize
 __all__ = [
     "GRID_STEP",
     "REFINE_STEP",
+    "SEARCH_RATE_HZ",
     "SEARCH_STEPS",
     "BaseFrame",
     "PlanarFileGait",
@@ -69,6 +76,11 @@ GRID_STEP = 0.1
 
 REFINE_STEP = 0.02
 """Fine grid of the hip search."""
+
+SEARCH_RATE_HZ = 50.0
+"""Sampling rate of the gaits planned in the hip search [Hz] (assumed: the planned ZMP's
+smallest margin at 50 Hz is within a millimetre of the 1 kHz figure; the summary gives the
+final plan's, at the physics rate)."""
 
 
 @dataclass(frozen=True)
@@ -257,13 +269,13 @@ class BaseFrame:
         hip_xz: The hip's (x, z) at the reference slides in [m], shape (2,).
         axes: The slides' x-z axes as columns, shape (2, 2): the hip moves by
             ``axes @ (slide - slide0)``.
-        hinge: Joint id of the base's pitch hinge.
+        anchor_from_hip_xz: The base hinge's anchor less the hip, (x, z) in [m].
         data: A scratch ``MjData`` of the model.
     """
 
     hip_xz: Array
     axes: Array
-    hinge: int
+    anchor_from_hip_xz: Array
     data: mujoco.MjData
 
 
@@ -282,7 +294,8 @@ def base_frame(model: mujoco.MjModel, legs: PlanarLegs, pitch_rad: float) -> Bas
     hip = np.array(data.xanchor[model.joint(legs.hip_joint).id][[0, 2]])
     ids = [int(np.flatnonzero(model.jnt_qposadr == a)[0]) for a in legs.base_qpos_index]
     axes = np.column_stack([data.xaxis[j][[0, 2]] for j in ids[:2]])
-    return BaseFrame(hip, axes, ids[2], data)
+    anchor = np.array(data.xanchor[ids[2]][[0, 2]])
+    return BaseFrame(hip, axes, anchor - hip, data)
 
 
 def model_rows(
@@ -348,18 +361,21 @@ def planned_zmp(
         pattern: The pattern.
         rows: The motion in the model's coordinates.
     """
-    data, hinge, axes = frame.data, frame.hinge, frame.axes
-    base = legs.base_qpos_index
+    data, axes = frame.data, frame.axes
     n = rows.qpos.shape[0]
-    needed, anchor = np.empty((n, 3)), np.empty((n, 2))
+    needed = np.empty((n, 3))
+    qpos, qvel, qacc, qfrc = data.qpos, data.qvel, data.qacc, data.qfrc_inverse
     for k in range(n):
-        data.qpos[:], data.qvel[:], data.qacc[:] = rows.qpos[k], rows.qvel[k], rows.qacc[k]
+        qpos[:], qvel[:], qacc[:] = rows.qpos[k], rows.qvel[k], rows.qacc[k]
         mujoco.mj_inverse(free, data)
-        needed[k] = data.qfrc_inverse[base]
-        anchor[k] = data.xanchor[hinge][[0, 2]]
-    # The slides' forces are axesᵀ·F.
+        needed[k] = qfrc[:3]  # the base's three dofs come first (planar_legs checks it)
+    needed = needed[:, legs.base_qpos_index]  # slide x, slide z, hinge
+    # The slides' forces are axesᵀ·F; the hinge's moment is about its anchor, a fixed point of
+    # the trunk at its constant pitch: moved to the hip, M_hip = M_a + (r_z F_x - r_x F_z).
     force = np.asarray(np.linalg.solve(axes.T, needed[:, :2].T).T, dtype=float)
-    zmp = zmp_from_base_force(force[:, 0], force[:, 1], legs.pitch_sign * needed[:, 2], anchor)
+    r = frame.anchor_from_hip_xz
+    moment = legs.pitch_sign * needed[:, 2] + r[1] * force[:, 0] - r[0] * force[:, 1]
+    zmp = zmp_from_base_force(force[:, 0], force[:, 1], moment, pattern.pose.hip_xz)
     support, down = support_interval(legs.feet, pattern)
     return PlanarZmp(pattern.t, zmp, support, down)
 
@@ -379,11 +395,46 @@ def _reach_error(legs: PlanarLegs, gait: PlanarGait, error: UnreachableError) ->
     )
 
 
+def _check_reach(legs: PlanarLegs, gait: PlanarGait) -> None:
+    """Raise the step error (with the longest step that fits) where the legs cannot reach."""
+    try:
+        leg_angles(legs, plan_pattern(legs.feet, gait))
+    except UnreachableError as error:
+        raise _reach_error(legs, gait, error) from error
+
+
+def standing_rows(model: mujoco.MjModel, legs: PlanarLegs, gait: PlanarGait) -> PlanarRows:
+    """The walk's first sample, the robot standing on both feet, in the model's coordinates.
+
+    Args:
+        model: The walk model.
+        legs: Its legs.
+        gait: The gait (its hip height and trunk pitch; the pattern starts at rest).
+
+    Raises:
+        UnreachableError: The hip is too high for the legs.
+    """
+    pattern = plan_pattern(legs.feet, gait.with_options(steps=2, rate_hz=SEARCH_RATE_HZ))
+    frame = base_frame(model, legs, gait.trunk_pitch_rad)
+    rows = model_rows(model, legs, frame, pattern, leg_angles(legs, pattern))
+    return PlanarRows(
+        q=rows.q[:1],
+        dq=np.zeros_like(rows.dq[:1]),
+        ddq=np.zeros_like(rows.ddq[:1]),
+        qpos=rows.qpos[:1],
+        qvel=np.zeros_like(rows.qvel[:1]),
+        qacc=np.zeros_like(rows.qacc[:1]),
+    )
+
+
 def _min_margin(
-    model: mujoco.MjModel, legs: PlanarLegs, frame: BaseFrame, gait: PlanarGait
+    model: mujoco.MjModel, legs: PlanarLegs, frame: BaseFrame, feet: PlanarPattern, gait: PlanarGait
 ) -> float:
-    """Smallest planned ZMP margin in [m]; NaN for a gait the legs cannot follow."""
-    pattern = plan_pattern(legs.feet, gait)
+    """Smallest planned ZMP margin in [m]; NaN for a gait the legs cannot follow.
+
+    ``feet`` is a pattern of the same gait but for x_sd, x_ed: its feet are kept.
+    """
+    pattern = with_hip_ratios(feet, gait.x_sd_ratio, gait.x_ed_ratio)
     try:
         angles = leg_angles(legs, pattern)
         rows = model_rows(model, legs, frame, pattern, angles)
@@ -421,30 +472,36 @@ def plan_planar(
     start = time.perf_counter()
     free = contact_free(model)
     frame = base_frame(free, legs, gait.trunk_pitch_rad)
-    pattern = plan_pattern(legs.feet, gait)
-    try:
-        leg_angles(legs, pattern)
-    except UnreachableError as error:
-        raise _reach_error(legs, gait, error) from error
     hip: HipChoice | None = None
     if choose_hip:
         search = gait.with_options(steps=min(gait.steps, SEARCH_STEPS))
-        hip = search_hip_ratios(
-            search,
-            lambda g: _min_margin(free, legs, frame, g),
-            grid_step=GRID_STEP,
-            refine_step=REFINE_STEP,
-            x_sd_min=_lowest_ratio(legs.feet.l_af, gait.step_length_m),
-            x_ed_min=_lowest_ratio(legs.feet.l_ab, gait.step_length_m),
-        )
+        feet = plan_pattern(legs.feet, search.with_options(rate_hz=SEARCH_RATE_HZ))
+        try:
+            hip = search_hip_ratios(
+                search,
+                lambda g: _min_margin(free, legs, frame, feet, g),
+                grid_step=GRID_STEP,
+                refine_step=REFINE_STEP,
+                search_rate_hz=SEARCH_RATE_HZ,
+                x_sd_min=_lowest_ratio(legs.feet.l_af, gait.step_length_m),
+                x_ed_min=_lowest_ratio(legs.feet.l_ab, gait.step_length_m),
+            )
+        except ValidationError:
+            _check_reach(legs, gait)  # a step too long says so, with the longest that fits
+            raise
         gait = hip.gait(gait)
-        pattern = plan_pattern(legs.feet, gait)
-    rows = model_rows(model, legs, frame, pattern, leg_angles(legs, pattern))
+    pattern = plan_pattern(legs.feet, gait)
+    try:
+        angles = leg_angles(legs, pattern)
+    except UnreachableError as error:
+        raise _reach_error(legs, gait, error) from error
+    rows = model_rows(model, legs, frame, pattern, angles)
     legs.check_limits(rows.q, pattern.t)
     zmp = planned_zmp(free, legs, frame, pattern, rows)
     data = mujoco.MjData(model)
     data.qpos[:] = rows.qpos[0]
     mujoco.mj_kinematics(model, data)
-    trunk = model.jnt_bodyid[int(np.flatnonzero(model.jnt_qposadr == legs.base_qpos_index[2])[0])]
+    hinge = int(np.flatnonzero(model.jnt_qposadr == legs.base_qpos_index[2])[0])
+    trunk = model.jnt_bodyid[hinge]
     height = np.full(pattern.t.shape[0], float(data.xpos[trunk, 2]))
     return PlanarFilePlan(gait, legs, pattern, rows, zmp, hip, height, time.perf_counter() - start)

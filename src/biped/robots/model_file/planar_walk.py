@@ -11,7 +11,8 @@ trunk goes where the legs and the contacts take it.
 Controllers (:data:`CONTROLLERS`), the PD plus a feed-forward torque:
 
 - ``computed_torque`` (default): the model's inverse dynamics of the planned motion, the
-  trunk carried by the planned stance feet (:func:`biped.sim.planar_stance.stance_torques`);
+  trunk carried by the planned stance feet (:func:`biped.sim.planar_stance.stance_torques`),
+  every :data:`FF_PERIOD` samples and linear between;
 - ``pd``: no feed-forward.
 
 A fall (the trunk ``[fall] pelvis_drop`` below its planned height, pitched more than
@@ -25,6 +26,7 @@ needed and the torque available).
 from __future__ import annotations
 
 import math
+import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from typing import ClassVar
@@ -39,7 +41,13 @@ from biped.params import ParameterSet
 from biped.robots.model_file.description import RobotDescription
 from biped.robots.model_file.feedforward3d import DriveTooWeakError
 from biped.robots.model_file.planar_legs import PlanarLegs
-from biped.robots.model_file.planar_plan import PlanarFilePlan, contact_free, plan_planar
+from biped.robots.model_file.planar_plan import (
+    PlanarFilePlan,
+    PlanarRows,
+    contact_free,
+    plan_planar,
+    standing_rows,
+)
 from biped.robots.model_file.walk_model import WalkModel
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import FeedForward
@@ -50,12 +58,22 @@ from biped.sim.planar_stance import stance_torques
 from biped.sim.torque_pd import TorquePD
 from biped.sim.torque_plant import TorquePlant
 
-__all__ = ["CONTROLLERS", "PlanarFileWalkResult", "PlannedPitchFall", "run_planar_walk"]
+__all__ = [
+    "CONTROLLERS",
+    "FF_PERIOD",
+    "PlanarFileWalkResult",
+    "PlannedPitchFall",
+    "run_planar_walk",
+]
 
 Array = NDArray[np.float64]
 
 CONTROLLERS: tuple[str, ...] = ("computed_torque", "pd")
 """Controllers of a planar model-file robot's walk; the first is the default."""
+
+FF_PERIOD = 10
+"""The feed-forward's inverse dynamics runs every this many samples (10 ms at 1 kHz), linear
+between (as the 3D walk's, :data:`biped.robots.model_file.feedforward3d.FF_PERIOD`)."""
 
 SATURATION_SHARE = 1.0 - 1e-3
 """A torque within 0.1 % of its limit counts as saturated."""
@@ -109,6 +127,7 @@ class PlanarFileWalkResult(FreeWalkMetrics):
         plan: The planned walk.
         thesis_min_margin_m: The plan's smallest ZMP margin with the thesis' x_sd, x_ed
             (0.45, 0.45) in [m]; NaN when the legs cannot follow it or no hip was chosen.
+        feedforward_wall_s: Wall-clock time of the feed-forward torques in [s].
         standing_torque_nm: Static torques of the standing pose in [N·m], shape (k,).
         t: Log times in [s], shape (m,).
         q_ref: Planned joint angles in [rad], shape (m, k).
@@ -140,6 +159,7 @@ class PlanarFileWalkResult(FreeWalkMetrics):
     controller: str
     plan: PlanarFilePlan
     thesis_min_margin_m: float
+    feedforward_wall_s: float
     standing_torque_nm: Array
     t: Array
     q_ref: Array
@@ -176,8 +196,9 @@ class PlanarFileWalkResult(FreeWalkMetrics):
 
     @property
     def plan_time_share(self) -> float:
-        """Wall-clock time of the planning over the walk's simulated length."""
-        return self.plan.plan_wall_s / float(self.plan.t[-1])
+        """Wall-clock time of the planning and the feed-forward over the walk's simulated
+        length."""
+        return (self.plan.plan_wall_s + self.feedforward_wall_s) / float(self.plan.t[-1])
 
     def summary(self) -> dict[str, object]:
         """A JSON-ready mapping of the figures of merit (after the first ``SETTLE_S``)."""
@@ -207,6 +228,7 @@ class PlanarFileWalkResult(FreeWalkMetrics):
             "foot_slip_m": self.slip_m,
             "sinking_m": self.sinking_m,
             "plan_wall_s": plan.plan_wall_s,
+            "feedforward_wall_s": self.feedforward_wall_s,
             "plan_time_share": self.plan_time_share,
             "hip_search_gaits": plan.hip.evaluations if plan.hip is not None else 0,
             "standing_torque_nm": dict(
@@ -224,16 +246,16 @@ def _feet_bodies(model: mujoco.MjModel, walk: WalkModel) -> list[int]:
 def check_standing(
     free: mujoco.MjModel,
     walk: WalkModel,
-    plan: PlanarFilePlan,
+    rows: PlanarRows,
     dof_index: NDArray[np.intp],
     limit_nm: Array,
 ) -> Array:
-    """The static torques of the plan's standing pose on both feet; refuse a drive too weak.
+    """The static torques of the standing pose on both feet; refuse a drive too weak.
 
     Args:
         free: The walk model with contacts off.
         walk: The walk model.
-        plan: The plan (its first sample is the standing pose).
+        rows: The standing pose (:func:`biped.robots.model_file.planar_plan.standing_rows`).
         dof_index: ``qvel`` address of each driven joint, shape (k,).
         limit_nm: Their torque limits in [N·m], shape (k,).
 
@@ -243,16 +265,14 @@ def check_standing(
     Raises:
         DriveTooWeakError: A joint needs more than its limit (the one most over it).
     """
-    rows = plan.rows
-    still = (rows.qpos[:1], np.zeros_like(rows.qvel[:1]), np.zeros_like(rows.qacc[:1]))
-    pose = plan.pattern.pose
+    # Both feet flat side by side at x = 0: the load is split in half.
     torque: Array = stance_torques(
         free,
-        still,
+        (rows.qpos, rows.qvel, rows.qacc),
         _feet_bodies(free, walk),
         np.ones((1, 2), dtype=bool),
-        plan.zmp.zmp_x_m[:1],
-        (pose.right_ankle_xz[:1, 0], pose.left_ankle_xz[:1, 0]),
+        np.zeros(1),
+        (np.zeros(1), np.zeros(1)),
         dof_index,
     )[0]
     over = np.abs(torque) / limit_nm
@@ -320,28 +340,34 @@ def run_planar_walk(
         raise ValidationError("rate_hz", gait.rate_hz, f"the physics rate, {1.0 / dt_s:g} Hz")
     joints = desc.joints
     plant = TorquePlant(model, joints, walk.names.actuators, dt_s)
-    plan = plan_planar(model, legs, gait, choose_hip)
     free = contact_free(model)
-    standing = check_standing(free, walk, plan, plant.dof_index, plant.torque_limit_nm)
+    stand = standing_rows(model, legs, gait)
+    standing = check_standing(free, walk, stand, plant.dof_index, plant.torque_limit_nm)
+    plan = plan_planar(model, legs, gait, choose_hip)
     margin_plan = plan.zmp.margin_m
     if min_planned_margin_m is not None and float(margin_plan.min()) < min_planned_margin_m:
         worst = int(np.argmin(margin_plan))
         raise InfeasiblePlanError(desc.name, float(margin_plan[worst]), float(plan.t[worst]))
     rows = plan.rows
     n = plan.t.shape[0]
+    start = time.perf_counter()
     if controller == "pd":
         tau = np.zeros((n, len(joints)))
     else:
         pose = plan.pattern.pose
-        tau = stance_torques(
+        # Every FF_PERIOD-th sample and the last; linear between.
+        k = np.unique(np.append(np.arange(0, n, FF_PERIOD), n - 1))
+        sparse = stance_torques(
             free,
-            (rows.qpos, rows.qvel, rows.qacc),
+            (rows.qpos[k], rows.qvel[k], rows.qacc[k]),
             _feet_bodies(free, walk),
-            plan.zmp.feet_down,
-            plan.zmp.zmp_x_m,
-            (pose.right_ankle_xz[:, 0], pose.left_ankle_xz[:, 0]),
+            plan.zmp.feet_down[k],
+            plan.zmp.zmp_x_m[k],
+            (pose.right_ankle_xz[k, 0], pose.left_ankle_xz[k, 0]),
             plant.dof_index,
         )
+        tau = np.column_stack([np.interp(np.arange(n), k, column) for column in sparse.T])
+    feedforward_wall_s = time.perf_counter() - start
     plant.base_qpos = np.array(rows.qpos[0])
     kp = np.array([desc.drives[j].kp_nm_rad for j in joints])
     kd = np.array([desc.drives[j].kd_nms_rad for j in joints])
@@ -382,6 +408,7 @@ def run_planar_walk(
         controller=controller,
         plan=plan,
         thesis_min_margin_m=thesis,
+        feedforward_wall_s=feedforward_wall_s,
         standing_torque_nm=standing,
         t=plan.t[idx],
         q_ref=rows.q[idx],
