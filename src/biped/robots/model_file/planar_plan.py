@@ -21,7 +21,7 @@ from __future__ import annotations
 import copy
 import math
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, fields, replace
 
 import mujoco
 import numpy as np
@@ -43,6 +43,7 @@ from biped.gait.planar_pattern import (
     plan_pattern,
     with_hip_ratios,
 )
+from biped.gait.planar_pose import PlanarPose
 from biped.params import ParameterSet
 from biped.robots.model_file.planar_legs import PlanarLegs
 from biped.robots.plan_size import PlanSize
@@ -414,7 +415,12 @@ def standing_rows(model: mujoco.MjModel, legs: PlanarLegs, gait: PlanarGait) -> 
     Raises:
         UnreachableError: The hip is too high for the legs.
     """
-    pattern = plan_pattern(legs.feet, gait.with_options(steps=2, rate_hz=SEARCH_RATE_HZ))
+    whole = plan_pattern(legs.feet, gait.with_options(steps=2, rate_hz=SEARCH_RATE_HZ))
+    first = [
+        PlanarPose(**{f.name: getattr(pose, f.name)[:1] for f in fields(PlanarPose)})
+        for pose in (whole.pose, whole.velocity, whole.acceleration)
+    ]
+    pattern = replace(whole, t=whole.t[:1], pose=first[0], velocity=first[1], acceleration=first[2])
     frame = base_frame(model, legs, gait.trunk_pitch_rad)
     rows = model_rows(model, legs, frame, pattern, leg_angles(legs, pattern))
     return PlanarRows(
