@@ -4,7 +4,9 @@
 ranges and counts were checked: every entry of every shipped file (value in SI, unit, source)
 and the fields of the four records the reference robots start from. The checks must refuse
 bad input only; the reference robots must not change by a bit. (The [verdict]
-sections and ``budget.toml``, added later, were recorded when they were added; the
+sections, ``budget.toml``, ``model_file.toml``'s [planar_walk] and the planar gait's
+``trunk_pitch_rad`` and ``hip_ratio_min`` (0, the thesis'), added later, were recorded when
+they were added; the
 sections of the former ``motors.toml`` and ``physics.toml`` moved, values unchanged, into
 the robot files that use them.)
 """
