@@ -66,7 +66,8 @@ def walk_command(
     hip: str | None = typer.Option(
         None,
         "--hip",
-        help="Free planar6: x_sd, x_ed for ZMP margin (zmp, default) or 0.45/0.45 (thesis).",
+        help="Free planar6 and planar robot files: x_sd, x_ed for ZMP margin (zmp, default) or "
+        "0.45/0.45 (thesis).",
     ),
     drive: str | None = typer.Option(
         None,
