@@ -179,6 +179,16 @@ def test_legs_out_of_the_plane_are_refused(tmp_path: Path) -> None:
         PlanarFileWalk(robot).walk_model(robot.parameters())
 
 
+def test_legs_of_other_than_three_hinges_are_refused(tmp_path: Path) -> None:
+    path = _toy(tmp_path)
+    text = path.read_text(encoding="utf-8").replace('"r_knee", "r_ankle"', '"r_knee"')
+    path.write_text(text.replace('"l_knee", "l_ankle"', '"l_knee"'), encoding="utf-8")
+    robot = FileRobot.from_file(path)
+    with pytest.raises(ValidationError, match=r"legs\.right = \['r_hip', 'r_knee'\] is invalid: "
+                       r"must be three hinges for a planar robot: hip, knee, ankle"):  # fmt: skip
+        PlanarFileWalk(robot).walk_model(robot.parameters())
+
+
 def test_a_step_the_legs_cannot_reach_names_the_longest_that_fits(tmp_path: Path) -> None:
     _, walk, legs = _legs(_toy(tmp_path))
     robot = FileRobot.from_file(_toy(tmp_path, step=0.9))

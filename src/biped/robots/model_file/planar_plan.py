@@ -79,9 +79,10 @@ REFINE_STEP = 0.02
 """Fine grid of the hip search."""
 
 SEARCH_RATE_HZ = 50.0
-"""Sampling rate of the gaits planned in the hip search [Hz] (assumed: the planned ZMP's
-smallest margin at 50 Hz is within a millimetre of the 1 kHz figure; the summary gives the
-final plan's, at the physics rate)."""
+"""Sampling rate of the gaits planned in the hip search [Hz] (assumed: fine enough to rank
+the grid's gaits, at half planar6's 100 Hz for the cost of the model's inverse dynamics; the
+plan kept is computed and checked at the physics rate, and the summary gives its margin:
+for walker2d's 0.15 m steps, 29.7 mm at 1 kHz)."""
 
 
 @dataclass(frozen=True)
