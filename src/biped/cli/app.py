@@ -77,6 +77,7 @@ def _register() -> None:
     from biped.cli.reproduce import reproduce_command
     from biped.cli.robot_commands import robot_commands
     from biped.cli.robots import model_command, robots_command
+    from biped.cli.view import view_command
     from biped.cli.walk import walk_command
     from biped.cli.zmp import zmp_app
 
@@ -85,6 +86,7 @@ def _register() -> None:
         "walk": walk_command,
         "robots": robots_command,
         "model": model_command,
+        "view": view_command,
         "reproduce": reproduce_command,
     }
     groups = {"gait": gait_app, "motor": motor_app, "zmp": zmp_app}
@@ -161,8 +163,10 @@ def _main(argv: list[str] | None) -> int:
         where = f"{error.filename}: " if error.filename else ""
         print(f"biped: error: {where}{error.strerror or error}", file=sys.stderr)
         return 1
-    except KeyboardInterrupt:
-        print("biped: interrupted", file=sys.stderr)
+    except KeyboardInterrupt as stop:
+        # Ctrl-C, SIGTERM, or a viewer's window closed (which says so).
+        why = str(stop)
+        print(f"biped: interrupted ({why})" if why else "biped: interrupted", file=sys.stderr)
         return 130
     return int(result) if isinstance(result, int) else 0
 

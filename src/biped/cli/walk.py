@@ -8,11 +8,13 @@ plan, 2 for bad input (an infeasible plan included, unless ``--force``).
 
 from __future__ import annotations
 
+import contextlib
 import json
 import math
 import os
 import sys
 import time
+from collections.abc import Iterator
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -24,10 +26,12 @@ import typer
 
 from biped.cli.budget import note_long
 from biped.cli.options import choices
+from biped.errors import ValidationError
 from biped.robots import registry
 
 if TYPE_CHECKING:
     from biped.jobs.walk import WalkOutcome
+    from biped.sim.live_view import LiveViewer
 
 __all__ = ["walk_command"]
 
@@ -124,6 +128,15 @@ def walk_command(
         help="TOML file overriding entries of the robot's parameter file (any section: "
         "geometry, motors, gains, contact, ...); each value in the unit of its entry's kind.",
     ),
+    view: bool = typer.Option(
+        False,
+        "--view",
+        help="Watch the walk in MuJoCo's viewer as it is simulated, in real time (needs a "
+        "display; closing the window stops the walk as Ctrl-C does).",
+    ),
+    speed: float | None = typer.Option(
+        None, "--speed", help="With --view: simulated seconds per second shown (default 1)."
+    ),
 ) -> None:
     """Walk a robot in MuJoCo with motor-driven joints, write a report folder, give a verdict.
 
@@ -137,6 +150,7 @@ def walk_command(
     from biped.jobs.walk import WalkFailedError, WalkOptions, check_walk_resources, run_walk
     from biped.report.files import RunFolder, fresh_run_folder
 
+    viewing = _viewing(view, speed)  # before anything is planned: a refusal costs nothing
     if robot_file is not None:
         registry.load_file(robot_file)
     options = WalkOptions(
@@ -179,9 +193,10 @@ def walk_command(
     ) as bar:
         task = bar.add_task(robot, total=1.0)
         try:
-            outcome = run_walk(
-                options, run.path, video, lambda f: bar.update(task, completed=min(f, 1.0))
-            )
+            with viewing:
+                outcome = run_walk(
+                    options, run.path, video, lambda f: bar.update(task, completed=min(f, 1.0))
+                )
         except WalkFailedError as error:
             failure = error  # a result: its report is complete
         except BaseException:
@@ -213,6 +228,36 @@ def walk_command(
     else:
         _print_summary(summary, outcome, elapsed)
     outcome.raise_unless_ok()
+
+
+def _viewing(view: bool, speed: float | None) -> contextlib.AbstractContextManager[None]:
+    """What ``--view`` and ``--speed`` ask for: every episode of the walk watched live.
+
+    Args:
+        view: ``--view``.
+        speed: ``--speed``; real time when None.
+
+    Raises:
+        ValidationError: ``--speed`` without ``--view``, or not > 0.
+        NoDisplayError: ``--view`` where there is no display.
+    """
+    if not view:
+        if speed is not None:
+            raise ValidationError("--speed", speed, "used with --view only")
+        return contextlib.nullcontext()
+    from biped.sim.live_view import LiveViewer, Pacer, check_display
+
+    pacer = Pacer(1.0 if speed is None else speed)  # checks --speed
+    check_display("--view")
+    return _watched(LiveViewer(pacer, "--view"))
+
+
+@contextlib.contextmanager
+def _watched(viewer: LiveViewer) -> Iterator[None]:
+    from biped.sim.episode import observing
+
+    with viewer, observing(viewer.observer()):
+        yield
 
 
 def _print_summary(summary: dict[str, object], outcome: WalkOutcome, elapsed: float) -> None:

@@ -18,12 +18,22 @@ Each control period k:
 
 Everything per period goes into arrays allocated once; what can be measured from them (the
 saturation of a joint, the slip of a foot) is measured after the episode, vectorised.
+
+An :class:`Observer` (a live viewer, :mod:`biped.sim.live_view`) may look at the state as it
+runs: it is called every ``period_s`` of simulated time, before the plant applies the period
+whose start it sees, and once more at the end. It is given to :func:`run_episode`, or to
+every episode run inside :func:`observing` (so that a job reaches the loop without its
+experiments passing it on). An episode with no observer costs one integer comparison a
+period more (``benchmarks/bench_episode_overhead.py``), and runs the same arithmetic.
 """
 
 from __future__ import annotations
 
+import contextlib
+import math
 import time
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextvars import ContextVar
 from dataclasses import dataclass
 from typing import Protocol
 
@@ -34,7 +44,15 @@ from numpy.typing import NDArray
 from biped.sim.episode_control import Controller
 from biped.sim.plant import EpisodePlant
 
-__all__ = ["Episode", "EpisodeLog", "ModelPart", "Monitor", "run_episode"]
+__all__ = [
+    "Episode",
+    "EpisodeLog",
+    "ModelPart",
+    "Monitor",
+    "Observer",
+    "observing",
+    "run_episode",
+]
 
 Array = NDArray[np.float64]
 
@@ -67,6 +85,44 @@ class ModelPart(Protocol):
             data: The simulation's state; written.
         """
         ...
+
+
+@dataclass(frozen=True)
+class Observer:
+    """What looks at an episode as it runs (module notes): a call every ``period_s``.
+
+    Attributes:
+        see: Called with the model, the state and the simulated time in [s] of the period
+            about to be applied (the end time at the last call); it must not write the
+            state. It may raise to stop the episode (a closed viewer raises
+            ``KeyboardInterrupt``, as Ctrl-C).
+        period_s: Simulated time between two calls in [s], > 0; rounded to whole control
+            periods (at least one).
+    """
+
+    see: Callable[[mujoco.MjModel, mujoco.MjData, float], None]
+    period_s: float
+
+    def __post_init__(self) -> None:
+        if not (math.isfinite(self.period_s) and self.period_s > 0.0):
+            raise ValueError(f"an observer's period must be > 0 s, not {self.period_s}")
+
+
+_OBSERVER: ContextVar[Observer | None] = ContextVar("biped_episode_observer", default=None)
+
+
+@contextlib.contextmanager
+def observing(observer: Observer | None) -> Iterator[None]:
+    """Have every episode run inside the block watched by ``observer``.
+
+    Args:
+        observer: The observer; None leaves the episodes unobserved.
+    """
+    token = _OBSERVER.set(observer)
+    try:
+        yield
+    finally:
+        _OBSERVER.reset(token)
 
 
 @dataclass(frozen=True)
@@ -123,11 +179,16 @@ class Episode:
     parts: Sequence[ModelPart] = ()
 
 
+def _unseen(model: mujoco.MjModel, data: mujoco.MjData, t_s: float) -> None:
+    """No observer: never called (the loop's next look is at period -1)."""
+
+
 def run_episode(
     episode: Episode,
     q0_rad: Array,
     progress: Callable[[float], None] | None = None,
     progress_rows: int = 50,
+    observer: Observer | None = None,
 ) -> EpisodeLog:
     """Run an episode from rest at ``q0_rad`` (module notes).
 
@@ -136,6 +197,7 @@ def run_episode(
         q0_rad: Joint angles at the start in [rad], shape (k,).
         progress: Called every ``progress_rows`` logged samples with the fraction done.
         progress_rows: See ``progress``.
+        observer: Looks at the state as it runs; the one of :func:`observing` when None.
     """
     plant, controller = episode.plant, episode.controller
     n, every = episode.periods, max(1, episode.every)
@@ -152,6 +214,13 @@ def run_episode(
     data = plant.data
     step, plant_step = controller.step, plant.step_into
     row, stopped, reason = 0, None, ""
+    observer = observer if observer is not None else _OBSERVER.get()
+    dt_s = plant.dt_s
+    # The period at which the observer is next called; -1 (never reached) without one.
+    look, look_every = -1, 0
+    see: Callable[[mujoco.MjModel, mujoco.MjData, float], None] = _unseen
+    if observer is not None:
+        look, look_every, see = 0, max(1, round(observer.period_s / dt_s)), observer.see
     # The rows of period k: its commands, the reading before it and the one after it, its
     # electric state (iterated, not indexed: the loop's own cost is part of what it costs).
     rows = zip(commands, measured[:-1], measured[1:], electric, strict=True)
@@ -169,10 +238,15 @@ def run_episode(
                 break
             if progress is not None and row % progress_rows == 0:
                 progress(k / n)
+        if k == look:
+            see(plant.model, data, k * dt_s)
+            look += look_every
         for part in parts:
             part.act(k, data)
         plant_step(out, q_next, electric_k)
     wall = time.perf_counter() - start
+    if observer is not None:
+        see(plant.model, data, (n if stopped is None else stopped) * dt_s)
     if progress is not None:
         progress(1.0)
     current, volts = electric[:, 0], electric[:, 1]
