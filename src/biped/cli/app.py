@@ -12,8 +12,9 @@ from types import FrameType
 import typer
 
 from biped import __version__
+from biped.cli.logs import LOG_LEVELS, configure_logging
 from biped.cli.options import GROUP_SETTINGS
-from biped.errors import BipedError
+from biped.errors import BipedError, ValidationError
 from biped.robots import registry
 
 __all__ = ["app", "main"]
@@ -64,8 +65,24 @@ def _root(
     version: bool = typer.Option(
         False, "--version", callback=_version, is_eager=True, help="Print the version and exit."
     ),
+    verbose: bool = typer.Option(
+        False,
+        "-v",
+        "--verbose",
+        help="Log more to stderr: -v INFO records, -vv DEBUG ones too (default: warnings and "
+        "errors, such as what a hardware link reports).",
+    ),
+    log_level: bool = typer.Option(
+        False,
+        "--log-level",
+        help=f"--log-level LEVEL, LEVEL one of {', '.join(LOG_LEVELS)}: log records at or "
+        "above it to stderr (wins over -v; default warning).",
+    ),
 ) -> None:
     """Plan, control and simulate two-legged walking robots."""
+    # -v and --log-level are read by main() before Typer sees the command line (a root
+    # option that takes a value would have Typer load pydantic for every command, help
+    # screens included); they are declared here for the help.
 
 
 def _register() -> None:
@@ -138,9 +155,41 @@ def main(argv: list[str] | None = None) -> int:
             signal.signal(signal.SIGTERM, previous)
 
 
+def _logging_options(argv: list[str]) -> tuple[int, str | None, list[str]]:
+    """Take -v/--verbose and --log-level out of the root's options (those before the
+    command); return how many -v, the level, and the rest of the command line.
+
+    Args:
+        argv: The command line, without the program's name.
+
+    Raises:
+        ValidationError: ``--log-level`` has no value.
+    """
+    verbose, level, rest = 0, None, []
+    tokens = iter(argv)
+    for token in tokens:
+        if not token.startswith("-"):  # the command: the rest is its own
+            rest.append(token)
+            rest.extend(tokens)
+            break
+        if token == "--verbose" or (len(token) > 1 and token.strip("v") == "-"):
+            verbose += 1 if token == "--verbose" else len(token) - 1
+        elif token == "--log-level":
+            level = next(tokens, None)
+            if level is None:
+                raise ValidationError("--log-level", "", f"one of {', '.join(LOG_LEVELS)}")
+        elif token.startswith("--log-level="):
+            level = token.partition("=")[2]
+        else:
+            rest.append(token)
+    return verbose, level, rest
+
+
 def _main(argv: list[str] | None) -> int:
     try:
-        result = app(args=argv, standalone_mode=False, prog_name="biped")
+        verbose, level, args = _logging_options(list(sys.argv[1:] if argv is None else argv))
+        configure_logging(verbose, level)
+        result = app(args=args, standalone_mode=False, prog_name="biped")
     except typer.Exit as stop:
         return int(stop.exit_code)
     except typer.Abort:

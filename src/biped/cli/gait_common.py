@@ -22,8 +22,7 @@ from biped.params import load_toml
 from biped.resources import check_size
 
 if TYPE_CHECKING:
-    from rich.table import Table
-
+    from biped.cli.tables import TextTable
     from biped.gait.trajectory import JointTrajectory
 
 __all__ = [
@@ -132,7 +131,8 @@ def show_summary(
     summary: dict[str, object],
     written: Sequence[Path],
     as_json: bool,
-    describe: Callable[[], tuple[Table, str]],
+    describe: Callable[[], tuple[TextTable, str]],
+    csv: Path | None = None,
 ) -> None:
     """Print the summary of a plan: as JSON with the files written, or as a table.
 
@@ -141,16 +141,25 @@ def show_summary(
         written: Files written to the plan folder, empty when none.
         as_json: Print JSON instead of the table.
         describe: Builds the per-joint table and the line of totals printed below it.
+        csv: Also write the per-joint table to this CSV file (``--csv``).
     """
+    from biped.cli.tables import print_table, write_table_csv
+
+    table, totals = describe()
+    if csv is not None:
+        write_table_csv(table, csv)
     if as_json:
         summary["files"] = [str(path) for path in written]
+        if csv is not None:
+            summary["csv"] = str(csv)
         print(json.dumps(summary, indent=2))
         return
     from rich.console import Console
 
-    table, totals = describe()
     console = Console()
-    console.print(table)
+    print_table(table, console)
     console.print(totals)
     if written:
         console.print(f"wrote {len(written)} files to {written[0].parent}")
+    if csv is not None:
+        console.print(f"wrote {csv}")

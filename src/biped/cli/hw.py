@@ -12,6 +12,8 @@ import contextlib
 import json
 import math
 import os
+import shutil
+import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -219,5 +221,9 @@ def run_command(
             f"p99 tick {result.p99_tick_ms:.3f} ms, "
             f"max tracking error {result.max_tracking_error_deg:.2f} deg"
         )
+        # Every kind of link event, counted (each was logged as it happened).
+        counts = ", ".join(f"{label} {count}" for label, count in result.event_counts())
+        width = shutil.get_terminal_size().columns
+        print(textwrap.fill(f"link events: {counts}", max(40, width), subsequent_indent="  "))
     if result.stop_reason != "completed":
         raise RunStoppedError(result.stop_reason, result.message)

@@ -12,12 +12,13 @@ import typer
 
 from biped.cli.budget import note_kept, note_long
 from biped.cli.options import GROUP_SETTINGS
+from biped.cli.tables import CSV_HELP, TextTable, check_csv_path, print_table, write_table_csv
 from biped.resources import check_memory, largest_fitting
 
 if TYPE_CHECKING:
     from biped.actuation.study import StudyConfig, StudyResult
 
-__all__ = ["compare_command", "motor_app"]
+__all__ = ["compare_command", "motor_app", "study_table"]
 
 motor_app = typer.Typer(
     rich_markup_mode=None,
@@ -47,6 +48,7 @@ def compare_command(
     ),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace a non-empty --out whole."),
     as_json: bool = typer.Option(False, "--json", help="Print the figures as JSON."),
+    csv: Path | None = typer.Option(None, "--csv", help=CSV_HELP),
 ) -> None:
     """Compare the LQ servo with observer against the PID, unbounded and bounded to ±24 V."""
     # Imported here, not above, so that ``biped --help`` does not load python-control.
@@ -66,6 +68,7 @@ def compare_command(
     }
     config = StudyConfig.load(None, **changes)
     _check_budget(config, plots=out is not None)
+    check_csv_path(csv)
     written: list[Path] = []
     with run_folder(out, overwrite, note_kept) as run:
         result = run_study(config)
@@ -73,12 +76,15 @@ def compare_command(
             from biped.report.motor_plots import save_study_plots
 
             written = run.final(save_study_plots(result, run.path))
+    table = study_table(result)
+    if csv is not None:
+        written.append(write_table_csv(table, csv))
     if as_json:
         data = result.as_dict()
         data["files"] = [str(path) for path in written]
         print(json.dumps(data, indent=2))
         return
-    _print(result, written)
+    _print(result, table, written)
 
 
 def _check_budget(config: StudyConfig, plots: bool) -> None:
@@ -116,39 +122,49 @@ def _check_budget(config: StudyConfig, plots: bool) -> None:
     note_long(estimate)
 
 
-def _print(result: StudyResult, written: list[Path]) -> None:
-    from rich.console import Console
-    from rich.table import Table
+def study_table(result: StudyResult) -> TextTable:
+    """The step responses of the study's controllers, one row each ("unstable": no figure).
 
+    Args:
+        result: The study.
+    """
     from biped.actuation.study import CONTROLLERS
 
-    console = Console()
     c = result.config
-    table = Table(
-        title=(
-            f"single-joint study (Table 5.1 motor): LQ at T = {c.sample_time_s * 1e3:g} ms, "
-            f"PID at T = {c.pid_sample_time_s * 1e3:g} ms, step {c.step_rad:g} rad"
-        )
+    title = (
+        f"single-joint study (Table 5.1 motor): LQ at T = {c.sample_time_s * 1e3:g} ms, "
+        f"PID at T = {c.pid_sample_time_s * 1e3:g} ms, step {c.step_rad:g} rad"
     )
-    for column in (
+    headers = (
         "controller",
         "overshoot [%]",
         "settling 2 % [s]",
         "peak |V| [V]",
-        "V range [V]",
-    ):
-        table.add_column(column)
+        "min V [V]",
+        "max V [V]",
+    )
+    rows = []
     for name in CONTROLLERS:
         m = result.metrics[name]
-        span = (
-            "-"
-            if m.min_voltage_v is None or m.max_voltage_v is None
-            else f"{m.min_voltage_v:.4g} … {m.max_voltage_v:.4g}"
+        rows.append(
+            (
+                name,
+                m.overshoot_pct,
+                m.settling_s,
+                m.peak_voltage_v,
+                m.min_voltage_v,
+                m.max_voltage_v,
+            )
         )
-        table.add_row(
-            name, _fmt(m.overshoot_pct), _fmt(m.settling_s), _fmt(m.peak_voltage_v, digits=4), span
-        )
-    console.print(table)
+    formats = ("", ".3g", ".3g", ".4g", ".4g", ".4g")
+    return TextTable(title, headers, tuple(rows), formats, missing="unstable")
+
+
+def _print(result: StudyResult, table: TextTable, written: list[Path]) -> None:
+    from rich.console import Console
+
+    console = Console()
+    print_table(table, console)
     console.print(
         f"observer convergence (2 % of the initial error): {_fmt(result.observer_convergence_s)} s"
     )

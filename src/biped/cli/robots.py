@@ -4,17 +4,21 @@ from __future__ import annotations
 
 import json
 import os
+import shutil
 import sys
 import textwrap
 from pathlib import Path
-from typing import IO
+from typing import IO, TYPE_CHECKING
 
 import typer
 
 from biped.errors import BipedError, ValidationError
 from biped.robots import registry
 
-__all__ = ["model_command", "robots_command"]
+if TYPE_CHECKING:
+    from biped.cli.tables import TextTable
+
+__all__ = ["model_command", "robots_command", "robots_table"]
 
 
 _ROBOT_FILE_HELP = (
@@ -26,34 +30,87 @@ _ROBOT_FILE_HELP = (
 def robots_command(
     as_json: bool = typer.Option(False, "--json", help="Print the list as JSON."),
     robot_file: list[Path] | None = typer.Option(None, "--robot-file", help=_ROBOT_FILE_HELP),
+    csv: Path | None = typer.Option(
+        None, "--csv", help="Also write the list to this CSV file, one row a robot."
+    ),
 ) -> None:
     """List every robot: joints, degrees of freedom, where it comes from, what it can do.
 
     Robots are built in (packages under biped.robots), registered by other installed
     packages through the entry-point group "biped.robots", or read from robot files.
     """
+    from biped.cli.tables import check_csv_path
+
+    check_csv_path(csv)
     for path in robot_file or ():
         registry.load_file(path)
     found = registry.registered()
     for failure in registry.failures():
         print(f"biped: warning: {failure}", file=sys.stderr)
+    table = robots_table(found)
+    if csv is not None:
+        from biped.cli.tables import write_table_csv
+
+        write_table_csv(table, csv)
     if as_json:
         rows = [entry.robot.describe() | {"origin": entry.origin} for entry in found.values()]
         print(json.dumps(rows, indent=2))
         return
+    # One record a robot, each line wrapped to the terminal (a table of such long texts
+    # would be a column of fragments).
+    width = max(40, shutil.get_terminal_size().columns)
+    label_width = max(len(label) for _, label in _FIELDS) + 1
+    indent = " " * (4 + label_width)
+    for row in table.rows:
+        name, dof, kind, title = (str(v) for v in row[:4])
+        head = f"{name}  ({dof} joints, {kind})  {title}"
+        print(textwrap.fill(head, width, subsequent_indent="    "))
+        for (_, label), value in zip(_FIELDS, row[4:], strict=True):
+            first = f"    {label:{label_width}s}"
+            print(textwrap.fill(str(value), width, initial_indent=first, subsequent_indent=indent))
+    if csv is not None:
+        print(f"wrote {csv}")
+
+
+_FIELDS = (
+    ("joint names", "joints:"),
+    ("source", "source:"),
+    ("parameters", "parameters:"),
+    ("experiments", "experiments:"),
+    ("models", "models:"),
+    ("found", "found:"),
+)
+"""The fields of a robot's record after its first line: (CSV header, printed label)."""
+
+
+def robots_table(found: dict[str, registry.Registered]) -> TextTable:
+    """Every robot as one row: name, joints, kind, title, then :data:`_FIELDS`.
+
+    Args:
+        found: The registered robots (:func:`biped.robots.registry.registered`).
+    """
+    from biped.cli.tables import TextTable
+
+    rows = []
     for entry in found.values():
         robot = entry.robot
-        kind = "planar" if robot.planar else "3D"
-        print(f"{robot.name}  ({robot.dof} joints, {kind})  {robot.title}")
-        joints = textwrap.wrap(" ".join(robot.joints), 62)
-        print(f"    joints:      {joints[0]}")
-        for line in joints[1:]:
-            print(f"                 {line}")
-        print(f"    source:      {robot.source}")
-        print(f"    parameters:  {robot.parameter_file}")
-        print(f"    experiments: {', '.join(robot.experiments)}")
-        print(f"    models:      {', '.join(robot.model_variants)} (biped model {robot.name})")
-        print(f"    found:       {entry.origin}")
+        rows.append(
+            (
+                robot.name,
+                robot.dof,
+                "planar" if robot.planar else "3D",
+                robot.title,
+                " ".join(robot.joints),
+                robot.source,
+                robot.parameter_file,
+                ", ".join(robot.experiments),
+                f"{', '.join(robot.model_variants)} (biped model {robot.name})",
+                entry.origin,
+            )
+        )
+    headers = ("robot", "dof [joints]", "kind", "title", *(f for f, _ in _FIELDS))
+    formats = ("", "d", *("",) * (len(headers) - 2))
+    return TextTable("robots", headers, tuple(rows), formats)
 
 
 def model_command(

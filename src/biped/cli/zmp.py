@@ -11,12 +11,13 @@ import typer
 
 from biped.cli.budget import note_kept, note_long
 from biped.cli.options import GROUP_SETTINGS
+from biped.cli.tables import CSV_HELP, TextTable, check_csv_path, print_table, write_table_csv
 from biped.resources import check_memory
 
 if TYPE_CHECKING:
     from biped.gait.zmp_study import ZmpStudy
 
-__all__ = ["compare_command", "study_summary", "zmp_app"]
+__all__ = ["compare_command", "study_summary", "study_table", "zmp_app"]
 
 zmp_app = typer.Typer(
     rich_markup_mode=None,
@@ -54,11 +55,11 @@ def compare_command(
         None, "--out", help="Folder (new or empty) for PNG plots like Figs. 3.8-3.13 and 3.32."
     ),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace a non-empty --out whole."),
+    csv: Path | None = typer.Option(None, "--csv", help=CSV_HELP),
 ) -> None:
     """Compare the servos of §3.5 on the rectangular reference of Figs. 3.3-3.4."""
     # Imported here, not above, so that ``biped --help`` does not load SciPy and the servos.
     from rich.console import Console
-    from rich.table import Table
 
     from biped.gait.zmp_study import run_zmp_study
     from biped.jobs.budget import zmp_study_estimate
@@ -72,6 +73,7 @@ def compare_command(
         lambda limit: "the study has a fixed size: free memory first",
     )
     note_long(estimate)
+    check_csv_path(csv)
     written: list[Path] = []
     with run_folder(out, overwrite, note_kept) as run:
         study = run_zmp_study()
@@ -79,23 +81,36 @@ def compare_command(
             from biped.report.zmp_plots import save_study_plots
 
             written = run.final(save_study_plots(study, run.path))
+    table = study_table(study)
+    if csv is not None:
+        write_table_csv(table, csv)
     if as_json:
         summary = study_summary(study)
         summary["plots"] = [str(path) for path in written]
         print(json.dumps(summary, indent=2))
         return
-    table = Table(title="ZMP tracking, seed 001 §3.5 (errors in mm)")
-    table.add_column("controller")
-    table.add_column("setting")
-    for _, label in _MEASURES:
-        table.add_column(f"{label} x", justify="right")
-        table.add_column(f"{label} y", justify="right")
-    for row in study.rows:
-        cells = [row.controller, row.setting]
-        for key, _ in _MEASURES:
-            cells += [f"{1e3 * getattr(row.x, key):.4f}", f"{1e3 * getattr(row.y, key):.4f}"]
-        table.add_row(*cells)
-    console = Console(width=200)
-    console.print(table)
+    console = Console()
+    print_table(table, console)
     if written:
         console.print(f"wrote {len(written)} plots to {out}")
+    if csv is not None:
+        console.print(f"wrote {csv}")
+
+
+def study_table(study: ZmpStudy) -> TextTable:
+    """The comparison table: each controller setting's errors along x and y in [mm].
+
+    Args:
+        study: The study.
+    """
+    headers = ["controller", "setting"]
+    for _, label in _MEASURES:
+        headers += [f"{label} x [mm]", f"{label} y [mm]"]
+    rows = []
+    for row in study.rows:
+        values: list[str | float] = [row.controller, row.setting]
+        for key, _ in _MEASURES:
+            values += [1e3 * getattr(row.x, key), 1e3 * getattr(row.y, key)]
+        rows.append(tuple(values))
+    formats = ("", "", *(".4f",) * (len(headers) - 2))
+    return TextTable("ZMP tracking, seed 001 §3.5", tuple(headers), tuple(rows), formats, keys=2)

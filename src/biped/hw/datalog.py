@@ -5,7 +5,9 @@ goes into the file's buffer; the buffer is handed to the operating system (``flu
 least every ``flush_interval_s`` (0.25 s by default, at most 1 s), so a program killed at
 any moment leaves every row older than that on disk, and the loop never waits on the disk
 (no ``fsync`` in the loop; the file is synced once, when it is closed). Events (faults,
-stops) go in the row's last column and to the ``biped.hw`` logger.
+stops) go in the row's last column and to the ``biped.hw`` logger as they happen: a fault
+of the link or a board (:data:`EVENT_WARNINGS`) and a stop other than ``completed`` as a
+warning, with what it means; anything else as INFO.
 """
 
 from __future__ import annotations
@@ -21,9 +23,38 @@ from pathlib import Path
 
 from biped.errors import ValidationError
 
-__all__ = ["RunLog"]
+__all__ = ["EVENT_WARNINGS", "RunLog", "describe_event"]
 
 LOGGER = logging.getLogger("biped.hw")
+
+EVENT_WARNINGS = {
+    "bad_crc": "a frame failed its CRC (corrupted on the line)",
+    "sync_lost": "lost the frame sync (bytes missing or corrupted)",
+    "dropped": "frames missing from the board's numbering (lost on the line)",
+    "reboot": "the board is rebooting",
+    "reset": "the board restarted; its counters are re-referenced on its last angles",
+    "board_fault": "the board faulted",
+    "skipped": "control ticks skipped (the loop fell behind its deadlines)",
+    "stalled": "the control loop stalled",
+    "interrupted": "interrupted (Ctrl-C)",
+}
+"""The events logged as warnings (``kind:where:how many``), by kind, and what each means."""
+
+
+def describe_event(text: str) -> tuple[int, str]:
+    """The logging level of an event and its message: the event, then what it means.
+
+    Args:
+        text: The event as the log records it, e.g. ``"bad_crc:left leg"``.
+    """
+    kind, _, rest = text.partition(":")
+    if kind == "stop":
+        level = logging.INFO if rest == "completed" else logging.WARNING
+        return level, f"{text}: the run stopped ({rest})"
+    meaning = EVENT_WARNINGS.get(kind)
+    if meaning is None:
+        return logging.INFO, text
+    return logging.WARNING, f"{text}: {meaning}"
 
 
 class RunLog:
@@ -89,7 +120,8 @@ class RunLog:
             text: Short description, e.g. ``"bad_crc:left"``.
         """
         self.events.append(text)
-        LOGGER.info(text)
+        level, message = describe_event(text)
+        LOGGER.log(level, "%s", message)
         self._pending.append(text)
 
     def row(self, values: Sequence[float]) -> None:

@@ -14,7 +14,7 @@ from numpy.typing import NDArray
 
 from biped.errors import ValidationError
 
-__all__ = ["STOP_REASONS", "ProgramConfig", "RunResult"]
+__all__ = ["EVENT_COUNTERS", "STOP_REASONS", "ProgramConfig", "RunResult"]
 
 Array = NDArray[np.float64]
 
@@ -33,6 +33,23 @@ STOP_REASONS = (
     "log_error",
 )
 """Every stop reason a run reports; only ``completed`` is a success."""
+
+
+EVENT_COUNTERS = {
+    "frames_bad_crc": "bad CRC",
+    "sync_lost": "sync lost",
+    "frames_dropped": "dropped frames",
+    "held_ticks": "held ticks (no fresh frame)",
+    "controller_resets": "board resets",
+    "commands_missed": "commands missed",
+    "link_errors_reported": "link errors reported",
+    "watchdog_reports": "watchdog reports",
+    "overruns": "overruns",
+    "bytes_skipped": "bytes skipped",
+}
+"""The counters of a run that count faults of the link or the boards, by name, with the
+label ``biped run`` prints them under, in that order (the others, such as
+``frames_received``, count what went right)."""
 
 
 @dataclass(frozen=True)
@@ -127,6 +144,15 @@ class RunResult:
         """Largest |reference - measured| over joints and ticks in [deg]."""
         error = np.abs(self.q_ref - self.q)
         return float(np.degrees(np.nanmax(error))) if np.isfinite(error).any() else 0.0
+
+    def event_counts(self) -> list[tuple[str, int]]:
+        """Each fault counter the run's program keeps (:data:`EVENT_COUNTERS`), as
+        (label, count), zeros included."""
+        return [
+            (label, self.counters[name])
+            for name, label in EVENT_COUNTERS.items()
+            if name in self.counters
+        ]
 
     def as_dict(self) -> dict[str, object]:
         """The figures of ``biped run --json``."""

@@ -21,11 +21,10 @@ from biped.cli.gait_common import (
     write_plan_data,
 )
 from biped.cli.options import choices
+from biped.cli.tables import CSV_HELP, TextTable, check_csv_path, print_table, write_table_csv
 from biped.errors import ValidationError
 
 if TYPE_CHECKING:
-    from rich.table import Table
-
     from biped.robots.planar6.gait import Planar6Walk
 
 __all__ = ["COMMANDS", "FOOT_SPLINES", "latency_command", "planar6_command", "write_walk"]
@@ -79,6 +78,7 @@ def planar6_command(
     ),
     plots: bool = typer.Option(True, "--plots/--no-plots", help="Write the PNG plots."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    csv: Path | None = typer.Option(None, "--csv", help=CSV_HELP),
 ) -> None:
     """Plan planar6's walk (its thesis' Table 4.1 by default) and summarise it."""
     # Imported here, not above, so that ``biped --help`` does not load the planner.
@@ -111,10 +111,11 @@ def planar6_command(
         ),
     )
     check_plan_size(gait, out is not None, plots, gif, decimate, "lower --rate")
+    check_csv_path(csv)
     with run_folder(out, overwrite, note_kept) as run:
         walk = plan_walk(robot, gait)
         written = run.final(write_walk(walk, run.path, plots, gif, decimate)) if run else []
-    show_summary(walk.summary.as_dict(), written, as_json, lambda: _describe(walk))
+    show_summary(walk.summary.as_dict(), written, as_json, lambda: _describe(walk), csv)
 
 
 def write_walk(
@@ -168,31 +169,34 @@ def write_walk(
     return written
 
 
-def _describe(walk: Planar6Walk) -> tuple[Table, str]:
-    from rich.table import Table
-
+def _describe(walk: Planar6Walk) -> tuple[TextTable, str]:
     from biped.robots.planar6 import JOINTS
 
     summary = walk.summary
-    table = Table(title=f"planar6 walk: {summary.samples} samples, {summary.duration_s:.2f} s")
-    for column in (
-        "joint",
-        "min [deg]",
-        "max [deg]",
-        "max speed [deg/s]",
-        "range use [%]",
-        "limit margin [deg]",
-    ):
-        table.add_column(column, justify="right")
-    for joint in JOINTS:
-        table.add_row(
+    rows = tuple(
+        (
             joint,
-            f"{summary.min_deg[joint]:.2f}",
-            f"{summary.max_deg[joint]:.2f}",
-            f"{summary.max_joint_speed_deg_s[joint]:.1f}",
-            f"{summary.range_use_pct[joint]:.1f}",
-            f"{summary.limit_margin_deg[joint]:.2f}",
+            summary.min_deg[joint],
+            summary.max_deg[joint],
+            summary.max_joint_speed_deg_s[joint],
+            summary.range_use_pct[joint],
+            summary.limit_margin_deg[joint],
         )
+        for joint in JOINTS
+    )
+    table = TextTable(
+        f"planar6 walk: {summary.samples} samples, {summary.duration_s:.2f} s",
+        (
+            "joint",
+            "min [deg]",
+            "max [deg]",
+            "max speed [deg/s]",
+            "range use [%]",
+            "limit margin [deg]",
+        ),
+        rows,
+        ("", ".2f", ".2f", ".1f", ".1f", ".2f"),
+    )
     totals = (
         f"distance {summary.distance_m:.3f} m, reach margin {summary.reach_margin_mm:.1f} mm, "
         f"max ground penetration {summary.max_penetration_mm:.2f} mm"
@@ -206,6 +210,7 @@ def latency_command(
         "pid_II", "--controller", metavar=choices(GAIN_SETS), help="Chapter-6 gain set."
     ),
     as_json: bool = typer.Option(False, "--json", help="Print the table as JSON."),
+    csv: Path | None = typer.Option(None, "--csv", help=CSV_HELP),
 ) -> None:
     """Tracking error of planar6 at 9600 and 115200 baud over the emulator, and in process."""
     from biped.robots.planar6 import Planar6Params
@@ -215,11 +220,21 @@ def latency_command(
 
     if controller not in GAIN_SETS:
         raise ValidationError("--controller", controller, f"one of {list(GAIN_SETS)}")
+    check_csv_path(csv)
     start = time.monotonic()
     walk = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=steps))
     rows = latency_study(walk.joints, controller)
+    joints = walk.joints.joints
+    table = TextTable(
+        f"planar6 tracking over its link ({controller}): max |error| per joint",
+        ("run", "delay [periods]", *(f"{j} [deg]" for j in joints)),
+        tuple((r.label, r.delay_periods, *r.max_error_deg) for r in rows),
+        ("", "d", *(".2f",) * len(joints)),
+    )
+    if csv is not None:
+        write_table_csv(table, csv)
     if as_json:
-        table = [
+        figures = [
             {
                 "label": r.label,
                 "baud": r.baud,
@@ -228,15 +243,12 @@ def latency_command(
             }
             for r in rows
         ]
-        print(json.dumps(table, indent=2))
+        print(json.dumps(figures, indent=2))
         return
-    joints = walk.joints.joints
-    print(f"{'run':28s} delay " + " ".join(f"{j:>8s}" for j in joints))
-    for r in rows:
-        print(
-            f"{r.label:28s} {r.delay_periods:5d} " + " ".join(f"{e:8.2f}" for e in r.max_error_deg)
-        )
-    print(f"(max |error| per joint in deg; {time.monotonic() - start:.1f} s)")
+    print_table(table)
+    print(f"({time.monotonic() - start:.1f} s)")
+    if csv is not None:
+        print(f"wrote {csv}")
 
 
 COMMANDS = {("gait", "planar6"): planar6_command, ("latency",): latency_command}

@@ -17,11 +17,10 @@ from biped.cli.gait_common import (
     write_plan_data,
 )
 from biped.cli.options import choices
+from biped.cli.tables import CSV_HELP, TextTable, check_csv_path
 from biped.gait.swing import SwingProfile
 
 if TYPE_CHECKING:
-    from rich.table import Table
-
     from biped.robots.spatial10.gait import Spatial10Walk
 
 __all__ = ["COMMANDS", "spatial10_command", "write_walk"]
@@ -66,6 +65,7 @@ def spatial10_command(
     gif: bool = typer.Option(True, "--gif/--no-gif", help="Write the 3D animation."),
     plots: bool = typer.Option(True, "--plots/--no-plots", help="Write the PNG plots."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    csv: Path | None = typer.Option(None, "--csv", help=CSV_HELP),
 ) -> None:
     """Plan spatial10's ZMP-preview walk (its thesis' section 4.3 by default) and summarise it."""
     # Imported here, not above, so that ``biped --help`` does not load the planner.
@@ -89,10 +89,11 @@ def spatial10_command(
         ),
     )
     check_plan_size(gait, out is not None, plots, gif, decimate, "raise --dt")
+    check_csv_path(csv)
     with run_folder(out, overwrite, note_kept) as run:
         walk = plan_walk(robot, gait)
         written = run.final(write_walk(walk, run.path, plots, gif, decimate)) if run else []
-    show_summary(walk.summary.as_dict(), written, as_json, lambda: _describe(walk))
+    show_summary(walk.summary.as_dict(), written, as_json, lambda: _describe(walk), csv)
 
 
 def write_walk(
@@ -140,22 +141,25 @@ def write_walk(
     return written
 
 
-def _describe(walk: Spatial10Walk) -> tuple[Table, str]:
-    from rich.table import Table
-
+def _describe(walk: Spatial10Walk) -> tuple[TextTable, str]:
     from biped.robots.spatial10 import JOINTS
 
     summary = walk.summary
-    table = Table(title=f"spatial10 walk: {summary.samples} samples, {summary.duration_s:.2f} s")
-    for column in ("joint", "min [deg]", "max [deg]", "max speed [deg/s]"):
-        table.add_column(column, justify="right")
-    for index, joint in enumerate(JOINTS):
-        table.add_row(
+    rows = tuple(
+        (
             f"θ{index + 1} {joint}",
-            f"{summary.min_deg[joint]:.2f}",
-            f"{summary.max_deg[joint]:.2f}",
-            f"{summary.max_joint_speed_deg_s[joint]:.1f}",
+            summary.min_deg[joint],
+            summary.max_deg[joint],
+            summary.max_joint_speed_deg_s[joint],
         )
+        for index, joint in enumerate(JOINTS)
+    )
+    table = TextTable(
+        f"spatial10 walk: {summary.samples} samples, {summary.duration_s:.2f} s",
+        ("joint", "min [deg]", "max [deg]", "max speed [deg/s]"),
+        rows,
+        ("", ".2f", ".2f", ".1f"),
+    )
     totals = (
         f"distance {summary.distance_m:.3f} m, "
         f"max ZMP error {1e3 * summary.max_zmp_error_m:.3f} mm, "

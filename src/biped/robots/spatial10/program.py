@@ -168,16 +168,28 @@ class _Link:
         self.dropped = 0
         self.last_heard_s = clock.monotonic()
         self.fresh = False
+        self.log: RunLog | None = None  # where the link's faults go as they happen
         # The acknowledgement after which telemetry and faults count (START's): what the
         # master sent before it took START describes the time before the walk.
         self.forget_at: tuple[int, int] | None = None
 
     def poll(self) -> None:
-        for frame in self.parser.feed(self.transport.read()):
+        counters = self.parser.counters
+        before = (counters.bad_crc, counters.sync_lost)
+        frames = self.parser.feed(self.transport.read())
+        if self.log is not None:
+            if counters.bad_crc > before[0]:
+                self.log.event(f"bad_crc:{_NAME}:{counters.bad_crc - before[0]}")
+            if counters.sync_lost > before[1]:
+                self.log.event(f"sync_lost:{_NAME}:{counters.sync_lost - before[1]}")
+        for frame in frames:
             now = self.clock.monotonic()
             self.last_heard_s = now
             if self.last_seq is not None:
-                self.dropped += (frame.seq - self.last_seq - 1) % 256
+                gap = (frame.seq - self.last_seq - 1) % 256
+                self.dropped += gap
+                if gap and self.log is not None:
+                    self.log.event(f"dropped:{_NAME}:{gap}")
             self.last_seq = frame.seq
             if frame.kind == ACK and len(frame.payload) == 3:
                 key = (frame.payload[0], frame.payload[1])
@@ -256,6 +268,7 @@ def run_spatial10(
     columns = ["tick", "t_s", "unix_s", "tick_ms", "sample"]
     columns += [f"q_ref_{j}" for j in joints] + [f"q_{j}" for j in joints]
     log = RunLog(log_path, columns, ["biped run spatial10"], cfg.flush_interval_s)
+    link.log = log
     n = walk.joints.t.shape[0]
     limit_ticks = math.ceil((walk.joints.t[-1] + cfg.finish_margin_s) / cfg.period_s)
     rows_ref, rows_q, tick_ms, late_ms = [], [], [], []
