@@ -87,7 +87,8 @@ def test_a_corrupted_frame_is_logged_as_it_happens_and_counted_at_the_end(
     assert "WARNING" in logged[0] and "failed its CRC" in logged[0]
     events = re.search(r"link events: (.*)", out, re.S)
     assert events is not None, out
-    counts = dict(re.findall(r"([a-z][a-z ()]*?) (\d+)(?:,|$)", " ".join(events[1].split())))
+    items = " ".join(events[1].split()).split(", ")
+    counts = dict(item.rsplit(" ", 1) for item in items)
     assert counts["bad CRC"] == "1", counts
     assert {"sync lost", "dropped frames", "board resets", "overruns"} <= set(counts)
 
