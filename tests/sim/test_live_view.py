@@ -129,11 +129,13 @@ _MODEL = """
 
 
 class _Camera:
-    type = 0
-    trackbodyid = -1
-    distance = 0.0
-    elevation = 0.0
-    azimuth = 0.0
+    def __init__(self) -> None:
+        self.type = 0
+        self.trackbodyid = -1
+        self.distance = 0.0
+        self.elevation = 0.0
+        self.azimuth = 0.0
+        self.lookat = np.zeros(3)
 
 
 class _Handle:
@@ -199,6 +201,7 @@ def test_the_viewer_shows_a_copy_of_the_state_on_due_frames_and_never_writes_it(
     assert handle.synced == [heights[0], heights[2], heights[4]]  # every other call
     assert handle.cam.type == mujoco.mjtCamera.mjCAMERA_TRACKING and handle.cam.trackbodyid == 1
     assert handle.cam.distance == pytest.approx(3.0 * 0.8)
+    np.testing.assert_array_equal(handle.cam.lookat, [0.0, 0.0, 0.8])
     viewer.close()
     assert handle.closed
 

@@ -18,6 +18,7 @@ asked to open one (``launch_passive`` would wait for ever on a window that faile
 
 from __future__ import annotations
 
+import logging
 import math
 import os
 import sys
@@ -43,6 +44,8 @@ __all__ = [
     "check_display",
     "check_speed",
 ]
+
+LOGGER = logging.getLogger("biped.sim.live_view")
 
 FRAME_RATE_HZ = 60.0
 """Frames the window is synced with per second of wall-clock time (a usual screen's rate)."""
@@ -281,6 +284,13 @@ class LiveViewer:
         handle, self._handle, self._source = self._handle, None, None
         if handle is not None:
             handle.close()
+            pacer = self.pacer
+            LOGGER.info(
+                "viewer closed: %d frames shown, %.2f s slept to pace at %g x real time",
+                pacer.frames,
+                pacer.slept_s,
+                pacer.speed,
+            )
         threads, self._threads = self._threads, set()
         for thread in threads:
             thread.join(CLOSE_TIMEOUT_S)
@@ -303,6 +313,7 @@ def _track_trunk(handle: Any, model: mujoco.MjModel, data: mujoco.MjData) -> Non
     with handle.lock():
         handle.cam.type = mujoco.mjtCamera.mjCAMERA_TRACKING
         handle.cam.trackbodyid = 1
+        handle.cam.lookat[:] = data.xpos[1]  # from the start (the tracking eases towards it)
         handle.cam.distance = SIDE_VIEW_HEIGHTS * height_m
         handle.cam.elevation = -15.0
         handle.cam.azimuth = 120.0  # from the front left: both legs, and the floor passing
