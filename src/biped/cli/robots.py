@@ -132,7 +132,7 @@ def model_command(
 ) -> None:
     """Write the MuJoCo model (MJCF) a run of ROBOT uses; free-standing by default.
 
-    Open it with: python -m mujoco.viewer --mjcf model.xml
+    Look at it with: biped view ROBOT (or python -m mujoco.viewer --mjcf model.xml).
     """
     if robot_file is not None:
         registry.load_file(robot_file)
@@ -160,4 +160,4 @@ def model_command(
     atomic_write(out, write)
     print(f"wrote {out} ({chosen.name}, {variant or chosen.model_variants[0]} model)")
     if os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"):
-        print(f"open it with: python -m mujoco.viewer --mjcf {out}")
+        print(f"look at it with: biped view {chosen.name}{' --' + variant if variant else ''}")
