@@ -177,6 +177,42 @@ def test_bad_robot_files_are_named_in_one_line(
     assert "\n" not in str(error.value)
 
 
+def test_a_stabilizer_section_reaches_the_parameters_with_its_source(tmp_path: Path) -> None:
+    extra = (
+        "[stabilizer]\nenabled = true\n"
+        'dcm_time_constant = { value = 80, unit = "ms", source = "tuned" }\n'
+    )
+    robot = FileRobot.from_file(_toy(tmp_path, extra=extra))
+    section = robot.parameters().section("stabilizer")
+    assert section["enabled"].value == 1.0
+    entry = section["dcm_time_constant"]
+    assert entry.value == pytest.approx(0.08, abs=1e-15) and entry.unit == "ms"
+    assert entry.source == "robot file toy.toml: tuned"
+    assert section["com_gain"].value == 0.3  # the default of model_file.toml
+    # A robot file without the section: the default, off.
+    plain = FileRobot.from_file(_toy(tmp_path))
+    assert plain.parameters().section("stabilizer")["enabled"].value == 0.0
+
+
+@pytest.mark.parametrize(
+    ("extra", "message"),
+    [
+        (
+            "[stabilizer]\ndcm_gain = 3",
+            "stabilizer.dcm_gain = 'dcm_gain' is invalid: must be one of",
+        ),
+        ("[stabilizer]\nenabled = 1", "stabilizer.enabled = 1 is invalid: must be true or false"),
+        (
+            '[stabilizer]\nload_time = { value = 3, unit = "mm" }',
+            "stabilizer.load_time = 3 mm is invalid: must be a time in s or ms",
+        ),
+    ],
+)
+def test_a_bad_stabilizer_entry_is_named(tmp_path: Path, extra: str, message: str) -> None:
+    with pytest.raises(ValidationError, match=message):
+        FileRobot.from_file(_toy(tmp_path, extra=extra))
+
+
 def test_a_model_mujoco_refuses_passes_its_message_on(tmp_path: Path) -> None:
     path = _toy(tmp_path)
     (tmp_path / "toy.xml").write_text("<mujoco><worldbody><body></mujoco>", encoding="utf-8")

@@ -13,7 +13,7 @@ from biped.jobs.walk import WalkOptions, run_walk
 from biped.robots import registry
 from biped.robots.model_file.feedforward3d import DriveTooWeakError, check_standing_torques
 from biped.robots.model_file.file_robot import FileRobot
-from biped.robots.model_file.walk3d import FileWalkResult
+from biped.robots.model_file.walk3d import FileWalkResult, run_walk3d, stabilizer_gains
 from biped.robots.model_file.walk3d_experiment import FileWalk, FileWalkOptions
 from biped.robots.model_file.walk3d_plan import plan_walk3d, standing_pose
 from biped.robots.model_file.whole_body_ik import (
@@ -53,6 +53,32 @@ def test_gr1t2_walks_ten_steps_without_falling(walk: FileWalkResult) -> None:
     assert walk.slip_m < 0.02  # the verdict's foot_slip
     assert walk.min_support_margin_m > 0.0
     assert not walk.saturated_pct.any() or walk.saturated_pct.max() < 5.0
+
+
+@pytest.mark.slow
+def test_the_stabilizer_keeps_the_centre_of_pressure_on_the_planned_zmp(
+    walk: FileWalkResult,
+) -> None:
+    # Without the stabilizer this walk's CoP strayed 49.2 mm RMS from the planned ZMP
+    # (verdict off_plan); with it, 16.3 mm, the COM within 4.3 mm of its pattern.
+    assert walk.stabilized
+    assert walk.zmp_rms_error_m < 0.02
+    assert float(np.nanmax(walk.com_error_m)) < 0.01
+    assert walk.min_support_margin_m > 0.005  # the verdict's support_margin
+
+
+@pytest.mark.slow
+def test_without_the_stabilizer_the_centre_of_pressure_strays(robot: FileRobot) -> None:
+    experiment = robot.walk_experiments()["free"]
+    assert isinstance(experiment, FileWalk)
+    params = robot.parameters()
+    off = params.with_overrides({"stabilizer": {"enabled": 0}}, "test")
+    assert stabilizer_gains(params).enabled and not stabilizer_gains(off).enabled
+    gait = FileWalkOptions(steps=4).gait(params)
+    result = run_walk3d(robot.description, experiment.walk_model(off), gait, off)
+    # Measured: 50.5 mm over 4 steps without it, 12.0 mm with it.
+    assert not result.stabilized and not result.fell
+    assert result.zmp_rms_error_m > 0.04
 
 
 @pytest.mark.slow

@@ -18,7 +18,7 @@ import importlib.util
 import math
 import re
 from collections.abc import Mapping
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
@@ -36,7 +36,20 @@ __all__ = [
 
 _KIND = {kind.name: kind for kind in UNIT_KINDS}
 _NAME = re.compile(r"[a-z][a-z0-9_]{0,39}")
-_SECTIONS = ("robot", "trunk", "legs", "feet", "drive", "posture", "walk")
+_SECTIONS = ("robot", "trunk", "legs", "feet", "drive", "posture", "walk", "stabilizer")
+# The [stabilizer] entries (biped.control.stabilizer) and the kind of each.
+_STABILIZER_KINDS = {
+    "dcm_time_constant": "time",
+    "zmp_shift_limit": "length",
+    "ankle_joints": "count",
+    "com_gain": "ratio",
+    "com_integral_time": "time",
+    "com_shift_limit": "length",
+    "load_length": "length",
+    "load_time": "time",
+    "load_decay": "time",
+    "velocity_filter": "time",
+}
 _DRIVE_FIELDS = ("actuators", "torque_limit", "kp", "kd")
 
 
@@ -130,6 +143,8 @@ class RobotDescription:
         drives: Leg joint → how it is driven.
         posture_rad: Every other joint held at this angle [rad] (or position [m]).
         walk: The default walk.
+        stabilizer: The ``[stabilizer]`` entries the file gives: key → (value in SI, its
+            source); ``enabled`` is 1.0 or 0.0.
     """
 
     path: Path
@@ -144,6 +159,7 @@ class RobotDescription:
     drives: Mapping[str, DriveSpec]
     posture_rad: Mapping[str, float]
     walk: WalkSpec
+    stabilizer: Mapping[str, tuple[float, str]] = field(default_factory=dict)
 
     @property
     def joints(self) -> tuple[str, ...]:
@@ -200,6 +216,7 @@ def load_description(path: str | Path) -> RobotDescription:
         drives=_drives(_table(raw, "drive"), joints),
         posture_rad=held,
         walk=_walk(_table(raw, "walk"), _bool(robot, "robot.planar")),
+        stabilizer=_stabilizer(_table(raw, "stabilizer", required=False), path.name),
     )
 
 
@@ -349,6 +366,23 @@ def _foot_angle(table: Mapping[str, Any], field: str) -> float:
     if not 0.0 < value < math.pi / 2:
         raise ValidationError(field, value, "an angle in (0, 90) deg", "rad")
     return value
+
+
+def _stabilizer(table: Mapping[str, Any], file: str) -> dict[str, tuple[float, str]]:
+    """The [stabilizer] entries: ``enabled`` (true or false) and the gains, each of its kind."""
+    entries: dict[str, tuple[float, str]] = {}
+    for key, value in table.items():
+        where = f"stabilizer.{key}"
+        if key == "enabled":
+            entries[key] = (1.0 if _bool(table, where) else 0.0, f"robot file {file}")
+            continue
+        if key not in _STABILIZER_KINDS:
+            valid = ["enabled", *_STABILIZER_KINDS]
+            raise ValidationError(f"stabilizer.{key}", key, f"one of {valid}")
+        source = value.get("source") if isinstance(value, Mapping) else None
+        written = f"robot file {file}" + (f": {source}" if isinstance(source, str) else "")
+        entries[key] = (_quantity(table, where, _STABILIZER_KINDS[key]), written)
+    return entries
 
 
 def _positive(table: Mapping[str, Any], field: str, kind: str) -> float:

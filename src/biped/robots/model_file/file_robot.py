@@ -113,6 +113,12 @@ class FileRobot(Robot):
                 toe_off, heel_strike = walk.foot_angles_rad
                 sections["walk"]["toe_off_angle"] = Quantity(toe_off, "rad", where)
                 sections["walk"]["heel_strike_angle"] = Quantity(heel_strike, "rad", where)
+        stabilizer = dict(sections["stabilizer"])
+        for key, (value, source) in self.description.stabilizer.items():
+            stabilizer[key] = Quantity(
+                value, stabilizer[key].unit if key in stabilizer else "1", source
+            )
+        sections["stabilizer"] = stabilizer
         friction = self._sole_friction()
         sections["contact"] = {
             "friction": Quantity(friction, "1", "model file: the soles' sliding friction")

@@ -24,6 +24,7 @@ run; the result says when and why, and counts only the steps finished before it.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 from typing import ClassVar
@@ -31,21 +32,27 @@ from typing import ClassVar
 import numpy as np
 from numpy.typing import NDArray
 
+from biped.control.stabilizer import StabilizerGains
 from biped.errors import InfeasiblePlanError, ValidationError
 from biped.params import ParameterSet
 from biped.robots.model_file.description import RobotDescription
-from biped.robots.model_file.feedforward3d import check_standing_torques, feedforward_torques
+from biped.robots.model_file.feedforward3d import (
+    check_standing_torques,
+    feedforward_torques,
+    support_share,
+)
 from biped.robots.model_file.walk3d_plan import Walk3dGait, Walk3dPlan, plan_walk3d
 from biped.robots.model_file.walk_model import WalkModel
 from biped.sim.episode import Episode, run_episode
-from biped.sim.episode_control import FeedForward
+from biped.sim.episode_control import Controller, FeedForward
 from biped.sim.free_walk_metrics import LOG_PERIOD_S, FreeWalkMetrics
 from biped.sim.measures import foot_slip_m, margin_in_planned_polygons
 from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog
+from biped.sim.stabilizer import BalanceStabilizer
 from biped.sim.torque_pd import TorquePD
 from biped.sim.torque_plant import TorquePlant
 
-__all__ = ["CONTROLLERS", "FileWalkResult", "run_walk3d"]
+__all__ = ["CONTROLLERS", "FileWalkResult", "run_walk3d", "stabilizer_gains"]
 
 Array = NDArray[np.float64]
 
@@ -82,6 +89,7 @@ class FileWalkResult(FreeWalkMetrics):
         fell: Whether the robot fell.
         fall_time_s: When it fell in [s]; None when it did not.
         fall_reason: What the fall detector saw ("" when it did not fall).
+        stabilized: Whether the balance stabilizer ran (:mod:`biped.sim.stabilizer`).
         steps_planned: Swings in the plan.
         steps_completed: Swings finished (before a fall).
         sim_time_s: Simulated time in [s].
@@ -114,6 +122,7 @@ class FileWalkResult(FreeWalkMetrics):
     fell: bool
     fall_time_s: float | None
     fall_reason: str
+    stabilized: bool
     steps_planned: int
     steps_completed: int
     sim_time_s: float
@@ -150,6 +159,7 @@ class FileWalkResult(FreeWalkMetrics):
         return {
             "robot": self.robot,
             "controller": self.controller,
+            "stabilizer": self.stabilized,
             **self._fall_entries(),
             **self._tracking_entries(),
             "min_planned_margin_m": float(self.margin_plan_m.min()),
@@ -158,8 +168,10 @@ class FileWalkResult(FreeWalkMetrics):
             "sinking_m": self.sinking_m,
             "plan_wall_s": plan.plan_wall_s,
             "plan_time_share": self.plan_time_share,
+            "plan_cpu_s": plan.plan_cpu_s,
             "ik_samples": int(plan.ik_index.shape[0]),
             "ik_period_s": plan.gait.ik_period_s,
+            "ik_ms_per_sample": 1000.0 * plan.ik_time_per_sample_s,
             "ik_max_position_residual_m": float(plan.ik.position_residual_m.max()),
             "ik_max_orientation_residual_rad": float(plan.ik.orientation_residual_rad.max()),
             "interpolation_error_m": plan.interpolation_error_m,
@@ -238,7 +250,26 @@ def run_walk3d(
         fall["trunk_tilt"].value,
         contacts,
     )
-    episode = Episode(plant, FeedForward(pd, tau), n, every, (contacts, bodies, detector))
+    control: Controller = FeedForward(pd, tau)
+    gains = stabilizer_gains(params)
+    if gains.enabled:
+        control = BalanceStabilizer(
+            control,
+            model,
+            plant.data,
+            walk.names.trunk,
+            walk.names.legs,
+            walk.names.soles,
+            walk.floor,
+            plant.dof_index,
+            kp,
+            plan.com.com,
+            support_share(plan),
+            math.sqrt(plan.com.g / plan.com.z_c_m),
+            gait.dt_s,
+            gains,
+        )
+    episode = Episode(plant, control, n, every, (contacts, bodies, detector))
     log = run_episode(episode, plan.joints.q[0], progress)
     fell = log.stopped_at is not None
     k_end = n - 1 if log.stopped_at is None else log.stopped_at
@@ -274,6 +305,7 @@ def run_walk3d(
         fell=fell,
         fall_time_s=fall_time,
         fall_reason=log.reason,
+        stabilized=gains.enabled,
         steps_planned=len(swings),
         steps_completed=done,
         sim_time_s=float(plan.t[k_end]),
@@ -282,6 +314,17 @@ def run_walk3d(
         sinking_m=contacts.deepest_m,
         saturated_pct=100.0 * saturated.sum(axis=0) / max(ran, 1),
     )
+
+
+def stabilizer_gains(params: ParameterSet) -> StabilizerGains:
+    """The balance stabilizer's gains of a parameter set (off without a ``[stabilizer]``).
+
+    Args:
+        params: The robot's parameters.
+    """
+    if "stabilizer" not in params.sections:
+        return StabilizerGains()
+    return StabilizerGains.from_section(params.section("stabilizer"))
 
 
 def _static_plan(plan: Walk3dPlan) -> Walk3dPlan:

@@ -17,7 +17,8 @@
    of :mod:`biped.gait.swing` (zero speed and acceleration at lift-off and touchdown;
    assumed: the arc of eq. (4.30) lands with a vertical speed a stiff sole bounces on).
 5. Whole-body IK by ``mink`` every ``ik_period`` (the whole-body COM on the pattern, the soles
-   on their trajectories, the trunk upright), warm-started from the previous sample; the
+   on their trajectories, the trunk upright), each sample started from the previous ones'
+   answers (the second stage's pass from the first pass's answer at that sample); the
    joint angles and the base between IK samples are cubic splines through them (not-a-knot), and
    the rates and accelerations are the splines' derivatives. The splines' own error (the
    soles off their targets between IK samples) is measured by forward kinematics on every
@@ -171,6 +172,10 @@ class Walk3dPlan:
         ik_index: Sample index of each IK sample, shape (m,).
         interpolation_error_m: Largest distance of a sole from its target on any sample [m].
         plan_wall_s: Wall-clock time of the planning in [s].
+        ik_wall_s: Wall-clock time of the whole-body IK of the walk's samples in [s] (every
+            pass, not the standing pose).
+        plan_cpu_s: Processor time of the planning in [s] (the process's, all threads):
+            what the planning costs on a machine other jobs share.
     """
 
     gait: Walk3dGait
@@ -189,11 +194,18 @@ class Walk3dPlan:
     ik_index: NDArray[np.intp]
     interpolation_error_m: float
     plan_wall_s: float
+    ik_wall_s: float = math.nan
+    plan_cpu_s: float = math.nan
 
     @property
     def t(self) -> Array:
         """Sample times in [s], shape (n,)."""
         return self.joints.t
+
+    @property
+    def ik_time_per_sample_s(self) -> float:
+        """Wall-clock time of the IK per sample and pass in [s]."""
+        return float(self.ik_wall_s / (self.ik_index.shape[0] * (self.gait.zmp_passes + 1)))
 
     @property
     def trunk_height_m(self) -> Array:
@@ -332,15 +344,20 @@ def _kinematics(walk: WalkModel, qpos: Array) -> tuple[Array, Array]:
     """Every body's COM (n, nbody, 3) and the sole centres (n, 2, 3) of a motion."""
     model = walk.model
     data = mujoco.MjData(model)
-    soles = [model.geom(s).id for s in walk.names.soles]
+    right, left = (model.geom(s).id for s in walk.names.soles)
     n = qpos.shape[0]
     bodies = np.empty((n, model.nbody, 3))
     sole = np.empty((n, 2, 3))
+    # The views once: each attribute read of MjData makes a new array object, and this loop
+    # runs on every sample of the walk.
+    position, body_com, geom_position = data.qpos, data.xipos, data.geom_xpos
+    kinematics = mujoco.mj_kinematics
     for k in range(n):
-        data.qpos[:] = qpos[k]
-        mujoco.mj_kinematics(model, data)
-        bodies[k] = data.xipos
-        sole[k] = data.geom_xpos[soles]
+        position[:] = qpos[k]
+        kinematics(model, data)
+        bodies[k] = body_com
+        sole[k, 0] = geom_position[right]
+        sole[k, 1] = geom_position[left]
     return bodies, sole
 
 
@@ -357,6 +374,7 @@ def plan_walk3d(walk: WalkModel, gait: Walk3dGait, g: float = 9.81) -> Walk3dPla
         ValidationError: Footprints that overlap, or bad gait numbers.
     """
     started = time.perf_counter()
+    started_cpu = time.process_time()
     model = walk.model
     stand, sole_position, sole_rotation = standing_pose(walk, gait.com_height_m)
     box = [model.geom(s).size for s in walk.names.soles]
@@ -412,15 +430,27 @@ def plan_walk3d(walk: WalkModel, gait: Walk3dGait, g: float = 9.81) -> Walk3dPla
         f"({gait.foot_lift_m} m) or the COM ({gait.com_height_m} m)"
     )
     masses = np.array(model.body_mass)
-    start = stand
     passes = 0
+    ik: IKSolution | None = None
+    ik_wall = 0.0
     while True:
         com_targets = np.column_stack(
             [com.com[ik_index], np.full(ik_index.shape[0], gait.com_height_m)]
         )
+        # A second pass starts each sample from the first's answer: its COM moved by the
+        # correction alone, a few millimetres.
+        solving = time.perf_counter()
         ik = solver.solve(
-            t[ik_index], com_targets, sole[ik_index], rotations, trunk_rotations, start, hint
+            t[ik_index],
+            com_targets,
+            sole[ik_index],
+            rotations,
+            trunk_rotations,
+            stand,
+            hint,
+            starts=None if ik is None else ik.qpos,
         )
+        ik_wall += time.perf_counter() - solving
         qpos, qvel, qacc = _splines(t, t[ik_index], ik.qpos, walk)
         bodies, sole_done = _kinematics(walk, qpos)
         model_zmp = point_mass_zmp(bodies[:, 1:], masses[1:], gait.dt_s, g)
@@ -448,4 +478,6 @@ def plan_walk3d(walk: WalkModel, gait: Walk3dGait, g: float = 9.81) -> Walk3dPla
         ik_index=ik_index,
         interpolation_error_m=float(np.linalg.norm(sole_done - sole, axis=2).max()),
         plan_wall_s=time.perf_counter() - started,
+        ik_wall_s=ik_wall,
+        plan_cpu_s=time.process_time() - started_cpu,
     )

@@ -8,8 +8,11 @@ keeps every joint in its range. With 6 base and 2 x 6 leg coordinates the twelve
 COM and three trunk equations fix the pose; the posture cost (:data:`POSTURE_COST`) is small
 enough to leave a residual far below the tolerances.
 
-Each sample starts from the previous sample's answer (a walk's samples are near each other)
-and takes damped least-squares steps (at least one) until every task is within
+Each sample starts from the previous sample's answer moved on by the change between the two
+answers before it (a walk's samples are near each other and move smoothly; the start is
+then within about the tolerance, and one step takes it well inside), or from a given answer
+(an earlier pass's, whose targets were a few millimetres away), and takes damped
+least-squares steps (at least one) until every task is within
 :data:`POSITION_TOLERANCE_M` and :data:`ORIENTATION_TOLERANCE_RAD`; a sample that does
 not get there raises :class:`IKFailedError` with the sample, its time and its residual.
 """
@@ -141,8 +144,9 @@ class WholeBodyIK:
         trunk_rotation: Array,
         start_qpos: Array,
         hint: str = "shorten the step or lower the COM",
+        starts: Array | None = None,
     ) -> IKSolution:
-        """Every sample's pose, each started from the previous answer.
+        """Every sample's pose, each started from the previous answers (module notes).
 
         Args:
             t_s: Sample times in [s], shape (n,) (for the error message).
@@ -152,6 +156,8 @@ class WholeBodyIK:
             trunk_rotation: Trunk orientation targets, shape (n, 3, 3).
             start_qpos: Where the first sample's descent starts, shape (nq,).
             hint: What the error tells the user to change when a sample fails.
+            starts: Where each sample's descent starts instead, shape (n, nq) (an earlier
+                pass's answers); None: from the last answer moved on by the last change.
 
         Raises:
             IKFailedError: A sample stays above a tolerance (the sample, time, residual).
@@ -159,14 +165,27 @@ class WholeBodyIK:
         import mink
 
         n = t_s.shape[0]
-        out = np.empty((n, self.model.nq))
+        model = self.model
+        out = np.empty((n, model.nq))
         position = np.empty(n)
         orientation = np.empty(n)
         iterations = np.zeros(n, dtype=np.int64)
         configuration = self.configuration
-        configuration.update(np.asarray(start_qpos, dtype=float).copy())
         identity = np.zeros(3)
+        start = np.asarray(start_qpos, dtype=float).copy()
+        rate = np.zeros(model.nv)
         for k in range(n):
+            if starts is not None:
+                start[:] = starts[k]
+            elif k >= 2:
+                # The last answer moved on by the last step's change (mj_differentiatePos:
+                # the base's turn as a rotation vector): one descent step usually does.
+                mujoco.mj_differentiatePos(model, rate, 1.0, out[k - 2], out[k - 1])
+                start[:] = out[k - 1]
+                mujoco.mj_integratePos(model, start, rate, 1.0)
+            elif k == 1:
+                start[:] = out[0]
+            configuration.update(start)
             for side, task in enumerate(self.sole_tasks):
                 task.set_target(
                     mink.SE3.from_rotation_and_translation(
@@ -179,17 +198,22 @@ class WholeBodyIK:
                     mink.SO3.from_matrix(trunk_rotation[k]), identity
                 )
             )
-            for step in range(_ITERATIONS + 1):
-                worst = self._residual()
-                within = worst[1] < POSITION_TOLERANCE_M and worst[2] < ORIENTATION_TOLERANCE_RAD
-                if within and step >= _MIN_ITERATIONS:
-                    break
-                if step == _ITERATIONS:
-                    raise IKFailedError(k, float(t_s[k]), worst[0], worst[1], worst[2], hint)
+            step = 0
+            while True:
+                if step >= _MIN_ITERATIONS:  # before that a step is taken anyway
+                    worst = self._residual()
+                    within = (
+                        worst[1] < POSITION_TOLERANCE_M and worst[2] < ORIENTATION_TOLERANCE_RAD
+                    )
+                    if within:
+                        break
+                    if step == _ITERATIONS:
+                        raise IKFailedError(k, float(t_s[k]), worst[0], worst[1], worst[2], hint)
                 velocity = mink.solve_ik(
                     configuration, self._tasks, 1.0, "daqp", damping=_DAMPING, limits=self.limits
                 )
                 configuration.integrate_inplace(velocity, 1.0)
+                step += 1
             iterations[k] = step
             position[k], orientation[k] = worst[1], worst[2]
             out[k] = configuration.q
