@@ -118,6 +118,27 @@ def test_a_com_ahead_gives_ankle_moments_that_move_the_pressure_forward(
     assert all(torque[i] > 0.0 for i in pitch)
 
 
+def test_the_soles_loads_are_mujocos_contact_forces(
+    standing: tuple[FileRobot, WalkModel, np.ndarray],
+) -> None:
+    robot, walk, stand = standing
+    model = walk.model
+    stabilizer, data = _stabilizer(robot, walk, stand, np.zeros((1, 2)))
+    for _ in range(50):  # settle on the floor, the joints free
+        mujoco.mj_step(model, data)
+    assert data.ncon > 4
+    expected = np.zeros(2)
+    wrench = np.zeros(6)
+    for i in range(data.ncon):
+        mujoco.mj_contactForce(model, data, i, wrench)
+        for side, sole in enumerate(stabilizer.sole_ids):
+            if sole in (data.contact.geom[i, 0], data.contact.geom[i, 1]):
+                expected[side] += wrench[0]
+    loads = stabilizer.sole_loads_n()
+    assert expected.min() > 10.0  # both soles are down (the joints give way: not all the weight)
+    np.testing.assert_allclose(loads, expected, rtol=1e-12)
+
+
 def test_a_standing_robot_on_its_pattern_gets_no_correction(
     standing: tuple[FileRobot, WalkModel, np.ndarray],
 ) -> None:

@@ -16,6 +16,10 @@ force sensors).
   references move by ``J⁻¹ [-Δc, ∓Δz / 2, 0]`` (the trunk's orientation kept), and the
   bias is the PD's answer to that move, ``k_p Δq``. The Jacobians are those of the
   measured pose, refreshed every :data:`JACOBIAN_PERIOD` periods.
+
+The period's arithmetic is one compiled call (:mod:`biped.sim.stabilizer_kernels`), and so
+is the reading of the soles' loads: a dozen numpy calls per period would cost as much as
+the physics step of the robot.
 """
 
 from __future__ import annotations
@@ -27,16 +31,10 @@ import mujoco
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
-from biped.control.stabilizer import (
-    StabilizerGains,
-    com_shift,
-    dcm_zmp_shift,
-    load_length_rate,
-)
+from biped.control.stabilizer import StabilizerGains
 from biped.errors import ValidationError
 from biped.sim.episode_control import Controller
-from biped.sim.free_support import ContactReader
-from biped.sim.monitor_kernels import sole_loads
+from biped.sim.stabilizer_kernels import GAIN_ROWS, sole_normal_loads, stabilizer_step
 
 __all__ = ["JACOBIAN_PERIOD", "BalanceStabilizer"]
 
@@ -110,18 +108,35 @@ class BalanceStabilizer:
             raise ValidationError("joint_dofs", dofs, "every leg joint's address")
         self.leg_columns = [np.array([dofs.index(int(d)) for d in leg]) for leg in self.leg_dofs]
         ankles = [leg[-gains.ankle_joints :] for leg in legs]
-        self.ankle_joints = [np.array([model.joint(j).id for j in leg]) for leg in ankles]
-        self.ankle_columns = [cols[-gains.ankle_joints :] for cols in self.leg_columns]
+        self.ankle_joints = np.array(
+            [[model.joint(j).id for j in leg] for leg in ankles], dtype=np.intp
+        )
+        self.ankle_columns = np.array(
+            [cols[-gains.ankle_joints :] for cols in self.leg_columns], dtype=np.intp
+        )
         self.sole_ids = np.array([model.geom(s).id for s in soles], dtype=np.intp)
-        self.reader = ContactReader(model, tuple(int(s) for s in self.sole_ids), -1)
-        self._direct = int(model.opt.cone) == int(mujoco.mjtCone.mjCONE_ELLIPTIC)
+        self._elliptic = int(model.opt.cone) == int(mujoco.mjtCone.mjCONE_ELLIPTIC)
         self.kp = np.asarray(kp_nm_rad, dtype=float)
         self.com_ref = np.ascontiguousarray(com_ref_m, dtype=float)
         self.share = np.ascontiguousarray(share, dtype=float)
         self.weight_n = float(np.sum(model.body_mass)) * g
         self.omega = float(omega_1_s)
         self.dt_s = float(dt_s)
-        self._alpha = self.dt_s / (gains.velocity_filter_s + self.dt_s)
+        packed = {
+            "dcm_rate_1_s": gains.dcm_rate_1_s,
+            "omega_1_s": self.omega,
+            "zmp_shift_limit_m": gains.zmp_shift_limit_m,
+            "com_gain": gains.com_gain,
+            "com_integral_time_s": gains.com_integral_time_s,
+            "com_shift_limit_m": gains.com_shift_limit_m,
+            "load_rate_m_s": gains.load_length_m / gains.load_time_s,
+            "load_decay_s": gains.load_decay_s,
+            "filter_share": self.dt_s / (gains.velocity_filter_s + self.dt_s),
+            "dt_s": self.dt_s,
+            "weight_n": self.weight_n,
+        }
+        self._gains = np.array([packed[row] for row in GAIN_ROWS])
+        self._state = np.zeros(8)
         self._jacp = np.zeros((3, model.nv))
         self._jacr = np.zeros((3, model.nv))
         self.sensitivity = np.zeros((self.kp.shape[0], 3))
@@ -132,10 +147,7 @@ class BalanceStabilizer:
 
     def reset_state(self) -> None:
         """Forget the filters, the integral and the leg length correction."""
-        self._previous: Array | None = None
-        self._rate = np.zeros(2)
-        self._integral = np.zeros(2)
-        self._length = 0.0
+        self._state[:] = 0.0
         self.command[:] = 0.0
 
     def reset(self) -> None:
@@ -180,19 +192,16 @@ class BalanceStabilizer:
     def sole_loads_n(self) -> Array:
         """The floor's normal force on each sole now in [N], shape (2,), right first."""
         data = self.data
-        self._load[:] = 0.0
-        if data.ncon:
-            normal = np.zeros(data.ncon) if self._direct else self.reader.normal_forces(data)
-            contact = data.contact
-            sole_loads(
-                contact.geom,
-                contact.efc_address,
-                data.efc_force,
-                self._direct,
-                normal,
-                self.sole_ids,
-                self._load,
-            )
+        contact = data.contact
+        sole_normal_loads(
+            contact.geom,
+            contact.dim,
+            contact.efc_address,
+            data.efc_force,
+            self._elliptic,
+            self.sole_ids,
+            self._load,
+        )
         return self._load
 
     def step(self, k: int, q: Array, bias: Array, out: Array) -> None:
@@ -204,33 +213,26 @@ class BalanceStabilizer:
             bias: Commands to add before the output bound, shape (k,).
             out: The commands, shape (k,); written.
         """
-        gains, dt = self.gains, self.dt_s
+        data = self.data
         if k % JACOBIAN_PERIOD == 0:
             self.refresh_sensitivity()
-        error = self.data.subtree_com[self.root, :2] - self.com_ref[k]
-        if self._previous is not None:
-            self._rate += self._alpha * ((error - self._previous) / dt - self._rate)
-        self._previous = error.copy()
-        self._integral += dt * error
-        # Anti-windup: the integral never asks for more than the shift's bound.
-        bound = gains.com_shift_limit_m * gains.com_integral_time_s
-        np.clip(self._integral, -bound, bound, out=self._integral)
-        zmp = dcm_zmp_shift(error, self._rate, self.omega, gains.dcm_rate_1_s)
-        np.clip(zmp, -gains.zmp_shift_limit_m, gains.zmp_shift_limit_m, out=zmp)
-        pelvis = com_shift(error, self._integral, gains)
-        share_error = 0.0
-        if self.share[k, 0] > 0.0 and self.share[k, 1] > 0.0:
-            load = self.sole_loads_n()
-            total = float(load.sum())
-            if total > 0.0:
-                measured = load / total
-                share_error = float(
-                    (self.share[k, 0] - measured[0]) - (self.share[k, 1] - measured[1])
-                )
-        self._length += dt * load_length_rate(share_error, self._length, gains)
-        command = self.command
-        command[:2], command[2:4], command[4] = zmp, pelvis, self._length
-        np.multiply(self.kp, self.sensitivity @ command[2:], out=self._bias)
-        self.ankle_torques(zmp, k, self._bias)
-        self._bias += bias
+        share = self.share[k]
+        if share[0] > 0.0 and share[1] > 0.0:
+            self.sole_loads_n()
+        stabilizer_step(
+            data.subtree_com[self.root],
+            self.com_ref[k],
+            share,
+            self._load,
+            data.xaxis,
+            self.ankle_joints,
+            self.ankle_columns,
+            self.sensitivity,
+            self.kp,
+            self._gains,
+            self._state,
+            bias,
+            self._bias,
+            self.command,
+        )
         self.inner.step(k, q, self._bias, out)
