@@ -4,8 +4,8 @@
 to its bias, every control period, the torques of the three loops of
 :mod:`biped.control.stabilizer`. What it reads stands for a real robot's sensors, taken
 ideal from the simulation's state: the whole-body COM (``subtree_com`` of the trunk, what an
-IMU and the leg kinematics estimate) and the floor's normal force on each sole (foot
-force sensors).
+IMU and the leg kinematics estimate; MuJoCo computed it at the start of the last physics
+step, one step old) and the floor's normal force on each sole (foot force sensors).
 
 - The CoP shift ``Δp`` of the DCM feedback becomes the moment ``ΔM = Δp × F_z ẑ`` each
   stance sole must feel, ``F_z`` its planned share of the weight; the ankle joints (the
@@ -42,7 +42,8 @@ Array = NDArray[np.float64]
 
 JACOBIAN_PERIOD = 10
 """The legs' Jacobians are refreshed every this many control periods (10 ms at 1 kHz;
-assumed: a walking leg's Jacobian changes by well under 1 % in 10 ms)."""
+assumed: a leg's Jacobian changes little in 10 ms. Measured on GR1T2's 10-step walk:
+refreshed every 1, 10 and 40 periods, the ZMP RMS was 16.11, 16.26 and 16.63 mm)."""
 
 
 class BalanceStabilizer:
