@@ -7,7 +7,12 @@ import math
 import numpy as np
 
 from biped.control.stabilizer import StabilizerGains, com_shift, dcm_zmp_shift, load_length_rate
-from biped.sim.stabilizer_kernels import GAIN_ROWS, sole_normal_loads, stabilizer_step
+from biped.sim.stabilizer_kernels import (
+    GAIN_ROWS,
+    leg_sensitivity,
+    sole_normal_loads,
+    stabilizer_step,
+)
 
 GAINS = StabilizerGains(enabled=True)
 OMEGA = math.sqrt(9.81 / 0.8)
@@ -95,3 +100,24 @@ def test_the_loads_sum_each_contacts_pyramid_or_its_normal_row() -> None:
     assert load.tolist() == [10.0, 9.0]
     sole_normal_loads(geom, dim, address, force, True, np.array([3, 4]), load)
     assert load.tolist() == [1.0, 5.0]  # elliptic: each contact's first row
+
+
+def test_the_leg_sensitivity_is_the_jacobians_solve() -> None:
+    rng = np.random.default_rng(5)
+    nv = 18
+    for trial in range(20):
+        jacp, jacr = rng.normal(size=(3, nv)), rng.normal(size=(3, nv))
+        dofs = rng.permutation(np.arange(6, nv))[:6].astype(np.intp)
+        columns = rng.permutation(12)[:6].astype(np.intp)
+        share = -0.5 if trial % 2 else 0.5
+        out = np.full((12, 3), 7.0)
+        leg_sensitivity(jacp, jacr, dofs, columns, share, np.zeros((6, 9)), out)
+        move = np.zeros((6, 3))
+        move[0, 0] = move[1, 1] = -1.0
+        move[2, 2] = share
+        jac = np.vstack([jacp[:, dofs], jacr[:, dofs]])
+        expected = np.linalg.solve(jac, move)
+        scale = np.abs(expected).max()
+        np.testing.assert_allclose(out[columns], expected, rtol=0, atol=1e-10 * scale)
+        others = np.setdiff1d(np.arange(12), columns)
+        assert (out[others] == 7.0).all()  # the other leg's rows untouched

@@ -34,7 +34,12 @@ from numpy.typing import ArrayLike, NDArray
 from biped.control.stabilizer import StabilizerGains
 from biped.errors import ValidationError
 from biped.sim.episode_control import Controller
-from biped.sim.stabilizer_kernels import GAIN_ROWS, sole_normal_loads, stabilizer_step
+from biped.sim.stabilizer_kernels import (
+    GAIN_ROWS,
+    leg_sensitivity,
+    sole_normal_loads,
+    stabilizer_step,
+)
 
 __all__ = ["JACOBIAN_PERIOD", "BalanceStabilizer"]
 
@@ -138,9 +143,13 @@ class BalanceStabilizer:
         }
         self._gains = np.array([packed[row] for row in GAIN_ROWS])
         self._state = np.zeros(8)
+        # MjData's arrays of fixed size, viewed once (each attribute read makes a new view).
+        self._subtree_com = data.subtree_com
+        self._xaxis = data.xaxis
         self._jacp = np.zeros((3, model.nv))
         self._jacr = np.zeros((3, model.nv))
         self.sensitivity = np.zeros((self.kp.shape[0], 3))
+        self._work = np.zeros((6, 9))
         self._bias = np.zeros(self.kp.shape[0])
         self._load = np.zeros(2)
         self.command = np.zeros(5)
@@ -160,15 +169,18 @@ class BalanceStabilizer:
         """Joint reference change per unit pelvis shift (x, y) and leg length ``Δz``,
         shape (k, 3), from the legs' Jacobians at the present pose (module notes)."""
         model, data = self.model, self.data
-        self.sensitivity[:] = 0.0
         for side in range(2):
             mujoco.mj_jacGeom(model, data, self._jacp, self._jacr, int(self.sole_ids[side]))
-            dofs = self.leg_dofs[side]
-            jac = np.vstack([self._jacp[:, dofs], self._jacr[:, dofs]])
-            move = np.zeros((6, 3))
-            move[0, 0] = move[1, 1] = -1.0  # the trunk forward: the sole back, against it
-            move[2, 2] = -0.5 if side == 0 else 0.5  # Δz > 0: the right sole down (longer)
-            self.sensitivity[self.leg_columns[side]] = np.linalg.solve(jac, move)
+            # The trunk forward: the sole back, against it; Δz > 0: the right sole down.
+            leg_sensitivity(
+                self._jacp,
+                self._jacr,
+                self.leg_dofs[side],
+                self.leg_columns[side],
+                -0.5 if side == 0 else 0.5,
+                self._work,
+                self.sensitivity,
+            )
 
     def ankle_torques(self, shift_m: Array, k: int, out: Array) -> None:
         """Add the ankle torques that move each stance sole's CoP by ``shift_m`` to ``out``.
@@ -214,18 +226,17 @@ class BalanceStabilizer:
             bias: Commands to add before the output bound, shape (k,).
             out: The commands, shape (k,); written.
         """
-        data = self.data
         if k % JACOBIAN_PERIOD == 0:
             self.refresh_sensitivity()
         share = self.share[k]
         if share[0] > 0.0 and share[1] > 0.0:
             self.sole_loads_n()
         stabilizer_step(
-            data.subtree_com[self.root],
+            self._subtree_com[self.root],
             self.com_ref[k],
             share,
             self._load,
-            data.xaxis,
+            self._xaxis,
             self.ankle_joints,
             self.ankle_columns,
             self.sensitivity,

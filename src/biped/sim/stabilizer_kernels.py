@@ -13,7 +13,13 @@ from numpy.typing import NDArray
 
 from biped.sim.loop_kernels import compiled
 
-__all__ = ["GAIN_ROWS", "STATE_ROWS", "sole_normal_loads", "stabilizer_step"]
+__all__ = [
+    "GAIN_ROWS",
+    "STATE_ROWS",
+    "leg_sensitivity",
+    "sole_normal_loads",
+    "stabilizer_step",
+]
 
 Array = NDArray[np.float64]
 
@@ -37,6 +43,59 @@ STATE_ROWS = ("previous_x", "previous_y", "rate_x", "rate_y", "integral_x", "int
               "length", "started")  # fmt: skip
 """Rows of the packed state: the last COM error, its filtered rate, its integral, the leg
 length correction, and whether a period has been seen (1.0)."""
+
+
+@compiled
+def leg_sensitivity(
+    jacp: Array,
+    jacr: Array,
+    dofs: NDArray[np.intp],
+    columns: NDArray[np.intp],
+    length_share: float,
+    work: Array,
+    out: Array,
+) -> None:
+    """One leg's rows of the sensitivity: ``J⁻¹ [-Δc, length_share Δz, 0]`` for unit
+    ``Δc_x``, ``Δc_y`` and ``Δz`` (:meth:`biped.sim.stabilizer.BalanceStabilizer.
+    refresh_sensitivity`), by Gaussian elimination with partial pivoting.
+
+    Args:
+        jacp: The sole's translational Jacobian in the world, shape (3, nv).
+        jacr: Its rotational Jacobian, shape (3, nv).
+        dofs: The leg's 6 ``qvel`` addresses, hip to ankle.
+        columns: Their rows in ``out``, shape (6,).
+        length_share: The sole's vertical move per unit ``Δz`` (-0.5 right, +0.5 left).
+        work: Scratch, shape (6, 9).
+        out: The sensitivity, shape (k, 3); the leg's rows written (not finite where the
+            leg's Jacobian is singular: a straight knee).
+    """
+    for row in range(6):
+        for col in range(6):
+            source = jacp if row < 3 else jacr
+            work[row, col] = source[row % 3, dofs[col]]
+        for col in range(3):
+            work[row, 6 + col] = 0.0
+    work[0, 6] = -1.0
+    work[1, 7] = -1.0
+    work[2, 8] = length_share
+    for pivot in range(6):
+        best = pivot
+        for row in range(pivot + 1, 6):
+            if abs(work[row, pivot]) > abs(work[best, pivot]):
+                best = row
+        if best != pivot:
+            for col in range(9):
+                work[pivot, col], work[best, col] = work[best, col], work[pivot, col]
+        for row in range(pivot + 1, 6):
+            factor = work[row, pivot] / work[pivot, pivot]
+            for col in range(pivot, 9):
+                work[row, col] -= factor * work[pivot, col]
+    for row in range(5, -1, -1):
+        for col in range(3):
+            value = work[row, 6 + col]
+            for inner in range(row + 1, 6):
+                value -= work[row, inner] * out[columns[inner], col]
+            out[columns[row], col] = value / work[row, row]
 
 
 @compiled

@@ -133,6 +133,14 @@ class WholeBodyIK:
         self.posture_task = mink.PostureTask(model, cost=POSTURE_COST)
         self.posture_task.set_target(np.asarray(posture_qpos, dtype=float))
         self.limits = [mink.ConfigurationLimit(model)]
+        limited = [
+            j
+            for j in range(model.njnt)
+            if model.jnt_limited[j]
+            and model.jnt_type[j] in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
+        ]
+        self._limited_qpos = np.array([model.jnt_qposadr[j] for j in limited], dtype=np.intp)
+        self._limited_range = np.array(model.jnt_range[limited], dtype=float).reshape(-1, 2)
         self._tasks = [*self.sole_tasks, self.com_task, self.trunk_task, self.posture_task]
 
     def solve(
@@ -183,6 +191,10 @@ class WholeBodyIK:
                 mujoco.mj_differentiatePos(model, rate, 1.0, out[k - 2], out[k - 1])
                 start[:] = out[k - 1]
                 mujoco.mj_integratePos(model, start, rate, 1.0)
+                # Kept in range (a joint at its limit would be moved past it).
+                start[self._limited_qpos] = np.clip(
+                    start[self._limited_qpos], self._limited_range[:, 0], self._limited_range[:, 1]
+                )
             elif k == 1:
                 start[:] = out[0]
             configuration.update(start)
