@@ -1,7 +1,7 @@
 """``biped --help`` and every command's ``--help`` load none of the heavy libraries.
 
-The command modules import MuJoCo, SciPy, Matplotlib, Numba and python-control inside the
-commands, where they are used, so that the help and the registry stay quick; and a help
+The command modules import MuJoCo, SciPy, Matplotlib, Numba, python-control and PyAV inside
+the commands, where they are used, so that the help and the registry stay quick; and a help
 screen has Typer convert no value, which would load pydantic
 (:data:`biped.cli.options.GROUP_SETTINGS`). This checks what a fresh interpreter has in
 ``sys.modules`` after each help screen, beyond what ``import typer`` loads itself (timings
@@ -18,7 +18,7 @@ from pathlib import Path
 
 import biped
 
-HEAVY = ("mujoco", "scipy", "matplotlib", "numba", "control", "pydantic")
+HEAVY = ("mujoco", "scipy", "matplotlib", "numba", "control", "pydantic", "av")
 
 # In a fresh interpreter: import the app, run each help screen, and print, for the import
 # and each screen, the heavy libraries it loaded first.

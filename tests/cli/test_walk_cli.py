@@ -45,8 +45,9 @@ def test_spatial10_json_has_the_main_keys(
 
 
 def test_planar6_hung_json_gives_steady_state_errors(
-    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
+    monkeypatch.setenv("BIPED_NO_GL", "1")  # the quicker drawing; the MP4 all the same
     code = main(
         ["walk", "--robot", "planar6", "--hung", "--steps", "4", "--json", "--out", str(tmp_path)]
     )
@@ -55,8 +56,25 @@ def test_planar6_hung_json_gives_steady_state_errors(
     errors = data["max_steady_state_error_deg"]
     assert set(errors) == {"r_ankle", "r_knee", "r_hip", "l_hip", "l_knee", "l_ankle"}
     assert 0.0 < max(errors.values()) < 5.0
-    assert (tmp_path / "walk.gif").is_file()
-    assert "| Knee |" in (tmp_path / "summary.md").read_text(encoding="utf-8")
+    assert (tmp_path / "walk.mp4").is_file()
+    text = (tmp_path / "summary.md").read_text(encoding="utf-8")
+    assert "| Knee |" in text
+    assert "| video | walk.mp4, " in text and "fps" in text and "x real time" in text
+    video = json.loads((tmp_path / "summary.json").read_text(encoding="utf-8"))["video"]
+    assert video["file"] == "walk.mp4" and video["fps"] == 30 and video["frames"] > 1
+    assert video["renderer"] == "matplotlib" and video["render_s"] > 0.0
+
+
+def test_a_bad_video_format_is_refused_before_any_work(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    out = tmp_path / "walk"
+    code = main(["walk", "--robot", "planar6", "--hung", "--video", "avi", "--out", str(out)])
+    assert code == 2
+    error = capsys.readouterr().err
+    assert "--video" in error and "mp4, gif, none" in error
+    assert len(error.strip().splitlines()) == 1
+    assert not out.exists()
 
 
 def test_planar6_free_json_has_the_main_keys(

@@ -111,7 +111,13 @@ def walk_command(
     overwrite: bool = typer.Option(
         False, "--overwrite", help="Replace a non-empty --out folder whole."
     ),
-    video: bool = typer.Option(True, "--video/--no-video", help="Write the animation."),
+    video: str = typer.Option(
+        "mp4",
+        "--video",
+        metavar=choices(("mp4", "gif", "none")),
+        help="The report's video: mp4 (H.264, MuJoCo-rendered), gif (smaller, slower), or none.",
+    ),
+    no_video: bool = typer.Option(False, "--no-video", help="No video (as --video none)."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
     robot_file: Path | None = typer.Option(
         None,
@@ -136,7 +142,9 @@ def walk_command(
 
     from biped.jobs.walk import WalkFailedError, WalkOptions, check_walk_resources, run_walk
     from biped.report.files import RunFolder, fresh_run_folder
+    from biped.report.video import video_format
 
+    video = "none" if no_video else video_format(video)  # refused before any work
     if robot_file is not None:
         registry.load_file(robot_file)
     options = WalkOptions(

@@ -27,6 +27,7 @@ from biped.errors import ValidationError
 from biped.jobs.budget import walk_estimate
 from biped.params import ParameterSet
 from biped.report.files import write_json
+from biped.report.video import video_format
 from biped.resources import Estimate, check_size
 from biped.robots import registry
 from biped.robots.experiment import (
@@ -189,7 +190,7 @@ def verdict_limits(options: WalkOptions) -> VerdictLimits:
 def run_walk(
     options: WalkOptions,
     out: Path | None = None,
-    video: bool = True,
+    video: str | bool = "mp4",
     progress: Callable[[float], None] | None = None,
 ) -> WalkOutcome:
     """Plan, simulate, summarise and (with ``out``) write the report of one walk.
@@ -197,7 +198,8 @@ def run_walk(
     Args:
         options: What to walk.
         out: Report folder; nothing is written when None.
-        video: Write the animation into the report.
+        video: The report's video: ``mp4`` (H.264), ``gif`` or ``none``; True is mp4, False
+            none (:mod:`biped.report.video`).
         progress: Called now and then with the fraction simulated, in [0, 1].
 
     Returns:
@@ -206,7 +208,7 @@ def run_walk(
         turns that into an error.
 
     Raises:
-        ValidationError: Bad options.
+        ValidationError: Bad options, or a ``video`` not among ``mp4``, ``gif``, ``none``.
         InfeasiblePlanError: The plan's own ZMP leaves its support (unless ``force``),
             before anything is simulated.
         WalkFailedError: The robot fell or lost its gait (after the report is written).
@@ -214,6 +216,7 @@ def run_walk(
     The report folder also holds :data:`PARAMETERS_FILE`: every parameter of the walk, as
     written, with its unit and source, the overridden ones listed.
     """
+    video = video_format(video)  # refused before any work
     check_walk_resources(options)
     experiment = options.experiment()
     try:

@@ -242,7 +242,7 @@ class WalkExperiment(ABC):
         options: Any,
         params: ParameterSet,
         out: Path | None,
-        video: bool,
+        video: str | bool,
         progress: Callable[[float], None] | None,
     ) -> WalkOutcome:
         """Plan, simulate, judge and (with ``out``) write the report of one walk.
@@ -252,7 +252,8 @@ class WalkExperiment(ABC):
             params: The robot's parameters, every number the walk uses (the verdict's
                 thresholds are its ``[verdict]``).
             out: Report folder; nothing is written when None.
-            video: Write the animation into the report.
+            video: The report's video: ``mp4``, ``gif`` or ``none`` (True is mp4, False
+                none; :mod:`biped.report.video`).
             progress: Called now and then with the fraction simulated, in [0, 1].
 
         Raises:

@@ -89,6 +89,9 @@ class FileWalkResult(FreeWalkMetrics):
         slip_m: Largest horizontal drift of a sole while planned down in [m].
         sinking_m: Deepest penetration of a sole into the floor in [m].
         saturated_pct: Share of the periods each joint's torque was at its limit in [%], (k,).
+        qpos: The full ``qpos`` at the log times (for the video), shape (m, nq); None when
+            not kept.
+        mjcf: The MJCF text of the model (for the video); empty when not kept.
     """
 
     joint_names: ClassVar[tuple[str, ...]] = ()
@@ -121,6 +124,8 @@ class FileWalkResult(FreeWalkMetrics):
     slip_m: float
     sinking_m: float
     saturated_pct: Array
+    qpos: Array | None = None
+    mjcf: str = ""
 
     @property
     def most_saturated_joint(self) -> str:
@@ -229,7 +234,7 @@ def run_walk3d(
     m = logged.shape[0]
     fall = params.section("fall")
     contacts = SoleContactLog(model, walk.names.soles, walk.floor, m)
-    bodies = BodyLog(model, m, walk.names.feet, com_of=walk.names.trunk)
+    bodies = BodyLog(model, m, walk.names.feet, qpos=np.arange(model.nq), com_of=walk.names.trunk)
     detector = FallDetector(
         model,
         walk.names.trunk,
@@ -281,6 +286,8 @@ def run_walk3d(
         slip_m=foot_slip_m(bodies.chosen_m[:row], plan.stance[idx]),
         sinking_m=contacts.deepest_m,
         saturated_pct=100.0 * saturated.sum(axis=0) / max(ran, 1),
+        qpos=bodies.qpos[:row],
+        mjcf=walk.xml,
     )
 
 

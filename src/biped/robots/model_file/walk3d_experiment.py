@@ -145,7 +145,7 @@ class FileWalk(WalkExperiment):
         options: FileWalkOptions,
         params: ParameterSet,
         out: Path | None,
-        video: bool,
+        video: str | bool,
         progress: Callable[[float], None] | None,
     ) -> WalkOutcome:
         from biped.robots.model_file.walk3d_report import write_walk3d_report
@@ -162,7 +162,7 @@ class FileWalk(WalkExperiment):
         )
         verdict = free_walk_verdict(result, limits)
         summary = {**result.summary(), "verdict": verdict.summary()}
-        files = write_walk3d_report(result, summary, out) if out is not None else []
+        files = write_walk3d_report(result, summary, out, video) if out is not None else []
         outcome = WalkOutcome(
             self.robot, options, summary, result, _headline(result), files, verdict
         )

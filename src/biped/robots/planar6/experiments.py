@@ -198,7 +198,7 @@ class Planar6FreeWalk(WalkExperiment):
         options: Planar6FreeOptions,
         params: ParameterSet,
         out: Path | None,
-        video: bool,
+        video: str | bool,
         progress: Callable[[float], None] | None,
     ) -> WalkOutcome:
         from biped.robots.planar6.free_report import write_planar6_free_report
@@ -324,7 +324,7 @@ class Planar6HungWalk(WalkExperiment):
         options: Planar6HungOptions,
         params: ParameterSet,
         out: Path | None,
-        video: bool,
+        video: str | bool,
         progress: Callable[[float], None] | None,
     ) -> WalkOutcome:
         from biped.robots.planar6.hung_report import write_hung_report

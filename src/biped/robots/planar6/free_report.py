@@ -2,7 +2,8 @@
 
 Contents: ``summary.json``, ``summary.md``, ``log.csv`` (joints, trunk, measured and planned
 ZMP and margins over time), ``zmp.png`` (measured centre of pressure against the planned ZMP
-inside the planned support interval, and the trunk's pitch), and ``walk.gif``.
+inside the planned support interval, and the trunk's pitch), and the video ``walk.mp4`` (or
+``walk.gif``; :mod:`biped.report.video`).
 """
 
 from __future__ import annotations
@@ -15,7 +16,8 @@ import numpy as np
 
 from biped.report.figures import figure_axes
 from biped.report.files import atomic_write, write_csv, write_json
-from biped.report.walk_report import save_gif, verdict_rows
+from biped.report.video import Footage, write_walk_video
+from biped.report.walk_report import verdict_rows
 from biped.robots.planar6 import JOINTS
 from biped.robots.planar6.free_walk import Planar6FreeResult
 from biped.sim.walk_verdict import WalkVerdict
@@ -32,7 +34,7 @@ def _number(value: object) -> str:
 def write_planar6_free_report(
     result: Planar6FreeResult,
     folder: Path,
-    video: bool = True,
+    video: str | bool = "mp4",
     extra: dict[str, Any] | None = None,
     verdict: WalkVerdict | None = None,
 ) -> list[Path]:
@@ -41,7 +43,7 @@ def write_planar6_free_report(
     Args:
         result: The walk.
         folder: Destination folder (created if missing).
-        video: Write ``walk.gif``.
+        video: ``mp4``, ``gif`` or ``none`` (True is mp4, False none).
         extra: More JSON-ready figures for the summary (the hip choice).
         verdict: The walk's verdict, written into the summaries.
     """
@@ -49,12 +51,17 @@ def write_planar6_free_report(
     summary: dict[str, Any] = {**result.summary(), **(extra or {})}
     if verdict is not None:
         summary["verdict"] = verdict.summary()
+    shown = write_walk_video(folder, _footage(result), video)
+    if shown is not None:
+        summary["video"] = shown.summary()
     files = [write_json(folder / "summary.json", summary)]
     rows = (verdict_rows(verdict) if verdict is not None else []) + [
         (key, _number(value))
         for key, value in summary.items()
         if not isinstance(value, dict | list | tuple)
     ]
+    if shown is not None:
+        rows.append(shown.row())
     text = (
         "# planar6 walking free in the sagittal plane\n\n| quantity | value |\n|---|---|\n"
         + "".join(f"| {k} | {v} |\n" for k, v in rows)
@@ -97,8 +104,24 @@ def write_planar6_free_report(
     files.append(
         atomic_write(folder / "zmp.png", lambda s: figure.savefig(s, format="png", dpi=100))
     )
-    if video:
-        # Side-view chains: trunk, right thigh-shank-foot, left thigh-shank-foot.
-        chains = [[1, 2, 3, 4], [1, 5, 6, 7]]
-        files.append(save_gif(folder / "walk.gif", result.t, result.bodies_m, chains))
+    if shown is not None:
+        files.append(folder / shown.file)
     return files
+
+
+def _footage(result: Planar6FreeResult) -> Footage:
+    """What the video shows: the logged states, the planned ZMP and the measured COP (on
+    the trunk's line, y = 0: the walk is planar)."""
+    zero = np.zeros_like(result.zmp_m)
+    return Footage(
+        t=result.t,
+        bodies_m=result.bodies_m,
+        # Side-view chains: trunk, right thigh-shank-foot, left thigh-shank-foot.
+        chains=((1, 2, 3, 4), (1, 5, 6, 7)),
+        mjcf=result.mjcf,
+        qpos=result.qpos,
+        zmp_plan_m=np.column_stack([result.zmp_plan_m, zero]),
+        cop_m=np.column_stack([result.zmp_m, zero]),
+        step_starts_s=tuple(float(k.t_s[0]) for k in result.walk.pattern.foot_knots),
+        title=f"planar6 free, {result.drive} drive",
+    )

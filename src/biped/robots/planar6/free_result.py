@@ -53,6 +53,9 @@ class Planar6FreeResult(FreeWalkMetrics):
             rest in [m].
         saturated_pct: Share of the periods each joint was saturated in [%], shape (6,)
             (the rule of :mod:`biped.sim.measures`).
+        qpos: The full ``qpos`` at the log times (for the video), shape (m, nq); None when
+            not kept.
+        mjcf: The MJCF text of the model (for the video); empty when not kept.
     """
 
     joint_names = JOINTS
@@ -79,6 +82,8 @@ class Planar6FreeResult(FreeWalkMetrics):
     wall_s: float
     slip_m: float
     saturated_pct: Array
+    qpos: Array | None = None
+    mjcf: str = ""
 
     @property
     def distance_m(self) -> float:

@@ -158,7 +158,8 @@ def run_planar6_free(
     names = planar6_names(free=True)
     contacts = SoleContactLog(model, names.soles, FLOOR_GEOM, m, along_x=True)
     base = [model.jnt_qposadr[model.joint(j).id] for j in names.base_joints]
-    bodies = BodyLog(model, m, (*names.feet, names.trunk), qpos=(base[0], base[2]))
+    logged_qpos = (base[0], base[2], *range(model.nq))  # the trunk's x and pitch, then all
+    bodies = BodyLog(model, m, (*names.feet, names.trunk), qpos=logged_qpos)
     detector = FallDetector(
         model,
         names.trunk,
@@ -204,4 +205,6 @@ def run_planar6_free(
         wall_s=log.wall_s,
         slip_m=foot_slip_m(bodies.chosen_m[:row, :2], flat_feet(walk)[idx]),
         saturated_pct=SaturationRule.of_plant(plant, bound).percent(plant, log),
+        qpos=bodies.qpos[:row, 2:],
+        mjcf=xml,
     )

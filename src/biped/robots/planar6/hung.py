@@ -189,6 +189,8 @@ def run_hung(
         max_steady_error_deg=error[inside].max(axis=0),
         max_error_deg=error.max(axis=0),
         saturated_pct=SaturationRule.of_plant(plant).percent(plant, log),
+        mjcf=xml,
+        step_starts_s=tuple(float(knots.t_s[0]) for knots in walk.pattern.foot_knots),
         wall_s=log.wall_s,
         model=model,
     )

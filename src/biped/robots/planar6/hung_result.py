@@ -47,6 +47,8 @@ class HungResult:
             (the rule of :mod:`biped.sim.measures`).
         wall_s: Wall-clock time of the simulation in [s].
         model: The compiled model the run stepped (for drawing); None when not kept.
+        mjcf: The MJCF text of the model (for the video); empty when not kept.
+        step_starts_s: When each step's swing starts in [s] (the video counts them).
     """
 
     controller: str
@@ -64,6 +66,8 @@ class HungResult:
     saturated_pct: Array
     wall_s: float
     model: mujoco.MjModel | None = None
+    mjcf: str = ""
+    step_starts_s: tuple[float, ...] = ()
 
     @property
     def real_time_factor(self) -> float:

@@ -142,7 +142,7 @@ class Spatial10Walk(WalkExperiment):
         options: Spatial10WalkOptions,
         params: ParameterSet,
         out: Path | None,
-        video: bool,
+        video: str | bool,
         progress: Callable[[float], None] | None,
     ) -> WalkOutcome:
         from biped.robots.spatial10.report import write_free_report

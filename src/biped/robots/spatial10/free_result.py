@@ -64,6 +64,9 @@ class FreeWalkResult(FreeWalkMetrics):
         saturated_pct: Share of the periods each joint was saturated in [%], (10,) (the rule
             of :mod:`biped.sim.measures`).
         model: The compiled model the walk stepped (for drawing); None when not kept.
+        qpos: The full ``qpos`` at the log times (for the video), shape (m, nq); None when
+            not kept.
+        mjcf: The MJCF text of the model (for the video); empty when not kept.
     """
 
     joint_names = JOINTS
@@ -94,6 +97,8 @@ class FreeWalkResult(FreeWalkMetrics):
     sinking_m: float
     saturated_pct: Array
     model: mujoco.MjModel | None = None
+    qpos: Array | None = None
+    mjcf: str = ""
 
     @property
     def zmp_error_m(self) -> Array:

@@ -145,7 +145,7 @@ def run_free_walk(
     fall = physics.section("fall")
     names = spatial10_names(stand=False)
     contacts = SoleContactLog(model, names.soles, FLOOR_GEOM, m)
-    bodies = BodyLog(model, m, names.feet, com_of=names.trunk)
+    bodies = BodyLog(model, m, names.feet, qpos=np.arange(model.nq), com_of=names.trunk)
     detector = FallDetector(
         model,
         names.trunk,
@@ -196,4 +196,6 @@ def run_free_walk(
         sinking_m=contacts.deepest_m,
         saturated_pct=SaturationRule.of_plant(plant, bound).percent(plant, log),
         model=model,
+        qpos=bodies.qpos[:row],
+        mjcf=xml,
     )

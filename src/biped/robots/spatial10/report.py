@@ -3,7 +3,7 @@
 Contents: ``summary.md``, ``summary.json``, ``log.csv`` (joints, COM, ZMP, margin over time),
 ``tracking.png`` (joints against their references), ``zmp.png`` (measured centre of pressure
 against the planned ZMP, x and y), ``margin.png`` (stability margin of both over time),
-``com_error.png`` and ``walk.gif``.
+``com_error.png`` and the video ``walk.mp4`` (or ``walk.gif``; :mod:`biped.report.video`).
 """
 
 from __future__ import annotations
@@ -16,11 +16,11 @@ from numpy.typing import NDArray
 
 from biped.report.figures import figure_axes
 from biped.report.files import write_csv, write_json
+from biped.report.video import Footage, write_walk_video
 from biped.report.walk_report import (
     joint_grid,
     markdown_table,
     save_figure,
-    save_gif,
     verdict_rows,
     write_text,
 )
@@ -34,14 +34,17 @@ Array = NDArray[np.float64]
 
 
 def write_free_report(
-    result: FreeWalkResult, folder: Path, video: bool = True, verdict: WalkVerdict | None = None
+    result: FreeWalkResult,
+    folder: Path,
+    video: str | bool = "mp4",
+    verdict: WalkVerdict | None = None,
 ) -> list[Path]:
     """Write the report of a free spatial10 walk; returns the files written.
 
     Args:
         result: The walk.
         folder: Destination folder (created if missing).
-        video: Write ``walk.gif``.
+        video: ``mp4``, ``gif`` or ``none`` (True is mp4, False none).
         verdict: The walk's verdict, written into the summaries.
     """
 
@@ -49,6 +52,9 @@ def write_free_report(
     if verdict is not None:
         summary["verdict"] = verdict.summary()
     t = result.t
+    shown = write_walk_video(folder, _footage(result), video)
+    if shown is not None:
+        summary["video"] = shown.summary()
     files = [write_json(folder / "summary.json", summary)]
     header = ["t_s"]
     header += [f"{j}_ref_rad" for j in SPATIAL10_JOINTS] + [f"{j}_rad" for j in SPATIAL10_JOINTS]
@@ -148,14 +154,31 @@ def write_free_report(
     ]
     if verdict is not None:
         rows = verdict_rows(verdict) + rows
+    if shown is not None:
+        rows.append(shown.row())
     text = "# spatial10 walk\n\n" + markdown_table(rows)
     files.append(write_text(folder / "summary.md", text))
-    if video:
-        free = result.bodies_m
-        qpos = _free_qpos(result)
-        chains = [[1, 2, 3, 4], [1, 5, 6, 7]]
-        files.append(save_gif(folder / "walk.gif", t, free, chains, _model(result), qpos))
+    if shown is not None:
+        files.append(folder / shown.file)
     return files
+
+
+def _footage(result: FreeWalkResult) -> Footage:
+    """What the video shows: the logged states, the planned ZMP and the measured COP."""
+    from biped.robots.spatial10.model import spatial10_mjcf
+
+    swings = [p.start_s for p in result.walk.reference.phases if len(p.feet) == 1]
+    return Footage(
+        t=result.t,
+        bodies_m=result.bodies_m,
+        chains=((1, 2, 3, 4), (1, 5, 6, 7)),
+        mjcf=result.mjcf or spatial10_mjcf(),
+        qpos=result.qpos if result.qpos is not None else _free_qpos(result),
+        zmp_plan_m=result.zmp_plan_m,
+        cop_m=result.zmp_m,
+        step_starts_s=tuple(float(s) for s in swings),
+        title=f"spatial10, {result.controller}",
+    )
 
 
 def _free_qpos(result: FreeWalkResult) -> Array | None:
