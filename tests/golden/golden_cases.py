@@ -154,7 +154,17 @@ CASES: dict[str, Callable[[], dict[str, str]]] = {
         ("summary.json", "log.csv"),
     ),
     "walk_planar6_hung": lambda: _cli(
-        ["walk", "--robot", "planar6", "--hung", "--controller", "pid_II", "--steps", "3"],
+        [
+            "walk",
+            "--robot",
+            "planar6",
+            "--hung",
+            "--controller",
+            "pid_II",
+            "--steps",
+            "3",
+            "--no-video",
+        ],
         ("summary.json",),
     ),
     "bench_planar6": _planar6_bench,

@@ -107,6 +107,7 @@ def render_model(mjcf: str, width: int, height: int, qpos0: Array) -> Any:
     for geom in spec.geoms:
         if geom.type == mujoco.mjtGeom.mjGEOM_PLANE:
             geom.material = floor.name
+            geom.rgba = [1.0, 1.0, 1.0, 1.0]  # the texture's own colours, not tinted
     spec.worldbody.add_light(
         name=_PREFIX + "key",
         type=mujoco.mjtLightType.mjLIGHT_DIRECTIONAL,
@@ -328,7 +329,8 @@ def _with_sky(image: NDArray[np.uint8]) -> NDArray[np.uint8]:
     """The frame with its black (empty) pixels painted a sky: light blue at the top, paler
     down to the horizon."""
     empty = (image[..., 0] | image[..., 1] | image[..., 2]) == 0
-    return np.where(empty[..., None], _sky(image.shape[0], image.shape[1]), image)
+    np.copyto(image, _sky(image.shape[0], image.shape[1]), where=empty[..., None])
+    return image
 
 
 @functools.cache

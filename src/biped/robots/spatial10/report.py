@@ -28,7 +28,7 @@ from biped.robots.spatial10.free_walk import FreeWalkResult
 from biped.robots.spatial10.params import JOINTS as SPATIAL10_JOINTS
 from biped.sim.walk_verdict import WalkVerdict
 
-__all__ = ["write_free_report"]
+__all__ = ["walk_footage", "write_free_report"]
 
 Array = NDArray[np.float64]
 
@@ -52,7 +52,7 @@ def write_free_report(
     if verdict is not None:
         summary["verdict"] = verdict.summary()
     t = result.t
-    shown = write_walk_video(folder, _footage(result), video)
+    shown = write_walk_video(folder, walk_footage(result), video)
     if shown is not None:
         summary["video"] = shown.summary()
     files = [write_json(folder / "summary.json", summary)]
@@ -163,8 +163,12 @@ def write_free_report(
     return files
 
 
-def _footage(result: FreeWalkResult) -> Footage:
-    """What the video shows: the logged states, the planned ZMP and the measured COP."""
+def walk_footage(result: FreeWalkResult) -> Footage:
+    """What the video shows: the logged states, the planned ZMP and the measured COP.
+
+    Args:
+        result: The walk.
+    """
     from biped.robots.spatial10.model import spatial10_mjcf
 
     swings = [p.start_s for p in result.walk.reference.phases if len(p.feet) == 1]
