@@ -54,8 +54,7 @@ def main() -> dict[str, float | str]:
                 f"{label}_render_s": info.render_s,
                 f"{label}_s_per_frame": per_frame,
                 f"{label}_frame_over_logged_sample": per_frame / per_sample_s,
-                f"{label}_share_of_walk_and_video": info.render_s
-                / (info.render_s + result.wall_s),
+                f"{label}_share_of_walk_and_video": info.render_s / (info.render_s + result.wall_s),
                 f"{label}_peak_rss_added_mib": _peak_mib() - before,
             }
     print(json.dumps(figures, indent=2))

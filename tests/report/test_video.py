@@ -183,3 +183,27 @@ def test_an_odd_frame_size_is_refused_and_nothing_is_left(tmp_path: Path) -> Non
     with pytest.raises(ValueError, match="even"):
         write_mp4(tmp_path / "odd.mp4", iter([np.zeros((31, 32, 3), np.uint8)]), 30)
     assert list(tmp_path.iterdir()) == []
+
+
+def test_the_frame_count_is_known_before_the_walk() -> None:
+    from biped.report.video import frame_count
+
+    assert frame_count("none", 109.0) == 0
+    assert frame_count("mp4", 109.0) == 205  # 16x: floor(109 / 16 * 30) + 1
+    assert frame_count("gif", 4.0) == 41  # 1x at 10 fps
+    with pytest.raises(ValidationError):
+        frame_count("webm", 4.0)
+
+
+def test_the_walk_estimate_adds_the_renderer_but_no_memory_per_frame() -> None:
+    from biped.jobs.budget import walk_video_estimate
+    from biped.jobs.walk import WalkOptions, check_walk_resources
+
+    options = WalkOptions(robot="planar6", steps=3)
+    none = check_walk_resources(options, "none")
+    mp4 = check_walk_resources(options, "mp4")
+    one, many = walk_video_estimate(1), walk_video_estimate(300)
+    assert walk_video_estimate(0).memory_bytes == 0.0
+    assert one.memory_bytes == many.memory_bytes > 0.0  # frames are streamed
+    assert mp4.memory_bytes - none.memory_bytes == pytest.approx(one.memory_bytes, rel=1e-12)
+    assert mp4.time_s > none.time_s + one.time_s

@@ -168,7 +168,7 @@ def walk_command(
         if not as_json:
             changed = ", ".join(overridden.overridden) or "nothing"
             print(f"biped: {params} overrides {changed}", file=sys.stderr, flush=True)
-    note_long(check_walk_resources(options))  # before anything is made or planned
+    note_long(check_walk_resources(options, video))  # before anything is made or planned
     target = out if out is not None else fresh_run_folder(Path("out/walk"), robot)
     run = RunFolder(target, overwrite)
     folder = run.target

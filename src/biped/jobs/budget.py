@@ -32,6 +32,7 @@ __all__ = [
     "motor_study_estimate",
     "walk_estimate",
     "walk_plan_estimate",
+    "walk_video_estimate",
     "zmp_study_estimate",
 ]
 
@@ -172,6 +173,20 @@ def walk_estimate(gait: PlannedGait, zmp_passes: int, physics_steps: int) -> Est
         plan.memory_bytes + _margin() * simulation.memory_bytes(physics_steps),
         plan.time_s + simulation.time_s(physics_steps),
     )
+
+
+def walk_video_estimate(frames: int) -> Estimate:
+    """What the video of a ``biped walk`` report takes (``walk_video`` in ``budget.toml``):
+    a fixed part (the renderer) and a time per frame; its frames are streamed to the
+    encoder, so its memory does not grow with them.
+
+    Args:
+        frames: Frames of the video (0: none, nothing taken).
+    """
+    if frames <= 0:
+        return Estimate(0.0, 0.0)
+    video = costs()["walk_video"]
+    return Estimate(_margin() * video.memory_bytes(frames), video.time_s(frames))
 
 
 def zmp_study_estimate(plots: bool = False) -> Estimate:

@@ -24,10 +24,10 @@ from pathlib import Path
 from typing import Any
 
 from biped.errors import ValidationError
-from biped.jobs.budget import walk_estimate
+from biped.jobs.budget import walk_estimate, walk_video_estimate
 from biped.params import ParameterSet
 from biped.report.files import write_json
-from biped.report.video import video_format
+from biped.report.video import frame_count, video_format
 from biped.resources import Estimate, check_size
 from biped.robots import registry
 from biped.robots.experiment import (
@@ -155,11 +155,13 @@ def _takers(option: str) -> list[str]:
     ]
 
 
-def check_walk_resources(options: WalkOptions) -> Estimate:
+def check_walk_resources(options: WalkOptions, video: str | bool = "none") -> Estimate:
     """Refuse, before any work, a walk whose plan and simulation would not fit in memory.
 
     Args:
         options: What to walk.
+        video: The report's video (``mp4``, ``gif``, ``none``): its renderer's memory and
+            time per frame are added (``walk_video`` in ``budget.toml``).
 
     Returns:
         The walk's estimate (peak memory, time on the machine the costs were measured on).
@@ -172,8 +174,14 @@ def check_walk_resources(options: WalkOptions) -> Estimate:
 
     def estimate(steps: int) -> Estimate:
         plan = size.plan(steps)
-        one = walk_estimate(plan, size.zmp_passes, size.physics_steps(plan))
-        return Estimate(one.memory_bytes * size.runs, one.time_s * size.runs)
+        physics_steps = size.physics_steps(plan)
+        one = walk_estimate(plan, size.zmp_passes, physics_steps)
+        span_s = physics_steps * options.parameters.timestep_s
+        shown = walk_video_estimate(frame_count(video, span_s))
+        return Estimate(
+            one.memory_bytes * size.runs + shown.memory_bytes,
+            one.time_s * size.runs + shown.time_s,
+        )
 
     return check_size("--steps", size.steps, estimate, size.min_steps, "steps", "shorten the step")
 
@@ -217,7 +225,7 @@ def run_walk(
     written, with its unit and source, the overridden ones listed.
     """
     video = video_format(video)  # refused before any work
-    check_walk_resources(options)
+    check_walk_resources(options, video if out is not None else "none")
     experiment = options.experiment()
     try:
         outcome = experiment.run(

@@ -37,6 +37,7 @@ __all__ = [
     "Footage",
     "VideoInfo",
     "VideoSize",
+    "frame_count",
     "frame_samples",
     "overlay_box",
     "video_format",
@@ -216,6 +217,23 @@ def frame_samples(
     left = right - 1
     nearer = np.where(np.abs(t[left] - wanted) <= np.abs(t[right] - wanted), left, right)
     return np.clip(nearer, 0, t.shape[0] - 1).astype(np.intp), speedup
+
+
+def frame_count(video: str | bool, span_s: float) -> int:
+    """Frames of the video of a walk of ``span_s`` seconds (0 for ``none``), before it runs.
+
+    Args:
+        video: One of :data:`FORMATS` (True is mp4, False none).
+        span_s: Simulated time of the walk in [s].
+
+    Raises:
+        ValidationError: An unknown format.
+    """
+    chosen = video_format(video)
+    if chosen == "none":
+        return 0
+    fps = SIZES[chosen].fps
+    return int(frame_samples(np.linspace(0.0, max(span_s, 0.0), 2), fps)[0].shape[0])
 
 
 def write_walk_video(folder: Path, footage: Footage, video: str | bool = "mp4") -> VideoInfo | None:
