@@ -144,4 +144,4 @@ def write_gif_frames(
 
 def _quantised(frames: Iterable[NDArray[np.uint8]], colors: int) -> Iterator[Image.Image]:
     for image in frames:
-        yield Image.fromarray(image).convert("RGB").quantize(colors=colors)
+        yield Image.fromarray(image).quantize(colors, Image.Quantize.FASTOCTREE)

@@ -1,15 +1,20 @@
-"""A side-view stick-figure animation (GIF) of a planar6 walk."""
+"""A side-view stick-figure animation (GIF) of a planar6 walk.
+
+Drawn into one figure (its lines moved and the canvas redrawn for each frame, no image file
+in between), 16:9, at equal scales in x and z: the whole walk where it fits, else a view
+that follows the hip; the time and the speed-up in the title, above the axes.
+"""
 
 from __future__ import annotations
 
-import io
 import math
 from pathlib import Path
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
+from matplotlib.figure import Figure
 from PIL import Image
 
-from biped.report.figures import figure_axes
 from biped.report.files import write_gif
 from biped.robots.planar6.gait import Planar6Walk, stick_points
 
@@ -19,6 +24,11 @@ FPS = 20.0
 """Frame rate of the animation in [Hz]."""
 MAX_FRAMES = 300
 """Most frames an animation holds: a longer walk is subsampled further and plays faster."""
+_HEADROOM = 1.15
+"""The view's height over the robot's."""
+_WHOLE_WIDER = 1.6
+"""The whole walk is shown where it is at most this much wider than the view the robot's
+height gives; else the view follows the hip."""
 _CHUNK = 100_000  # samples whose stick figure is computed at once for the extent
 
 _RIGHT = ("right_toe", "right_heel", "right_ankle", "right_toe", "right_ankle", "right_knee", "hip")
@@ -53,8 +63,9 @@ def save_walk_gif(
     """Render the walk as an animated GIF at about ``fps`` frames per second.
 
     A walk longer than ``max_frames / fps`` seconds is subsampled to at most ``max_frames``
-    frames and played faster, so that the file, the memory it takes (about 0.9 MB a frame
-    while it is made) and the time do not grow with the walk.
+    frames and played faster, so that the file, the memory it takes (a frame is kept
+    quantised to 32 colours, 0.23 MB at the default 640x360) and the time do not grow with
+    the walk.
 
     Args:
         walk: The planned walk.
@@ -78,25 +89,42 @@ def save_walk_gif(
         x_low, x_high = min(x_low, float(every_x.min())), max(x_high, float(every_x.max()))
         z_high = max(z_high, float(part["pelvis"][:, 1].max()))
     points = stick_points(walk.robot, walk, frames_at)
-    figure, axes = figure_axes(figsize=(7.0, 3.0), dpi=dpi, layout="constrained")
-    axes.set_xlim(x_low - 0.15, x_high + 0.15)
-    axes.set_ylim(-0.05, z_high + 0.1)
-    axes.set_aspect("equal")
+    figure = Figure(figsize=(8.0, 4.5), dpi=dpi)
+    canvas = FigureCanvasAgg(figure)
+    axes = figure.add_axes((0.08, 0.13, 0.89, 0.77))
+    # Equal scales in x and z at the axes' own aspect: the whole walk where it fits at a
+    # readable size, else a window that follows the hip.
+    box = axes.get_position()
+    aspect = (box.width * 8.0) / (box.height * 4.5)
+    height_m = z_high + 0.15
+    window_m = aspect * _HEADROOM * height_m
+    whole = x_high - x_low + 0.3 <= _WHOLE_WIDER * window_m
+    if whole:
+        window_m = max(window_m, x_high - x_low + 0.3)
+    axes.set_ylim(-0.05, -0.05 + window_m / aspect)
     axes.axhline(0.0, color="0.4", linewidth=1.0)
     axes.set_xlabel("x [m]")
     axes.set_ylabel("z [m]")
+    axes.grid(alpha=0.3)
     (right,) = axes.plot([], [], "-o", color="tab:red", markersize=3, linewidth=2)
     (left,) = axes.plot([], [], "-o", color="tab:blue", markersize=3, linewidth=2)
     (trunk,) = axes.plot([], [], "-", color="k", linewidth=4)
-    label = axes.text(0.01, 0.92, "", transform=axes.transAxes)
     images = []
     for frame, i in enumerate(frames_at):
         right.set_data(*np.array([points[name][frame] for name in _RIGHT]).T)
         left.set_data(*np.array([points[name][frame] for name in _LEFT]).T)
         trunk.set_data(*np.array([points["hip"][frame], points["pelvis"][frame]]).T)
-        label.set_text(f"t = {t[i]:5.2f} s")
-        buffer = io.BytesIO()
-        figure.savefig(buffer, format="png", dpi=dpi)
-        images.append(Image.open(buffer))
+        if whole:
+            centre = 0.5 * (x_low + x_high)
+        else:  # the hip's window, kept inside the walk's extent
+            half = 0.5 * window_m
+            centre = min(
+                max(float(points["hip"][frame][0]), x_low - 0.15 + half), x_high + 0.15 - half
+            )
+        axes.set_xlim(centre - 0.5 * window_m, centre + 0.5 * window_m)
+        axes.set_title(f"planar6 gait   t = {t[i]:5.2f} s   ({stride / fps_stride:g}x)", loc="left")
+        canvas.draw()  # type: ignore[no-untyped-call]
+        rgba = np.asarray(canvas.buffer_rgba())  # type: ignore[no-untyped-call]
+        images.append(Image.fromarray(rgba[..., :3]).quantize(32, Image.Quantize.FASTOCTREE))
     duration_ms = round(1000.0 * fps_stride * walk.joints.dt_s)
     return write_gif(path, images, duration_ms, colors=32)

@@ -1,12 +1,18 @@
-"""A 3D stick-figure animation (GIF) of a spatial10 walk."""
+"""A 3D stick-figure animation (GIF) of a spatial10 walk.
+
+Drawn into one 16:9 figure (its lines moved and the canvas redrawn for each frame, no image
+file in between), at most five ticks on each axis so their labels never run together, the
+time in the title above the axes.
+"""
 
 from __future__ import annotations
 
-import io
 from pathlib import Path
 
 import numpy as np
+from matplotlib.backends.backend_agg import FigureCanvasAgg
 from matplotlib.figure import Figure
+from matplotlib.ticker import MaxNLocator
 from PIL import Image
 
 from biped.report.files import write_gif
@@ -17,6 +23,7 @@ __all__ = ["FRAMES", "save_walk_gif"]
 
 FRAMES = 120
 """Frames of the animation: the walk is subsampled evenly to them, however long."""
+_FRAME_MS = 80
 
 
 def save_walk_gif(walk: Spatial10Walk, path: Path, frames: int = FRAMES, dpi: int = 72) -> Path:
@@ -46,8 +53,9 @@ def save_walk_gif(walk: Spatial10Walk, path: Path, frames: int = FRAMES, dpi: in
         pose.l_knee_m,
         pose.l_ankle_m,
     ]
-    figure = Figure(figsize=(6.0, 4.5), dpi=dpi)
-    axes = figure.add_subplot(projection="3d")
+    figure = Figure(figsize=(8.0, 4.5), dpi=dpi)
+    canvas = FigureCanvasAgg(figure)
+    axes = figure.add_axes((0.0, 0.0, 1.0, 0.92), projection="3d")
     x_all = np.concatenate([p[:, 0] for p in chain])
     axes.set_xlim(x_all.min() - 0.2, x_all.max() + 0.2)
     axes.set_ylim(-0.4, 0.4)
@@ -56,6 +64,11 @@ def save_walk_gif(walk: Spatial10Walk, path: Path, frames: int = FRAMES, dpi: in
     axes.set_xlabel("x [m]")
     axes.set_ylabel("y [m]")
     axes.set_zlabel("z [m]")
+    for axis in (axes.xaxis, axes.yaxis, axes.zaxis):
+        axis.set_major_locator(MaxNLocator(5))
+    axes.tick_params(labelsize=8)
+    title = figure.text(0.02, 0.95, "", fontsize=11)
+    speedup = (t[chosen[1]] - t[chosen[0]]) / 0.08 if chosen.shape[0] > 1 else 1.0
     plan = walk.footsteps
     for index in range(plan.count):
         corners = np.vstack([plan.footprint(index), plan.footprint(index)[:1]])
@@ -63,7 +76,6 @@ def save_walk_gif(walk: Spatial10Walk, path: Path, frames: int = FRAMES, dpi: in
         axes.plot(corners[:, 0], corners[:, 1], 0.0, color=color, linewidth=0.6, alpha=0.5)
     (skeleton,) = axes.plot([], [], [], "-o", color="k", markersize=3, linewidth=2)
     (path_line,) = axes.plot([], [], [], color="0.5", linewidth=1)
-    label = axes.text2D(0.02, 0.95, "", transform=axes.transAxes)
     images = []
     for frame, sample in enumerate(chosen):
         points = np.array([p[frame] for p in chain])
@@ -72,8 +84,8 @@ def save_walk_gif(walk: Spatial10Walk, path: Path, frames: int = FRAMES, dpi: in
         trail = walk.pelvis_m[: sample + 1 : 50]
         path_line.set_data(trail[:, 0], trail[:, 1])
         path_line.set_3d_properties(np.zeros(trail.shape[0]))
-        label.set_text(f"t = {t[sample]:6.2f} s")
-        buffer = io.BytesIO()
-        figure.savefig(buffer, format="png", dpi=dpi)
-        images.append(Image.open(buffer))
-    return write_gif(path, images, 80, colors=32)
+        title.set_text(f"spatial10 gait   t = {t[sample]:6.2f} s   ({speedup:.2g}x)")
+        canvas.draw()  # type: ignore[no-untyped-call]
+        rgba = np.asarray(canvas.buffer_rgba())  # type: ignore[no-untyped-call]
+        images.append(Image.fromarray(rgba[..., :3]).quantize(32, Image.Quantize.FASTOCTREE))
+    return write_gif(path, images, _FRAME_MS, colors=32)
