@@ -8,6 +8,7 @@ time in the title above the axes.
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 from matplotlib.backends.backend_agg import FigureCanvasAgg
@@ -55,7 +56,7 @@ def save_walk_gif(walk: Spatial10Walk, path: Path, frames: int = FRAMES, dpi: in
     ]
     figure = Figure(figsize=(8.0, 4.5), dpi=dpi)
     canvas = FigureCanvasAgg(figure)
-    axes = figure.add_axes((0.0, 0.0, 1.0, 0.92), projection="3d")
+    axes: Any = figure.add_axes((0.0, 0.0, 1.0, 0.92), projection="3d")  # an Axes3D
     x_all = np.concatenate([p[:, 0] for p in chain])
     axes.set_xlim(x_all.min() - 0.2, x_all.max() + 0.2)
     axes.set_ylim(-0.4, 0.4)
