@@ -234,3 +234,22 @@ def test_a_terminated_walk_leaves_no_folder(tmp_path: Path) -> None:
     assert err.strip().splitlines()[-1] == "biped: terminated"
     left = [p.name for p in tmp_path.iterdir()]
     assert "walk" not in left and not any(name.startswith(".walk.") for name in left)
+
+
+@pytest.mark.slow
+def test_spatial10_writes_the_gif_asked_for_and_states_its_cost(
+    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from PIL import Image
+
+    monkeypatch.setenv("BIPED_NO_GL", "1")
+    out = tmp_path / "walk"
+    code = main(["walk", "--gait", "brisk", "--steps", "4", "--video", "gif", "--out", str(out)])
+    assert code == 0
+    assert not (out / "walk.mp4").exists()
+    video = json.loads((out / "summary.json").read_text(encoding="utf-8"))["video"]
+    assert video["file"] == "walk.gif" and video["fps"] == 10 and video["speedup"] == 1.0
+    with Image.open(out / "walk.gif") as gif:
+        assert gif.n_frames == video["frames"] and gif.size == (480, 270)
+    row = next(line for line in (out / "summary.md").read_text().splitlines() if "video" in line)
+    assert f"walk.gif, {video['frames']} frames at 10 fps, 1x real time, rendered in" in row
