@@ -25,7 +25,9 @@ def reproduce_command(
     overwrite: bool = typer.Option(
         False, "--overwrite", help="Replace a non-empty --out that is not an earlier report."
     ),
-    as_json: bool = typer.Option(False, "--json", help="Print every row as JSON."),
+    as_json: bool = typer.Option(
+        False, "--json", help="Print every row as JSON (no progress bar)."
+    ),
 ) -> None:
     """Reproduce the theses' tables and figures: HTML, Markdown and JSON in --out."""
     from rich.console import Console
@@ -58,6 +60,7 @@ def reproduce_command(
             TimeElapsedColumn(),
             console=console,
             transient=True,
+            disable=as_json,
         ) as bar:
             task = bar.add_task("reproduce", total=1.0)
 
@@ -71,7 +74,7 @@ def reproduce_command(
         return
     counts = {s: sum(r.status is s for r in report.rows) for s in Status}
     print(
-        f"{len(report.rows)} rows in {report.wall_s:.0f} s: "
+        f"{len(report.rows)} rows in {report.wall_s:.0f} s ({report.cached_rows} from the cache): "
         + ", ".join(f"{n} {s.value}" for s, n in counts.items())
     )
     print(f"wrote {out / REPORT_FILES[0]} and {out / REPORT_FILES[1]}")
