@@ -169,7 +169,7 @@ class PlanarFileWalk(WalkExperiment):
         options: PlanarFileWalkOptions,
         params: ParameterSet,
         out: Path | None,
-        video: bool,
+        video: str | bool,
         progress: Callable[[float], None] | None,
     ) -> WalkOutcome:
         from biped.robots.model_file.planar_report import write_planar_report
@@ -194,7 +194,7 @@ class PlanarFileWalk(WalkExperiment):
             "added": list(self.file_robot.built(params.timestep_s).added),
             "verdict": verdict.summary(),
         }
-        files = write_planar_report(result, summary, out) if out is not None else []
+        files = write_planar_report(result, summary, out, video) if out is not None else []
         outcome = WalkOutcome(
             self.robot, options, summary, result, _headline(result), files, verdict
         )

@@ -3,8 +3,9 @@
 Files: ``summary.json`` (the walk's summary with its verdict), ``summary.md`` (the same as a
 table), ``log.csv`` (every logged sample), ``tracking.png`` (each leg joint against its
 plan), ``zmp.png`` (the measured centre of pressure against the plan's ZMP and its support
-interval), ``margin.png`` (the ZMP margins, planned and measured). The shared pieces are
-those of :mod:`biped.report.walk_report`.
+interval), ``margin.png`` (the ZMP margins, planned and measured), ``walk.mp4`` (or
+``walk.gif``; the video, :mod:`biped.report.video`). The shared pieces are those of
+:mod:`biped.report.walk_report`.
 """
 
 from __future__ import annotations
@@ -16,16 +17,20 @@ import numpy as np
 
 from biped.report.figures import figure_axes
 from biped.report.files import write_csv, write_json
+from biped.report.video import Footage, write_walk_video
 from biped.report.walk_report import joint_grid, markdown_table, save_figure, write_text
 from biped.robots.model_file.planar_walk import PlanarFileWalkResult
 
 __all__ = ["write_planar_report"]
 
-_NESTED = ("verdict", "saturated_pct", "standing_torque_nm", "foot_m", "added")
+_NESTED = ("verdict", "saturated_pct", "standing_torque_nm", "foot_m", "added", "video")
 
 
 def write_planar_report(
-    result: PlanarFileWalkResult, summary: dict[str, Any], folder: Path
+    result: PlanarFileWalkResult,
+    summary: dict[str, Any],
+    folder: Path,
+    video: str | bool = "mp4",
 ) -> list[Path]:
     """Write the report of a planar model-file walk; returns the files written.
 
@@ -33,9 +38,13 @@ def write_planar_report(
         result: The walk.
         summary: Its summary, with the verdict (``summary.json``).
         folder: Destination folder (created if missing).
+        video: ``mp4``, ``gif`` or ``none`` (True is mp4, False none).
     """
     folder.mkdir(parents=True, exist_ok=True)
     t, joints = result.t, result.joints
+    shown = write_walk_video(folder, _footage(result), video)
+    if shown is not None:
+        summary = {**summary, "video": shown.summary()}
     files = [write_json(folder / "summary.json", summary)]
     header = ["t_s", *(f"{j}_ref_rad" for j in joints), *(f"{j}_rad" for j in joints)]
     header += ["trunk_x_m", "trunk_z_m", "trunk_pitch_rad", "zmp_x_m", "zmp_plan_x_m"]
@@ -84,9 +93,37 @@ def write_planar_report(
     rows = [(key, _cell(value)) for key, value in summary.items() if key not in _NESTED]
     verdict = summary.get("verdict", {})
     rows.insert(0, ("verdict", str(verdict.get("status", "")) if isinstance(verdict, dict) else ""))
+    if shown is not None:
+        rows.append(shown.row())
     text = f"# {result.robot} walk (seed 000's method)\n\n" + markdown_table(rows)
     files.append(write_text(folder / "summary.md", text))
+    if shown is not None:
+        files.append(folder / shown.file)
     return files
+
+
+def _footage(result: PlanarFileWalkResult) -> Footage:
+    """What the video shows: the logged states, the plan's ZMP and the measured COP (on
+    the trunk's line: the walk is planar); the fallback drawing joins each body to its
+    parent."""
+    chains: tuple[tuple[int, ...], ...] = ()
+    if result.mjcf:
+        import mujoco
+
+        parents = mujoco.MjModel.from_xml_string(result.mjcf).body_parentid
+        chains = tuple((int(parents[b]), b) for b in range(2, parents.shape[0]))
+    line = np.full_like(result.zmp_m, float(np.nanmean(result.bodies_m[:, 1:, 1])))
+    return Footage(
+        t=result.t,
+        bodies_m=result.bodies_m,
+        chains=chains,
+        mjcf=result.mjcf,
+        qpos=result.qpos,
+        zmp_plan_m=np.column_stack([result.zmp_plan_m, line]),
+        cop_m=np.column_stack([result.zmp_m, line]),
+        step_starts_s=tuple(float(k.t_s[0]) for k in result.plan.pattern.foot_knots),
+        title=f"{result.robot}, {result.controller}",
+    )
 
 
 def _cell(value: object) -> str:

@@ -150,6 +150,9 @@ class PlanarFileWalkResult(FreeWalkMetrics):
         slip_m: Largest horizontal drift of a foot while planned flat in [m].
         sinking_m: Deepest penetration of a sole into the floor in [m].
         saturated_pct: Share of the periods each joint's torque was at its limit in [%], (k,).
+        qpos: The full ``qpos`` at the log times (for the video), shape (m, nq); None when
+            not kept.
+        mjcf: The MJCF text of the model (for the video); empty when not kept.
     """
 
     joint_names: ClassVar[tuple[str, ...]] = ()
@@ -182,6 +185,8 @@ class PlanarFileWalkResult(FreeWalkMetrics):
     slip_m: float
     sinking_m: float
     saturated_pct: Array
+    qpos: Array | None = None
+    mjcf: str = ""
 
     @property
     def most_saturated_joint(self) -> str:
@@ -379,7 +384,8 @@ def run_planar_walk(
     names = walk.names
     contacts = SoleContactLog(model, names.soles, walk.floor, m, along_x=True)
     slide_x, pitch_q = int(legs.base_qpos_index[0]), int(legs.base_qpos_index[2])
-    bodies = BodyLog(model, m, (*names.feet, names.trunk), qpos=(slide_x, pitch_q))
+    logged_qpos = (slide_x, pitch_q, *range(model.nq))  # the trunk's x and pitch, then all
+    bodies = BodyLog(model, m, (*names.feet, names.trunk), qpos=logged_qpos)
     detector = FallDetector(
         model, names.trunk, plan.trunk_height_m, fall["pelvis_drop"].value, math.pi, contacts
     )
@@ -431,4 +437,6 @@ def run_planar_walk(
         slip_m=foot_slip_m(bodies.chosen_m[:row, :2], _flat_feet(plan)[idx]),
         sinking_m=contacts.deepest_m,
         saturated_pct=100.0 * saturated.sum(axis=0) / max(ran, 1),
+        qpos=bodies.qpos[:row, 2:],
+        mjcf=walk.xml,
     )
