@@ -116,7 +116,13 @@ def walk_command(
     overwrite: bool = typer.Option(
         False, "--overwrite", help="Replace a non-empty --out folder whole."
     ),
-    video: bool = typer.Option(True, "--video/--no-video", help="Write the animation."),
+    video: str = typer.Option(
+        "mp4",
+        "--video",
+        metavar=choices(("mp4", "gif", "none")),
+        help="The report's video: mp4 (H.264, MuJoCo-rendered), gif (smaller, slower), or none.",
+    ),
+    no_video: bool = typer.Option(False, "--no-video", help="No video (as --video none)."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
     robot_file: Path | None = typer.Option(
         None,
@@ -150,7 +156,9 @@ def walk_command(
 
     from biped.jobs.walk import WalkFailedError, WalkOptions, check_walk_resources, run_walk
     from biped.report.files import RunFolder, fresh_run_folder
+    from biped.report.video import video_format
 
+    video = "none" if no_video else video_format(video)  # refused before any work
     viewing = _viewing(view, speed)  # before anything is planned: a refusal costs nothing
     if robot_file is not None:
         registry.load_file(robot_file)
@@ -175,7 +183,7 @@ def walk_command(
         if not as_json:
             changed = ", ".join(overridden.overridden) or "nothing"
             print(f"biped: {params} overrides {changed}", file=sys.stderr, flush=True)
-    note_long(check_walk_resources(options))  # before anything is made or planned
+    note_long(check_walk_resources(options, video))  # before anything is made or planned
     target = out if out is not None else fresh_run_folder(Path("out/walk"), robot)
     run = RunFolder(target, overwrite)
     folder = run.target

@@ -24,9 +24,10 @@ from pathlib import Path
 from typing import Any
 
 from biped.errors import ValidationError
-from biped.jobs.budget import walk_estimate
+from biped.jobs.budget import walk_estimate, walk_video_estimate
 from biped.params import ParameterSet
 from biped.report.files import write_json
+from biped.report.video import frame_count, video_format
 from biped.resources import Estimate, check_size
 from biped.robots import registry
 from biped.robots.experiment import (
@@ -154,11 +155,13 @@ def _takers(option: str) -> list[str]:
     ]
 
 
-def check_walk_resources(options: WalkOptions) -> Estimate:
+def check_walk_resources(options: WalkOptions, video: str | bool = "none") -> Estimate:
     """Refuse, before any work, a walk whose plan and simulation would not fit in memory.
 
     Args:
         options: What to walk.
+        video: The report's video (``mp4``, ``gif``, ``none``): its renderer's memory and
+            time per frame are added (``walk_video`` in ``budget.toml``).
 
     Returns:
         The walk's estimate (peak memory, time on the machine the costs were measured on).
@@ -171,8 +174,14 @@ def check_walk_resources(options: WalkOptions) -> Estimate:
 
     def estimate(steps: int) -> Estimate:
         plan = size.plan(steps)
-        one = walk_estimate(plan, size.zmp_passes, size.physics_steps(plan))
-        return Estimate(one.memory_bytes * size.runs, one.time_s * size.runs)
+        physics_steps = size.physics_steps(plan)
+        one = walk_estimate(plan, size.zmp_passes, physics_steps)
+        span_s = physics_steps * options.parameters.timestep_s
+        shown = walk_video_estimate(frame_count(video, span_s))
+        return Estimate(
+            one.memory_bytes * size.runs + shown.memory_bytes,
+            one.time_s * size.runs + shown.time_s,
+        )
 
     return check_size("--steps", size.steps, estimate, size.min_steps, "steps", "shorten the step")
 
@@ -189,7 +198,7 @@ def verdict_limits(options: WalkOptions) -> VerdictLimits:
 def run_walk(
     options: WalkOptions,
     out: Path | None = None,
-    video: bool = True,
+    video: str | bool = "mp4",
     progress: Callable[[float], None] | None = None,
 ) -> WalkOutcome:
     """Plan, simulate, summarise and (with ``out``) write the report of one walk.
@@ -197,7 +206,8 @@ def run_walk(
     Args:
         options: What to walk.
         out: Report folder; nothing is written when None.
-        video: Write the animation into the report.
+        video: The report's video: ``mp4`` (H.264), ``gif`` or ``none``; True is mp4, False
+            none (:mod:`biped.report.video`).
         progress: Called now and then with the fraction simulated, in [0, 1].
 
     Returns:
@@ -206,7 +216,7 @@ def run_walk(
         turns that into an error.
 
     Raises:
-        ValidationError: Bad options.
+        ValidationError: Bad options, or a ``video`` not among ``mp4``, ``gif``, ``none``.
         InfeasiblePlanError: The plan's own ZMP leaves its support (unless ``force``),
             before anything is simulated.
         WalkFailedError: The robot fell or lost its gait (after the report is written).
@@ -214,7 +224,8 @@ def run_walk(
     The report folder also holds :data:`PARAMETERS_FILE`: every parameter of the walk, as
     written, with its unit and source, the overridden ones listed.
     """
-    check_walk_resources(options)
+    video = video_format(video)  # refused before any work
+    check_walk_resources(options, video if out is not None else "none")
     experiment = options.experiment()
     try:
         outcome = experiment.run(
