@@ -66,7 +66,12 @@ def test_help_loads_no_heavy_library() -> None:
     )
     found = json.loads(done.stdout)
     assert found.pop("import biped.cli.app") == []
-    assert {"biped --help", "biped walk --help", "biped gait spatial10 --help"} <= set(found)
+    assert {
+        "biped --help",
+        "biped walk --help",
+        "biped gait spatial10 --help",
+        "biped gait file --help",
+    } <= set(found)
     assert all(status == 0 and usage for status, _, usage in found.values()), found
     loading = {screen: heavy for screen, (_, heavy, _) in found.items() if heavy}
     assert not loading, f"help screens that load heavy libraries: {loading}"

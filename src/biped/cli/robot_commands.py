@@ -4,9 +4,10 @@ A robot names the module of its own commands in :attr:`biped.robots.robot.Robot.
 that module defines ``COMMANDS``, a dict from a command's path under ``biped`` to the Typer
 command: ``("gait", "<name>")`` puts it in a command group (``biped gait <name>``),
 ``("<command>",)`` at the top (planar6's ``biped latency``). :func:`robot_commands` collects
-them for every registered robot, so :mod:`biped.cli.app` names no robot. A robot whose
-commands cannot be loaded, or that claims a path already taken, is left out with a warning
-on stderr; the other robots keep theirs.
+them for every registered robot, and those of robots from model files
+(:data:`biped.robots.registry.FILE_CLI_MODULE`: ``biped gait file``), so :mod:`biped.cli.app`
+names no robot. A robot whose commands cannot be loaded, or that claims a path already
+taken, is left out with a warning on stderr; the other robots keep theirs.
 """
 
 from __future__ import annotations
@@ -17,7 +18,6 @@ from collections.abc import Callable, Collection
 
 from biped.robots import registry
 from biped.robots.registry import PluginError
-from biped.robots.robot import Robot
 
 __all__ = ["robot_commands"]
 
@@ -26,12 +26,11 @@ Path = tuple[str, ...]
 
 
 def _commands(
-    robot: Robot, groups: Collection[str], taken: Collection[Path]
+    module_name: str, where: str, groups: Collection[str], taken: Collection[Path]
 ) -> dict[Path, Command]:
-    """``robot``'s commands by path, checked against the groups and the paths taken."""
-    where = f"{robot.cli_module} (commands of robot {robot.name})"
+    """The commands of ``module_name`` by path, checked against the groups and the paths taken."""
     try:
-        module = importlib.import_module(str(robot.cli_module))
+        module = importlib.import_module(module_name)
     except Exception as error:  # a plug-in's own bug must not stop the other commands
         raise PluginError(where, f"{type(error).__name__}: {error}") from error
     commands = getattr(module, "COMMANDS", None)
@@ -58,11 +57,15 @@ def robot_commands(groups: Collection[str], taken: Collection[Path] = ()) -> dic
         taken: The paths of the commands ``biped`` has already.
     """
     found: dict[Path, Command] = {}
-    for entry in registry.registered().values():
-        if entry.robot.cli_module is None:
-            continue
+    modules = [
+        (str(entry.robot.cli_module), f"{entry.robot.cli_module} (commands of robot {name})")
+        for name, entry in registry.registered().items()
+        if entry.robot.cli_module is not None
+    ]
+    modules.append((registry.FILE_CLI_MODULE, f"{registry.FILE_CLI_MODULE} (robot files)"))
+    for module_name, where in modules:
         try:
-            commands = _commands(entry.robot, groups, {*taken, *found})
+            commands = _commands(module_name, where, groups, {*taken, *found})
         except PluginError as error:
             print(f"biped: warning: {error}", file=sys.stderr)
             continue

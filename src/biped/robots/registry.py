@@ -28,6 +28,7 @@ from biped.robots.robot import Robot
 
 __all__ = [
     "ENTRY_POINT_GROUP",
+    "FILE_CLI_MODULE",
     "PluginError",
     "Registered",
     "failures",
@@ -38,6 +39,10 @@ __all__ = [
 ]
 
 ENTRY_POINT_GROUP = "biped.robots"
+
+FILE_CLI_MODULE = "biped.robots.model_file.cli"
+"""The commands of robots from model files (``biped gait file``): such a robot is loaded
+when a command runs (:func:`load_file`), so its commands are registered for every file."""
 
 
 class PluginError(BipedError):
