@@ -66,7 +66,9 @@ def plugins(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Iterator[list[En
 
 def test_every_registered_robot_has_its_gait_command() -> None:
     registered = [command.name for command in gait_app.registered_commands]
-    assert registered == list(registry.names()) == ["planar6", "spatial10"]
+    assert list(registry.names()) == ["planar6", "spatial10"]
+    # Then robot files' own: biped gait file ROBOT_FILE.
+    assert registered == ["planar6", "spatial10", "file"]
     assert "latency" in [command.name for command in app.registered_commands]
 
 
@@ -83,6 +85,7 @@ def test_a_plugins_commands_are_found_and_a_broken_one_is_left_out(
         ("gait", "spatial10"),
         ("gait", "with_gait"),
         ("hop",),
+        ("gait", "file"),
     ]
     assert found[("gait", "with_gait")].__module__ == "my_commands_plugin"
     warnings = capsys.readouterr().err.splitlines()
