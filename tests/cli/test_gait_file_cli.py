@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import importlib.util
 import json
+from collections.abc import Iterator
 from pathlib import Path
 from typing import Any
 
@@ -15,6 +16,7 @@ import numpy as np
 import pytest
 
 from biped.cli.app import main
+from biped.robots import registry
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "robots"
 
@@ -26,6 +28,16 @@ NEEDS_WALKER2D = pytest.mark.skipif(
     importlib.util.find_spec("gymnasium") is None,
     reason="the walker2d model comes with the 'models' extra (gymnasium)",
 )
+
+
+@pytest.fixture(autouse=True)
+def _registry_as_it_was() -> Iterator[None]:
+    """The robot files a test loads leave the registry (they join it for the process)."""
+    robots = registry._load()[0]
+    before = dict(robots)
+    yield
+    robots.clear()
+    robots.update(before)
 
 
 def _planned(monkeypatch: pytest.MonkeyPatch) -> list[Any]:
@@ -122,6 +134,13 @@ def test_walker2d_plan_files_are_its_plan(
     np.testing.assert_array_equal(planned.zmp_m[:, 0], plan.zmp.zmp_x_m)
     # A planar walk: the COM stays in its plane.
     assert np.ptp(planned.com_m[:, 1]) == 0.0
+    # The reach from the model's joint anchors is the pattern's hip-to-ankle distance over
+    # thigh + shank (walker2d's legs are straight at its reference pose).
+    pose, legs = plan.pattern.pose, plan.legs
+    for side, ankle in enumerate((pose.right_ankle_xz, pose.left_ankle_xz)):
+        span = np.linalg.norm(pose.hip_xz - ankle, axis=1).max()
+        length = legs.thigh_m[side] + legs.shank_m[side]
+        assert summary["reach_ratio"][side] == pytest.approx(span / length, abs=1e-9)
     assert all(0.5 < ratio <= 1.0 for ratio in summary["reach_ratio"])
 
 
