@@ -145,17 +145,16 @@ CASES: dict[str, Callable[[], dict[str, str]]] = {
     ),
     "zmp_compare": lambda: _cli(["zmp", "compare"], out_flag=False),
     "motor_compare": lambda: _cli(["motor", "compare"], out_flag=False),
+    # A walk's summary.json is the text its --json prints (tests/cli/test_walk_report.py),
+    # so stdout.json holds it.
     "walk_spatial10_brisk": lambda: _cli(
-        ["walk", "--gait", "brisk", "--steps", "4", "--no-video"],
-        ("summary.json", "log.csv"),
+        ["walk", "--gait", "brisk", "--steps", "4", "--no-video"], ("log.csv",)
     ),
     "walk_planar6_free": lambda: _cli(
-        ["walk", "--robot", "planar6", "--steps", "3", "--no-video"],
-        ("summary.json", "log.csv"),
+        ["walk", "--robot", "planar6", "--steps", "3", "--no-video"], ("log.csv",)
     ),
     "walk_planar6_hung": lambda: _cli(
-        ["walk", "--robot", "planar6", "--hung", "--controller", "pid_II", "--steps", "3"],
-        ("summary.json",),
+        ["walk", "--robot", "planar6", "--hung", "--controller", "pid_II", "--steps", "3"]
     ),
     "bench_planar6": _planar6_bench,
     "bench_spatial10": _spatial10_bench,

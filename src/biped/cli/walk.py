@@ -9,8 +9,8 @@ plan, 2 for bad input (an infeasible plan included, unless ``--force``).
 from __future__ import annotations
 
 import json
-import math
 import os
+import shlex
 import sys
 import time
 from dataclasses import replace
@@ -35,18 +35,35 @@ __all__ = ["walk_command"]
 _WALKERS = [name for name in registry.names() if "walk" in registry.get(name).experiments]
 
 
-def _clean(value: object) -> object:
-    """JSON-safe: NaN and infinities become null."""
-    if isinstance(value, float) and not math.isfinite(value):
-        return None
-    if isinstance(value, dict):
-        return {k: _clean(v) for k, v in value.items()}
-    if isinstance(value, list | tuple):
-        return [_clean(v) for v in value]
-    return value
+def command_line(context: typer.Context) -> str:
+    """The command as given: ``biped walk`` and each option the user set, in their order.
+
+    Rebuilt from what the parser read (an option left at its default is left out), so it is
+    the same in a shell and in a call of :func:`biped.cli.app.main`.
+
+    Args:
+        context: The command's context.
+    """
+    words = context.command_path.split()
+    for parameter in context.command.params:
+        name = parameter.name or ""
+        source = context.get_parameter_source(name)
+        if source is None or source.name != "COMMANDLINE" or not parameter.opts:
+            continue
+        value = context.params.get(name)
+        secondary = getattr(parameter, "secondary_opts", [])
+        if isinstance(value, bool):
+            if value:
+                words.append(parameter.opts[0])
+            elif secondary:
+                words.append(secondary[0])
+        elif value is not None:
+            words += [parameter.opts[0], str(value)]
+    return shlex.join(words)
 
 
 def walk_command(
+    context: typer.Context,
     robot: str = typer.Option(
         "spatial10",
         "--robot",
@@ -135,7 +152,13 @@ def walk_command(
     from rich.console import Console
     from rich.progress import BarColumn, Progress, TextColumn, TimeElapsedColumn
 
-    from biped.jobs.walk import WalkFailedError, WalkOptions, check_walk_resources, run_walk
+    from biped.jobs.walk import (
+        WalkFailedError,
+        WalkOptions,
+        check_walk_resources,
+        run_walk,
+        summary_text,
+    )
     from biped.report.files import RunFolder, fresh_run_folder
 
     if robot_file is not None:
@@ -181,7 +204,12 @@ def walk_command(
         task = bar.add_task(robot, total=1.0)
         try:
             outcome = run_walk(
-                options, run.path, video, lambda f: bar.update(task, completed=min(f, 1.0))
+                options,
+                run.path,
+                video,
+                lambda f: bar.update(task, completed=min(f, 1.0)),
+                command=command_line(context),
+                folder=folder,
             )
         except WalkFailedError as error:
             failure = error  # a result: its report is complete
@@ -194,34 +222,34 @@ def walk_command(
     elapsed = time.perf_counter() - started
     if failure is not None:
         if as_json:
-            report = {
-                "fell": True,
-                "verdict": {"status": "fell", "fell": True, "stable": False, "tracked": False},
-                "error": str(failure),
-                "fall_time_s": failure.time_s,
-                "steps_completed": failure.steps_completed,
-                "report": str(folder),
-            }
-            print(json.dumps(report))
+            if failure.outcome is not None:
+                sys.stdout.write(summary_text(failure.outcome.summary))
+            else:  # an experiment that gave no outcome with its fall
+                report = {
+                    "fell": True,
+                    "error": str(failure),
+                    "fall_time_s": failure.time_s,
+                    "steps_completed": failure.steps_completed,
+                    "report": str(folder),
+                }
+                print(json.dumps(report))
         raise failure
     if outcome is None:  # pragma: no cover - run_walk returns or raises
         return
-    summary = dict(outcome.summary)
-    summary["wall_total_s"] = elapsed
-    summary["report"] = str(folder)
     if as_json:
-        print(json.dumps(_clean(summary), indent=2))
+        # The same text as summary.json (docs/walk-report.md lists its keys).
+        sys.stdout.write(summary_text(outcome.summary))
     else:
-        _print_summary(summary, outcome, elapsed)
+        _print_summary(folder, outcome, elapsed)
     outcome.raise_unless_ok()
 
 
-def _print_summary(summary: dict[str, object], outcome: WalkOutcome, elapsed: float) -> None:
+def _print_summary(folder: Path, outcome: WalkOutcome, elapsed: float) -> None:
     from rich.console import Console
 
     console = Console()
     console.print(outcome.headline)
-    console.print(f"report in {summary['report']} ({len(outcome.report)} files, {elapsed:.1f} s)")
+    console.print(f"report in {folder} ({len(outcome.report)} files, {elapsed:.1f} s)")
     if outcome.verdict is not None:
         v = outcome.verdict
         stable = "n/a (hung)" if v.stable is None else ("yes" if v.stable else "NO")
@@ -229,3 +257,4 @@ def _print_summary(summary: dict[str, object], outcome: WalkOutcome, elapsed: fl
             f"verdict: {v.status} (fell: {'yes' if v.fell else 'no'}, stable: {stable}, "
             f"tracked the plan: {'yes' if v.tracked else 'NO'})"
         )
+    console.print(f"open {folder / 'index.html'} in a browser to see the plots")

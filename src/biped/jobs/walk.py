@@ -14,19 +14,31 @@ How fast each walk runs against real time is measured by ``benchmarks/bench_mujo
 
 A fall, or a walk the joints cannot follow, is written to the report and then raised as a
 :class:`WalkFailedError` whose message says when, why and which joint saturated most.
+
+The report folder is finished here, the same way for every robot: the experiment writes its
+log, plots and video and says what its page holds (:class:`~biped.report.walk_page.ReportPage`);
+:func:`run_walk` adds where the report comes from (the command, the versions, the parameters
+changed from the robot's defaults) and writes ``summary.md``, ``index.html``,
+``summary.json`` and ``parameters.json``. ``summary.json`` is :attr:`WalkOutcome.summary`,
+byte for byte what ``biped walk --json`` prints (:func:`summary_text`); docs/walk-report.md
+lists its keys.
 """
 
 from __future__ import annotations
 
+import json
+import math
+import time
 from collections.abc import Callable
-from dataclasses import dataclass, fields
+from dataclasses import dataclass, fields, replace
 from pathlib import Path
-from typing import Any
+from typing import IO, Any
 
 from biped.errors import ValidationError
 from biped.jobs.budget import walk_estimate
 from biped.params import ParameterSet
-from biped.report.files import write_json
+from biped.report.files import atomic_write, write_json
+from biped.report.provenance import Provenance
 from biped.resources import Estimate, check_size
 from biped.robots import registry
 from biped.robots.experiment import (
@@ -40,18 +52,24 @@ from biped.sim.walk_verdict import VerdictLimits
 
 __all__ = [
     "PARAMETERS_FILE",
+    "SUMMARY_FILE",
     "WalkFailedError",
     "WalkOptions",
     "WalkOutcome",
     "WalkVerdictError",
     "check_walk_resources",
+    "json_ready",
     "run_walk",
+    "summary_text",
     "verdict_limits",
 ]
 
 
 PARAMETERS_FILE = "parameters.json"
 """The file of a walk's report that records its parameters (:meth:`ParameterSet.as_dict`)."""
+
+SUMMARY_FILE = "summary.json"
+"""The file of a walk's report that holds its summary (:attr:`WalkOutcome.summary`)."""
 
 
 @dataclass(frozen=True)
@@ -186,11 +204,47 @@ def verdict_limits(options: WalkOptions) -> VerdictLimits:
     return VerdictLimits.from_section(options.parameters.section("verdict"))
 
 
+def json_ready(value: object) -> object:
+    """``value`` as strict JSON holds it: NaN and infinities become None, tuples lists.
+
+    Args:
+        value: A summary, or any part of one.
+    """
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    if isinstance(value, dict):
+        return {k: json_ready(v) for k, v in value.items()}
+    if isinstance(value, list | tuple):
+        return [json_ready(v) for v in value]
+    return value
+
+
+def summary_text(summary: dict[str, object]) -> str:
+    """A walk's summary as the text of ``summary.json`` and of ``biped walk --json``.
+
+    Args:
+        summary: :attr:`WalkOutcome.summary`.
+    """
+    return json.dumps(json_ready(summary), indent=2) + "\n"
+
+
+def _python_call(options: WalkOptions) -> str:
+    """A library call's Python equivalent, for a report made from Python."""
+    given = {"robot": options.robot, **({"hung": True} if options.hung else {}), **options.given()}
+    args = ", ".join(f"{k}={v!r}" for k, v in given.items())
+    if options.params is not None:
+        changed = len(options.params.overridden)
+        args += f", params=<{options.params.file} with {changed} entries overridden>"
+    return f"called from Python: run_walk(WalkOptions({args}))"
+
+
 def run_walk(
     options: WalkOptions,
     out: Path | None = None,
     video: bool = True,
     progress: Callable[[float], None] | None = None,
+    command: str | None = None,
+    folder: Path | None = None,
 ) -> WalkOutcome:
     """Plan, simulate, summarise and (with ``out``) write the report of one walk.
 
@@ -199,32 +253,87 @@ def run_walk(
         out: Report folder; nothing is written when None.
         video: Write the animation into the report.
         progress: Called now and then with the fraction simulated, in [0, 1].
+        command: The command line that asked for the walk, recorded in the report; its
+            Python equivalent when None.
+        folder: Where the report folder will be once finished (the CLI writes into a
+            temporary folder and renames it), for the summary's ``report``; ``out`` when None.
 
     Returns:
-        The outcome, with its verdict (fell, stable, tracked). A walk that did not fall but
-        was unstable or left its plan is returned; :meth:`WalkOutcome.raise_unless_ok`
-        turns that into an error.
+        The outcome, with its verdict (fell, stable, tracked) and its summary as written to
+        ``summary.json``. A walk that did not fall but was unstable or left its plan is
+        returned; :meth:`WalkOutcome.raise_unless_ok` turns that into an error.
 
     Raises:
         ValidationError: Bad options.
         InfeasiblePlanError: The plan's own ZMP leaves its support (unless ``force``),
             before anything is simulated.
-        WalkFailedError: The robot fell or lost its gait (after the report is written).
+        WalkFailedError: The robot fell or lost its gait (after the report is written; its
+            ``outcome`` holds the summary written).
 
     The report folder also holds :data:`PARAMETERS_FILE`: every parameter of the walk, as
     written, with its unit and source, the overridden ones listed.
     """
+    started = time.perf_counter()
     check_walk_resources(options)
     experiment = options.experiment()
+    about = Provenance.of_run(
+        command or _python_call(options),
+        registry.get(options.robot).parameters(),
+        options.parameters,
+    )
+    place = folder if folder is not None else out
     try:
         outcome = experiment.run(
             options.experiment_options, options.parameters, out, video, progress
         )
-    except WalkFailedError:
-        _record_parameters(options, out)  # a fall's report is complete too
+    except WalkFailedError as failure:
+        # A fall's report is complete too.
+        if failure.outcome is not None:
+            failure.outcome = _finish(
+                failure.outcome, options, out, place, about, started, str(failure)
+            )
+        else:
+            _record_parameters(options, out)
         raise
-    _record_parameters(options, out)
-    return outcome
+    return _finish(outcome, options, out, place, about, started)
+
+
+def _finish(
+    outcome: WalkOutcome,
+    options: WalkOptions,
+    out: Path | None,
+    place: Path | None,
+    about: Provenance,
+    started: float,
+    error: str | None = None,
+) -> WalkOutcome:
+    """The outcome with its whole summary; with ``out``, the page and summaries written."""
+    from biped.report.walk_page import write_walk_page
+
+    page = outcome.page
+    summary: dict[str, object] = {**outcome.summary, **(page.summary_entries if page else {})}
+    if error is not None:
+        summary["error"] = error
+    summary["report"] = str(place) if place is not None else None
+    summary["command"] = about.command
+    summary["versions"] = dict(about.versions)
+    summary["created"] = about.created
+    files = list(outcome.report)
+    if out is not None:
+        _record_parameters(options, out)
+        files.append(out / PARAMETERS_FILE)
+        if page is not None:
+            files += write_walk_page(out, page, about)
+    summary["wall_total_s"] = time.perf_counter() - started
+    text = summary_text(summary).encode("ascii")
+    if out is not None:
+
+        def write(stream: IO[bytes]) -> None:
+            stream.write(text)
+
+        files.append(atomic_write(out / SUMMARY_FILE, write))
+    final: dict[str, object] = json.loads(text)
+    return replace(outcome, summary=final, report=files)
 
 
 def _record_parameters(options: WalkOptions, out: Path | None) -> None:

@@ -2,7 +2,8 @@
 
 Each robot's package writes its own report folder from these parts
 (:mod:`biped.robots.spatial10.report`, :mod:`biped.robots.planar6.hung_report`,
-:mod:`biped.robots.planar6.free_report`).
+:mod:`biped.robots.planar6.free_report`, :mod:`biped.robots.model_file.walk3d_report`); the
+other plots are in :mod:`biped.report.walk_plots`, the page in :mod:`biped.report.walk_page`.
 
 Video: MuJoCo's offscreen renderer when an OpenGL context opens (``MUJOCO_GL=egl`` with
 Mesa or a GPU driver), else a matplotlib side view of the logged body positions; both are
@@ -24,15 +25,12 @@ from PIL import Image
 
 from biped.report.figures import figure_axes
 from biped.report.files import atomic_write, write_gif
-from biped.sim.walk_verdict import WalkVerdict
 
 __all__ = [
     "error_grid",
     "joint_grid",
-    "markdown_table",
     "save_figure",
     "save_gif",
-    "verdict_rows",
     "write_text",
 ]
 
@@ -53,7 +51,9 @@ def save_figure(figure: Figure, path: Path) -> Path:
 
 
 def joint_grid(t: Array, ref: Array, actual: Array, names: tuple[str, ...], title: str) -> Figure:
-    """Each joint's measured angle over the desired one, two columns.
+    """Each joint's measured angle over the desired one, in [deg], two columns.
+
+    At a small error the two lines lie on each other: :func:`error_grid` draws the difference.
 
     Args:
         t: Times in [s], shape (n,).
@@ -64,23 +64,23 @@ def joint_grid(t: Array, ref: Array, actual: Array, names: tuple[str, ...], titl
     """
     cols = 2
     rows = (len(names) + 1) // cols
-    figure, axes = figure_axes(rows, cols, figsize=(10.0, 1.9 * rows), sharex=True)
+    figure, axes = figure_axes(rows, cols, figsize=(10.0, 1.2 + 1.7 * rows), sharex=True)
     for j, (name, ax) in enumerate(zip(names, np.ravel(axes), strict=False)):
-        if actual is not None:
-            ax.plot(t, np.degrees(actual[:, j]), color="tab:blue", label="measured")
-        if ref is not None:
-            ax.plot(t, np.degrees(ref[:, j]), color="k", linestyle="--", label="desired")
-        ax.set_ylabel(f"{name} [deg]")
+        ax.plot(t, np.degrees(ref[:, j]), color="k", linestyle="--", label="desired (plan)")
+        ax.plot(t, np.degrees(actual[:, j]), color="tab:blue", linewidth=0.9, label="measured")
+        ax.set_ylabel(f"{name} [deg]", fontsize=8)
         ax.grid(alpha=0.3)
     np.ravel(axes)[0].legend(loc="best", fontsize=7)
     for ax in np.ravel(axes)[-cols:]:
-        ax.set_xlabel("t [s]")
+        ax.set_xlabel("time [s]")
     figure.suptitle(title)
     return figure
 
 
 def error_grid(t: Array, error: Array, names: tuple[str, ...], title: str) -> Figure:
-    """Each joint's tracking error, two columns.
+    """Each joint's tracking error (desired minus measured) in [deg], two columns.
+
+    Each panel names its largest error; the lines are ``degrees(error)`` as given.
 
     Args:
         t: Times in [s], shape (n,).
@@ -90,13 +90,27 @@ def error_grid(t: Array, error: Array, names: tuple[str, ...], title: str) -> Fi
     """
     cols = 2
     rows = (len(names) + 1) // cols
-    figure, axes = figure_axes(rows, cols, figsize=(10.0, 1.9 * rows), sharex=True)
+    figure, axes = figure_axes(rows, cols, figsize=(10.0, 1.2 + 1.7 * rows), sharex=True)
+    degrees = np.degrees(error)
     for j, (name, ax) in enumerate(zip(names, np.ravel(axes), strict=False)):
-        ax.plot(t, np.degrees(error[:, j]), color="tab:red")
-        ax.set_ylabel(f"{name} [deg]")
+        ax.axhline(0.0, color="0.5", linewidth=0.7)
+        ax.plot(t, degrees[:, j], color="tab:red", linewidth=0.9)
+        worst = float(np.nanmax(np.abs(degrees[:, j]))) if degrees.shape[0] else 0.0
+        ax.text(
+            0.99,
+            0.95,
+            f"largest {worst:.3g} deg",
+            transform=ax.transAxes,
+            ha="right",
+            va="top",
+            fontsize=7,
+            color="0.25",
+            bbox={"facecolor": "white", "edgecolor": "none", "alpha": 0.8, "pad": 1.0},
+        )
+        ax.set_ylabel(f"{name} [deg]", fontsize=8)
         ax.grid(alpha=0.3)
     for ax in np.ravel(axes)[-cols:]:
-        ax.set_xlabel("t [s]")
+        ax.set_xlabel("time [s]")
     figure.suptitle(title)
     return figure
 
@@ -194,26 +208,3 @@ def write_text(path: Path, text: str) -> Path:
         stream.write(text.encode("utf-8"))
 
     return atomic_write(path, write)
-
-
-def markdown_table(rows: list[tuple[str, str]]) -> str:
-    """A two-column Markdown table of (quantity, value) rows."""
-    return "| quantity | value |\n|---|---|\n" + "".join(f"| {k} | {v} |\n" for k, v in rows)
-
-
-def verdict_rows(verdict: WalkVerdict) -> list[tuple[str, str]]:
-    """Rows of a summary table: the verdict, then each figure against its limit.
-
-    Args:
-        verdict: The walk's verdict.
-    """
-    rows = [("verdict", verdict.status)]
-    rows += [
-        (
-            f"{c.question}: {c.name}",
-            f"{c.value:.4g} (limit {'>=' if c.at_least else '<='} "
-            f"{c.limit:.4g}: {'pass' if c.passed else 'FAIL'})",
-        )
-        for c in verdict.checks
-    ]
-    return rows

@@ -13,12 +13,15 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 from biped.errors import BipedError, ValidationError
 from biped.params import ParameterSet
 from biped.sim.free_walk_metrics import FreeWalkMetrics
 from biped.sim.walk_verdict import WalkVerdict
+
+if TYPE_CHECKING:
+    from biped.report.walk_page import ReportPage
 
 __all__ = [
     "OPTION_NAMES",
@@ -57,6 +60,8 @@ class WalkFailedError(BipedError):
         steps_planned: Steps in the plan.
         joint: The joint most often saturated.
         saturated_pct: Its share of time at the limit in [%].
+        outcome: The walk up to the fall, its report written (None when not given):
+            :func:`biped.jobs.walk.run_walk` writes its page and summary from it.
     """
 
     exit_status = 4
@@ -70,8 +75,10 @@ class WalkFailedError(BipedError):
         steps_planned: int,
         joint: str,
         saturated_pct: float,
+        outcome: WalkOutcome | None = None,
     ) -> None:
         self.robot = robot
+        self.outcome = outcome
         self.time_s = time_s
         self.reason = reason
         self.steps_completed = steps_completed
@@ -98,6 +105,7 @@ class WalkOutcome:
         report: Files written.
         verdict: Fell, stable, tracked, with the figures behind them (None where the run has
             no single verdict, e.g. a comparison of controllers).
+        page: What the report's page says (None when no report was written).
     """
 
     robot: str
@@ -107,6 +115,7 @@ class WalkOutcome:
     headline: str
     report: list[Path] = field(default_factory=list)
     verdict: WalkVerdict | None = None
+    page: ReportPage | None = None
 
     def raise_unless_ok(self) -> None:
         """Raise :class:`WalkVerdictError` unless the walk was stable and tracked its plan.
@@ -155,12 +164,15 @@ class WalkSize:
     runs: int = 1
 
 
-def fall_error(robot: str, result: FreeWalkMetrics) -> WalkFailedError:
+def fall_error(
+    robot: str, result: FreeWalkMetrics, outcome: WalkOutcome | None = None
+) -> WalkFailedError:
     """The :class:`WalkFailedError` of a free walk that fell.
 
     Args:
         robot: The robot's name.
         result: The walk, with the metrics every free walk keeps.
+        outcome: The walk up to the fall, its report written.
     """
     joint = result.most_saturated_joint
     return WalkFailedError(
@@ -171,6 +183,7 @@ def fall_error(robot: str, result: FreeWalkMetrics) -> WalkFailedError:
         result.steps_planned,
         joint,
         float(result.saturated_pct[list(result.joint_names).index(joint)]),
+        outcome,
     )
 
 

@@ -162,10 +162,11 @@ class FileWalk(WalkExperiment):
         )
         verdict = free_walk_verdict(result, limits)
         summary = {**result.summary(), "verdict": verdict.summary()}
-        files = write_walk3d_report(result, summary, out) if out is not None else []
+        page = write_walk3d_report(result, out, verdict) if out is not None else None
+        files = list(page.files) if page is not None else []
         outcome = WalkOutcome(
-            self.robot, options, summary, result, _headline(result), files, verdict
+            self.robot, options, summary, result, _headline(result), files, verdict, page
         )
         if result.fell:
-            raise fall_error(self.robot, result)
+            raise fall_error(self.robot, result, outcome)
         return outcome

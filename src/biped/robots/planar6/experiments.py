@@ -231,14 +231,17 @@ class Planar6FreeWalk(WalkExperiment):
         verdict = free_walk_verdict(result, limits)
         extra["verdict"] = verdict.summary()
         summary = {**result.summary(), **extra}
-        files = (
-            write_planar6_free_report(result, out, video, extra, verdict) if out is not None else []
+        width_m = params.value("body", "foot_width")
+        page = (
+            write_planar6_free_report(result, out, video, extra, verdict, width_m)
+            if out is not None
+            else None
         )
-        outcome = WalkOutcome(
-            self.robot, options, summary, result, _free_headline(result, summary), files, verdict
-        )
+        files = list(page.files) if page is not None else []
+        headline = _free_headline(result, summary)
+        outcome = WalkOutcome(self.robot, options, summary, result, headline, files, verdict, page)
         if result.fell:
-            raise fall_error(self.robot, result)
+            raise fall_error(self.robot, result, outcome)
         return outcome
 
 
@@ -277,7 +280,7 @@ def _hung_headline(results: tuple[HungResult, ...], controller: object) -> str:
     )
 
 
-def _lost_track_error(h: HungResult, steps: int) -> WalkFailedError:
+def _lost_track_error(h: HungResult, steps: int, outcome: WalkOutcome) -> WalkFailedError:
     column = int(np.argmax(h.max_steady_error_deg))
     first = int(np.argmax(np.degrees(np.abs(h.q_ref - h.q))[:, column] > _LOST_TRACK_DEG))
     busiest = int(np.argmax(h.saturated_pct))
@@ -289,6 +292,7 @@ def _lost_track_error(h: HungResult, steps: int) -> WalkFailedError:
         steps,
         JOINTS[busiest],
         float(h.saturated_pct[busiest]),
+        outcome,
     )
 
 
@@ -347,12 +351,13 @@ class Planar6HungWalk(WalkExperiment):
         )
         if verdict is not None:
             summary["verdict"] = verdict.summary()
-        files = write_hung_report(tuple(results), out, video, verdict) if out is not None else []
+        page = write_hung_report(tuple(results), out, video, verdict) if out is not None else None
+        files = list(page.files) if page is not None else []
         headline = _hung_headline(tuple(results), summary["controller"])
         outcome = WalkOutcome(
-            self.robot, options, summary, tuple(results), headline, files, verdict
+            self.robot, options, summary, tuple(results), headline, files, verdict, page
         )
         worst = max(results, key=lambda r: float(r.max_steady_error_deg.max()))
         if single and float(worst.max_steady_error_deg.max()) > _LOST_TRACK_DEG:
-            raise _lost_track_error(results[0], options.steps)
+            raise _lost_track_error(results[0], options.steps, outcome)
         return outcome

@@ -1,69 +1,120 @@
-"""The report folder of a free planar6 walk (``biped walk --robot planar6``).
+"""The report of a free planar6 walk (``biped walk --robot planar6``) and what its page says.
 
-Contents: ``summary.json``, ``summary.md``, ``log.csv`` (joints, trunk, measured and planned
-ZMP and margins over time), ``zmp.png`` (measured centre of pressure against the planned ZMP
-inside the planned support interval, and the trunk's pitch), and ``walk.gif``.
+Files: ``log.csv`` (joints, trunk, measured and planned ZMP and margins over time),
+``tracking.png`` and ``tracking_error.png`` (joints against their plan, and the difference),
+``zmp.png`` (measured centre of pressure against the planned ZMP inside the planned support
+interval), ``margin.png``, ``support.png`` (the footprints from above), ``trunk.png`` (the
+trunk's pitch) and ``walk.gif``. The page and ``summary.json`` are written from the returned
+:class:`~biped.report.walk_page.ReportPage` by :func:`biped.jobs.walk.run_walk`.
+
+planar6 walks in the sagittal plane: its centre of pressure is measured along x alone, so the
+view from above draws it, and the planned ZMP, on the line midway between the feet.
 """
 
 from __future__ import annotations
 
-import math
+from collections.abc import Mapping
 from pathlib import Path
-from typing import IO, Any
 
 import numpy as np
+from numpy.typing import NDArray
 
 from biped.report.figures import figure_axes
-from biped.report.files import atomic_write, write_csv, write_json
-from biped.report.walk_report import save_gif, verdict_rows
+from biped.report.files import write_csv
+from biped.report.walk_page import Plot, ReportPage
+from biped.report.walk_plots import margin_figure, support_figure, zmp_figure
+from biped.report.walk_report import error_grid, joint_grid, save_figure, save_gif
+from biped.report.walk_words import fall_words, free_walk_rows, length_mm
 from biped.robots.planar6 import JOINTS
 from biped.robots.planar6.free_walk import Planar6FreeResult
 from biped.sim.walk_verdict import WalkVerdict
 
-__all__ = ["write_planar6_free_report"]
+__all__ = ["footprints_m", "write_planar6_free_report"]
+
+Array = NDArray[np.float64]
+
+PLOTS = (
+    Plot(
+        "tracking.png",
+        "Joint angles: desired and measured",
+        "Each joint's planned angle (dashed) and the angle the simulation measured [deg].",
+    ),
+    Plot(
+        "tracking_error.png",
+        "Joint tracking error",
+        "Desired minus measured angle of each joint [deg]; each panel names its largest.",
+    ),
+    Plot(
+        "zmp.png",
+        "Centre of pressure against the planned ZMP",
+        "Forward position [mm]: the plan's ZMP (dashed), the measured centre of pressure, "
+        "and the planned support interval (shaded) they must stay in.",
+    ),
+    Plot(
+        "margin.png",
+        "Stability margin over time",
+        "How far inside the edge of the support each point stayed [mm], positive inside. "
+        "The red line is the stability margin: the centre of pressure inside the soles' "
+        "actual contacts.",
+    ),
+    Plot(
+        "support.png",
+        "Footprints from above",
+        "The planned footprints [mm]; the robot is planar, so the planned ZMP and the centre "
+        "of pressure are known along x only and drawn midway between the feet.",
+    ),
+    Plot("trunk.png", "Trunk pitch", "The trunk's pitch over the walk [deg], forward positive."),
+)
 
 
-def _number(value: object) -> str:
-    if isinstance(value, float):
-        return "-" if not math.isfinite(value) else f"{value:.4g}"
-    return str(value)
+def footprints_m(result: Planar6FreeResult, foot_width_m: float) -> list[Array]:
+    """The planned footprints, seen from above: one rectangle per stance of each foot.
+
+    A stance is a stretch of samples the plan has the foot down; the footprint spans the
+    sole (``l_ab`` behind the ankle to ``l_af`` ahead) at the ankle's planned x midway
+    through it, across ``foot_width_m`` at the leg's side (``l3 / 2`` from the middle).
+
+    Args:
+        result: The walk.
+        foot_width_m: Width of a sole in [m] (``[body] foot_width``).
+    """
+    robot = result.walk.robot
+    pose = result.walk.pattern.pose
+    down = result.planned.feet_down
+    prints = []
+    for column, (ankle, side) in enumerate(
+        ((pose.right_ankle_xz, -0.5), (pose.left_ankle_xz, 0.5))
+    ):
+        edges = np.flatnonzero(np.diff(np.concatenate([[0], down[:, column].astype(int), [0]])))
+        for start, stop in zip(edges[::2], edges[1::2], strict=True):
+            x = float(ankle[(start + stop - 1) // 2, 0])
+            y = side * robot.l3
+            back, front = x - robot.l_ab, x + robot.l_af
+            low, high = y - foot_width_m / 2.0, y + foot_width_m / 2.0
+            prints.append(np.array([[front, high], [back, high], [back, low], [front, low]]))
+    return prints
 
 
 def write_planar6_free_report(
     result: Planar6FreeResult,
     folder: Path,
     video: bool = True,
-    extra: dict[str, Any] | None = None,
+    extra: Mapping[str, object] | None = None,
     verdict: WalkVerdict | None = None,
-) -> list[Path]:
-    """Write the report of a free planar6 walk; returns the files written.
+    foot_width_m: float = 0.0,
+) -> ReportPage:
+    """Write the log, plots and video of a free planar6 walk; returns its page.
 
     Args:
         result: The walk.
         folder: Destination folder (created if missing).
         video: Write ``walk.gif``.
-        extra: More JSON-ready figures for the summary (the hip choice).
-        verdict: The walk's verdict, written into the summaries.
+        extra: The hip choice's figures (``planned_min_margin_m_chosen`` and ``_thesis``).
+        verdict: The walk's verdict, said first on the page.
+        foot_width_m: Width of a sole in [m] for the view from above (``[body]
+            foot_width``); the footprints are drawn as lines when 0.
     """
     folder.mkdir(parents=True, exist_ok=True)
-    summary: dict[str, Any] = {**result.summary(), **(extra or {})}
-    if verdict is not None:
-        summary["verdict"] = verdict.summary()
-    files = [write_json(folder / "summary.json", summary)]
-    rows = (verdict_rows(verdict) if verdict is not None else []) + [
-        (key, _number(value))
-        for key, value in summary.items()
-        if not isinstance(value, dict | list | tuple)
-    ]
-    text = (
-        "# planar6 walking free in the sagittal plane\n\n| quantity | value |\n|---|---|\n"
-        + "".join(f"| {k} | {v} |\n" for k, v in rows)
-    )
-
-    def write_text(stream: IO[bytes]) -> None:
-        stream.write(text.encode("utf-8"))
-
-    files.append(atomic_write(folder / "summary.md", write_text))
     header = ["t_s", *(f"{j}_ref_rad" for j in JOINTS), *(f"{j}_rad" for j in JOINTS)]
     header += ["trunk_x_m", "hip_z_m", "trunk_pitch_rad", "zmp_x_m", "zmp_plan_x_m"]
     header += ["margin_m", "margin_plan_m", "support_margin_m"]
@@ -80,25 +131,90 @@ def write_planar6_free_report(
             result.support_margin_m,
         ]
     )
-    files.append(write_csv(folder / "log.csv", header, table))
-    figure, axes = figure_axes(2, 1, figsize=(10.0, 5.5), sharex=True)
-    idx = np.round(result.t / float(result.walk.joints.t[1])).astype(int)
-    support = result.planned.support_m[idx]
-    axes[0].fill_between(result.t, support[:, 0], support[:, 1], alpha=0.2, label="support")
-    axes[0].plot(result.t, result.zmp_plan_m, "k--", label="planned ZMP")
-    axes[0].plot(result.t, result.zmp_m, color="tab:blue", label="centre of pressure")
-    axes[0].set_ylabel("x [m]")
-    axes[0].legend(loc="upper left")
-    axes[1].plot(result.t, np.degrees(result.trunk[:, 2]), color="tab:red")
-    axes[1].set_ylabel("trunk pitch [deg]")
-    axes[1].set_xlabel("t [s]")
-    for ax in axes:
-        ax.grid(alpha=0.3)
-    files.append(
-        atomic_write(folder / "zmp.png", lambda s: figure.savefig(s, format="png", dpi=100))
-    )
+    files = [write_csv(folder / "log.csv", header, table)]
+    t = result.t
+    idx = np.round(t / float(result.walk.joints.t[1])).astype(int)
+    middle = np.zeros_like(t)
+    figures = {
+        "tracking.png": joint_grid(
+            t, result.q_ref, result.q, JOINTS, "planar6 free: joint angles, desired and measured"
+        ),
+        "tracking_error.png": error_grid(
+            t,
+            result.q_ref - result.q,
+            JOINTS,
+            "planar6 free: joint tracking error (desired − measured)",
+        ),
+        "zmp.png": zmp_figure(
+            t,
+            result.zmp_plan_m,
+            result.zmp_m,
+            "planar6 free: centre of pressure against the planned ZMP",
+            support_m=result.planned.support_m[idx],
+        ),
+        "margin.png": margin_figure(
+            t,
+            result.margin_plan_m,
+            result.margin_m,
+            result.support_margin_m,
+            "planar6 free: distance inside the edge of the support",
+        ),
+        "support.png": support_figure(
+            footprints_m(result, foot_width_m),
+            np.column_stack([result.zmp_plan_m, middle]),
+            np.column_stack([result.zmp_m, middle]),
+            "planar6 from above: footprints, planned ZMP and measured centre of pressure",
+            note="planar robot: ZMP and centre of pressure along x only, drawn midway "
+            "between the feet",
+        ),
+    }
+    figure, ax = figure_axes(figsize=(9.0, 3.0))
+    ax.plot(t, np.degrees(result.trunk[:, 2]), color="tab:red")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("trunk pitch [deg]")
+    ax.set_title("planar6 free: trunk pitch")
+    ax.grid(alpha=0.3)
+    figures["trunk.png"] = figure
+    files += [save_figure(f, folder / name) for name, f in figures.items()]
+    gait = result.walk.pattern.gait
+    rows = [
+        ("controller", "computed-torque feed-forward and a voltage PD"),
+        ("drive", result.drive),
+        (
+            "hip placement x_sd / step, x_ed / step",
+            f"{gait.x_sd_ratio:.2f}, {gait.x_ed_ratio:.2f}",
+        ),
+        (
+            "distance walked (planned)",
+            f"{1000 * result.distance_m:.0f} mm ({1000 * result.walk.summary.distance_m:.0f} mm)",
+        ),
+        *free_walk_rows(result, JOINTS),
+        ("least stability margin of the plan", length_mm(result.planned.min_margin_m)),
+    ]
+    given = dict(extra or {})
+    if "planned_min_margin_m_thesis" in given:
+        rows.append(
+            (
+                "least stability margin of the plan with the thesis' hip placement",
+                length_mm(float(given["planned_min_margin_m_thesis"])),  # type: ignore[arg-type]
+            )
+        )
     if video:
         # Side-view chains: trunk, right thigh-shank-foot, left thigh-shank-foot.
         chains = [[1, 2, 3, 4], [1, 5, 6, 7]]
         files.append(save_gif(folder / "walk.gif", result.t, result.bodies_m, chains))
-    return files
+    return ReportPage(
+        title="planar6 walking free in the sagittal plane",
+        verdict=verdict,
+        figures=tuple(rows),
+        plots=PLOTS,
+        data=(
+            (
+                "log.csv",
+                "every logged sample (every 10 ms): joint angles [rad], trunk [m, rad], ZMP "
+                "and margins [m]",
+            ),
+        ),
+        fall=fall_words(result),
+        files=tuple(files),
+    )

@@ -1,9 +1,10 @@
-"""The report folder of hung planar6 runs: the Tables 6.1-6.2 layout, logs, plots, animation.
+"""The report of hung planar6 runs: the Tables 6.1-6.2 layout, logs, plots, animation.
 
-Contents: ``summary.md`` with the Tables 6.1-6.2 layout (our numbers, the thesis' in
-brackets), ``errors.csv``, ``summary.json``, per controller ``tracking_<c>.png`` and
-``error_<c>.png`` (as Figs 6.2-6.49: every joint's angle against its reference, and the
-error) and ``log_<c>.csv``, and ``walk.gif``.
+Files: ``errors.csv``, per controller ``tracking_<c>.png`` and ``error_<c>.png`` (as Figs
+6.2-6.49: every joint's angle against its reference, and the error) and ``log_<c>.csv``, and
+``walk.gif``. The page (with the Tables 6.1-6.2 layout: our numbers, the thesis' in
+brackets) and ``summary.json`` are written from the returned
+:class:`~biped.report.walk_page.ReportPage` by :func:`biped.jobs.walk.run_walk`.
 """
 
 from __future__ import annotations
@@ -12,21 +13,21 @@ from pathlib import Path
 
 import numpy as np
 
-from biped.report.files import write_csv, write_json
-from biped.report.walk_report import (
-    error_grid,
-    joint_grid,
-    markdown_table,
-    save_figure,
-    save_gif,
-    verdict_rows,
-    write_text,
-)
+from biped.report.files import write_csv
+from biped.report.walk_page import Plot, ReportPage, Table
+from biped.report.walk_report import error_grid, joint_grid, save_figure, save_gif
+from biped.report.walk_words import saturation_words, speed_words
 from biped.robots.planar6.hung import HungResult, error_table
 from biped.robots.planar6.params import JOINTS as PLANAR6_JOINTS
 from biped.sim.walk_verdict import WalkVerdict
 
 __all__ = ["write_hung_report"]
+
+_NO_SUPPORT = (
+    "Hung from its track, the robot is held up by the track rather than balanced on its "
+    "feet: this walk has no ZMP, centre of pressure or support polygon to draw, and "
+    "stability is not asked (the verdict asks whether it tracked its gait)."
+)
 
 
 def write_hung_report(
@@ -34,66 +35,66 @@ def write_hung_report(
     folder: Path,
     video: bool = True,
     verdict: WalkVerdict | None = None,
-) -> list[Path]:
-    """Write the report of hung planar6 runs; returns the files written.
+) -> ReportPage:
+    """Write the logs, plots and video of hung planar6 runs; returns their page.
 
     Args:
         results: One run per controller, on the same gait.
         folder: Destination folder (created if missing).
         video: Write ``walk.gif`` of the best run.
-        verdict: The verdict of a single controller's run, written into the summaries.
+        verdict: The verdict of a single controller's run, said first on the page.
     """
     from biped.robots.planar6.model import planar6_mjcf
 
     files: list[Path] = []
-    table = error_table(list(results))
     best = min(results, key=lambda r: float(r.max_steady_error_deg.max()))
-    text = (
-        "# planar6 hung from its track (seed 000, chapter 6)\n\n"
-        + (markdown_table(verdict_rows(verdict)) + "\n" if verdict is not None else "")
-        + "Maximum steady-state tracking errors [deg], layout of Tables 6.1-6.2; the thesis' "
-        "values in brackets where it reports the gain set.\n\n"
-        f"Steady window: {best.steady_window_s[0]:.1f}-{best.steady_window_s[1]:.1f} s.\n\n"
-        + table
-        + "\n| controller | real-time factor | max error, whole walk [deg] | most saturated |\n"
-        "|---|---|---|---|\n"
-        + "".join(
-            f"| {r.controller} | {r.real_time_factor:.1f} | {float(r.max_error_deg.max()):.2f} | "
-            f"{PLANAR6_JOINTS[int(np.argmax(r.saturated_pct))]} "
-            f"({float(r.saturated_pct.max()):.1f} %) |\n"
-            for r in results
-        )
-    )
-    files.append(write_text(folder / "summary.md", text))
     header = ["controller_index", *[f"{j}_deg" for j in PLANAR6_JOINTS]]
     rows = np.column_stack(
         [np.arange(len(results)), np.vstack([r.max_steady_error_deg for r in results])]
     )
     files.append(write_csv(folder / "errors.csv", header, rows))
-    files.append(
-        write_json(
-            folder / "summary.json",
-            {r.controller: r.steady_errors_deg() for r in results}
-            | ({"verdict": verdict.summary()} if verdict is not None else {}),
-        )
-    )
+    plots: list[Plot] = []
     for r in results:
+        c = r.controller
         files.append(
             save_figure(
-                joint_grid(r.t, r.q_ref, r.q, PLANAR6_JOINTS, f"planar6 hung, {r.controller}"),
-                folder / f"tracking_{r.controller}.png",
+                joint_grid(
+                    r.t,
+                    r.q_ref,
+                    r.q,
+                    PLANAR6_JOINTS,
+                    f"planar6 hung, {c}: joint angles, desired and measured",
+                ),
+                folder / f"tracking_{c}.png",
             )
         )
         files.append(
             save_figure(
-                error_grid(r.t, r.q_ref - r.q, PLANAR6_JOINTS, f"tracking error, {r.controller}"),
-                folder / f"error_{r.controller}.png",
+                error_grid(
+                    r.t,
+                    r.q_ref - r.q,
+                    PLANAR6_JOINTS,
+                    f"planar6 hung, {c}: joint tracking error (desired − measured)",
+                ),
+                folder / f"error_{c}.png",
             )
         )
+        plots += [
+            Plot(
+                f"tracking_{c}.png",
+                f"Joint angles with {c}: desired and measured",
+                "Each joint's planned angle (dashed) and the encoder's [deg] (as Figs 6.2-6.49).",
+            ),
+            Plot(
+                f"error_{c}.png",
+                f"Joint tracking error with {c}",
+                "Desired minus measured angle of each joint [deg]; each panel names its largest.",
+            ),
+        ]
         log_header = ["t_s", *[f"{j}_ref_rad" for j in PLANAR6_JOINTS]]
         log_header += [f"{j}_rad" for j in PLANAR6_JOINTS] + [f"{j}_v" for j in PLANAR6_JOINTS]
         log = np.column_stack([r.t, r.q_ref, r.q, r.voltage_v])
-        files.append(write_csv(folder / f"log_{r.controller}.csv", log_header, log))
+        files.append(write_csv(folder / f"log_{c}.csv", log_header, log))
     if video:
         model = best.model
         if model is None:
@@ -106,4 +107,58 @@ def write_hung_report(
             qpos[:, model.jnt_qposadr[model.joint(name).id]] = best.q[:, column]
         chains = [[1, 2, 3, 4], [1, 5, 6, 7]]
         files.append(save_gif(folder / "walk.gif", best.t, best.bodies_m, chains, model, qpos))
-    return files
+    window = f"{best.steady_window_s[0]:.1f} s to {best.steady_window_s[1]:.1f} s"
+    figures = [
+        ("controller", best.controller if len(results) == 1 else f"all {len(results)}, compared"),
+        ("fell", "no (hung from its track)"),
+        ("steady-state window", window),
+        ("speed", speed_words(best.real_time_factor)),
+        (
+            "largest joint tracking error over the whole walk",
+            f"{float(best.max_error_deg.max()):.2f} deg",
+        ),
+        ("most saturated joint", saturation_words(PLANAR6_JOINTS, best.saturated_pct.tolist())),
+    ]
+    tables = [
+        Table.from_markdown(
+            "Largest steady-state tracking errors (layout of Tables 6.1-6.2)",
+            error_table(list(results)),
+            f"In [deg] over the steady window, {window}; the thesis' values in brackets where "
+            "it reports the gain set.",
+        ),
+        Table(
+            "Each controller",
+            ("controller", "speed", "largest error, whole walk [deg]", "most saturated joint"),
+            tuple(
+                (
+                    r.controller,
+                    speed_words(r.real_time_factor),
+                    f"{float(r.max_error_deg.max()):.2f}",
+                    saturation_words(PLANAR6_JOINTS, r.saturated_pct.tolist()),
+                )
+                for r in results
+            ),
+        ),
+    ]
+    data = [
+        ("errors.csv", "largest steady-state error of each joint [deg], one row per controller")
+    ]
+    data += [
+        (
+            f"log_{r.controller}.csv",
+            f"{r.controller}: every control sample: angles [rad], voltages [V]",
+        )
+        for r in results
+    ]
+    return ReportPage(
+        title="planar6 hung from its track (seed 000, chapter 6)",
+        verdict=verdict,
+        figures=tuple(figures),
+        plots=tuple(plots),
+        data=tuple(data),
+        missing_verdict=f"a comparison of {len(results)} controllers has no single verdict; "
+        "each one's errors are in the tables below",
+        notes=(_NO_SUPPORT,),
+        tables=tuple(tables),
+        files=tuple(files),
+    )

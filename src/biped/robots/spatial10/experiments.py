@@ -162,10 +162,11 @@ class Spatial10Walk(WalkExperiment):
             "zmp_passes": options.zmp_passes,
             "verdict": verdict.summary(),
         }
-        files = write_free_report(result, out, video, verdict) if out is not None else []
+        page = write_free_report(result, out, video, verdict) if out is not None else None
+        files = list(page.files) if page is not None else []
         outcome = WalkOutcome(
-            self.robot, options, summary, result, _headline(result), files, verdict
+            self.robot, options, summary, result, _headline(result), files, verdict, page
         )
         if result.fell:
-            raise fall_error(self.robot, result)
+            raise fall_error(self.robot, result, outcome)
         return outcome

@@ -1,9 +1,12 @@
-"""The report folder of a free spatial10 walk: log, plots, summaries and the animation.
+"""The report of a free spatial10 walk: log, plots and the animation, and what its page says.
 
-Contents: ``summary.md``, ``summary.json``, ``log.csv`` (joints, COM, ZMP, margin over time),
-``tracking.png`` (joints against their references), ``zmp.png`` (measured centre of pressure
-against the planned ZMP, x and y), ``margin.png`` (stability margin of both over time),
-``com_error.png`` and ``walk.gif``.
+Files: ``log.csv`` (joints, COM, ZMP, margins over time), ``tracking.png`` (joints against
+their plan), ``tracking_error.png`` (desired minus measured), ``zmp.png`` (measured centre of
+pressure against the planned ZMP, x and y), ``margin.png`` (how far inside the support each
+stayed), ``support.png`` (the footprints from above, ZMP and centre of pressure over them),
+``com_error.png`` and ``walk.gif``. The page (``summary.md``, ``index.html``) and
+``summary.json`` are written from the returned :class:`~biped.report.walk_page.ReportPage`
+by :func:`biped.jobs.walk.run_walk`.
 """
 
 from __future__ import annotations
@@ -15,15 +18,17 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped.report.figures import figure_axes
-from biped.report.files import write_csv, write_json
-from biped.report.walk_report import (
-    joint_grid,
-    markdown_table,
-    save_figure,
-    save_gif,
-    verdict_rows,
-    write_text,
+from biped.report.files import write_csv
+from biped.report.walk_page import Plot, ReportPage
+from biped.report.walk_plots import (
+    MM,
+    footprint_labels,
+    margin_figure,
+    support_figure,
+    zmp_figure,
 )
+from biped.report.walk_report import error_grid, joint_grid, save_figure, save_gif
+from biped.report.walk_words import fall_words, free_walk_rows, length_mm
 from biped.robots.spatial10.free_walk import FreeWalkResult
 from biped.robots.spatial10.params import JOINTS as SPATIAL10_JOINTS
 from biped.sim.walk_verdict import WalkVerdict
@@ -32,24 +37,56 @@ __all__ = ["write_free_report"]
 
 Array = NDArray[np.float64]
 
+PLOTS = (
+    Plot(
+        "tracking.png",
+        "Joint angles: desired and measured",
+        "Each joint's planned angle (dashed) and the angle the simulation measured [deg].",
+    ),
+    Plot(
+        "tracking_error.png",
+        "Joint tracking error",
+        "Desired minus measured angle of each joint [deg]; each panel names its largest.",
+    ),
+    Plot(
+        "zmp.png",
+        "Centre of pressure against the planned ZMP",
+        "Forward (x) and sideways (y) [mm]: the plan's ZMP (dashed) and the centre of "
+        "pressure of the floor's forces on the soles; gaps are times no sole touched.",
+    ),
+    Plot(
+        "margin.png",
+        "Stability margin over time",
+        "How far inside the edge of the support each point stayed [mm], positive inside. "
+        "The red line is the stability margin: the centre of pressure inside the polygon of "
+        "the soles' actual contacts.",
+    ),
+    Plot(
+        "support.png",
+        "Footprints from above",
+        "The planned footprints, the planned ZMP and the measured centre of pressure, x and "
+        "y on one scale [mm].",
+    ),
+    Plot(
+        "com_error.png",
+        "Centre of mass tracking error",
+        "Horizontal distance of the model's centre of mass from the planned one [mm].",
+    ),
+)
+
 
 def write_free_report(
     result: FreeWalkResult, folder: Path, video: bool = True, verdict: WalkVerdict | None = None
-) -> list[Path]:
-    """Write the report of a free spatial10 walk; returns the files written.
+) -> ReportPage:
+    """Write the log, plots and video of a free spatial10 walk; returns its page.
 
     Args:
         result: The walk.
         folder: Destination folder (created if missing).
         video: Write ``walk.gif``.
-        verdict: The walk's verdict, written into the summaries.
+        verdict: The walk's verdict, said first on the page.
     """
-
-    summary: dict[str, Any] = result.summary()
-    if verdict is not None:
-        summary["verdict"] = verdict.summary()
     t = result.t
-    files = [write_json(folder / "summary.json", summary)]
     header = ["t_s"]
     header += [f"{j}_ref_rad" for j in SPATIAL10_JOINTS] + [f"{j}_rad" for j in SPATIAL10_JOINTS]
     header += ["com_x_m", "com_y_m", "com_z_m", "com_plan_x_m", "com_plan_y_m"]
@@ -69,93 +106,81 @@ def write_free_report(
             result.support_margin_m,
         ]
     )
-    files.append(write_csv(folder / "log.csv", header, table))
-    files.append(
-        save_figure(
-            joint_grid(t, result.q_ref, result.q, SPATIAL10_JOINTS, "spatial10 joint tracking"),
-            folder / "tracking.png",
-        )
-    )
-    figure, axes = figure_axes(2, 1, figsize=(8.0, 5.0), sharex=True)
-    for axis, ax in enumerate(axes):
-        ax.plot(t, result.zmp_plan_m[:, axis], "k--", label="planned ZMP")
-        ax.plot(t, result.zmp_m[:, axis], color="tab:blue", linewidth=0.8, label="measured (CoP)")
-        ax.set_ylabel(f"{'xy'[axis]} [m]")
-        ax.grid(alpha=0.3)
-    axes[0].legend(loc="best", fontsize=8)
-    axes[1].set_xlabel("t [s]")
-    files.append(save_figure(figure, folder / "zmp.png"))
-    figure, ax = figure_axes(figsize=(8.0, 3.0))
-    ax.plot(t, result.margin_plan_m, "k--", label="planned ZMP in planned support")
-    ax.plot(
-        t, result.margin_m, color="tab:blue", linewidth=0.8, label="measured in planned support"
-    )
-    ax.plot(
-        t,
-        result.support_margin_m,
-        color="tab:red",
-        linewidth=0.8,
-        label="measured in actual contact polygon",
-    )
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("ZMP margin [m]")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    files.append(save_figure(figure, folder / "margin.png"))
-    figure, ax = figure_axes(figsize=(8.0, 3.0))
-    ax.plot(t, 1000.0 * result.com_error_m, color="tab:green")
-    ax.set_xlabel("t [s]")
+    files = [write_csv(folder / "log.csv", header, table)]
+    figures = {
+        "tracking.png": joint_grid(
+            t,
+            result.q_ref,
+            result.q,
+            SPATIAL10_JOINTS,
+            "spatial10: joint angles, desired and measured",
+        ),
+        "tracking_error.png": error_grid(
+            t,
+            result.q_ref - result.q,
+            SPATIAL10_JOINTS,
+            "spatial10: joint tracking error (desired − measured)",
+        ),
+        "zmp.png": zmp_figure(
+            t,
+            result.zmp_plan_m,
+            result.zmp_m,
+            "spatial10: centre of pressure against the planned ZMP",
+        ),
+        "margin.png": margin_figure(
+            t,
+            result.margin_plan_m,
+            result.margin_m,
+            result.support_margin_m,
+            "spatial10: distance inside the edge of the support",
+        ),
+        "support.png": support_figure(
+            [result.walk.footsteps.footprint(i) for i in range(result.walk.footsteps.count)],
+            result.zmp_plan_m,
+            result.zmp_m,
+            "spatial10 from above: footprints, planned ZMP and measured centre of pressure",
+            labels=footprint_labels(result.walk.footsteps.foot),
+        ),
+    }
+    figure, ax = figure_axes(figsize=(9.0, 3.0))
+    ax.plot(t, MM * result.com_error_m, color="tab:green")
+    ax.set_xlabel("time [s]")
     ax.set_ylabel("COM error [mm]")
+    ax.set_title("spatial10: centre of mass, distance from its plan (horizontal)")
     ax.grid(alpha=0.3)
-    files.append(save_figure(figure, folder / "com_error.png"))
-    com_max_mm = 1000 * summary["com_max_error_m"]
-    com_rms_mm = 1000 * summary["com_rms_error_m"]
-    rows = [
-        ("controller", result.controller),
+    figures["com_error.png"] = figure
+    files += [save_figure(f, folder / name) for name, f in figures.items()]
+    summary: dict[str, Any] = result.summary()
+    rows = [("controller", result.controller), *free_walk_rows(result, SPATIAL10_JOINTS)]
+    rows += [
         (
-            "fell",
-            f"{result.fell}"
-            + (f" at {result.fall_time_s:.2f} s ({result.fall_reason})" if result.fell else ""),
+            "largest / RMS centre of mass error (horizontal)",
+            f"{length_mm(float(summary['com_max_error_m']))} / "
+            f"{length_mm(float(summary['com_rms_error_m']))}",
         ),
-        ("steps completed", f"{result.steps_completed} of {result.steps_planned}"),
-        ("simulated time", f"{result.sim_time_s:.2f} s"),
-        ("real-time factor", f"{result.real_time_factor:.1f}"),
-        ("max joint tracking error", f"{result.max_tracking_error_deg:.3f} deg"),
-        ("ZMP RMS error (CoP vs pattern)", f"{1000 * result.zmp_rms_error_m:.2f} mm"),
-        ("ZMP max error", f"{1000 * float(summary['zmp_max_error_m']):.2f} mm"),
-        (
-            "min stability margin (CoP in the actual contact polygon)",
-            f"{1000 * float(summary['min_support_margin_m']):.1f} mm",
-        ),
-        (
-            "min margin of the CoP in the planned support",
-            f"{1000 * float(summary['min_margin_in_planned_support_m']):.1f} mm",
-        ),
-        (
-            "min stability margin, planned",
-            f"{1000 * float(summary['min_planned_margin_m']):.1f} mm",
-        ),
-        (
-            "COM max / RMS error",
-            f"{com_max_mm:.1f} / {com_rms_mm:.1f} mm",
-        ),
-        ("foot slip", f"{1000 * result.slip_m:.2f} mm"),
-        ("sinking", f"{1000 * result.sinking_m:.2f} mm"),
-        (
-            "most saturated joint",
-            f"{result.most_saturated_joint} ({float(result.saturated_pct.max()):.1f} %)",
-        ),
+        ("least stability margin of the plan", length_mm(float(summary["min_planned_margin_m"]))),
+        ("deepest sinking of a sole into the floor", length_mm(result.sinking_m, 2)),
     ]
-    if verdict is not None:
-        rows = verdict_rows(verdict) + rows
-    text = "# spatial10 walk\n\n" + markdown_table(rows)
-    files.append(write_text(folder / "summary.md", text))
     if video:
         free = result.bodies_m
         qpos = _free_qpos(result)
         chains = [[1, 2, 3, 4], [1, 5, 6, 7]]
         files.append(save_gif(folder / "walk.gif", t, free, chains, _model(result), qpos))
-    return files
+    return ReportPage(
+        title=f"spatial10 walking free on flat ground ({result.controller})",
+        verdict=verdict,
+        figures=tuple(rows),
+        plots=PLOTS,
+        data=(
+            (
+                "log.csv",
+                "every logged sample (every 10 ms): joint angles [rad], centre of mass, ZMP "
+                "and margins [m]",
+            ),
+        ),
+        fall=fall_words(result),
+        files=tuple(files),
+    )
 
 
 def _free_qpos(result: FreeWalkResult) -> Array | None:
