@@ -43,6 +43,17 @@ def test_a_gain_override_reaches_the_walk_and_the_report_records_it(tmp_path: Pa
         "source": "test",
     }
     assert recorded["sections"]["gains_pid_II"]["kp2"]["value"] == 180.0
+    # The page names the library call and the change, shipped value and new.
+    assert mine.summary["command"] == (
+        "called from Python: run_walk(WalkOptions(robot='planar6', hung=True, "
+        "controller='pid_II', steps=3, params=<planar6.toml with 1 entry overridden>))"
+    )
+    assert base.summary["report"] is None and mine.summary["report"] == str(tmp_path / "out")
+    page = (tmp_path / "out" / "summary.md").read_text(encoding="utf-8")
+    old = registry.get("planar6").parameters().sections["gains_pid_II"]["kp1"]
+    assert f"| gains_pid_II.kp1 | {old.value_as_written:g} %/rad | 25 %/rad | test |" in page
+    written = (tmp_path / "out" / "summary.json").read_text(encoding="utf-8")
+    assert json.loads(written) == mine.summary
 
 
 def test_walk_params_refuses_a_unit_of_another_kind_in_one_line(

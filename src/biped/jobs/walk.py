@@ -234,7 +234,8 @@ def _python_call(options: WalkOptions) -> str:
     args = ", ".join(f"{k}={v!r}" for k, v in given.items())
     if options.params is not None:
         changed = len(options.params.overridden)
-        args += f", params=<{options.params.file} with {changed} entries overridden>"
+        entries = "entry" if changed == 1 else "entries"
+        args += f", params=<{options.params.file} with {changed} {entries} overridden>"
     return f"called from Python: run_walk(WalkOptions({args}))"
 
 

@@ -26,6 +26,8 @@ __all__ = [
     "verdict_sentence",
 ]
 
+# The verdict's status in words.
+_STATUS_WORDS = {"ok": "ok", "fell": "fell", "unstable": "unstable", "off_plan": "off its plan"}
 # What each check of the verdict measures, in words.
 _CHECK_WORDS = {
     "longest_edge_time_s": "longest time the centre of pressure stayed near the edge of the "
@@ -153,7 +155,8 @@ def verdict_sentence(verdict: WalkVerdict | None, fall: str = "", missing: str =
     parts.append(
         f"did not track its plan: {_failed_words(failed)}" if failed else "tracked its plan"
     )
-    return f"**Verdict: {verdict.status}** — " + ", ".join(parts) + "."
+    status = _STATUS_WORDS.get(verdict.status, verdict.status)
+    return f"**Verdict: {status}** — " + ", ".join(parts) + "."
 
 
 def fall_words(result: FreeWalkMetrics) -> str:
