@@ -143,7 +143,7 @@ def test_a_fall_ends_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[s
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
     assert err[0].startswith("biped: spatial10 fell at t = ")
-    assert "most saturated joint" in err[0]
+    assert "; no joint saturated; " in err[0]  # not "most saturated: ... (0.0 %)"
 
 
 @pytest.mark.parametrize(

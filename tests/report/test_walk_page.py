@@ -111,7 +111,8 @@ def test_speed_and_saturation_are_said_with_their_direction() -> None:
         "b, 12.3 % of the control periods at its limit"
     )
     assert length_mm(0.0123) == "12.3 mm" and length_mm(math.nan) == "-"
-    assert length_mm(None) == "-"
+    assert length_mm(None) == "-" and length_mm(-4e-6) == "0.0 mm"
+    assert length_mm(-0.0123, 2) == "-12.30 mm"
 
 
 def test_the_verdict_sentence_says_what_failed_and_by_how_much() -> None:
@@ -129,9 +130,13 @@ def test_the_verdict_sentence_says_what_failed_and_by_how_much() -> None:
         "**Verdict: none** — six controllers compared"
     )
     assert check_rows(_ok())[1] == (
-        "stable: largest foot slip while planned down",
-        "0.02 mm (at most 20.00 mm allowed: pass)",
+        "stable",
+        "largest foot slip while planned down",
+        "0.02 mm",
+        "at most 20.00 mm",
+        "pass",
     )
+    assert check_rows(slipped)[0][2:] == ("31.00 mm", "at most 20.00 mm", "FAIL")
 
 
 def _page(verdict: WalkVerdict | None = None) -> ReportPage:
@@ -172,6 +177,10 @@ def test_summary_md_leads_with_the_verdict_then_command_versions_and_changes() -
     assert "| geometry.l1 | 0.3 m | 31 m | mine |" in text  # a bare number in the entry's unit
     # The verdict's figure is said once, with its limit; no raw key or Python literal.
     assert text.count("largest joint tracking error") == 1
+    assert (
+        "| tracked its plan | largest joint tracking error | 0.03 deg | at most 10.00 deg | pass |"
+        in text
+    )
     for literal in ("None", "True", "False", "_m |", "_deg |"):
         assert literal not in text
     assert "![Joint angles](tracking.png)" in text and "![ZMP](zmp.png)" in text

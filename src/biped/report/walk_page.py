@@ -22,7 +22,7 @@ from typing import IO
 
 from biped.report.files import atomic_write
 from biped.report.provenance import Provenance
-from biped.report.walk_words import check_rows, check_words, verdict_sentence
+from biped.report.walk_words import CHECK_HEADER, check_rows, check_words, verdict_sentence
 from biped.sim.walk_verdict import WalkVerdict
 
 __all__ = [
@@ -130,13 +130,17 @@ class ReportPage:
         return verdict_sentence(self.verdict, self.fall, self.missing_verdict)
 
     @property
+    def checks(self) -> list[tuple[str, ...]]:
+        """The verdict's figures against their limits (columns :data:`CHECK_HEADER`)."""
+        return list(check_rows(self.verdict)) if self.verdict is not None else []
+
+    @property
     def rows(self) -> list[tuple[str, str]]:
-        """The verdict's figures against their limits, then the page's other figures (one
-        the verdict gives already is not said twice)."""
+        """The page's figures, less those the verdict's table gives already."""
         if self.verdict is None:
             return list(self.figures)
         judged = {check_words(c) for c in self.verdict.checks}
-        return check_rows(self.verdict) + [row for row in self.figures if row[0] not in judged]
+        return [row for row in self.figures if row[0] not in judged]
 
 
 def video_file(folder: Path) -> str | None:
@@ -198,6 +202,8 @@ def markdown_page(page: ReportPage, about: Provenance, video: str | None) -> str
     if about.changes:
         header = ("parameter", "shipped", "this run", "from")
         out += [_md_table(header, list(_change_rows(about)))]
+    if page.checks:
+        out += ["## Verdict", "", _md_table(CHECK_HEADER, page.checks)]
     out += ["## Figures", "", _md_table(("quantity", "value"), page.rows)]
     out += [f"{note}\n" for note in page.notes]
     for table in page.tables:
@@ -294,6 +300,8 @@ def html_page(page: ReportPage, about: Provenance, video: str | None) -> str:
         out.append(
             _html_table(("parameter", "shipped", "this run", "from"), list(_change_rows(about)))
         )
+    if page.checks:
+        out += ["<h2>Verdict</h2>", _html_table(CHECK_HEADER, page.checks)]
     out += ["<h2>Figures</h2>", _html_table(("quantity", "value"), page.rows)]
     out += [f"<p>{_inline(note)}</p>" for note in page.notes]
     for table in page.tables:

@@ -16,6 +16,7 @@ from biped.sim.free_walk_metrics import FreeWalkMetrics
 from biped.sim.walk_verdict import Check, WalkVerdict
 
 __all__ = [
+    "CHECK_HEADER",
     "check_rows",
     "check_words",
     "fall_words",
@@ -48,20 +49,26 @@ def length_mm(value_m: float | None, digits: int = 1) -> str:
     """
     if value_m is None or not math.isfinite(value_m):
         return "-"
-    return f"{1000.0 * value_m:.{digits}f} mm"
+    return f"{_unsigned_zero(f'{1000.0 * value_m:.{digits}f}')} mm"
 
 
-def speed_words(real_time_factor: float) -> str:
+def _unsigned_zero(text: str) -> str:
+    """``text`` without the sign of a number that rounds to zero (``-0.0`` is ``0.0``)."""
+    return text.lstrip("-") if float(text) == 0.0 else text
+
+
+def speed_words(real_time_factor: float, times: str = "×") -> str:
     """How fast the simulation ran against real time, with its direction.
 
     Args:
         real_time_factor: Simulated time over wall-clock time.
+        times: The multiplication sign (``"x"`` for a terminal that may not show ``×``).
     """
     if not math.isfinite(real_time_factor) or real_time_factor <= 0.0:
         return "-"
     if real_time_factor >= 1.0:
-        return f"simulated {real_time_factor:.1f}× faster than real time"
-    return f"simulated {1.0 / real_time_factor:.1f}× slower than real time"
+        return f"simulated {real_time_factor:.1f}{times} faster than real time"
+    return f"simulated {1.0 / real_time_factor:.1f}{times} slower than real time"
 
 
 def saturation_words(joints: Sequence[str], percent: Sequence[float]) -> str:
@@ -83,11 +90,11 @@ def _value_words(name: str, value: float) -> str:
     if not math.isfinite(value):
         return "not measured"
     if name.endswith("_m"):
-        return f"{1000.0 * value:.2f} mm"
+        return f"{_unsigned_zero(f'{1000.0 * value:.2f}')} mm"
     if name.endswith("_deg"):
-        return f"{value:.2f} deg"
+        return f"{_unsigned_zero(f'{value:.2f}')} deg"
     if name.endswith("_s"):
-        return f"{value:.2f} s"
+        return f"{_unsigned_zero(f'{value:.2f}')} s"
     return f"{value:.4g}"
 
 
@@ -104,8 +111,13 @@ def check_words(check: Check) -> str:
     return _check_words(check)
 
 
-def check_rows(verdict: WalkVerdict) -> list[tuple[str, str]]:
-    """One row per figure of the verdict: what it measures, its value against its limit.
+CHECK_HEADER = ("question", "what is measured", "measured", "allowed", "result")
+"""The columns of :func:`check_rows`."""
+
+
+def check_rows(verdict: WalkVerdict) -> list[tuple[str, str, str, str, str]]:
+    """One row per figure of the verdict (:data:`CHECK_HEADER`): its question, what it
+    measures, its value, its limit and whether it passed.
 
     Args:
         verdict: The walk's verdict.
@@ -113,12 +125,13 @@ def check_rows(verdict: WalkVerdict) -> list[tuple[str, str]]:
     rows = []
     for check in verdict.checks:
         bound = "at least" if check.at_least else "at most"
-        result = "pass" if check.passed else "FAIL"
         rows.append(
             (
-                f"{'stable' if check.question == 'stable' else 'tracked'}: {_check_words(check)}",
-                f"{_value_words(check.name, check.value)} ({bound} "
-                f"{_value_words(check.name, check.limit)} allowed: {result})",
+                "stable" if check.question == "stable" else "tracked its plan",
+                _check_words(check),
+                _value_words(check.name, check.value),
+                f"{bound} {_value_words(check.name, check.limit)}",
+                "pass" if check.passed else "FAIL",
             )
         )
     return rows

@@ -85,10 +85,15 @@ class WalkFailedError(BipedError):
         self.steps_planned = steps_planned
         self.joint = joint
         self.saturated_pct = saturated_pct
+        saturation = (
+            f"most saturated joint: {joint} ({saturated_pct:.1f} % of the time at its limit)"
+            if saturated_pct > 0.0
+            else "no joint saturated"
+        )
         super().__init__(
             f"{robot} fell at t = {time_s:.2f} s ({reason}) after {steps_completed} of "
-            f"{steps_planned} steps; most saturated joint: {joint} ({saturated_pct:.1f} % of "
-            "the time at its limit); try a slower or shorter step, or another --controller"
+            f"{steps_planned} steps; {saturation}; try a slower or shorter step, or another "
+            "--controller"
         )
 
 

@@ -14,6 +14,7 @@ from typing import TYPE_CHECKING
 
 from biped.errors import ValidationError
 from biped.params import ParameterSet
+from biped.report.walk_words import speed_words
 from biped.robots.experiment import WalkExperiment, WalkOutcome, WalkSize, fall_error
 from biped.robots.model_file.walk3d import CONTROLLERS, FileWalkResult, run_walk3d
 from biped.robots.model_file.walk3d_plan import Walk3dGait
@@ -94,7 +95,7 @@ class FileWalkOptions:
 def _headline(r: FileWalkResult) -> str:
     return (
         f"{r.robot} ({r.controller}): walked {r.steps_completed} of {r.steps_planned} steps "
-        f"in {r.sim_time_s:.1f} s simulated ({r.real_time_factor:.1f}x real time, planned in "
+        f"in {r.sim_time_s:.1f} s ({speed_words(r.real_time_factor, 'x')}, planned in "
         f"{r.plan.plan_wall_s:.1f} s); joints within {r.max_tracking_error_deg:.2f} deg, ZMP "
         f"RMS {1000 * r.zmp_rms_error_m:.1f} mm, foot slip {1000 * r.slip_m:.1f} mm, CoP at "
         f"least {1000 * r.min_support_margin_m:.1f} mm inside the contact polygon"

@@ -18,6 +18,7 @@ import numpy as np
 
 from biped.errors import ValidationError
 from biped.params import ParameterSet
+from biped.report.walk_words import speed_words
 from biped.robots.experiment import (
     WalkExperiment,
     WalkFailedError,
@@ -162,8 +163,8 @@ def _free_headline(p: Planar6FreeResult, summary: Mapping[str, object]) -> str:
     return (
         f"planar6 free (x_sd/D_s {summary['x_sd_ratio']:.2f}, x_ed/D_s "
         f"{summary['x_ed_ratio']:.2f}): walked {p.steps_completed} of {p.steps_planned} "
-        f"steps, {p.distance_m:.2f} m, in {p.sim_time_s:.1f} s simulated "
-        f"({p.real_time_factor:.0f}x real time); joints within "
+        f"steps, {p.distance_m:.2f} m, in {p.sim_time_s:.1f} s "
+        f"({speed_words(p.real_time_factor, 'x')}); joints within "
         f"{p.max_tracking_error_deg:.2f} deg, ZMP RMS {1000 * p.zmp_rms_error_m:.1f} mm, "
         f"CoP at least {1000 * p.min_support_margin_m:.1f} mm inside the "
         "contact polygon"

@@ -13,6 +13,7 @@ from pathlib import Path
 
 from biped.errors import ValidationError
 from biped.params import ParameterSet
+from biped.report.walk_words import speed_words
 from biped.robots.experiment import WalkExperiment, WalkOutcome, WalkSize, fall_error
 from biped.robots.spatial10 import free_walk
 from biped.robots.spatial10.free_result import FreeWalkResult
@@ -99,7 +100,7 @@ class Spatial10WalkOptions:
 def _headline(r: FreeWalkResult) -> str:
     return (
         f"spatial10 ({r.controller}): walked {r.steps_completed} of {r.steps_planned} steps "
-        f"in {r.sim_time_s:.1f} s simulated ({r.real_time_factor:.0f}x real time); "
+        f"in {r.sim_time_s:.1f} s ({speed_words(r.real_time_factor, 'x')}); "
         f"joints within {r.max_tracking_error_deg:.2f} deg, ZMP RMS "
         f"{1000 * r.zmp_rms_error_m:.1f} mm, COM within "
         f"{1000 * float(r.com_error_m.max()):.1f} mm, foot slip {1000 * r.slip_m:.1f} mm, "
