@@ -122,6 +122,12 @@ def test_the_verdict_sentence_says_what_failed_and_by_how_much() -> None:
         "**Verdict: unstable** — did not fall, was not stable: largest foot slip while "
         "planned down 31.00 mm, more than the 20.00 mm allowed, tracked its plan."
     )
+    drifted = WalkVerdict(False, (Check("zmp_rms_error_m", "tracked", 0.04933, 0.04, False),))
+    assert verdict_sentence(drifted) == (
+        "**Verdict: off its plan** — did not fall, stable, did not track its plan: RMS "
+        "distance of the centre of pressure from the planned ZMP 49.33 mm, more than the "
+        "40.00 mm allowed."
+    )
     fell = WalkVerdict(True, _ok().checks)
     assert verdict_sentence(fell, "at t = 1.93 s (trunk tilted) after 1 of 10 steps") == (
         "**Verdict: fell** — it fell at t = 1.93 s (trunk tilted) after 1 of 10 steps."

@@ -164,10 +164,11 @@ def support_figure(
         )
         ax.add_patch(patch)
         if number < len(labels):
-            centre = MM * np.asarray(footprint).mean(axis=0)
-            ax.text(
-                *centre, labels[number], ha="center", va="center", fontsize=8, color="darkgreen"
-            )
+            # Towards the outer edge, clear of the ZMP's path between the feet.
+            corners_mm = MM * np.asarray(footprint)
+            x, y = corners_mm.mean(axis=0)
+            y += np.sign(y) * 0.3 * np.ptp(corners_mm[:, 1])
+            ax.text(x, y, labels[number], ha="center", va="center", fontsize=8, color="darkgreen")
     plan = MM * np.asarray(zmp_plan_m)
     cop = MM * np.asarray(cop_m)
     ax.plot(plan[:, 0], plan[:, 1], label="planned ZMP", **PLANNED)
