@@ -246,7 +246,8 @@ def _html_table(header: tuple[str, ...], rows: Sequence[tuple[str, ...]]) -> str
     body = "".join(
         "<tr>" + "".join(f"<td>{_inline(c)}</td>" for c in row) + "</tr>" for row in rows
     )
-    return f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+    table = f"<table><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+    return f'<div class="wide">{table}</div>'  # scrolls sideways when wider than the page
 
 
 _STYLE = """
@@ -260,6 +261,7 @@ h3 { font-size: 1.05rem; margin: 1.4rem 0 0.3rem; }
 .verdict.ok { background: #e3f4e6; border-left: 6px solid #2e8540; }
 .verdict.failed { background: #fbe6e4; border-left: 6px solid #c0392b; }
 .verdict.none { background: #eceff2; border-left: 6px solid #7b8794; }
+.wide { overflow-x: auto; }
 table { border-collapse: collapse; margin: 0.5rem 0 1rem; font-size: 0.92rem; }
 th, td { border: 1px solid #d6dbe0; padding: 0.25rem 0.6rem; text-align: left;
   vertical-align: top; }

@@ -108,11 +108,23 @@ def write_hung_report(
         chains = [[1, 2, 3, 4], [1, 5, 6, 7]]
         files.append(save_gif(folder / "walk.gif", best.t, best.bodies_m, chains, model, qpos))
     window = f"{best.steady_window_s[0]:.1f} s to {best.steady_window_s[1]:.1f} s"
+    single = len(results) == 1
     figures = [
-        ("controller", best.controller if len(results) == 1 else f"all {len(results)}, compared"),
+        (
+            "controller",
+            best.controller
+            if single
+            else f"all {len(results)} compared; the figures below are the best one's, "
+            f"{best.controller}",
+        ),
         ("fell", "no (hung from its track)"),
         ("steady-state window", window),
         ("speed", speed_words(best.real_time_factor)),
+        (
+            "largest steady-state joint tracking error",
+            f"{float(best.max_steady_error_deg.max()):.2f} deg "
+            f"({PLANAR6_JOINTS[int(np.argmax(best.max_steady_error_deg))]})",
+        ),
         (
             "largest joint tracking error over the whole walk",
             f"{float(best.max_error_deg.max()):.2f} deg",
