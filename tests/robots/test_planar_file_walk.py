@@ -217,10 +217,12 @@ def test_drives_that_cannot_hold_the_standing_pose_are_refused(tmp_path: Path) -
 @NEEDS_GYMNASIUM
 @pytest.mark.slow
 def test_walker2d_walks_ten_steps_with_a_verdict_and_a_report(tmp_path: Path) -> None:
-    robot = FileRobot.from_file(EXAMPLES / "walker2d.toml")
-    experiment = robot.walk_experiments()["free"]
-    params = robot.parameters()
-    outcome = experiment.run(experiment.options({}), params, tmp_path / "out", False, None)
+    from biped.jobs.walk import WalkOptions, run_walk
+    from biped.robots import registry
+
+    registry.load_file(EXAMPLES / "walker2d.toml")
+    # Through the job, which writes the page and the summaries of the experiment's report.
+    outcome = run_walk(WalkOptions(robot="walker2d"), tmp_path / "out", video=False)
     summary = outcome.summary
     assert summary["fell"] is False
     assert summary["steps_completed"] == summary["steps_planned"] == 10
@@ -235,9 +237,12 @@ def test_walker2d_walks_ten_steps_with_a_verdict_and_a_report(tmp_path: Path) ->
     for key in ("real_time_factor", "min_support_margin_m", "plan_time_share", "foot_slip_m"):
         assert math.isfinite(float(summary[key]))  # type: ignore[arg-type]
     names = {path.name for path in outcome.report}
-    assert {"summary.json", "summary.md", "log.csv", "tracking.png", "zmp.png"} <= names
+    assert {"summary.json", "summary.md", "index.html", "log.csv", "tracking.png"} <= names
+    assert {"tracking_error.png", "zmp.png", "margin.png", "support.png", "trunk.png"} <= names
     written = json.loads((tmp_path / "out" / "summary.json").read_text(encoding="utf-8"))
-    assert written["verdict"]["status"] == "ok"
+    assert written["verdict"]["status"] == "ok" and written == summary
+    page = (tmp_path / "out" / "summary.md").read_text(encoding="utf-8").splitlines()
+    assert page[2] == "**Verdict: ok** — did not fall, stable, tracked its plan."
 
 
 @NEEDS_GYMNASIUM

@@ -19,7 +19,14 @@ from numpy.typing import NDArray
 
 from biped.report.figures import figure_axes
 
-__all__ = ["MM", "footprint_labels", "margin_figure", "support_figure", "zmp_figure"]
+__all__ = [
+    "MM",
+    "footprint_labels",
+    "margin_figure",
+    "sagittal_footprints_m",
+    "support_figure",
+    "zmp_figure",
+]
 
 Array = NDArray[np.float64]
 
@@ -116,6 +123,46 @@ def margin_figure(
     ax.legend(loc="lower right", fontsize=7)
     ax.set_title(title)
     return figure
+
+
+def sagittal_footprints_m(
+    feet_down: NDArray[np.bool_],
+    ankle_x_m: Array,
+    heel_m: float,
+    toe_m: float,
+    side_y_m: tuple[float, float],
+    width_m: float,
+) -> tuple[list[Array], list[str]]:
+    """The footprints of a walk in the sagittal plane, seen from above, and their labels.
+
+    One rectangle per stance (a stretch of samples the plan has the foot down): from
+    ``heel_m`` behind the ankle to ``toe_m`` ahead of it, at the ankle's planned x midway
+    through the stance, ``width_m`` wide about the foot's ``side_y_m``. Labelled as
+    :func:`footprint_labels`, in the order the feet land.
+
+    Args:
+        feet_down: Whether the plan has the right, left foot down, shape (n, 2).
+        ankle_x_m: Planned x of the right and left ankle in [m], shape (n, 2).
+        heel_m: Ankle to heel along the sole in [m].
+        toe_m: Ankle to toe along the sole in [m].
+        side_y_m: Where the right and left foot are across, in [m].
+        width_m: Width of a sole in [m].
+    """
+    stances = []
+    for column in range(2):
+        down = np.concatenate([[0], feet_down[:, column].astype(int), [0]])
+        edges = np.flatnonzero(np.diff(down))
+        for start, stop in zip(edges[::2], edges[1::2], strict=True):
+            x = float(ankle_x_m[(start + stop - 1) // 2, column])
+            y = side_y_m[column]
+            back, front = x - heel_m, x + toe_m
+            low, high = y - width_m / 2.0, y + width_m / 2.0
+            corners = np.array([[front, high], [back, high], [back, low], [front, low]])
+            stances.append((int(start), column, corners))
+    stances.sort(key=lambda stance: (stance[0], stance[1]))
+    prints = [corners for _, _, corners in stances]
+    labels = footprint_labels(["right" if column == 0 else "left" for _, column, _ in stances])
+    return prints, labels
 
 
 def footprint_labels(feet: Sequence[str]) -> list[str]:

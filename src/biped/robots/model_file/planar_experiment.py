@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING
 from biped.errors import ValidationError
 from biped.gait.planar_hip import THESIS_RATIOS
 from biped.params import ParameterSet
+from biped.report.walk_words import speed_words
 from biped.robots.experiment import WalkExperiment, WalkOutcome, WalkSize, fall_error
 from biped.robots.model_file.planar_legs import PlanarLegs, planar_legs
 from biped.robots.model_file.planar_plan import PlanarFileGait, planar_gait
@@ -109,8 +110,8 @@ def _headline(r: PlanarFileWalkResult) -> str:
     gait = r.plan.gait
     return (
         f"{r.robot} ({r.controller}, seed 000's method): walked {r.steps_completed} of "
-        f"{r.steps_planned} steps in {r.sim_time_s:.1f} s simulated ({r.real_time_factor:.1f}x "
-        f"real time, planned in {r.plan.plan_wall_s:.1f} s, x_sd/D_s {gait.x_sd_ratio:g}, "
+        f"{r.steps_planned} steps in {r.sim_time_s:.1f} s ({speed_words(r.real_time_factor, 'x')}"
+        f", planned in {r.plan.plan_wall_s:.1f} s, x_sd/D_s {gait.x_sd_ratio:g}, "
         f"x_ed/D_s {gait.x_ed_ratio:g}); joints within {r.max_tracking_error_deg:.2f} deg, "
         f"ZMP RMS {1000 * r.zmp_rms_error_m:.1f} mm, foot slip {1000 * r.slip_m:.1f} mm, CoP "
         f"at least {1000 * r.min_support_margin_m:.1f} mm inside the contact interval"
@@ -194,10 +195,13 @@ class PlanarFileWalk(WalkExperiment):
             "added": list(self.file_robot.built(params.timestep_s).added),
             "verdict": verdict.summary(),
         }
-        files = write_planar_report(result, summary, out) if out is not None else []
+        feet = self.file_robot.description.feet
+        width_m = feet[0].size_m[1] if feet[0].size_m is not None else 0.0
+        page = write_planar_report(result, out, verdict, width_m) if out is not None else None
+        files = list(page.files) if page is not None else []
         outcome = WalkOutcome(
-            self.robot, options, summary, result, _headline(result), files, verdict
+            self.robot, options, summary, result, _headline(result), files, verdict, page
         )
         if result.fell:
-            raise fall_error(self.robot, result)
+            raise fall_error(self.robot, result, outcome)
         return outcome

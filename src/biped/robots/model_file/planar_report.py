@@ -1,42 +1,90 @@
-"""The report folder of a planar model-file robot's walk: summary, log, plots.
+"""The report of a planar model-file robot's walk: log and plots, and what its page says.
 
-Files: ``summary.json`` (the walk's summary with its verdict), ``summary.md`` (the same as a
-table), ``log.csv`` (every logged sample), ``tracking.png`` (each leg joint against its
-plan), ``zmp.png`` (the measured centre of pressure against the plan's ZMP and its support
-interval), ``margin.png`` (the ZMP margins, planned and measured). The shared pieces are
-those of :mod:`biped.report.walk_report`.
+Files: ``log.csv`` (every logged sample), ``tracking.png`` and ``tracking_error.png`` (each
+leg joint against its plan, and the difference), ``zmp.png`` (the measured centre of
+pressure against the plan's ZMP and its support interval), ``margin.png`` (the margins,
+planned and measured), ``support.png`` (the footprints from above) and ``trunk.png``. The
+page and ``summary.json`` are written from the returned
+:class:`~biped.report.walk_page.ReportPage` by :func:`biped.jobs.walk.run_walk`.
+
+A planar model's feet walk in one plane: the view from above draws the right foot's
+footprints below the left's, one sole width apart, and the ZMP and the centre of pressure,
+measured along x only, on the line between them.
 """
 
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any
 
 import numpy as np
 
 from biped.report.figures import figure_axes
-from biped.report.files import write_csv, write_json
-from biped.report.walk_report import joint_grid, markdown_table, save_figure, write_text
+from biped.report.files import write_csv
+from biped.report.walk_page import Plot, ReportPage
+from biped.report.walk_plots import (
+    margin_figure,
+    sagittal_footprints_m,
+    support_figure,
+    zmp_figure,
+)
+from biped.report.walk_report import error_grid, joint_grid, save_figure
+from biped.report.walk_words import fall_words, free_walk_rows, length_mm
 from biped.robots.model_file.planar_walk import PlanarFileWalkResult
+from biped.sim.walk_verdict import WalkVerdict
 
 __all__ = ["write_planar_report"]
 
-_NESTED = ("verdict", "saturated_pct", "standing_torque_nm", "foot_m", "added")
+PLOTS = (
+    Plot(
+        "tracking.png",
+        "Joint angles: desired and measured",
+        "Each leg joint's planned angle (dashed) and the angle the simulation measured [deg].",
+    ),
+    Plot(
+        "tracking_error.png",
+        "Joint tracking error",
+        "Desired minus measured angle of each joint [deg]; each panel names its largest.",
+    ),
+    Plot(
+        "zmp.png",
+        "Centre of pressure against the planned ZMP",
+        "Forward position [mm]: the plan's ZMP (dashed), the measured centre of pressure, "
+        "and the planned support interval (shaded) they must stay in.",
+    ),
+    Plot(
+        "margin.png",
+        "Stability margin over time",
+        "How far inside the edge of the support each point stayed [mm], positive inside. "
+        "The red line is the stability margin: the centre of pressure inside the soles' "
+        "actual contacts.",
+    ),
+    Plot(
+        "support.png",
+        "Footprints from above",
+        "The planned footprints [mm]; the model is planar, so its feet are drawn one sole "
+        "width apart and the ZMP and the centre of pressure, known along x only, between them.",
+    ),
+    Plot("trunk.png", "Trunk pitch", "The base's pitch over the walk [deg]."),
+)
 
 
 def write_planar_report(
-    result: PlanarFileWalkResult, summary: dict[str, Any], folder: Path
-) -> list[Path]:
-    """Write the report of a planar model-file walk; returns the files written.
+    result: PlanarFileWalkResult,
+    folder: Path,
+    verdict: WalkVerdict | None = None,
+    sole_width_m: float = 0.0,
+) -> ReportPage:
+    """Write the log and plots of a planar model-file walk; returns its page.
 
     Args:
         result: The walk.
-        summary: Its summary, with the verdict (``summary.json``).
         folder: Destination folder (created if missing).
+        verdict: The walk's verdict, said first on the page.
+        sole_width_m: Width of a sole in [m] for the view from above (the robot file's
+            foot box); the footprints are drawn as lines when 0.
     """
     folder.mkdir(parents=True, exist_ok=True)
     t, joints = result.t, result.joints
-    files = [write_json(folder / "summary.json", summary)]
     header = ["t_s", *(f"{j}_ref_rad" for j in joints), *(f"{j}_rad" for j in joints)]
     header += ["trunk_x_m", "trunk_z_m", "trunk_pitch_rad", "zmp_x_m", "zmp_plan_x_m"]
     header += ["margin_m", "margin_plan_m", "support_margin_m"]
@@ -55,41 +103,87 @@ def write_planar_report(
             result.torque_nm,
         ]
     )
-    files.append(write_csv(folder / "log.csv", header, table))
-    title = f"{result.robot} joint tracking"
-    files.append(
-        save_figure(joint_grid(t, result.q_ref, result.q, joints, title), folder / "tracking.png")
+    files = [write_csv(folder / "log.csv", header, table)]
+    name = result.robot
+    idx = np.round(t * result.plan.gait.rate_hz).astype(int)
+    plan = result.plan
+    pose = plan.pattern.pose
+    ankles = np.column_stack([pose.right_ankle_xz[:, 0], pose.left_ankle_xz[:, 0]])
+    lane = sole_width_m if sole_width_m > 0.0 else plan.legs.feet.l_af
+    prints, labels = sagittal_footprints_m(
+        plan.zmp.feet_down,
+        ankles,
+        plan.legs.feet.l_ab,
+        plan.legs.feet.l_af,
+        (-lane, lane),
+        sole_width_m,
     )
-    support = result.plan.zmp.support_m[np.round(t * result.plan.gait.rate_hz).astype(int)]
-    figure, ax = figure_axes(figsize=(8.0, 3.5))
-    ax.fill_between(t, support[:, 0], support[:, 1], color="0.85", label="planned support")
-    ax.plot(t, result.zmp_plan_m, "k--", label="planned ZMP")
-    ax.plot(t, result.zmp_m, color="tab:blue", linewidth=0.8, label="measured (CoP)")
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("x [m]")
+    middle = np.zeros_like(t)
+    figures = {
+        "tracking.png": joint_grid(
+            t, result.q_ref, result.q, joints, f"{name}: joint angles, desired and measured"
+        ),
+        "tracking_error.png": error_grid(
+            t, result.q_ref - result.q, joints, f"{name}: joint tracking error (desired − measured)"
+        ),
+        "zmp.png": zmp_figure(
+            t,
+            result.zmp_plan_m,
+            result.zmp_m,
+            f"{name}: centre of pressure against the planned ZMP",
+            support_m=plan.zmp.support_m[idx],
+        ),
+        "margin.png": margin_figure(
+            t,
+            result.margin_plan_m,
+            result.margin_m,
+            result.support_margin_m,
+            f"{name}: distance inside the edge of the support",
+        ),
+        "support.png": support_figure(
+            prints,
+            np.column_stack([result.zmp_plan_m, middle]),
+            np.column_stack([result.zmp_m, middle]),
+            f"{name} from above: footprints, planned ZMP and measured centre of pressure",
+            note="planar model: feet drawn one sole width apart; ZMP and centre of pressure "
+            "along x only",
+            labels=labels,
+        ),
+    }
+    figure, ax = figure_axes(figsize=(9.0, 3.0))
+    ax.plot(t, np.degrees(result.trunk[:, 2]), color="tab:red")
+    ax.set_xlabel("time [s]")
+    ax.set_ylabel("base pitch [deg]")
+    ax.set_title(f"{name}: trunk pitch")
     ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    files.append(save_figure(figure, folder / "zmp.png"))
-    figure, ax = figure_axes(figsize=(8.0, 3.0))
-    ax.plot(t, result.margin_plan_m, "k--", label="planned ZMP in planned support")
-    ax.plot(t, result.margin_m, color="tab:blue", linewidth=0.8, label="CoP in planned support")
-    ax.plot(
-        t, result.support_margin_m, color="tab:red", linewidth=0.8, label="CoP in contact interval"
+    figures["trunk.png"] = figure
+    files += [save_figure(f, folder / file) for file, f in figures.items()]
+    gait = plan.gait
+    rows = [
+        ("method", "seed 000's: splines for the feet and the hip, analytic two-link IK"),
+        ("controller", result.controller),
+        ("hip placement x_sd / step, x_ed / step", f"{gait.x_sd_ratio:.2f}, {gait.x_ed_ratio:.2f}"),
+        *free_walk_rows(result, joints),
+        ("least stability margin of the plan", length_mm(float(result.margin_plan_m.min()))),
+        (
+            "least stability margin of the plan with the thesis' hip placement",
+            length_mm(result.thesis_min_margin_m),
+        ),
+        ("deepest sinking of a sole into the floor", length_mm(result.sinking_m, 2)),
+        ("planning time", f"{plan.plan_wall_s:.1f} s"),
+    ]
+    return ReportPage(
+        title=f"{name} walking in the sagittal plane (seed 000's method)",
+        verdict=verdict,
+        figures=tuple(rows),
+        plots=PLOTS,
+        data=(
+            (
+                "log.csv",
+                "every logged sample (every 10 ms): joint angles [rad], trunk [m, rad], ZMP "
+                "and margins [m], torques [N·m]",
+            ),
+        ),
+        fall=fall_words(result),
+        files=tuple(files),
     )
-    ax.set_xlabel("t [s]")
-    ax.set_ylabel("ZMP margin [m]")
-    ax.grid(alpha=0.3)
-    ax.legend(loc="best", fontsize=8)
-    files.append(save_figure(figure, folder / "margin.png"))
-    rows = [(key, _cell(value)) for key, value in summary.items() if key not in _NESTED]
-    verdict = summary.get("verdict", {})
-    rows.insert(0, ("verdict", str(verdict.get("status", "")) if isinstance(verdict, dict) else ""))
-    text = f"# {result.robot} walk (seed 000's method)\n\n" + markdown_table(rows)
-    files.append(write_text(folder / "summary.md", text))
-    return files
-
-
-def _cell(value: object) -> str:
-    if isinstance(value, float):
-        return f"{value:.4g}"
-    return str(value)

@@ -22,7 +22,12 @@ from numpy.typing import NDArray
 from biped.report.figures import figure_axes
 from biped.report.files import write_csv
 from biped.report.walk_page import Plot, ReportPage
-from biped.report.walk_plots import margin_figure, support_figure, zmp_figure
+from biped.report.walk_plots import (
+    margin_figure,
+    sagittal_footprints_m,
+    support_figure,
+    zmp_figure,
+)
 from biped.report.walk_report import error_grid, joint_grid, save_figure, save_gif
 from biped.report.walk_words import fall_words, free_walk_rows, length_mm
 from biped.robots.planar6 import JOINTS
@@ -67,12 +72,10 @@ PLOTS = (
 )
 
 
-def footprints_m(result: Planar6FreeResult, foot_width_m: float) -> list[Array]:
-    """The planned footprints, seen from above: one rectangle per stance of each foot.
-
-    A stance is a stretch of samples the plan has the foot down; the footprint spans the
-    sole (``l_ab`` behind the ankle to ``l_af`` ahead) at the ankle's planned x midway
-    through it, across ``foot_width_m`` at the leg's side (``l3 / 2`` from the middle).
+def footprints_m(result: Planar6FreeResult, foot_width_m: float) -> tuple[list[Array], list[str]]:
+    """The planned footprints seen from above, and their labels
+    (:func:`~biped.report.walk_plots.sagittal_footprints_m`): each sole at its leg's side,
+    ``l3 / 2`` from the middle.
 
     Args:
         result: The walk.
@@ -80,19 +83,11 @@ def footprints_m(result: Planar6FreeResult, foot_width_m: float) -> list[Array]:
     """
     robot = result.walk.robot
     pose = result.walk.pattern.pose
-    down = result.planned.feet_down
-    prints = []
-    for column, (ankle, side) in enumerate(
-        ((pose.right_ankle_xz, -0.5), (pose.left_ankle_xz, 0.5))
-    ):
-        edges = np.flatnonzero(np.diff(np.concatenate([[0], down[:, column].astype(int), [0]])))
-        for start, stop in zip(edges[::2], edges[1::2], strict=True):
-            x = float(ankle[(start + stop - 1) // 2, 0])
-            y = side * robot.l3
-            back, front = x - robot.l_ab, x + robot.l_af
-            low, high = y - foot_width_m / 2.0, y + foot_width_m / 2.0
-            prints.append(np.array([[front, high], [back, high], [back, low], [front, low]]))
-    return prints
+    ankles = np.column_stack([pose.right_ankle_xz[:, 0], pose.left_ankle_xz[:, 0]])
+    half = robot.l3 / 2.0
+    return sagittal_footprints_m(
+        result.planned.feet_down, ankles, robot.l_ab, robot.l_af, (-half, half), foot_width_m
+    )
 
 
 def write_planar6_free_report(
@@ -135,6 +130,7 @@ def write_planar6_free_report(
     t = result.t
     idx = np.round(t / float(result.walk.joints.t[1])).astype(int)
     middle = np.zeros_like(t)
+    prints, labels = footprints_m(result, foot_width_m)
     figures = {
         "tracking.png": joint_grid(
             t, result.q_ref, result.q, JOINTS, "planar6 free: joint angles, desired and measured"
@@ -160,12 +156,13 @@ def write_planar6_free_report(
             "planar6 free: distance inside the edge of the support",
         ),
         "support.png": support_figure(
-            footprints_m(result, foot_width_m),
+            prints,
             np.column_stack([result.zmp_plan_m, middle]),
             np.column_stack([result.zmp_m, middle]),
             "planar6 from above: footprints, planned ZMP and measured centre of pressure",
             note="planar robot: ZMP and centre of pressure along x only, drawn midway "
             "between the feet",
+            labels=labels,
         ),
     }
     figure, ax = figure_axes(figsize=(9.0, 3.0))
