@@ -154,7 +154,17 @@ CASES: dict[str, Callable[[], dict[str, str]]] = {
         ["walk", "--robot", "planar6", "--steps", "3", "--no-video"], ("log.csv",)
     ),
     "walk_planar6_hung": lambda: _cli(
-        ["walk", "--robot", "planar6", "--hung", "--controller", "pid_II", "--steps", "3"]
+        [
+            "walk",
+            "--robot",
+            "planar6",
+            "--hung",
+            "--controller",
+            "pid_II",
+            "--steps",
+            "3",
+            "--no-video",
+        ]
     ),
     "bench_planar6": _planar6_bench,
     "bench_spatial10": _spatial10_bench,

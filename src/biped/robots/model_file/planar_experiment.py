@@ -170,7 +170,7 @@ class PlanarFileWalk(WalkExperiment):
         options: PlanarFileWalkOptions,
         params: ParameterSet,
         out: Path | None,
-        video: bool,
+        video: str | bool,
         progress: Callable[[float], None] | None,
     ) -> WalkOutcome:
         from biped.robots.model_file.planar_report import write_planar_report
@@ -197,7 +197,9 @@ class PlanarFileWalk(WalkExperiment):
         }
         feet = self.file_robot.description.feet
         width_m = feet[0].size_m[1] if feet[0].size_m is not None else 0.0
-        page = write_planar_report(result, out, verdict, width_m) if out is not None else None
+        page = (
+            write_planar_report(result, out, verdict, width_m, video) if out is not None else None
+        )
         files = list(page.files) if page is not None else []
         outcome = WalkOutcome(
             self.robot, options, summary, result, _headline(result), files, verdict, page

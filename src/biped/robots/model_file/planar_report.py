@@ -3,7 +3,8 @@
 Files: ``log.csv`` (every logged sample), ``tracking.png`` and ``tracking_error.png`` (each
 leg joint against its plan, and the difference), ``zmp.png`` (the measured centre of
 pressure against the plan's ZMP and its support interval), ``margin.png`` (the margins,
-planned and measured), ``support.png`` (the footprints from above) and ``trunk.png``. The
+planned and measured), ``support.png`` (the footprints from above), ``trunk.png`` and the
+video ``walk.mp4`` (or ``walk.gif``; :mod:`biped.report.video`). The
 page and ``summary.json`` are written from the returned
 :class:`~biped.report.walk_page.ReportPage` by :func:`biped.jobs.walk.run_walk`.
 
@@ -20,6 +21,7 @@ import numpy as np
 
 from biped.report.figures import figure_axes
 from biped.report.files import write_csv
+from biped.report.video import Footage, write_walk_video
 from biped.report.walk_page import Plot, ReportPage
 from biped.report.walk_plots import (
     margin_figure,
@@ -73,8 +75,9 @@ def write_planar_report(
     folder: Path,
     verdict: WalkVerdict | None = None,
     sole_width_m: float = 0.0,
+    video: str | bool = "mp4",
 ) -> ReportPage:
-    """Write the log and plots of a planar model-file walk; returns its page.
+    """Write the log, plots and video of a planar model-file walk; returns its page.
 
     Args:
         result: The walk.
@@ -82,6 +85,7 @@ def write_planar_report(
         verdict: The walk's verdict, said first on the page.
         sole_width_m: Width of a sole in [m] for the view from above (the robot file's
             foot box); the footprints are drawn as lines when 0.
+        video: ``mp4``, ``gif`` or ``none`` (True is mp4, False none).
     """
     folder.mkdir(parents=True, exist_ok=True)
     t, joints = result.t, result.joints
@@ -172,6 +176,10 @@ def write_planar_report(
         ("deepest sinking of a sole into the floor", length_mm(result.sinking_m, 2)),
         ("planning time", f"{plan.plan_wall_s:.1f} s"),
     ]
+    shown = write_walk_video(folder, _footage(result), video)
+    if shown is not None:
+        rows.append(shown.row())
+        files.append(folder / shown.file)
     return ReportPage(
         title=f"{name} walking in the sagittal plane (seed 000's method)",
         verdict=verdict,
@@ -185,5 +193,30 @@ def write_planar_report(
             ),
         ),
         fall=fall_words(result),
+        summary_entries={"video": shown.summary()} if shown is not None else {},
         files=tuple(files),
+    )
+
+
+def _footage(result: PlanarFileWalkResult) -> Footage:
+    """What the video shows: the logged states, the plan's ZMP and the measured COP (on
+    the trunk's line: the walk is planar); the fallback drawing joins each body to its
+    parent."""
+    chains: tuple[tuple[int, ...], ...] = ()
+    if result.mjcf:
+        import mujoco
+
+        parents = mujoco.MjModel.from_xml_string(result.mjcf).body_parentid
+        chains = tuple((int(parents[b]), b) for b in range(2, parents.shape[0]))
+    line = np.full_like(result.zmp_m, float(np.nanmean(result.bodies_m[:, 1:, 1])))
+    return Footage(
+        t=result.t,
+        bodies_m=result.bodies_m,
+        chains=chains,
+        mjcf=result.mjcf,
+        qpos=result.qpos,
+        zmp_plan_m=np.column_stack([result.zmp_plan_m, line]),
+        cop_m=np.column_stack([result.zmp_m, line]),
+        step_starts_s=tuple(float(k.t_s[0]) for k in result.plan.pattern.foot_knots),
+        title=f"{result.robot}, {result.controller}",
     )

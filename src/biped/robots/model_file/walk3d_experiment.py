@@ -146,7 +146,7 @@ class FileWalk(WalkExperiment):
         options: FileWalkOptions,
         params: ParameterSet,
         out: Path | None,
-        video: bool,
+        video: str | bool,
         progress: Callable[[float], None] | None,
     ) -> WalkOutcome:
         from biped.robots.model_file.walk3d_report import write_walk3d_report
@@ -163,7 +163,7 @@ class FileWalk(WalkExperiment):
         )
         verdict = free_walk_verdict(result, limits)
         summary = {**result.summary(), "verdict": verdict.summary()}
-        page = write_walk3d_report(result, out, verdict) if out is not None else None
+        page = write_walk3d_report(result, out, verdict, video) if out is not None else None
         files = list(page.files) if page is not None else []
         outcome = WalkOutcome(
             self.robot, options, summary, result, _headline(result), files, verdict, page

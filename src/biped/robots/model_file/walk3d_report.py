@@ -1,9 +1,10 @@
-"""The report of a 3D model-file robot's walk: log and plots (no video yet), and its page.
+"""The report of a 3D model-file robot's walk: log, plots and the video, and its page.
 
 Files: ``log.csv`` (every logged sample), ``tracking.png`` (each leg joint against its plan),
 ``tracking_error.png`` (desired minus measured), ``zmp.png`` (the measured centre of
 pressure against the planned ZMP), ``margin.png`` (the margins, planned and measured),
-``support.png`` (the footprints from above) and ``com_error.png``. The page and
+``support.png`` (the footprints from above), ``com_error.png`` and the video ``walk.mp4``
+(or ``walk.gif``; :mod:`biped.report.video`). The page and
 ``summary.json`` are written from the returned :class:`~biped.report.walk_page.ReportPage`
 by :func:`biped.jobs.walk.run_walk`.
 """
@@ -17,6 +18,7 @@ import numpy as np
 
 from biped.report.figures import figure_axes
 from biped.report.files import write_csv
+from biped.report.video import Footage, write_walk_video
 from biped.report.walk_page import Plot, ReportPage
 from biped.report.walk_plots import (
     MM,
@@ -71,14 +73,18 @@ PLOTS = (
 
 
 def write_walk3d_report(
-    result: FileWalkResult, folder: Path, verdict: WalkVerdict | None = None
+    result: FileWalkResult,
+    folder: Path,
+    verdict: WalkVerdict | None = None,
+    video: str | bool = "mp4",
 ) -> ReportPage:
-    """Write the log and plots of a 3D model-file walk; returns its page.
+    """Write the log, plots and video of a 3D model-file walk; returns its page.
 
     Args:
         result: The walk.
         folder: Destination folder (created if missing).
         verdict: The walk's verdict, said first on the page.
+        video: ``mp4``, ``gif`` or ``none`` (True is mp4, False none).
     """
     folder.mkdir(parents=True, exist_ok=True)
     t = result.t
@@ -156,6 +162,10 @@ def write_walk3d_report(
             else f"{result.plan.plan_wall_s:.1f} s",
         ),
     ]
+    shown = write_walk_video(folder, _footage(result), video)
+    if shown is not None:
+        rows.append(shown.row())
+        files.append(folder / shown.file)
     return ReportPage(
         title=f"{name} walking free on flat ground ({result.controller})",
         verdict=verdict,
@@ -170,5 +180,29 @@ def write_walk3d_report(
         ),
         fall=fall_words(result),
         missing_verdict="no verdict was given to the report",
+        summary_entries={"video": shown.summary()} if shown is not None else {},
         files=tuple(files),
+    )
+
+
+def _footage(result: FileWalkResult) -> Footage:
+    """What the video shows: the logged states, the planned ZMP and the measured COP; the
+    fallback drawing joins each body to its parent."""
+    chains: tuple[tuple[int, ...], ...] = ()
+    if result.mjcf:
+        import mujoco
+
+        parents = mujoco.MjModel.from_xml_string(result.mjcf).body_parentid
+        chains = tuple((int(parents[b]), b) for b in range(2, parents.shape[0]))
+    swings = [p.start_s for p in result.plan.reference.phases if len(p.feet) == 1]
+    return Footage(
+        t=result.t,
+        bodies_m=result.bodies_m,
+        chains=chains,
+        mjcf=result.mjcf,
+        qpos=result.qpos,
+        zmp_plan_m=result.zmp_plan_m,
+        cop_m=result.zmp_m,
+        step_starts_s=tuple(float(s) for s in swings),
+        title=f"{result.robot}, {result.controller}",
     )

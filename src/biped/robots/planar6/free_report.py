@@ -21,6 +21,7 @@ from numpy.typing import NDArray
 
 from biped.report.figures import figure_axes
 from biped.report.files import write_csv
+from biped.report.video import Footage, write_walk_video
 from biped.report.walk_page import Plot, ReportPage
 from biped.report.walk_plots import (
     margin_figure,
@@ -28,7 +29,7 @@ from biped.report.walk_plots import (
     support_figure,
     zmp_figure,
 )
-from biped.report.walk_report import error_grid, joint_grid, save_figure, save_gif
+from biped.report.walk_report import error_grid, joint_grid, save_figure
 from biped.report.walk_words import fall_words, free_walk_rows, length_mm
 from biped.robots.planar6 import JOINTS
 from biped.robots.planar6.free_walk import Planar6FreeResult
@@ -93,7 +94,7 @@ def footprints_m(result: Planar6FreeResult, foot_width_m: float) -> tuple[list[A
 def write_planar6_free_report(
     result: Planar6FreeResult,
     folder: Path,
-    video: bool = True,
+    video: str | bool = "mp4",
     extra: Mapping[str, object] | None = None,
     verdict: WalkVerdict | None = None,
     foot_width_m: float = 0.0,
@@ -103,7 +104,7 @@ def write_planar6_free_report(
     Args:
         result: The walk.
         folder: Destination folder (created if missing).
-        video: Write ``walk.gif``.
+        video: ``mp4``, ``gif`` or ``none`` (True is mp4, False none).
         extra: The hip choice's figures (``planned_min_margin_m_chosen`` and ``_thesis``).
         verdict: The walk's verdict, said first on the page.
         foot_width_m: Width of a sole in [m] for the view from above (``[body]
@@ -196,10 +197,10 @@ def write_planar6_free_report(
                 length_mm(float(given["planned_min_margin_m_thesis"])),  # type: ignore[arg-type]
             )
         )
-    if video:
-        # Side-view chains: trunk, right thigh-shank-foot, left thigh-shank-foot.
-        chains = [[1, 2, 3, 4], [1, 5, 6, 7]]
-        files.append(save_gif(folder / "walk.gif", result.t, result.bodies_m, chains))
+    shown = write_walk_video(folder, _footage(result), video)
+    if shown is not None:
+        rows.append(shown.row())
+        files.append(folder / shown.file)
     return ReportPage(
         title="planar6 walking free in the sagittal plane",
         verdict=verdict,
@@ -213,5 +214,24 @@ def write_planar6_free_report(
             ),
         ),
         fall=fall_words(result),
+        summary_entries={"video": shown.summary()} if shown is not None else {},
         files=tuple(files),
+    )
+
+
+def _footage(result: Planar6FreeResult) -> Footage:
+    """What the video shows: the logged states, the planned ZMP and the measured COP (on
+    the trunk's line, y = 0: the walk is planar)."""
+    zero = np.zeros_like(result.zmp_m)
+    return Footage(
+        t=result.t,
+        bodies_m=result.bodies_m,
+        # Side-view chains: trunk, right thigh-shank-foot, left thigh-shank-foot.
+        chains=((1, 2, 3, 4), (1, 5, 6, 7)),
+        mjcf=result.mjcf,
+        qpos=result.qpos,
+        zmp_plan_m=np.column_stack([result.zmp_plan_m, zero]),
+        cop_m=np.column_stack([result.zmp_m, zero]),
+        step_starts_s=tuple(float(k.t_s[0]) for k in result.walk.pattern.foot_knots),
+        title=f"planar6 free, {result.drive} drive",
     )

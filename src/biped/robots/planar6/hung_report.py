@@ -1,10 +1,11 @@
-"""The report of hung planar6 runs: the Tables 6.1-6.2 layout, logs, plots, animation.
+"""The report of hung planar6 runs: the Tables 6.1-6.2 layout, logs, plots, the video.
 
 Files: ``errors.csv``, per controller ``tracking_<c>.png`` and ``error_<c>.png`` (as Figs
-6.2-6.49: every joint's angle against its reference, and the error) and ``log_<c>.csv``, and
-``walk.gif``. The page (with the Tables 6.1-6.2 layout: our numbers, the thesis' in
-brackets) and ``summary.json`` are written from the returned
-:class:`~biped.report.walk_page.ReportPage` by :func:`biped.jobs.walk.run_walk`.
+6.2-6.49: every joint's angle against its reference, and the error) and ``log_<c>.csv``,
+and the video of the best run ``walk.mp4`` (or ``walk.gif``; :mod:`biped.report.video`). The
+page (with the Tables 6.1-6.2 layout: our numbers, the thesis' in brackets) and
+``summary.json`` are written from the returned :class:`~biped.report.walk_page.ReportPage`
+by :func:`biped.jobs.walk.run_walk`.
 """
 
 from __future__ import annotations
@@ -14,8 +15,9 @@ from pathlib import Path
 import numpy as np
 
 from biped.report.files import write_csv
+from biped.report.video import Footage, write_walk_video
 from biped.report.walk_page import Plot, ReportPage, Table
-from biped.report.walk_report import error_grid, joint_grid, save_figure, save_gif
+from biped.report.walk_report import error_grid, joint_grid, save_figure
 from biped.report.walk_words import saturation_words, speed_words
 from biped.robots.planar6.hung import HungResult, error_table
 from biped.robots.planar6.params import JOINTS as PLANAR6_JOINTS
@@ -33,7 +35,7 @@ _NO_SUPPORT = (
 def write_hung_report(
     results: tuple[HungResult, ...],
     folder: Path,
-    video: bool = True,
+    video: str | bool = "mp4",
     verdict: WalkVerdict | None = None,
 ) -> ReportPage:
     """Write the logs, plots and video of hung planar6 runs; returns their page.
@@ -41,11 +43,9 @@ def write_hung_report(
     Args:
         results: One run per controller, on the same gait.
         folder: Destination folder (created if missing).
-        video: Write ``walk.gif`` of the best run.
+        video: ``mp4``, ``gif`` or ``none`` (True is mp4, False none): the best run's.
         verdict: The verdict of a single controller's run, said first on the page.
     """
-    from biped.robots.planar6.model import planar6_mjcf
-
     files: list[Path] = []
     best = min(results, key=lambda r: float(r.max_steady_error_deg.max()))
     header = ["controller_index", *[f"{j}_deg" for j in PLANAR6_JOINTS]]
@@ -95,18 +95,9 @@ def write_hung_report(
         log_header += [f"{j}_rad" for j in PLANAR6_JOINTS] + [f"{j}_v" for j in PLANAR6_JOINTS]
         log = np.column_stack([r.t, r.q_ref, r.q, r.voltage_v])
         files.append(write_csv(folder / f"log_{c}.csv", log_header, log))
-    if video:
-        model = best.model
-        if model is None:
-            import mujoco
-
-            model = mujoco.MjModel.from_xml_string(planar6_mjcf())
-        qpos = np.tile(model.qpos0, (best.t.shape[0], 1))
-        qpos[:, model.jnt_qposadr[model.joint("track").id]] = best.trunk_x_m
-        for column, name in enumerate(PLANAR6_JOINTS):
-            qpos[:, model.jnt_qposadr[model.joint(name).id]] = best.q[:, column]
-        chains = [[1, 2, 3, 4], [1, 5, 6, 7]]
-        files.append(save_gif(folder / "walk.gif", best.t, best.bodies_m, chains, model, qpos))
+    shown = write_walk_video(folder, _footage(best), video)
+    if shown is not None:
+        files.append(folder / shown.file)
     window = f"{best.steady_window_s[0]:.1f} s to {best.steady_window_s[1]:.1f} s"
     single = len(results) == 1
     figures = [
@@ -131,6 +122,8 @@ def write_hung_report(
         ),
         ("most saturated joint", saturation_words(PLANAR6_JOINTS, best.saturated_pct.tolist())),
     ]
+    if shown is not None:
+        figures.append(shown.row())
     tables = [
         Table.from_markdown(
             "Largest steady-state tracking errors (layout of Tables 6.1-6.2)",
@@ -172,5 +165,31 @@ def write_hung_report(
         "each one's errors are in the tables below",
         notes=(_NO_SUPPORT,),
         tables=tuple(tables),
+        summary_entries={"video": shown.summary()} if shown is not None else {},
         files=tuple(files),
+    )
+
+
+def _footage(best: HungResult) -> Footage:
+    """What the video shows: the run's states (track position and joint angles; no ZMP, the
+    trunk is held)."""
+    from biped.robots.planar6.model import planar6_mjcf
+
+    model = best.model
+    if model is None:
+        import mujoco
+
+        model = mujoco.MjModel.from_xml_string(best.mjcf or planar6_mjcf())
+    qpos = np.tile(model.qpos0, (best.t.shape[0], 1))
+    qpos[:, model.jnt_qposadr[model.joint("track").id]] = best.trunk_x_m
+    for column, name in enumerate(PLANAR6_JOINTS):
+        qpos[:, model.jnt_qposadr[model.joint(name).id]] = best.q[:, column]
+    return Footage(
+        t=best.t,
+        bodies_m=best.bodies_m,
+        chains=((1, 2, 3, 4), (1, 5, 6, 7)),
+        mjcf=best.mjcf or planar6_mjcf(),
+        qpos=qpos,
+        step_starts_s=best.step_starts_s,
+        title=f"planar6 hung, {best.controller}",
     )

@@ -4,9 +4,9 @@ Files: ``log.csv`` (joints, COM, ZMP, margins over time), ``tracking.png`` (join
 their plan), ``tracking_error.png`` (desired minus measured), ``zmp.png`` (measured centre of
 pressure against the planned ZMP, x and y), ``margin.png`` (how far inside the support each
 stayed), ``support.png`` (the footprints from above, ZMP and centre of pressure over them),
-``com_error.png`` and ``walk.gif``. The page (``summary.md``, ``index.html``) and
-``summary.json`` are written from the returned :class:`~biped.report.walk_page.ReportPage`
-by :func:`biped.jobs.walk.run_walk`.
+``com_error.png`` and the video ``walk.mp4`` (or ``walk.gif``; :mod:`biped.report.video`).
+The page (``summary.md``, ``index.html``) and ``summary.json`` are written from the returned
+:class:`~biped.report.walk_page.ReportPage` by :func:`biped.jobs.walk.run_walk`.
 """
 
 from __future__ import annotations
@@ -19,6 +19,7 @@ from numpy.typing import NDArray
 
 from biped.report.figures import figure_axes
 from biped.report.files import write_csv
+from biped.report.video import Footage, write_walk_video
 from biped.report.walk_page import Plot, ReportPage
 from biped.report.walk_plots import (
     MM,
@@ -27,13 +28,13 @@ from biped.report.walk_plots import (
     support_figure,
     zmp_figure,
 )
-from biped.report.walk_report import error_grid, joint_grid, save_figure, save_gif
+from biped.report.walk_report import error_grid, joint_grid, save_figure
 from biped.report.walk_words import fall_words, free_walk_rows, length_mm
 from biped.robots.spatial10.free_walk import FreeWalkResult
 from biped.robots.spatial10.params import JOINTS as SPATIAL10_JOINTS
 from biped.sim.walk_verdict import WalkVerdict
 
-__all__ = ["write_free_report"]
+__all__ = ["walk_footage", "write_free_report"]
 
 Array = NDArray[np.float64]
 
@@ -76,14 +77,17 @@ PLOTS = (
 
 
 def write_free_report(
-    result: FreeWalkResult, folder: Path, video: bool = True, verdict: WalkVerdict | None = None
+    result: FreeWalkResult,
+    folder: Path,
+    video: str | bool = "mp4",
+    verdict: WalkVerdict | None = None,
 ) -> ReportPage:
     """Write the log, plots and video of a free spatial10 walk; returns its page.
 
     Args:
         result: The walk.
         folder: Destination folder (created if missing).
-        video: Write ``walk.gif``.
+        video: ``mp4``, ``gif`` or ``none`` (True is mp4, False none).
         verdict: The walk's verdict, said first on the page.
     """
     t = result.t
@@ -161,11 +165,10 @@ def write_free_report(
         ("least stability margin of the plan", length_mm(float(summary["min_planned_margin_m"]))),
         ("deepest sinking of a sole into the floor", length_mm(result.sinking_m, 2)),
     ]
-    if video:
-        free = result.bodies_m
-        qpos = _free_qpos(result)
-        chains = [[1, 2, 3, 4], [1, 5, 6, 7]]
-        files.append(save_gif(folder / "walk.gif", t, free, chains, _model(result), qpos))
+    shown = write_walk_video(folder, walk_footage(result), video)
+    if shown is not None:
+        rows.append(shown.row())
+        files.append(folder / shown.file)
     return ReportPage(
         title=f"spatial10 walking free on flat ground ({result.controller})",
         verdict=verdict,
@@ -179,7 +182,30 @@ def write_free_report(
             ),
         ),
         fall=fall_words(result),
+        summary_entries={"video": shown.summary()} if shown is not None else {},
         files=tuple(files),
+    )
+
+
+def walk_footage(result: FreeWalkResult) -> Footage:
+    """What the video shows: the logged states, the planned ZMP and the measured COP.
+
+    Args:
+        result: The walk.
+    """
+    from biped.robots.spatial10.model import spatial10_mjcf
+
+    swings = [p.start_s for p in result.walk.reference.phases if len(p.feet) == 1]
+    return Footage(
+        t=result.t,
+        bodies_m=result.bodies_m,
+        chains=((1, 2, 3, 4), (1, 5, 6, 7)),
+        mjcf=result.mjcf or spatial10_mjcf(),
+        qpos=result.qpos if result.qpos is not None else _free_qpos(result),
+        zmp_plan_m=result.zmp_plan_m,
+        cop_m=result.zmp_m,
+        step_starts_s=tuple(float(s) for s in swings),
+        title=f"spatial10, {result.controller}",
     )
 
 
