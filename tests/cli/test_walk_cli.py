@@ -161,7 +161,7 @@ def test_a_fall_ends_in_one_line(tmp_path: Path, capsys: pytest.CaptureFixture[s
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1
     assert err[0].startswith("biped: spatial10 fell at t = ")
-    assert "most saturated joint" in err[0]
+    assert "; no joint saturated; " in err[0]  # not "most saturated: ... (0.0 %)"
 
 
 @pytest.mark.parametrize(
@@ -251,5 +251,6 @@ def test_spatial10_writes_the_gif_asked_for_and_states_its_cost(
     assert video["file"] == "walk.gif" and video["fps"] == 10 and video["speedup"] == 1.0
     with Image.open(out / "walk.gif") as gif:
         assert gif.n_frames == video["frames"] and gif.size == (480, 270)
-    row = next(line for line in (out / "summary.md").read_text().splitlines() if "video" in line)
+    lines = (out / "summary.md").read_text(encoding="utf-8").splitlines()
+    row = next(line for line in lines if line.startswith("| video |"))
     assert f"walk.gif, {video['frames']} frames at 10 fps, 1x real time, rendered in" in row

@@ -18,6 +18,7 @@ import numpy as np
 
 from biped.errors import ValidationError
 from biped.params import ParameterSet
+from biped.report.walk_words import speed_words
 from biped.robots.experiment import (
     WalkExperiment,
     WalkFailedError,
@@ -162,8 +163,8 @@ def _free_headline(p: Planar6FreeResult, summary: Mapping[str, object]) -> str:
     return (
         f"planar6 free (x_sd/D_s {summary['x_sd_ratio']:.2f}, x_ed/D_s "
         f"{summary['x_ed_ratio']:.2f}): walked {p.steps_completed} of {p.steps_planned} "
-        f"steps, {p.distance_m:.2f} m, in {p.sim_time_s:.1f} s simulated "
-        f"({p.real_time_factor:.0f}x real time); joints within "
+        f"steps, {p.distance_m:.2f} m, in {p.sim_time_s:.1f} s "
+        f"({speed_words(p.real_time_factor, 'x')}); joints within "
         f"{p.max_tracking_error_deg:.2f} deg, ZMP RMS {1000 * p.zmp_rms_error_m:.1f} mm, "
         f"CoP at least {1000 * p.min_support_margin_m:.1f} mm inside the "
         "contact polygon"
@@ -231,14 +232,17 @@ class Planar6FreeWalk(WalkExperiment):
         verdict = free_walk_verdict(result, limits)
         extra["verdict"] = verdict.summary()
         summary = {**result.summary(), **extra}
-        files = (
-            write_planar6_free_report(result, out, video, extra, verdict) if out is not None else []
+        width_m = params.value("body", "foot_width")
+        page = (
+            write_planar6_free_report(result, out, video, extra, verdict, width_m)
+            if out is not None
+            else None
         )
-        outcome = WalkOutcome(
-            self.robot, options, summary, result, _free_headline(result, summary), files, verdict
-        )
+        files = list(page.files) if page is not None else []
+        headline = _free_headline(result, summary)
+        outcome = WalkOutcome(self.robot, options, summary, result, headline, files, verdict, page)
         if result.fell:
-            raise fall_error(self.robot, result)
+            raise fall_error(self.robot, result, outcome)
         return outcome
 
 
@@ -277,7 +281,7 @@ def _hung_headline(results: tuple[HungResult, ...], controller: object) -> str:
     )
 
 
-def _lost_track_error(h: HungResult, steps: int) -> WalkFailedError:
+def _lost_track_error(h: HungResult, steps: int, outcome: WalkOutcome) -> WalkFailedError:
     column = int(np.argmax(h.max_steady_error_deg))
     first = int(np.argmax(np.degrees(np.abs(h.q_ref - h.q))[:, column] > _LOST_TRACK_DEG))
     busiest = int(np.argmax(h.saturated_pct))
@@ -289,6 +293,7 @@ def _lost_track_error(h: HungResult, steps: int) -> WalkFailedError:
         steps,
         JOINTS[busiest],
         float(h.saturated_pct[busiest]),
+        outcome,
     )
 
 
@@ -347,12 +352,13 @@ class Planar6HungWalk(WalkExperiment):
         )
         if verdict is not None:
             summary["verdict"] = verdict.summary()
-        files = write_hung_report(tuple(results), out, video, verdict) if out is not None else []
+        page = write_hung_report(tuple(results), out, video, verdict) if out is not None else None
+        files = list(page.files) if page is not None else []
         headline = _hung_headline(tuple(results), summary["controller"])
         outcome = WalkOutcome(
-            self.robot, options, summary, tuple(results), headline, files, verdict
+            self.robot, options, summary, tuple(results), headline, files, verdict, page
         )
         worst = max(results, key=lambda r: float(r.max_steady_error_deg.max()))
         if single and float(worst.max_steady_error_deg.max()) > _LOST_TRACK_DEG:
-            raise _lost_track_error(results[0], options.steps)
+            raise _lost_track_error(results[0], options.steps, outcome)
         return outcome
