@@ -39,7 +39,9 @@ def save_figure(figure: Figure, path: Path) -> Path:
     return atomic_write(path, lambda stream: figure.savefig(stream, format="png", dpi=100))
 
 
-def joint_grid(t: Array, ref: Array, actual: Array, names: tuple[str, ...], title: str) -> Figure:
+def joint_grid(
+    t: Array, ref: Array, actual: Array | None, names: tuple[str, ...], title: str
+) -> Figure:
     """Each joint's measured angle over the desired one, in [deg], two columns.
 
     At a small error the two lines lie on each other: :func:`error_grid` draws the difference.
@@ -47,7 +49,7 @@ def joint_grid(t: Array, ref: Array, actual: Array, names: tuple[str, ...], titl
     Args:
         t: Times in [s], shape (n,).
         ref: Desired angles in [rad], shape (n, k).
-        actual: Measured angles in [rad], shape (n, k).
+        actual: Measured angles in [rad], shape (n, k); None for a plan alone.
         names: The k joint names.
         title: Figure title.
     """
@@ -56,7 +58,8 @@ def joint_grid(t: Array, ref: Array, actual: Array, names: tuple[str, ...], titl
     figure, axes = figure_axes(rows, cols, figsize=(10.0, 1.2 + 1.7 * rows), sharex=True)
     for j, (name, ax) in enumerate(zip(names, np.ravel(axes), strict=False)):
         ax.plot(t, np.degrees(ref[:, j]), color="k", linestyle="--", label="desired (plan)")
-        ax.plot(t, np.degrees(actual[:, j]), color="tab:blue", linewidth=0.9, label="measured")
+        if actual is not None:
+            ax.plot(t, np.degrees(actual[:, j]), color="tab:blue", linewidth=0.9, label="measured")
         ax.set_ylabel(f"{name} [deg]", fontsize=8)
         ax.grid(alpha=0.3)
     np.ravel(axes)[0].legend(loc="best", fontsize=7)

@@ -29,7 +29,7 @@ def save_gait_plots(gait: FileGaitPlan, folder: Path) -> list[Path]:
     folder.mkdir(parents=True, exist_ok=True)
     t, joints = gait.t, gait.joints
     title = f"{gait.robot} planned joint angles"
-    grid = joint_grid(t, joints.q, None, joints.joints, title)  # type: ignore[arg-type]
+    grid = joint_grid(t, joints.q, None, joints.joints, title)
     files = [save_figure(grid, folder / "joints.png")]
     plan = gait.plan
     if isinstance(plan, Walk3dPlan):
