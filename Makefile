@@ -24,8 +24,12 @@ lint: $(STAMP)
 	$(BIN)/ruff format --check src tests benchmarks examples tools
 	$(BIN)/mypy
 
+# The suite on every core (pytest-xdist), then the tests that keep real time (ptys, the
+# live viewer) alone, so that no other test takes the processor they wait on.
+JOBS ?= auto
 test: lint
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q
+	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n $(JOBS) -m "not realtime"
+	MPLBACKEND=Agg $(BIN)/python -m pytest -q -m realtime
 
 # One BLAS thread: on a 2-core machine the many small LAPACK calls (Riccati, 4x4 solves) of
 # the planners otherwise wait on thread wake-ups, which swamps what is measured.
