@@ -179,3 +179,22 @@ def test_shifted_is_the_same_curve_later_and_offset() -> None:
     t = np.linspace(0.0, 1.0, 11)
     np.testing.assert_allclose(later(t + 0.75), poly(t) + 0.2, rtol=0, atol=1e-12)
     np.testing.assert_allclose(later(t + 0.75, 1), poly(t, 1), rtol=0, atol=1e-12)
+
+
+def test_the_closed_form_quintic_is_the_bernstein_one() -> None:
+    rng = np.random.default_rng(7)
+    for _ in range(200):
+        t0 = float(rng.uniform(-5.0, 5.0))
+        t1 = t0 + float(rng.uniform(0.2, 5.0))
+        start, end = list(rng.normal(size=3)), list(rng.normal(size=3))
+        exact = spline.hermite_quintic(t0, t1, start, end)
+        closed = spline.hermite_quintic_closed(t0, t1, start, end)
+        t = np.linspace(t0, t1, 41)
+        for nu in range(3):
+            scale = max(1.0, float(np.max(np.abs(exact(t, nu)))))
+            np.testing.assert_allclose(closed(t, nu), exact(t, nu), rtol=0.0, atol=1e-11 * scale)
+        for nu, (a, b) in enumerate(zip(start, end, strict=True)):
+            assert closed(t0, nu) == pytest.approx(a, abs=1e-12)
+            assert closed(t1, nu) == pytest.approx(b, abs=1e-10)
+    with pytest.raises(ValidationError):
+        spline.hermite_quintic_closed(1.0, 1.0, [0.0, 0.0, 0.0], [1.0, 0.0, 0.0])

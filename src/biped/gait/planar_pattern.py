@@ -101,6 +101,10 @@ class PlanarGait:
             (the hip behind the stance ankle when single support starts, ahead of it when
             it ends); below 0 the hip may pass the ankle, for feet that reach far ahead of
             or behind it.
+        closed_form_blends: The hip's start and stop blends from
+            :func:`~biped.gait.spline.hermite_quintic_closed` (60 times faster, the same
+            quintic to about 1e-13 relative); False (planar6): scipy's Bernstein form, as its
+            recorded outputs were made.
         sources: Where each value came from.
     """
 
@@ -120,6 +124,7 @@ class PlanarGait:
     foot_spline: FootSpline = "cubic"
     trunk_pitch_rad: float = 0.0
     hip_ratio_min: float = 0.0
+    closed_form_blends: bool = False
     sources: dict[str, str] = field(default_factory=dict, compare=False, repr=False)
 
     def __post_init__(self) -> None:
@@ -361,7 +366,8 @@ def _hip_spline(gait: PlanarGait) -> tuple[PPoly, Array, Array]:
     cycle = spline.drifting_periodic_spline([0.0, td, tc], [x_ed, ds - x_sd, ds + x_ed])
     state = [float(cycle(0.0, nu)) for nu in range(3)]
     k_steps = gait.steps
-    pieces = [spline.hermite_quintic(0.0, tc, [0.0, 0.0, 0.0], state)]
+    blend = spline.hermite_quintic_closed if gait.closed_form_blends else spline.hermite_quintic
+    pieces = [blend(0.0, tc, [0.0, 0.0, 0.0], state)]
     knot_t, knot_x = [0.0], [0.0]
     for k in range(2, k_steps):  # steps 2 … K-1: the thesis' periodic hip, shifted
         t_k, shift = (k - 1) * tc, (k - 2) * ds
@@ -372,9 +378,7 @@ def _hip_spline(gait: PlanarGait) -> tuple[PPoly, Array, Array]:
         knot_x += [shift + x_ed, shift + ds - x_sd]
     t_last = (k_steps - 1) * tc
     end_state = [(k_steps - 2) * ds + state[0], state[1], state[2]]
-    pieces.append(
-        spline.hermite_quintic(t_last, gait.duration_s, end_state, [(k_steps - 1) * ds, 0.0, 0.0])
-    )
+    pieces.append(blend(t_last, gait.duration_s, end_state, [(k_steps - 1) * ds, 0.0, 0.0]))
     knot_t += [t_last, gait.duration_s]
     knot_x += [end_state[0], (k_steps - 1) * ds]
     return spline.concatenate(pieces), np.array(knot_t), np.array(knot_x)

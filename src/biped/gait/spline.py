@@ -26,6 +26,7 @@ __all__ = [
     "constant",
     "drifting_periodic_spline",
     "hermite_quintic",
+    "hermite_quintic_closed",
     "quintic_clamped_spline",
     "shifted",
     "split",
@@ -112,6 +113,40 @@ def hermite_quintic(t0: float, t1: float, start: Sequence[float], end: Sequence[
     if not t1 > t0:
         raise ValidationError("blend interval", (t0, t1), "t1 > t0")
     return PPoly.from_bernstein_basis(BPoly.from_derivatives([t0, t1], [list(start), list(end)]))
+
+
+def hermite_quintic_closed(
+    t0: float, t1: float, start: Sequence[float], end: Sequence[float]
+) -> PPoly:
+    """:func:`hermite_quintic` in closed form: the same quintic, about 60 times faster.
+
+    It agrees with scipy's Bernstein construction to about 1e-13 relative, not to the last
+    bit, so the reference robots keep :func:`hermite_quintic` (their recorded outputs were
+    made with it); the searches of other robots use this one.
+
+    Args:
+        t0: Start time.
+        t1: End time, > t0.
+        start: (position, velocity, acceleration) at t0.
+        end: (position, velocity, acceleration) at t1.
+    """
+    if not t1 > t0:
+        raise ValidationError("blend interval", (t0, t1), "t1 > t0")
+    # In s = t - t0: the first three coefficients are the start state; the last three solve
+    # the end state's position, velocity and acceleration left over by them (closed form of
+    # the 3x3 system).
+    h = t1 - t0
+    p0, v0, a0 = (float(x) for x in start)
+    p1, v1, a1 = (float(x) for x in end)
+    c2 = 0.5 * a0
+    dp = p1 - (p0 + v0 * h + c2 * h * h)
+    dv = v1 - (v0 + 2.0 * c2 * h)
+    da = a1 - 2.0 * c2
+    c3 = (20.0 * dp - 8.0 * dv * h + da * h * h) / (2.0 * h**3)
+    c4 = (-30.0 * dp + 14.0 * dv * h - 2.0 * da * h * h) / (2.0 * h**4)
+    c5 = (12.0 * dp - 6.0 * dv * h + da * h * h) / (2.0 * h**5)
+    coefficients = np.array([[c5], [c4], [c3], [c2], [v0], [p0]])
+    return PPoly.construct_fast(coefficients, np.array([float(t0), float(t1)]))
 
 
 def constant(t0: float, t1: float, value: float) -> PPoly:

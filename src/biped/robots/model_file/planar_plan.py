@@ -194,6 +194,7 @@ def planar_gait(
         return float((walk[key] if key in walk else table[key]).value)
 
     return PlanarFileGait(
+        closed_form_blends=True,
         steps=steps,
         step_length_m=length,
         period_s=period,
