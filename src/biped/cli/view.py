@@ -44,7 +44,6 @@ def view_command(
     """
     from biped.sim.live_view import check_display
 
-    check_display("biped view")  # before anything is built: a refusal costs nothing
     if duration is not None and not (math.isfinite(duration) and duration > 0.0):
         raise ValidationError("--duration", duration, "a time > 0 s")
     if robot_file is not None:
@@ -56,6 +55,9 @@ def view_command(
     if variant is not None and variant not in chosen.model_variants:
         models = ", ".join(chosen.model_variants)
         raise BipedError(f"--{variant}: {robot} has no {variant} model (its models: {models})")
+    # The arguments first, so a typo is named as such; then the display, before any model
+    # is built.
+    check_display("biped view")
     import mujoco
 
     from biped.sim.live_view import LiveViewer, Pacer
