@@ -3,13 +3,12 @@
 ``tests/data/shipped_params.json`` was recorded with the loader as it was before unit kinds,
 ranges and counts were checked: every entry of every shipped file (value in SI, unit, source)
 and the fields of the four records the reference robots start from. The checks must refuse
-bad input only; the reference robots must not change by a bit. (The [verdict]
-sections, ``budget.toml``, ``model_file.toml``'s [planar_walk] and the planar gait's
-``trunk_pitch_rad`` and ``hip_ratio_min`` (0, the thesis'), ``theses.toml``'s [s001_fig_3_4] and
-``reproduce.toml``, added later, were recorded when
-they were added; the
-sections of the former ``motors.toml`` and ``physics.toml`` moved, values unchanged, into
-the robot files that use them.)
+bad input only; the reference robots must not change by a bit. Added later and recorded
+when added: the [verdict] sections, ``budget.toml``, ``model_file.toml``'s [planar_walk],
+the planar gait's ``trunk_pitch_rad``, ``hip_ratio_min`` (0, the thesis') and
+``closed_form_blends`` (False, planar6's), ``theses.toml``'s [s001_fig_3_4] and
+``reproduce.toml``. The sections of the former ``motors.toml`` and ``physics.toml`` moved,
+values unchanged, into the robot files that use them.
 """
 
 from __future__ import annotations
