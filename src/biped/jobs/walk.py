@@ -52,6 +52,7 @@ from biped.robots.experiment import (
 from biped.sim.walk_verdict import VerdictLimits
 
 __all__ = [
+    "MODEL_FILE",
     "PARAMETERS_FILE",
     "SUMMARY_FILE",
     "WalkFailedError",
@@ -71,6 +72,10 @@ PARAMETERS_FILE = "parameters.json"
 
 SUMMARY_FILE = "summary.json"
 """The file of a walk's report that holds its summary (:attr:`WalkOutcome.summary`)."""
+
+MODEL_FILE = "model.xml"
+"""The file of a walk's report that holds the MJCF the walk ran on, to open again
+(``python -m mujoco.viewer --mjcf model.xml``)."""
 
 
 @dataclass(frozen=True)
@@ -334,6 +339,15 @@ def _finish(
     if out is not None:
         _record_parameters(options, out)
         files.append(out / PARAMETERS_FILE)
+        # One run's result, or a comparison's runs (hung planar6), which share one model.
+        ran = outcome.result[0] if isinstance(outcome.result, tuple) else outcome.result
+        mjcf = str(getattr(ran, "mjcf", "") or "")
+        if mjcf:
+            files.append(_write_model(out, mjcf))
+            if page is not None:
+                opened = f"python -m mujoco.viewer --mjcf {MODEL_FILE}"
+                about_model = f"the MuJoCo model the walk ran on (open it with {opened})"
+                page = replace(page, data=(*page.data, (MODEL_FILE, about_model)))
         if page is not None:
             files += write_walk_page(out, page, about)
     summary["wall_total_s"] = time.perf_counter() - started
@@ -346,6 +360,16 @@ def _finish(
         files.append(atomic_write(out / SUMMARY_FILE, write))
     final: dict[str, object] = json.loads(text)
     return replace(outcome, summary=final, report=files)
+
+
+def _write_model(out: Path, mjcf: str) -> Path:
+    """Write the walk's MJCF as :data:`MODEL_FILE` in ``out``, atomically."""
+    data = mjcf.encode("utf-8")
+
+    def write(stream: IO[bytes]) -> None:
+        stream.write(data)
+
+    return atomic_write(out / MODEL_FILE, write)
 
 
 def _record_parameters(options: WalkOptions, out: Path | None) -> None:
