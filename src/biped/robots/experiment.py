@@ -9,6 +9,7 @@ big a walk is before anything is planned, and runs it: plan, episode, verdict, r
 
 from __future__ import annotations
 
+import math
 from abc import ABC, abstractmethod
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
@@ -30,8 +31,33 @@ __all__ = [
     "WalkOutcome",
     "WalkSize",
     "WalkVerdictError",
+    "check_gait_overrides",
     "fall_error",
 ]
+
+
+def check_gait_overrides(
+    step_period_s: float | None, step_length_m: float | None, double_support_s: float | None
+) -> None:
+    """Refuse a gait override that is not a finite number > 0, by its option's name.
+
+    Args:
+        step_period_s: ``--step-period`` in [s], or None (not given).
+        step_length_m: ``--step-length`` in [m], or None.
+        double_support_s: ``--double-support`` in [s], or None.
+
+    Raises:
+        ValidationError: The first override that is not a finite number > 0.
+    """
+    given = (
+        ("--step-period", step_period_s),
+        ("--step-length", step_length_m),
+        ("--double-support", double_support_s),
+    )
+    for option, value in given:
+        if value is not None and not (math.isfinite(value) and value > 0.0):
+            raise ValidationError(option, value, "a finite number > 0")
+
 
 OPTION_NAMES: dict[str, str] = {
     "controller": "--controller",

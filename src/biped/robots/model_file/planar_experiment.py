@@ -9,7 +9,6 @@ simulates it.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,7 +18,13 @@ from biped.errors import ValidationError
 from biped.gait.planar_hip import THESIS_RATIOS
 from biped.params import ParameterSet
 from biped.report.walk_words import speed_words
-from biped.robots.experiment import WalkExperiment, WalkOutcome, WalkSize, fall_error
+from biped.robots.experiment import (
+    WalkExperiment,
+    WalkOutcome,
+    WalkSize,
+    check_gait_overrides,
+    fall_error,
+)
 from biped.robots.model_file.planar_legs import PlanarLegs, planar_legs
 from biped.robots.model_file.planar_plan import PlanarFileGait, planar_gait
 from biped.robots.model_file.planar_walk import CONTROLLERS, PlanarFileWalkResult, run_planar_walk
@@ -33,11 +38,6 @@ __all__ = ["HIPS", "PlanarFileWalk", "PlanarFileWalkOptions"]
 
 HIPS: tuple[str, ...] = ("zmp", "thesis")
 """Where the hip's x_sd, x_ed come from; the first is the default."""
-
-
-def _positive(option: str, value: float | None) -> None:
-    if value is not None and not (math.isfinite(value) and value > 0.0):
-        raise ValidationError(option, value, "a finite number > 0")
 
 
 @dataclass(frozen=True)
@@ -71,9 +71,7 @@ class PlanarFileWalkOptions:
             raise ValidationError("--steps", self.steps, "an integer >= 2")
         if self.hip not in HIPS:
             raise ValidationError("--hip", self.hip, f"one of {list(HIPS)}")
-        _positive("--step-period", self.step_period_s)
-        _positive("--step-length", self.step_length_m)
-        _positive("--double-support", self.double_support_s)
+        check_gait_overrides(self.step_period_s, self.step_length_m, self.double_support_s)
 
     def gait(self, params: ParameterSet, legs: PlanarLegs) -> PlanarFileGait:
         """The gait these options walk (its x_sd, x_ed the thesis' until chosen).

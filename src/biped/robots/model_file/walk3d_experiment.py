@@ -6,7 +6,6 @@ options change it; :mod:`biped.robots.model_file.walk3d` plans and simulates it.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -15,7 +14,13 @@ from typing import TYPE_CHECKING
 from biped.errors import ValidationError
 from biped.params import ParameterSet
 from biped.report.walk_words import speed_words
-from biped.robots.experiment import WalkExperiment, WalkOutcome, WalkSize, fall_error
+from biped.robots.experiment import (
+    WalkExperiment,
+    WalkOutcome,
+    WalkSize,
+    check_gait_overrides,
+    fall_error,
+)
 from biped.robots.model_file.walk3d import CONTROLLERS, FileWalkResult, run_walk3d
 from biped.robots.model_file.walk3d_plan import Walk3dGait
 from biped.robots.model_file.walk_model import WalkModel, build_walk_model
@@ -25,11 +30,6 @@ if TYPE_CHECKING:
     from biped.robots.model_file.file_robot import FileRobot
 
 __all__ = ["FileWalk", "FileWalkOptions"]
-
-
-def _positive(option: str, value: float | None) -> None:
-    if value is not None and not (math.isfinite(value) and value > 0.0):
-        raise ValidationError(option, value, "a finite number > 0")
 
 
 @dataclass(frozen=True)
@@ -64,9 +64,7 @@ class FileWalkOptions:
         passes = self.zmp_passes
         if isinstance(passes, bool) or not isinstance(passes, int) or not 0 <= passes <= 3:
             raise ValidationError("--zmp-passes", passes, "an integer from 0 to 3")
-        _positive("--step-period", self.step_period_s)
-        _positive("--step-length", self.step_length_m)
-        _positive("--double-support", self.double_support_s)
+        check_gait_overrides(self.step_period_s, self.step_length_m, self.double_support_s)
 
     def gait(self, params: ParameterSet) -> Walk3dGait:
         """The gait these options walk.

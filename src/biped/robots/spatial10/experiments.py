@@ -6,7 +6,6 @@
 
 from __future__ import annotations
 
-import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,7 +13,13 @@ from pathlib import Path
 from biped.errors import ValidationError
 from biped.params import ParameterSet
 from biped.report.walk_words import speed_words
-from biped.robots.experiment import WalkExperiment, WalkOutcome, WalkSize, fall_error
+from biped.robots.experiment import (
+    WalkExperiment,
+    WalkOutcome,
+    WalkSize,
+    check_gait_overrides,
+    fall_error,
+)
 from biped.robots.spatial10 import free_walk
 from biped.robots.spatial10.free_result import FreeWalkResult
 from biped.robots.spatial10.gait import Spatial10GaitParams
@@ -24,11 +29,6 @@ __all__ = ["GAITS", "Spatial10Walk", "Spatial10WalkOptions"]
 
 GAITS: tuple[str, ...] = ("table_4_1", "brisk")
 """spatial10's walks: seed 001's Table 4.1 walk, or the brisk one of [brisk_walk]."""
-
-
-def _positive(option: str, value: float | None) -> None:
-    if value is not None and not (math.isfinite(value) and value > 0.0):
-        raise ValidationError(option, value, "a finite number > 0")
 
 
 @dataclass(frozen=True)
@@ -64,9 +64,7 @@ class Spatial10WalkOptions:
         passes = self.zmp_passes
         if isinstance(passes, bool) or not isinstance(passes, int) or not 0 <= passes <= 5:
             raise ValidationError("--zmp-passes", passes, "an integer from 0 to 5")
-        _positive("--step-period", self.step_period_s)
-        _positive("--step-length", self.step_length_m)
-        _positive("--double-support", self.double_support_s)
+        check_gait_overrides(self.step_period_s, self.step_length_m, self.double_support_s)
         if self.controller not in free_walk.CONTROLLERS:
             raise ValidationError(
                 "--controller", self.controller, f"one of {list(free_walk.CONTROLLERS)}"
