@@ -118,6 +118,34 @@ def test_the_loader_adds_a_base_a_floor_and_motors_and_says_so(tmp_path: Path) -
     assert data.geom_xpos[sole][2] - 0.02 == pytest.approx(0.0, abs=1e-9)
 
 
+@pytest.mark.parametrize("limit_nm", [60.0, 20.0])
+def test_a_files_torque_limit_replaces_the_models_effort_above_it_and_below(
+    tmp_path: Path, limit_nm: float
+) -> None:
+    from biped.sim.torque_plant import TorquePlant
+
+    path = _toy(tmp_path, replace=("value = 60,", f"value = {limit_nm:g},"))
+    xml = (tmp_path / "toy.xml").read_text(encoding="utf-8")
+    # The model's own effort limit, 30 N*m on every joint (what a URDF's effort becomes).
+    (tmp_path / "toy.xml").write_text(
+        xml.replace("<joint ", '<joint actuatorfrcrange="-30 30" '), encoding="utf-8"
+    )
+    robot = FileRobot.from_file(path)
+    replaced = f"r_knee: torque limit {limit_nm:g} N*m from the robot file, in place of the "
+    assert replaced + "model's effort limit 30 N*m" in robot.built().added
+    model = robot.model().compile()
+    plant = TorquePlant(model, robot.joints, robot.built().names.actuators, 1e-3)
+    np.testing.assert_array_equal(plant.torque_limit_nm, np.full(6, limit_nm))
+    plant.reset(np.zeros(6))
+    commands = np.array([1e3, -1e3, 1e3, -1e3, 0.5 * limit_nm, -0.5 * limit_nm])
+    plant.step(commands)
+    # What MuJoCo applied to each joint: the file's limit, not the model's 30 N*m.
+    applied = plant.data.qfrc_actuator[plant.dof_index]
+    expected = np.clip(commands, -limit_nm, limit_nm)
+    np.testing.assert_array_equal(applied, expected)
+    np.testing.assert_array_equal(plant.torque_nm, expected)
+
+
 def test_fk_of_ik_of_the_toy_is_the_identity(tmp_path: Path) -> None:
     robot = FileRobot.from_file(_toy(tmp_path))
     params = robot.parameters()

@@ -41,6 +41,20 @@ def test_a_torque_beyond_the_limit_is_clipped_and_accelerates_the_inertia() -> N
     assert plant.command_kind == "torque" and not plant.current_a.any()
 
 
+def test_the_limit_in_force_is_the_tightest_clamp_and_is_what_mujoco_applies() -> None:
+    # The joint's actuator force range (a URDF's effort) clamps below the control range.
+    xml = _PENDULUM.replace('type="hinge"', 'type="hinge" actuatorfrcrange="-2 2"')
+    model = mujoco.MjModel.from_xml_string(xml)
+    plant = TorquePlant(model, ("hinge",), ("hinge_motor",), 0.001)
+    np.testing.assert_array_equal(plant.torque_limit_nm, [2.0])
+    plant.reset([0.0])
+    for command in (10.0, -10.0, 1.5):
+        plant.step([command])
+        applied = plant.data.qfrc_actuator[plant.dof_index]
+        np.testing.assert_array_equal(applied, plant.torque_nm)
+        assert plant.torque_nm[0] == pytest.approx(max(-2.0, min(2.0, command)), abs=0)
+
+
 def test_the_pd_holds_a_step_reference_in_the_episode_loop() -> None:
     plant = _plant()
     n = 2000

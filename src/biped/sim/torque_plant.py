@@ -3,9 +3,11 @@
 A robot read from a model file drives its leg joints by MuJoCo ``motor`` actuators (pure
 torque sources, gear 1) whose control range is the joint's torque limit
 (:mod:`biped.robots.model_file.model`). This plant applies one torque per joint for one
-control period, clipped to that range, and reads the joint angles (ideal sensors). It has no
-armature circuit: :attr:`current_a` and :attr:`last_voltage` stay zero, and the torque
-applied over the last period is :attr:`torque_nm`. It implements
+control period, clipped to the limit in force (the smallest of the actuator's control and
+force ranges and the joint's actuator force range, at each of which MuJoCo clamps), and
+reads the joint angles (ideal sensors). It has no armature circuit: :attr:`current_a` and
+:attr:`last_voltage` stay zero, and the torque applied over the last period is
+:attr:`torque_nm`, the torque MuJoCo applies. It implements
 :class:`biped.sim.plant.EpisodePlant`, so :func:`biped.sim.episode.run_episode` steps it
 like the DC-motor plant.
 """
@@ -69,9 +71,7 @@ class TorquePlant:
         self.qpos_index = np.array([model.jnt_qposadr[i] for i in ids], dtype=np.intp)
         self.dof_index = np.array([model.jnt_dofadr[i] for i in ids], dtype=np.intp)
         self.ctrl_index = np.array(ctrl, dtype=np.intp)
-        limited = model.actuator_ctrllimited[self.ctrl_index].astype(bool)
-        ranges = model.actuator_ctrlrange[self.ctrl_index]
-        self.torque_limit_nm = np.where(limited, np.abs(ranges).min(axis=1), np.inf)
+        self.torque_limit_nm = _limits_in_force_nm(model, self.ctrl_index, np.array(ids))
         self.base_qpos = np.array(model.qpos0 if base_qpos is None else base_qpos, dtype=float)
         self.current_a = np.zeros(k)
         self.last_voltage = np.zeros(k)
@@ -127,3 +127,28 @@ class TorquePlant:
         """
         self.step(commands)
         q[:] = self.data.qpos[self.qpos_index]
+
+
+def _limits_in_force_nm(
+    model: mujoco.MjModel, actuators: NDArray[np.intp], joints: NDArray[np.intp]
+) -> Array:
+    """The torque bound MuJoCo enforces on each joint's motor (gear 1) in [N·m], shape (k,).
+
+    MuJoCo clamps the control at ``ctrlrange``, the actuator's force at ``forcerange`` and
+    the joint's summed actuator force at its ``actuatorfrcrange``; the tightest of those
+    that are on is the limit in force (inf when none is).
+
+    Args:
+        model: The compiled model.
+        actuators: Each joint's actuator id, shape (k,).
+        joints: The joints' ids, shape (k,).
+    """
+    bounds = []
+    for limited, ranges in (
+        (model.actuator_ctrllimited[actuators], model.actuator_ctrlrange[actuators]),
+        (model.actuator_forcelimited[actuators], model.actuator_forcerange[actuators]),
+        (model.jnt_actfrclimited[joints], model.jnt_actfrcrange[joints]),
+    ):
+        bounds.append(np.where(limited.astype(bool), np.abs(ranges).min(axis=1), np.inf))
+    limit: Array = np.min(bounds, axis=0)
+    return limit

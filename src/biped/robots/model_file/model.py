@@ -11,7 +11,10 @@ what the file lacks, each addition recorded in :attr:`BuiltModel.added`:
 - a floor plane where the model has none;
 - a torque motor on each leg joint driven by a PD (``[drive]``), its range the torque limit
   (the robot file's, or else the model's effort limit), replacing any actuator the model had
-  on that joint; joints driven by ``actuators = "model"`` keep theirs;
+  on that joint; joints driven by ``actuators = "model"`` keep theirs. The joint's own
+  actuator force range (a URDF's effort, which MuJoCo clamps at too) is set to the same
+  limit: a file's ``torque_limit`` replaces the model's effort, above it or below, since the
+  robot file's job is to state the drive (the replacement is listed in ``added``);
 - the physics timestep of the robot's parameters.
 
 The legs must be chains: each joint's body a descendant of the previous joint's, the hip's
@@ -207,19 +210,22 @@ def _actuators(spec: mujoco.MjSpec, desc: RobotDescription, added: list[str]) ->
         for actuator in existing:
             spec.delete(actuator)
         joint = spec.joint(joint_name)
+        effort = _effort_limit_nm(joint)
         limit = drive.torque_limit_nm
         if limit is None:
-            if (
-                joint.actfrclimited == mujoco.mjtLimited.mjLIMITED_FALSE
-                or not joint.actfrcrange[1] > 0
-            ):
+            if effort is None:
                 raise ValidationError(
                     f"drive.{joint_name}.torque_limit",
                     None,
                     "a torque (the model has no effort limit)",
                 )
-            limit = float(joint.actfrcrange[1])
+            limit = effort
             added.append(f"{joint_name}: torque limit {limit:g} N*m from the model's effort limit")
+        elif effort is not None and effort != limit:
+            added.append(
+                f"{joint_name}: torque limit {limit:g} N*m from the robot file, in place of the "
+                f"model's effort limit {effort:g} N*m"
+            )
         name = f"{joint_name}_motor"
         actuator = spec.add_actuator(
             name=name, target=joint_name, trntype=mujoco.mjtTrn.mjTRN_JOINT
@@ -227,8 +233,20 @@ def _actuators(spec: mujoco.MjSpec, desc: RobotDescription, added: list[str]) ->
         actuator.set_to_motor()
         actuator.ctrlrange = [-limit, limit]
         actuator.ctrllimited = mujoco.mjtLimited.mjLIMITED_TRUE
+        # MuJoCo also clamps the joint's total actuator force at its own range (a URDF's
+        # effort): the drive's limit is the one in force, above the model's effort or below.
+        joint.actfrcrange = [-limit, limit]
+        joint.actfrclimited = mujoco.mjtLimited.mjLIMITED_TRUE
         names.append(name)
     return names
+
+
+def _effort_limit_nm(joint: mujoco.MjsJoint) -> float | None:
+    """The model's effort limit of a joint (its actuator force range) in [N·m]; None without."""
+    if joint.actfrclimited == mujoco.mjtLimited.mjLIMITED_FALSE:
+        return None
+    upper = float(joint.actfrcrange[1])
+    return upper if upper > 0.0 else None
 
 
 def _has_plane(spec: mujoco.MjSpec) -> bool:
