@@ -181,9 +181,11 @@ def fall_words(result: FreeWalkMetrics) -> str:
     if not result.fell:
         return ""
     when = f"at t = {result.fall_time_s:.2f} s " if result.fall_time_s is not None else ""
+    at_fall = result.step_at_fall()
+    during = f", in step {at_fall[0]}, which moves the {at_fall[1]} foot" if at_fall else ""
     return (
         f"{when}({result.fall_reason}) after {result.steps_completed} of "
-        f"{result.steps_planned} steps"
+        f"{result.steps_planned} steps{during}"
     )
 
 
@@ -199,6 +201,9 @@ def free_walk_rows(result: FreeWalkMetrics, joints: Sequence[str]) -> list[tuple
         if result.fell and result.fall_time_s is not None
         else ("yes" if result.fell else "no")
     )
+    at_fall = result.step_at_fall()
+    if at_fall:
+        fell += f", in step {at_fall[0]}, which moves the {at_fall[1]} foot"
     settled = result.t >= 0.1
     error = result.zmp_error_m[settled]
     zmp_max = float(np.nanmax(error)) if np.isfinite(error).any() else math.nan
@@ -207,6 +212,10 @@ def free_walk_rows(result: FreeWalkMetrics, joints: Sequence[str]) -> list[tuple
     return [
         ("fell", fell),
         ("steps completed", f"{result.steps_completed} of {result.steps_planned}"),
+        (
+            "distance walked (planned)",
+            f"{length_mm(result.distance_m, 0)} ({length_mm(result.planned_distance_m, 0)})",
+        ),
         ("simulated time", f"{result.sim_time_s:.2f} s"),
         ("speed", speed_words(result.real_time_factor)),
         (_CHECK_WORDS["max_tracking_error_deg"], f"{result.max_tracking_error_deg:.2f} deg"),

@@ -88,6 +88,8 @@ class WalkFailedError(BipedError):
         saturated_pct: Its share of time at the limit in [%].
         outcome: The walk up to the fall, its report written (None when not given):
             :func:`biped.jobs.walk.run_walk` writes its page and summary from it.
+        step: The step under way at the fall (1-based; None when the walk does not say).
+        foot: The foot that step moves (``"right"``, ``"left"``; None when not said).
     """
 
     exit_status = 4
@@ -102,8 +104,12 @@ class WalkFailedError(BipedError):
         joint: str,
         saturated_pct: float,
         outcome: WalkOutcome | None = None,
+        step: int | None = None,
+        foot: str | None = None,
     ) -> None:
         self.robot = robot
+        self.step = step
+        self.foot = foot
         self.outcome = outcome
         self.time_s = time_s
         self.reason = reason
@@ -116,10 +122,11 @@ class WalkFailedError(BipedError):
             if saturated_pct > 0.0
             else "no joint saturated"
         )
+        during = f" (in step {step}, which moves the {foot} foot)" if step and foot else ""
         super().__init__(
             f"{robot} fell at t = {time_s:.2f} s ({reason}) after {steps_completed} of "
-            f"{steps_planned} steps; {saturation}; try a slower or shorter step, or another "
-            "--controller"
+            f"{steps_planned} steps{during}; {saturation}; try a slower or shorter step, or "
+            "another --controller"
         )
 
 
@@ -205,16 +212,16 @@ def fall_error(
         result: The walk, with the metrics every free walk keeps.
         outcome: The walk up to the fall, its report written.
     """
-    joint = result.most_saturated_joint
     return WalkFailedError(
         robot,
         float(result.fall_time_s or result.sim_time_s),
         result.fall_reason,
         result.steps_completed,
         result.steps_planned,
-        joint,
-        float(result.saturated_pct[list(result.joint_names).index(joint)]),
+        result.most_saturated_joint,
+        result.most_saturated_pct,
         outcome,
+        *(result.step_at_fall() or (None, None)),
     )
 
 

@@ -19,7 +19,7 @@ from numpy.typing import NDArray
 
 from biped.sim.measures import tracking_error_deg
 
-__all__ = ["LOG_PERIOD_S", "SETTLE_S", "FreeWalkMetrics"]
+__all__ = ["LOG_PERIOD_S", "SETTLE_S", "FreeWalkMetrics", "step_at_fall"]
 
 Array = NDArray[np.float64]
 
@@ -30,10 +30,30 @@ SETTLE_S = 0.1
 """The figures of merit skip this first stretch [s]: the contacts build up after the reset."""
 
 
+def step_at_fall(
+    fell: bool, steps_completed: int, step_feet: tuple[str, ...]
+) -> tuple[int, str] | None:
+    """The step under way at a fall (1-based) and the foot it moves.
+
+    The step under way is the one after the last finished, or the last when every step
+    was finished (a fall in the closing double support).
+
+    Args:
+        fell: Whether the robot fell.
+        steps_completed: Steps finished before the fall.
+        step_feet: The foot each planned step moves (``"right"``, ``"left"``), in order.
+    """
+    if not fell or not step_feet:
+        return None
+    step = min(steps_completed + 1, len(step_feet))
+    return step, step_feet[step - 1]
+
+
 class FreeWalkMetrics:
     """Figures of merit shared by the free walks' results (mixed into their dataclasses).
 
-    The result supplies the log below, :attr:`joint_names` and :attr:`zmp_error_m`.
+    The result supplies the log below, :attr:`joint_names`, :attr:`zmp_error_m`,
+    :attr:`trunk_x_m` and :attr:`planned_distance_m`.
 
     Attributes:
         joint_names: Joint names, in the order of the logged columns.
@@ -75,6 +95,23 @@ class FreeWalkMetrics:
     def zmp_error_m(self) -> Array:
         """Distance of the measured from the planned ZMP in [m], shape (m,); NaN in the air."""
         raise NotImplementedError
+
+    @property
+    def trunk_x_m(self) -> Array:
+        """How far forward the trunk is at the log times in [m], shape (m,): the x of its
+        base joint (a planar robot's slide, a 3D robot's free joint), from any origin."""
+        raise NotImplementedError
+
+    @property
+    def planned_distance_m(self) -> float:
+        """How far the plan takes the trunk forward in [m], over the whole plan."""
+        raise NotImplementedError
+
+    @property
+    def distance_m(self) -> float:
+        """How far the trunk went forward in [m], from the first logged sample to the last
+        (the end of the run, or the fall)."""
+        return float(self.trunk_x_m[-1] - self.trunk_x_m[0])
 
     @property
     def real_time_factor(self) -> float:
@@ -119,6 +156,16 @@ class FreeWalkMetrics:
         """The joint most often at its limit."""
         return self.joint_names[int(np.argmax(self.saturated_pct))]
 
+    @property
+    def most_saturated_pct(self) -> float:
+        """The share of time the joint most often at its limit was there in [%]."""
+        return float(self.saturated_pct.max()) if self.saturated_pct.size else 0.0
+
+    def step_at_fall(self) -> tuple[int, str] | None:
+        """The step under way when the robot fell (1-based) and the foot it moves; None
+        when it did not fall, or the walk does not say (:func:`step_at_fall`)."""
+        return None
+
     def _fall_entries(self) -> dict[str, object]:
         """Summary entries of the fall and the steps completed."""
         return {
@@ -128,6 +175,10 @@ class FreeWalkMetrics:
             "steps_planned": self.steps_planned,
             "steps_completed": self.steps_completed,
         }
+
+    def _distance_entries(self) -> dict[str, object]:
+        """Summary entries of the distance walked and the distance planned."""
+        return {"distance_m": self.distance_m, "planned_distance_m": self.planned_distance_m}
 
     def _tracking_entries(self) -> dict[str, object]:
         """Summary entries of time, joint and ZMP tracking (after :data:`SETTLE_S`)."""

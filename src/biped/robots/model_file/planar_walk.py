@@ -51,7 +51,7 @@ from biped.robots.model_file.planar_plan import (
 from biped.robots.model_file.walk_model import WalkModel
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import FeedForward
-from biped.sim.free_walk_metrics import LOG_PERIOD_S, FreeWalkMetrics
+from biped.sim.free_walk_metrics import LOG_PERIOD_S, FreeWalkMetrics, step_at_fall
 from biped.sim.measures import foot_slip_m, margin_in_planned_interval
 from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog
 from biped.sim.planar_stance import stance_torques
@@ -139,7 +139,8 @@ class PlanarFileWalkResult(FreeWalkMetrics):
         margin_plan_m: Margin of the planned ZMP in its support interval in [m], (m,).
         support_margin_m: Margin of the measured ZMP in the actual contact interval [m], (m,).
         bodies_m: Every body's position in [m], shape (m, nbody, 3).
-        torque_nm: Commanded joint torques in [N·m], shape (m, k).
+        torque_nm: Joint torques applied in [N·m], shape (m, k): the commands, within each
+            joint's limit in force (:class:`biped.sim.torque_plant.TorquePlant`).
         fell: Whether the robot fell.
         fall_time_s: When it fell in [s]; None when it did not.
         fall_reason: What the fall detector saw ("" when it did not fall).
@@ -153,6 +154,7 @@ class PlanarFileWalkResult(FreeWalkMetrics):
         qpos: The full ``qpos`` at the log times (for the video), shape (m, nq); None when
             not kept.
         mjcf: The MJCF text of the model (for the video); empty when not kept.
+        step_feet: The foot each planned step moves (``"right"``, ``"left"``), in order.
     """
 
     joint_names: ClassVar[tuple[str, ...]] = ()
@@ -187,17 +189,43 @@ class PlanarFileWalkResult(FreeWalkMetrics):
     saturated_pct: Array
     qpos: Array | None = None
     mjcf: str = ""
+    step_feet: tuple[str, ...] = ()
 
     @property
     def most_saturated_joint(self) -> str:
         """The joint most often at its limit."""
         return self.joints[int(np.argmax(self.saturated_pct))]
 
+    def step_at_fall(self) -> tuple[int, str] | None:
+        """The step under way when the robot fell (1-based) and the foot it moves; None
+        when it did not fall."""
+        return step_at_fall(self.fell, self.steps_completed, self.step_feet)
+
+    def _step_entries(self) -> dict[str, object]:
+        """Summary entries of the step under way at a fall and its foot (None without)."""
+        at_fall = self.step_at_fall()
+        return {
+            "fall_step": at_fall[0] if at_fall else None,
+            "fall_foot": at_fall[1] if at_fall else None,
+        }
+
     @property
     def zmp_error_m(self) -> Array:
         """Distance of the measured ZMP from the plan's in x in [m], shape (m,)."""
         error: Array = np.abs(self.zmp_m - self.zmp_plan_m)
         return error
+
+    @property
+    def trunk_x_m(self) -> Array:
+        """The trunk's x (its base's slide joint) at the log times in [m], shape (m,)."""
+        x: Array = self.trunk[:, 0]
+        return x
+
+    @property
+    def planned_distance_m(self) -> float:
+        """How far the plan takes the trunk forward in [m] (its base's slide joint)."""
+        x = self.plan.rows.qpos[:, int(self.plan.legs.base_qpos_index[0])]
+        return float(x[-1] - x[0])
 
     @property
     def plan_time_share(self) -> float:
@@ -214,6 +242,8 @@ class PlanarFileWalkResult(FreeWalkMetrics):
             "method": "seed 000: splines for feet and hip, analytic 2-link IK",
             "controller": self.controller,
             **self._fall_entries(),
+            **self._step_entries(),
+            **self._distance_entries(),
             **self._tracking_entries(),
             "min_planned_margin_m": float(self.margin_plan_m.min()),
             "planned_min_margin_m_thesis": self.thesis_min_margin_m,
@@ -439,4 +469,5 @@ def run_planar_walk(
         saturated_pct=100.0 * saturated.sum(axis=0) / max(ran, 1),
         qpos=bodies.qpos[:row, 2:],
         mjcf=walk.xml,
+        step_feet=tuple(knots.foot for knots in plan.pattern.foot_knots),
     )

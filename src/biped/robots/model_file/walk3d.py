@@ -45,7 +45,7 @@ from biped.robots.model_file.walk3d_plan import Walk3dGait, Walk3dPlan, plan_wal
 from biped.robots.model_file.walk_model import WalkModel
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import Controller, FeedForward
-from biped.sim.free_walk_metrics import LOG_PERIOD_S, FreeWalkMetrics
+from biped.sim.free_walk_metrics import LOG_PERIOD_S, FreeWalkMetrics, step_at_fall
 from biped.sim.measures import foot_slip_m, margin_in_planned_polygons
 from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog
 from biped.sim.stabilizer import BalanceStabilizer
@@ -58,6 +58,8 @@ Array = NDArray[np.float64]
 
 CONTROLLERS: tuple[str, ...] = ("computed_torque", "pd_ff", "pd")
 """Controllers of a 3D model-file robot's walk; the first is the default."""
+
+_OTHER = {"right": "left", "left": "right"}
 
 SATURATION_SHARE = 1.0 - 1e-3
 """A torque within 0.1 % of its limit counts as saturated."""
@@ -85,7 +87,8 @@ class FileWalkResult(FreeWalkMetrics):
         support_margin_m: Margin of the measured ZMP in the actual contact polygon [m], (m,).
         feet_m: Right and left foot body positions in [m], shape (m, 2, 3).
         bodies_m: Every body's position in [m], shape (m, nbody, 3).
-        torque_nm: Commanded joint torques in [N·m], shape (m, k).
+        torque_nm: Joint torques applied in [N·m], shape (m, k): the commands, within each
+            joint's limit in force (:class:`biped.sim.torque_plant.TorquePlant`).
         fell: Whether the robot fell.
         fall_time_s: When it fell in [s]; None when it did not.
         fall_reason: What the fall detector saw ("" when it did not fall).
@@ -100,6 +103,7 @@ class FileWalkResult(FreeWalkMetrics):
         qpos: The full ``qpos`` at the log times (for the video), shape (m, nq); None when
             not kept.
         mjcf: The MJCF text of the model (for the video); empty when not kept.
+        step_feet: The foot each planned step moves (``"right"``, ``"left"``), in order.
     """
 
     joint_names: ClassVar[tuple[str, ...]] = ()
@@ -135,17 +139,46 @@ class FileWalkResult(FreeWalkMetrics):
     saturated_pct: Array
     qpos: Array | None = None
     mjcf: str = ""
+    step_feet: tuple[str, ...] = ()
 
     @property
     def most_saturated_joint(self) -> str:
         """The joint most often at its limit."""
         return self.joints[int(np.argmax(self.saturated_pct))]
 
+    def step_at_fall(self) -> tuple[int, str] | None:
+        """The step under way when the robot fell (1-based) and the foot it moves; None
+        when it did not fall."""
+        return step_at_fall(self.fell, self.steps_completed, self.step_feet)
+
+    def _step_entries(self) -> dict[str, object]:
+        """Summary entries of the step under way at a fall and its foot (None without)."""
+        at_fall = self.step_at_fall()
+        return {
+            "fall_step": at_fall[0] if at_fall else None,
+            "fall_foot": at_fall[1] if at_fall else None,
+        }
+
     @property
     def zmp_error_m(self) -> Array:
         """Distance of the measured ZMP from the pattern's in x-y in [m], shape (m,)."""
         error: Array = np.linalg.norm(self.zmp_m - self.zmp_plan_m, axis=1)
         return error
+
+    @property
+    def trunk_x_m(self) -> Array:
+        """The trunk's x (its free joint's, the first of ``qpos``, as in
+        :attr:`Walk3dPlan.trunk_height_m`) at the log times in [m], shape (m,); NaN when
+        ``qpos`` was not kept."""
+        if self.qpos is None:
+            return np.full(self.t.shape, np.nan)
+        x: Array = self.qpos[:, 0]
+        return x
+
+    @property
+    def planned_distance_m(self) -> float:
+        """How far the plan takes the trunk forward in [m]."""
+        return float(self.plan.qpos[-1, 0] - self.plan.qpos[0, 0])
 
     @property
     def com_error_m(self) -> Array:
@@ -166,6 +199,8 @@ class FileWalkResult(FreeWalkMetrics):
             "controller": self.controller,
             "stabilizer": self.stabilized,
             **self._fall_entries(),
+            **self._step_entries(),
+            **self._distance_entries(),
             **self._tracking_entries(),
             "min_planned_margin_m": float(self.margin_plan_m.min()),
             "com_max_error_m": float(np.nanmax(self.com_error_m)),
@@ -320,6 +355,8 @@ def run_walk3d(
         saturated_pct=100.0 * saturated.sum(axis=0) / max(ran, 1),
         qpos=bodies.qpos[:row],
         mjcf=walk.xml,
+        # A swing's support is one footprint: the other foot moves.
+        step_feet=tuple(_OTHER[plan.footsteps.foot[p.feet[0]]] for p in swings),
     )
 
 

@@ -160,7 +160,11 @@ class FileWalk(WalkExperiment):
             min_planned_margin_m=None if options.force else 0.0,
         )
         verdict = free_walk_verdict(result, limits)
-        summary = {**result.summary(), "verdict": verdict.summary()}
+        summary = {
+            **result.summary(),
+            "added": list(self.file_robot.built(params.timestep_s).added),
+            "verdict": verdict.summary(),
+        }
         page = write_walk3d_report(result, out, verdict, video) if out is not None else None
         files = list(page.files) if page is not None else []
         outcome = WalkOutcome(

@@ -182,10 +182,6 @@ def write_planar6_free_report(
             "hip placement x_sd / step, x_ed / step",
             f"{gait.x_sd_ratio:.2f}, {gait.x_ed_ratio:.2f}",
         ),
-        (
-            "distance walked (planned)",
-            f"{1000 * result.distance_m:.0f} mm ({1000 * result.walk.summary.distance_m:.0f} mm)",
-        ),
         *free_walk_rows(result, JOINTS),
         ("least stability margin of the plan", length_mm(result.planned.min_margin_m)),
     ]

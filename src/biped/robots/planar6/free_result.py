@@ -86,9 +86,15 @@ class Planar6FreeResult(FreeWalkMetrics):
     mjcf: str = ""
 
     @property
-    def distance_m(self) -> float:
-        """How far the trunk went forward in [m], to the end of the run or the fall."""
-        return float(self.trunk[-1, 0] - self.trunk[0, 0])
+    def trunk_x_m(self) -> Array:
+        """The trunk's x (its slide joint) at the log times in [m], shape (m,)."""
+        x: Array = self.trunk[:, 0]
+        return x
+
+    @property
+    def planned_distance_m(self) -> float:
+        """How far the plan takes the hip forward in [m]."""
+        return self.walk.summary.distance_m
 
     @property
     def zmp_error_m(self) -> Array:
@@ -105,8 +111,7 @@ class Planar6FreeResult(FreeWalkMetrics):
             "controller": CONTROLLER,
             "drive": self.drive,
             **self._fall_entries(),
-            "distance_m": self.distance_m,
-            "planned_distance_m": self.walk.summary.distance_m,
+            **self._distance_entries(),
             "x_sd_ratio": gait.x_sd_ratio,
             "x_ed_ratio": gait.x_ed_ratio,
             "x_sd_m": gait.x_sd_ratio * gait.step_length_m,

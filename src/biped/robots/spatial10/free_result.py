@@ -107,6 +107,21 @@ class FreeWalkResult(FreeWalkMetrics):
         return error
 
     @property
+    def trunk_x_m(self) -> Array:
+        """The pelvis's x (its free joint's, the first of ``qpos``) at the log times in [m],
+        shape (m,); NaN when ``qpos`` was not kept."""
+        if self.qpos is None:
+            return np.full(self.t.shape, np.nan)
+        x: Array = self.qpos[:, 0]
+        return x
+
+    @property
+    def planned_distance_m(self) -> float:
+        """How far the plan takes the pelvis forward in [m]."""
+        pelvis = self.walk.pelvis_m
+        return float(pelvis[-1, 0] - pelvis[0, 0])
+
+    @property
     def com_error_m(self) -> Array:
         """Horizontal COM tracking error over time in [m], shape (m,)."""
         error: Array = np.linalg.norm(self.com_m[:, :2] - self.com_plan_m, axis=1)
@@ -118,6 +133,7 @@ class FreeWalkResult(FreeWalkMetrics):
             "robot": "spatial10",
             "controller": self.controller,
             **self._fall_entries(),
+            **self._distance_entries(),
             **self._tracking_entries(),
             "min_planned_margin_m": float(self.margin_plan_m.min()),
             "com_max_error_m": float(self.com_error_m.max()),
