@@ -8,13 +8,32 @@ BIN := $(VENV)/bin
 comma := ,
 STAMP := $(VENV)/.installed-$(subst $(comma),-,$(EXTRAS))
 
-.PHONY: demo test lint bench bench-compare mutate clean
+.PHONY: demo test lint lock lock-check bench bench-compare mutate clean
 
-$(STAMP): pyproject.toml
+# Every package at the version and hash its lock file names (requirements/, tools/lock.py):
+# pip and the build back end first, then the set of EXTRAS, then biped itself, built with
+# those and with nothing else fetched.
+LOCK := requirements/$(subst $(comma),-,$(EXTRAS)).txt
+PIP := $(BIN)/python -m pip install --quiet --require-hashes --only-binary :all:
+$(STAMP): pyproject.toml requirements/build.txt $(wildcard $(LOCK))
+	@test -f $(LOCK) || { echo "no lock file for EXTRAS=$(EXTRAS): requirements/ has" \
+		"$$(cd requirements && ls *.txt | grep -v build | sed 's/.txt$$//' | tr - , | tr '\n' ' ')"; exit 2; }
 	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
-	$(BIN)/python -m pip install --quiet --upgrade pip
-	$(BIN)/python -m pip install --quiet -e '.[$(EXTRAS)]'
+	$(PIP) -r requirements/build.txt
+	$(PIP) -r $(LOCK)
+	$(BIN)/python -m pip install --quiet --no-deps --no-build-isolation -e .
 	touch $(STAMP)
+
+# Write the lock files again after a change of pyproject.toml's dependencies, keeping every
+# pin that still fits (`make lock ARGS=--upgrade` takes the newest versions instead).
+UV_VERSION := 0.13.15
+lock: $(STAMP)
+	$(BIN)/python -m pip install --quiet uv==$(UV_VERSION)
+	PATH="$(abspath $(BIN)):$$PATH" $(BIN)/python tools/lock.py $(ARGS)
+
+# Fails where a lock file and pyproject.toml disagree (CI runs it first).
+lock-check: $(STAMP)
+	$(BIN)/python tools/lock.py --check
 
 demo: $(STAMP)
 	MPLBACKEND=Agg $(BIN)/biped walk

@@ -85,7 +85,8 @@ class ConstraintPlane:
             x_m: COM x in [m].
             y_m: COM y in [m].
         """
-        return self.k_x * np.asarray(x_m, float) + self.k_y * np.asarray(y_m, float) + self.z_c_m
+        z: Array = self.k_x * np.asarray(x_m, float) + self.k_y * np.asarray(y_m, float)
+        return z + self.z_c_m
 
     def vertical_acceleration(self, ddx: ArrayLike, ddy: ArrayLike) -> Array:
         """z̈ on the plane (2.39) in [m/s²].
@@ -94,7 +95,8 @@ class ConstraintPlane:
             ddx: ẍ in [m/s²].
             ddy: ÿ in [m/s²].
         """
-        return self.k_x * np.asarray(ddx, float) + self.k_y * np.asarray(ddy, float)
+        ddz: Array = self.k_x * np.asarray(ddx, float) + self.k_y * np.asarray(ddy, float)
+        return ddz
 
     @property
     def time_constant_s(self) -> float:

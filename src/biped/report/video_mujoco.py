@@ -200,7 +200,7 @@ class FixedOrTracking:
             padded = np.pad(x, (width // 2, width - 1 - width // 2), mode="edge")
             centre = np.convolve(padded, np.ones(width) / width, mode="valid")
         else:
-            centre = np.full(x.shape, 0.5 * (float(np.nanmax(x)) + float(np.nanmin(x))))
+            centre = np.full(x.shape[0], 0.5 * (float(np.nanmax(x)) + float(np.nanmin(x))))
         lookat = np.column_stack(
             [centre, np.full(x.shape, y), np.full(x.shape, floor_z_m + 0.42 * height_m)]
         )
