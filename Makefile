@@ -8,7 +8,7 @@ BIN := $(VENV)/bin
 comma := ,
 STAMP := $(VENV)/.installed-$(subst $(comma),-,$(EXTRAS))
 
-.PHONY: demo test lint lock lock-check bench bench-compare mutate clean
+.PHONY: demo test lint lock lock-check golden-cpus bench bench-compare mutate clean
 
 # Every package at the version and hash its lock file names (requirements/, tools/lock.py):
 # pip and the build back end first, then the set of EXTRAS, then biped itself, built with
@@ -47,8 +47,19 @@ lint: $(STAMP)
 # live viewer) alone, so that no other test takes the processor they wait on.
 JOBS ?= auto
 test: lint
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q -n $(JOBS) -m "not realtime"
-	MPLBACKEND=Agg $(BIN)/python -m pytest -q -m realtime
+	MPLBACKEND=Agg $(BIN)/python -m pytest -q -rs -n $(JOBS) -m "not realtime"
+	MPLBACKEND=Agg $(BIN)/python -m pytest -q -rs -m realtime
+
+# The reference robots' recorded outputs under other CPUs' arithmetic: OpenBLAS's default
+# kernel choice, its oldest x86-64 kernel (Prescott), and numba's kernels compiled for a
+# generic x86-64 (tests/golden/golden_compare.py has the tolerances and why). CI runs it.
+GOLDEN_CPUS := default OPENBLAS_CORETYPE=Prescott NUMBA_CPU_NAME=generic
+golden-cpus: $(STAMP)
+	@for setting in $(GOLDEN_CPUS); do \
+		echo "golden outputs with $$setting"; \
+		env -u OPENBLAS_CORETYPE -u OPENBLAS_L2_SIZE $$(test $$setting = default || echo $$setting) MPLBACKEND=Agg \
+			$(BIN)/python -m pytest -q -n $(JOBS) -p no:cacheprovider tests/golden || exit 1; \
+	done
 
 # One BLAS thread: on a 2-core machine the many small LAPACK calls (Riccati, 4x4 solves) of
 # the planners otherwise wait on thread wake-ups, which swamps what is measured.

@@ -8,8 +8,8 @@ what it prints with ``--json``. ``python tests/golden/golden_cases.py --record``
 
 Left out of the comparison, because they measure the machine and not the robot: wall-clock
 times, real-time factors and versions; the output folder's path is written ``<out>``. Every
-other value is compared; numbers to a relative 1e-12 (the order of floating-point operations
-may change in a refactor), text exactly.
+other value is compared: text exactly, numbers within what a CPU's BLAS kernel and compiled
+instructions can move them (``golden_compare.py``).
 """
 
 from __future__ import annotations
@@ -40,9 +40,6 @@ VOLATILE_KEYS = frozenset(
         "created",
     }
 )
-# Relative tolerance on numbers: only the order of floating-point operations may change.
-REL_TOL = 1e-12
-ABS_TOL = 1e-15
 
 
 def _volatile(key: str) -> bool:
