@@ -169,3 +169,86 @@ def test_a_gait_counts_the_csv_values_it_writes(
     size = gait.plan_size()
     assert values == size.csv_values
     assert len((out / "joints.csv").read_text().splitlines()) - 1 == size.samples
+
+
+def test_a_preview_horizon_is_priced_per_previewed_sample() -> None:
+    # budget.toml's [preview]: 220 B per previewed sample, times the margin of 1.25; the
+    # plan's own samples do not change with N.
+    gait = Spatial10GaitParams.load(steps=2)
+    base = gait_estimate(gait.with_options(n_preview=0)).memory_bytes
+    grown = gait_estimate(gait.with_options(n_preview=1_000_000)).memory_bytes
+    assert grown - base == pytest.approx(1.25 * 220 * 1_000_000, rel=1e-12)
+    assert gait.with_options(n_preview=10**6).plan_size().samples == gait.plan_size().samples
+
+
+def _largest_preview(message: str) -> int:
+    return int(message.split("at most ")[1].split()[0])
+
+
+def test_a_preview_of_1e8_in_a_params_file_is_one_line_naming_the_entry(
+    machine_of_8_gib: int,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    tmp_path: Path,
+) -> None:
+    monkeypatch.setattr(gait_spatial10, "plan_walk", _no_planning)
+    params = tmp_path / "f.toml"
+    params.write_text("[gait]\nn_preview = 1e8\n")
+    assert main(["gait", "spatial10", "--params", str(params)]) == 2
+    captured = capsys.readouterr()
+    message = captured.err.strip()
+    assert captured.out == "" and "\n" not in message
+    assert message.startswith("biped: error: gait.n_preview 100000000 needs about 25.")
+    assert message.endswith(" preview samples fit")
+    largest = _largest_preview(message)
+    gait = Spatial10GaitParams.load()
+
+    def memory(n: int) -> float:
+        return gait_estimate(gait.with_options(n_preview=n)).memory_bytes
+
+    assert memory(largest) <= machine_of_8_gib < memory(largest + 1)
+    # The same horizon from the command line is named by its option.
+    assert main(["gait", "spatial10", "--preview", "100000000"]) == 2
+    message = capsys.readouterr().err.strip()
+    assert message.startswith("biped: error: --preview 100000000 needs about ")
+    assert _largest_preview(message) == largest
+
+
+def test_a_walk_with_a_preview_of_1e8_is_refused_before_planning(
+    machine_of_8_gib: int,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    tmp_path: Path,
+) -> None:
+    pytest.importorskip("mujoco")
+    from biped.jobs import walk as walk_job
+
+    monkeypatch.setattr(walk_job, "run_walk", _no_planning)
+    params = tmp_path / "f.toml"
+    params.write_text("[gait]\nn_preview = 1e8\n")
+    out = tmp_path / "walk"
+    args = ["walk", "--robot", "spatial10", "--params", str(params), "--out", str(out)]
+    assert main(args) == 2
+    error = capsys.readouterr().err.strip().splitlines()
+    assert error[0].endswith("overrides gait.n_preview")
+    assert error[1].startswith("biped: error: gait.n_preview 100000000 needs about ")
+    assert error[1].endswith(" preview samples fit") and len(error) == 2
+    assert not out.exists()
+
+
+def test_a_walk_too_long_from_the_params_file_names_the_entries_it_set(
+    machine_of_8_gib: int,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    tmp_path: Path,
+) -> None:
+    monkeypatch.setattr(gait_spatial10, "plan_walk", _no_planning)
+    params = tmp_path / "f.toml"
+    params.write_text('[gait]\nhold = 900000\ndt = { value = 0.5, unit = "ms" }\n')
+    assert main(["gait", "spatial10", "--params", str(params)]) == 2
+    message = capsys.readouterr().err.strip()
+    assert message.startswith("biped: error: --steps 10 needs about ")
+    assert message.endswith(
+        "not even --steps 2 fits; raise --dt or shorten the walk "
+        "(--params sets gait.dt = 0.5 ms, gait.hold = 900000)"
+    )

@@ -54,9 +54,18 @@ def load_overrides(params: Path | None) -> tuple[dict[str, Any] | None, str]:
 
 
 def check_plan_size(
-    gait: Any, written: bool, plots: bool, gif: bool, decimate: int, hint: str
+    gait: Any,
+    written: bool,
+    plots: bool,
+    gif: bool,
+    decimate: int,
+    hint: str,
+    preview_option: str = "",
 ) -> None:
     """Refuse, before any work, a ``biped gait`` run that would not fit in memory.
+
+    A preview horizon too long on its own is named first (by ``preview_option``, or the
+    parameter-file entry that set it), then the number of steps.
 
     Args:
         gait: The gait to plan (a robot's gait parameters, with ``steps``).
@@ -65,10 +74,17 @@ def check_plan_size(
         gif: The animation is written.
         decimate: Every ``decimate``-th sample goes to the CSV files.
         hint: What else shrinks the plan (e.g. "lower --rate").
+        preview_option: The option that set the preview horizon (``--preview``); empty when
+            it was not given (the gait's parameter-file entry is named).
     """
-    from biped.jobs.budget import gait_estimate
+    from biped.jobs.budget import check_preview, gait_estimate
 
     check_decimate(decimate)
+    check_preview(
+        gait,
+        lambda planned: gait_estimate(planned, written, plots, gif, decimate),
+        preview_option,
+    )
     note_long(
         check_size(
             "--steps",

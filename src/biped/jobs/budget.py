@@ -17,16 +17,18 @@ CLI checks the estimates with :func:`biped.resources.check_size` before any work
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from biped.actuation.study import StudyConfig
 from biped.errors import ValidationError
 from biped.params import load_data_file
-from biped.resources import Estimate
+from biped.resources import Estimate, check_size, memory_limit_bytes
 from biped.robots.plan_size import PlannedGait
 
 __all__ = [
     "Cost",
+    "check_preview",
     "costs",
     "gait_estimate",
     "motor_study_estimate",
@@ -91,16 +93,21 @@ def _margin() -> float:
     return load_data_file("budget.toml")["margin"]["memory"].value
 
 
-def _run(plan: tuple[str, float], *outputs: tuple[str, float]) -> Estimate:
-    """The plan's peak plus the largest output's, times the margin; the times added."""
+def _run(plan: tuple[str, float], *outputs: tuple[str, float], preview: int = 0) -> Estimate:
+    """The plan's peak (with its preview servo's ``preview`` samples) plus the largest
+    output's, times the margin; the times added."""
     table = costs()
     for name in (plan[0], *(name for name, _ in outputs)):
         if name not in table:
             raise ValidationError("budget part", name, f"a section of budget.toml: {list(table)}")
     part, units = plan
     memory = table[part].memory_bytes(units)
+    time = table[part].time_s(units)
+    if preview > 0:
+        memory += table["preview"].memory_bytes(preview)
+        time += table["preview"].time_s(preview)
     memory += max((table[name].memory_bytes(size) for name, size in outputs), default=0.0)
-    time = table[part].time_s(units) + sum(table[name].time_s(size) for name, size in outputs)
+    time += sum(table[name].time_s(size) for name, size in outputs)
     return Estimate(_margin() * memory, time)
 
 
@@ -138,7 +145,41 @@ def gait_estimate(
             outputs.append((size.plots_part, n))
         if gif:
             outputs.append((size.gif_part, size.gif_frames))
-    return _run((size.plan_part, n), *outputs)
+    return _run((size.plan_part, n), *outputs, preview=size.preview_samples)
+
+
+def check_preview(
+    gait: PlannedGait, estimate_of: Callable[[PlannedGait], Estimate], entry: str
+) -> None:
+    """Refuse, before any work, a preview horizon N that alone would not fit in memory.
+
+    The steps check (:func:`biped.resources.check_size` on ``--steps``) cannot say so: fewer
+    steps do not shrink the preview servo's arrays. Nothing is refused here when even N = 0
+    would not fit (the plan is too long whatever N is: the steps check names that).
+
+    Args:
+        gait: The gait as it will be planned.
+        estimate_of: The run's estimate for a gait (:func:`gait_estimate` with the
+            command's outputs, or a walk's).
+        entry: How the user set N: the option (``--preview``) or, where none was given,
+            the parameter-file entry the gait names (:attr:`PlanSize.preview_entry`); empty:
+            that entry.
+
+    Raises:
+        ResourceError: N would not fit; the message names ``entry``, N, and the largest N
+            that fits.
+    """
+    size = gait.plan_size()
+    n = size.preview_samples
+    if n == 0:
+        return
+
+    def with_preview(k: int) -> Estimate:
+        return estimate_of(gait.with_options(n_preview=k))
+
+    if with_preview(0).memory_bytes > memory_limit_bytes():
+        return
+    check_size(entry or size.preview_entry, n, with_preview, 0, "preview samples", "")
 
 
 def walk_plan_estimate(gait: PlannedGait, zmp_passes: int = 0) -> Estimate:
@@ -156,7 +197,7 @@ def walk_plan_estimate(gait: PlannedGait, zmp_passes: int = 0) -> Estimate:
         zmp_passes: Second-stage preview passes against the full mass model (0: none).
     """
     size = gait.plan_size()
-    return _run((size.plan_part_for(zmp_passes), size.samples))
+    return _run((size.plan_part_for(zmp_passes), size.samples), preview=size.preview_samples)
 
 
 def walk_estimate(gait: PlannedGait, zmp_passes: int, physics_steps: int) -> Estimate:

@@ -35,7 +35,7 @@ from pathlib import Path
 from typing import IO, Any
 
 from biped.errors import ValidationError
-from biped.jobs.budget import walk_estimate, walk_video_estimate
+from biped.jobs.budget import check_preview, walk_estimate, walk_video_estimate
 from biped.params import ParameterSet
 from biped.report.files import atomic_write, write_json
 from biped.report.provenance import Provenance
@@ -195,18 +195,27 @@ def check_walk_resources(options: WalkOptions, video: str | bool = "none") -> Es
     """
     size = options.experiment().size(options.experiment_options, options.parameters)
 
-    def estimate(steps: int) -> Estimate:
-        plan = size.plan(steps)
-        physics_steps = size.physics_steps(plan)
-        one = walk_estimate(plan, size.zmp_passes, physics_steps)
-        span_s = physics_steps * options.parameters.timestep_s
+    def estimate_of(plan: Any) -> Estimate:
+        one = walk_estimate(plan, size.zmp_passes, size.physics_steps(plan))
+        span_s = size.physics_steps(plan) * options.parameters.timestep_s
         shown = walk_video_estimate(frame_count(video, span_s))
         return Estimate(
             one.memory_bytes * size.runs + shown.memory_bytes,
             one.time_s * size.runs + shown.time_s,
         )
 
-    return check_size("--steps", size.steps, estimate, size.min_steps, "steps", "shorten the step")
+    def estimate(steps: int) -> Estimate:
+        return estimate_of(size.plan(steps))
+
+    # A preview horizon too long on its own first: fewer steps would not make it fit.
+    check_preview(
+        size.plan(size.steps), estimate_of, "--preview" if options.n_preview is not None else ""
+    )
+    hint = "shorten the step"
+    if options.params is not None and options.params.overridden:
+        # The walk's length and rate may come from the file: name what it changed.
+        hint += f" (--params overrides {', '.join(options.params.overridden)})"
+    return check_size("--steps", size.steps, estimate, size.min_steps, "steps", hint)
 
 
 def verdict_limits(options: WalkOptions) -> VerdictLimits:

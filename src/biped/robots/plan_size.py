@@ -31,6 +31,12 @@ class PlanSize:
         plots_part: The part of its plots (unit: a sample).
         gif_part: The part of its animation (unit: a frame).
         gif_frames: Frames of its animation.
+        preview_samples: Future reference samples N of the plan's preview servo (0: none),
+            priced by the ``preview`` part (a unit is a previewed sample: the servo's gains
+            and the window of reference increments grow with N, whatever the walk's length).
+            A gait with N > 0 takes ``with_options(n_preview=k)``.
+        preview_entry: The parameter-file entry that sets N (``"gait.n_preview"``), named
+            when N alone would not fit in memory.
     """
 
     samples: int
@@ -40,9 +46,11 @@ class PlanSize:
     plots_part: str
     gif_part: str
     gif_frames: int
+    preview_samples: int = 0
+    preview_entry: str = ""
 
     def __post_init__(self) -> None:
-        for name in ("samples", "csv_values", "gif_frames"):
+        for name in ("samples", "csv_values", "gif_frames", "preview_samples"):
             value = getattr(self, name)
             if isinstance(value, bool) or not isinstance(value, int) or value < 0:
                 raise ValidationError(name, value, "an integer >= 0")

@@ -4,7 +4,7 @@ walk of seed 001 and writes its results."""
 from __future__ import annotations
 
 from pathlib import Path
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Any
 
 import typer
 
@@ -88,12 +88,42 @@ def spatial10_command(
             swing_profile=swing_profile,
         ),
     )
-    check_plan_size(gait, out is not None, plots, gif, decimate, "raise --dt")
+    check_plan_size(
+        gait,
+        out is not None,
+        plots,
+        gif,
+        decimate,
+        _shrink_hint(overrides),
+        "--preview" if preview is not None else "",
+    )
     check_csv_path(csv)
     with run_folder(out, overwrite, note_kept) as run:
         walk = plan_walk(robot, gait)
         written = run.final(write_walk(walk, run.path, plots, gif, decimate)) if run else []
     show_summary(walk.summary.as_dict(), written, as_json, lambda: _describe(walk), csv)
+
+
+def _shrink_hint(overrides: dict[str, Any] | None) -> str:
+    """What shrinks a plan too long for memory: --dt, and where the ``--params`` file sets
+    the [gait] entries that lengthen the walk, those entries as written (so that the refusal
+    names the entry that made the walk long)."""
+    section = (overrides or {}).get("gait", {})
+    set_here = [
+        f"gait.{key} = {_as_written(section[key])}"
+        for key in ("dt", "hold", "step_period", "double_support")
+        if isinstance(section, dict) and key in section
+    ]
+    if not set_here:
+        return "raise --dt"
+    return f"raise --dt or shorten the walk (--params sets {', '.join(set_here)})"
+
+
+def _as_written(entry: object) -> str:
+    if isinstance(entry, dict):
+        unit = entry.get("unit")
+        return f"{entry.get('value')}" + (f" {unit}" if unit else "")
+    return str(entry)
 
 
 def write_walk(

@@ -227,7 +227,9 @@ class Spatial10GaitParams:
 
         Its plan samples every :attr:`dt_s` (against the full mass model in ``biped walk``
         with second-stage passes); ``biped gait spatial10 --out`` writes :data:`CSV_VALUES` a
-        row, plots and an animation of at most 120 frames.
+        row, plots and an animation of at most 120 frames. Its preview servo looks
+        :attr:`n_preview` samples ahead (priced apart: its arrays grow with N, not with the
+        walk).
         """
         from biped.robots.spatial10.animation import FRAMES
 
@@ -240,6 +242,8 @@ class Spatial10GaitParams:
             plots_part="spatial10_plots",
             gif_part="spatial10_gif",
             gif_frames=min(n, FRAMES),
+            preview_samples=self.n_preview,
+            preview_entry="gait.n_preview",
         )
 
 
