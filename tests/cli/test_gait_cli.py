@@ -44,7 +44,7 @@ def test_out_folder_holds_csv_plots_and_gif(
                 "planar6",
                 "--steps",
                 "2",
-                "--period",
+                "--step-period",
                 "0.8",
                 "--step-length",
                 "0.3",
@@ -88,7 +88,8 @@ def test_params_file_overrides_table_4_1(
     [
         (["--step-length", "0.9"], "step_length = 0.9 is invalid: must be at most"),
         (["--toe-off-deg", "95"], "toe_off_angle"),
-        (["--period", "-1"], "period = -1.0 is invalid"),
+        (["--step-period", "-1"], "period = -1.0 is invalid"),
+        (["--step-period", "1", "--period", "1"], "former name of --step-period"),
         (["--rate", "0"], "rate = 0.0 is invalid"),
         (["--steps", "x"], "--steps"),
         (["--hip-height", "0.9"], "cannot reach"),
@@ -105,6 +106,23 @@ def test_bad_input_gives_one_line_and_status_2(
     assert len(lines) == 1 and lines[0].startswith("biped: error:")
     assert fragment in lines[0]
     assert "Traceback" not in captured.err + captured.out
+
+
+def test_period_still_works_as_the_former_name_of_step_period(
+    capsys: pytest.CaptureFixture[str],
+) -> None:
+    # Old scripts pass --period: the same plan as --step-period, with a note on stderr.
+    assert main(["gait", "planar6", "--steps", "2", "--step-period", "0.8", "--json"]) == 0
+    new = capsys.readouterr()
+    assert main(["gait", "planar6", "--steps", "2", "--period", "0.8", "--json"]) == 0
+    old = capsys.readouterr()
+    planned = Planar6GaitParams.load(steps=2, period_s=0.8).plan_size().samples
+    assert old.out == new.out and json.loads(new.out)["samples"] == planned != 221
+    assert new.err == ""
+    assert old.err == "biped: --period is deprecated; use --step-period\n"
+    assert main(["gait", "planar6", "--help"]) == 0
+    shown = capsys.readouterr().out
+    assert "--step-period" in shown and "--period" not in shown.replace("--step-period", "")
 
 
 def test_out_that_is_a_file_is_refused(tmp_path: Path, capsys: pytest.CaptureFixture[str]) -> None:

@@ -5,6 +5,7 @@ from __future__ import annotations
 
 import json
 import math
+import sys
 import time
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
@@ -43,8 +44,11 @@ def planar6_command(
     step_length: float | None = typer.Option(
         None, "--step-length", help="Step size D_s [m] (Table 4.1: 0.4)."
     ),
+    step_period: float | None = typer.Option(
+        None, "--step-period", help="Step period T_c [s] (Table 4.1: 1.0)."
+    ),
     period: float | None = typer.Option(
-        None, "--period", help="Step period T_c [s] (Table 4.1: 1.0)."
+        None, "--period", hidden=True, help="The former name of --step-period (deprecated)."
     ),
     rate: float = typer.Option(100.0, "--rate", help="Sampling rate [Hz]."),
     double_support_ratio: float | None = typer.Option(None, help="T_d / T_c (Table 4.1: 0.2)."),
@@ -87,6 +91,7 @@ def planar6_command(
     from biped.robots.planar6.gait import plan_walk
     from biped.robots.planar6.pattern import Planar6GaitParams
 
+    step_period = _step_period(step_period, period)
     overrides, origin = load_overrides(params)
     robot = Planar6Params.load(overrides, origin)
     gait = Planar6GaitParams.load(
@@ -94,7 +99,7 @@ def planar6_command(
         **given_options(
             steps=steps,
             step_length_m=step_length,
-            period_s=period,
+            period_s=step_period,
             rate_hz=rate,
             double_support_ratio=double_support_ratio,
             apex_time_ratio=apex_time_ratio,
@@ -116,6 +121,19 @@ def planar6_command(
         walk = plan_walk(robot, gait)
         written = run.final(write_walk(walk, run.path, plots, gif, decimate)) if run else []
     show_summary(walk.summary.as_dict(), written, as_json, lambda: _describe(walk), csv)
+
+
+def _step_period(step_period: float | None, period: float | None) -> float | None:
+    """``--step-period``, or its former name ``--period`` (which old scripts still pass:
+    accepted, with a note on stderr; both at once are refused)."""
+    if period is None:
+        return step_period
+    if step_period is not None:
+        raise ValidationError(
+            "--period", period, "left out: it is the former name of --step-period, given too"
+        )
+    print("biped: --period is deprecated; use --step-period", file=sys.stderr)
+    return period
 
 
 def write_walk(
