@@ -7,8 +7,9 @@ bad input only; the reference robots must not change by a bit. Added later and r
 when added: the [verdict] sections, ``budget.toml``, ``model_file.toml``'s [planar_walk],
 the planar gait's ``trunk_pitch_rad``, ``hip_ratio_min`` (0, the thesis') and
 ``closed_form_blends`` (False, planar6's), ``theses.toml``'s [s001_fig_3_4],
-``reproduce.toml`` and ``budget.toml``'s [preview]. The sections of the former ``motors.toml`` and ``physics.toml`` moved,
-values unchanged, into the robot files that use them.
+``reproduce.toml`` and ``budget.toml``'s [preview]. The sections of the former
+``motors.toml`` and ``physics.toml`` moved, values unchanged, into the robot files that use
+them.
 """
 
 from __future__ import annotations

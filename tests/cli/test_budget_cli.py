@@ -252,3 +252,48 @@ def test_a_walk_too_long_from_the_params_file_names_the_entries_it_set(
         "not even --steps 2 fits; raise --dt or shorten the walk "
         "(--params sets gait.dt = 0.5 ms, gait.hold = 900000)"
     )
+
+
+@pytest.mark.parametrize(
+    ("entry", "message"),
+    [
+        (
+            "serial_delay = 1e9",
+            "experiment.serial_delay = 1000000000.0 ms is invalid: must be at most the step "
+            "period T_c = 1 s",
+        ),
+        (
+            "control_period = 5000",
+            "experiment.control_period = 5000 ms is invalid: must be a whole fraction of the "
+            "step period T_c = 1 s",
+        ),
+        (
+            "control_period = 300",
+            "experiment.control_period = 300 ms is invalid: must be a whole fraction",
+        ),
+        (
+            "transient_steps = 3",
+            "experiment.transient_steps = 3 is invalid: must be at most --steps - 1 = 2",
+        ),
+    ],
+)
+def test_a_hung_walk_refuses_an_experiment_timing_it_cannot_run_before_any_work(
+    entry: str,
+    message: str,
+    monkeypatch: pytest.MonkeyPatch,
+    capsys: pytest.CaptureFixture[str],
+    tmp_path: Path,
+) -> None:
+    # A delay of 1e6 s asked for a 4.5 GiB buffer (ArrayMemoryError); a control period that
+    # puts no sample on a step's end left the steady window empty (ValueError).
+    pytest.importorskip("mujoco")
+    from biped.jobs import walk as walk_job
+
+    monkeypatch.setattr(walk_job, "run_walk", _no_planning)
+    params = tmp_path / "f.toml"
+    params.write_text(f"[experiment]\n{entry}\n")
+    argv = ["walk", "--robot", "planar6", "--hung", "--steps", "3", "--params", str(params)]
+    assert main([*argv, "--out", str(tmp_path / "w")]) == 2
+    error = capsys.readouterr().err.strip().splitlines()
+    assert len(error) == 2 and error[1].startswith(f"biped: error: {message}")
+    assert not (tmp_path / "w").exists()

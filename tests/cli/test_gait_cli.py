@@ -160,3 +160,14 @@ def test_an_output_folder_that_cannot_be_made_is_one_line(
         "biped: error: --out = '/proc/biped-plan' is invalid: must be a folder this user can "
         "write (No such file or directory)"
     ]
+
+
+@pytest.mark.parametrize("robot", ["planar6", "spatial10"])
+def test_too_few_steps_name_the_option_the_minimum_and_why(
+    robot: str, capsys: pytest.CaptureFixture[str]
+) -> None:
+    assert main(["gait", robot, "--steps", "1"]) == 2
+    assert capsys.readouterr().err == (
+        "biped: error: --steps = 1 is invalid: must be an integer >= 2 (a walk is at least a "
+        "half step out of standstill and a closing half step)\n"
+    )

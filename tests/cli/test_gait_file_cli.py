@@ -170,7 +170,10 @@ def test_bad_options_are_refused_and_nothing_is_written(
     must = "must be the robot of walker2d.toml, walker2d"
     assert err.endswith(f"--robot = 'gr1t2' is invalid: {must}")
     err = _refused([*walker, "--steps", "1"], tmp_path / "b", capsys)
-    assert err.endswith("--steps = 1 is invalid: must be an integer >= 2")
+    assert err.endswith(
+        "--steps = 1 is invalid: must be an integer >= 2 (a walk is at least a half step out "
+        "of standstill and a closing half step)"
+    )
     full = tmp_path / "full"
     full.mkdir()
     (full / "keep.txt").write_text("mine")

@@ -45,8 +45,18 @@ def test_each_experiment_gets_its_own_options_with_its_defaults() -> None:
             {"step_length_m": 0.2, "hip": "zmp"},
             "--hip = 'zmp' is invalid: must be left out for spatial10: only planar6 free takes it",
         ),
-        ({"robot": "planar6", "steps": 2}, "--steps = 2 is invalid: must be an integer >= 3"),
-        ({"steps": 1}, "--steps = 1 is invalid: must be an integer >= 2"),
+        (
+            {"robot": "planar6", "steps": 1},
+            "--steps = 1 is invalid: must be an integer >= 2 (a walk is at least a half step "
+            "out of standstill and a closing half step)",
+        ),
+        (
+            {"robot": "planar6", "hung": True, "steps": 2},
+            "--steps = 2 is invalid: must be an integer >= 3 with --hung (a start-up step, a "
+            "steady step and a stop: its errors are measured on the steady steps; a free walk "
+            "takes 2)",
+        ),
+        ({"steps": 1}, "--steps = 1 is invalid: must be an integer >= 2 (a walk is at least"),
         ({"zmp_passes": 6}, "--zmp-passes = 6 is invalid: must be an integer from 0 to 5"),
         (
             {"robot": "planar6", "controller": "pid_II"},
@@ -60,3 +70,12 @@ def test_bad_options_name_the_option_and_what_is_valid(
     with pytest.raises(ValidationError) as error:
         WalkOptions(**options)  # type: ignore[arg-type]
     assert message in str(error.value)
+
+
+def test_a_free_planar6_walk_takes_two_steps_as_every_walk_and_hung_takes_three() -> None:
+    # 2 swings, a half step out and a closing half step, are a walk; the hung experiment
+    # measures steady steps and needs a third.
+    assert WalkOptions(robot="planar6", steps=2).steps == 2
+    assert WalkOptions(robot="planar6", hung=True, steps=3).steps == 3
+    with pytest.raises(ValidationError, match=r"--steps = 2 is invalid: must be an integer >= 3"):
+        WalkOptions(robot="planar6", hung=True, steps=2)

@@ -180,8 +180,11 @@ def walk_command(
     )
     from biped.report.files import RunFolder, fresh_run_folder
     from biped.report.video import video_format
+    from biped.robots.steps import check_steps
 
     video = "none" if no_video else video_format(video)  # refused before any work
+    if steps is not None:
+        check_steps(steps)  # every walk's minimum, with its reason (hung planar6 asks for 3)
     viewing = _viewing(view, speed)  # before anything is planned: a refusal costs nothing
     if robot_file is not None:
         registry.load_file(robot_file)

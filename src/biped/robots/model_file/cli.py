@@ -63,7 +63,10 @@ def gait_file_command(
     from biped.robots import registry
     from biped.robots.model_file.file_robot import FileRobot
     from biped.robots.model_file.gait_plan import plan_file_gait
+    from biped.robots.steps import check_steps
 
+    if steps is not None:
+        check_steps(steps)
     loaded = registry.load_file(robot_file)
     if robot is not None and robot != loaded.name:
         raise ValidationError("--robot", robot, f"the robot of {robot_file.name}, {loaded.name}")

@@ -90,7 +90,9 @@ def planar6_command(
     from biped.robots.planar6 import Planar6Params
     from biped.robots.planar6.gait import plan_walk
     from biped.robots.planar6.pattern import Planar6GaitParams
+    from biped.robots.steps import check_steps
 
+    check_steps(steps)
     step_period = _step_period(step_period, period)
     overrides, origin = load_overrides(params)
     robot = Planar6Params.load(overrides, origin)

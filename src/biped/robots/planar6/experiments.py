@@ -33,6 +33,7 @@ from biped.robots.planar6.hip_choice import THESIS_RATIOS, choose_hip_ratios
 from biped.robots.planar6.hung import HungResult
 from biped.robots.planar6.params import JOINTS, Planar6Params
 from biped.robots.planar6.pattern import Planar6GaitParams
+from biped.robots.steps import FEWEST_STEPS, FEWEST_STEPS_MEASURED, check_steps
 from biped.sim.walk_verdict import VerdictLimits, free_walk_verdict, hung_verdict
 
 __all__ = [
@@ -48,11 +49,6 @@ HIPS: tuple[str, ...] = ("zmp", "thesis")
 
 # A hung planar6 whose steady error passes this has lost its gait [deg].
 _LOST_TRACK_DEG = 45.0
-
-
-def _check_steps(steps: int) -> None:
-    if isinstance(steps, bool) or steps < 3:
-        raise ValidationError("--steps", steps, "an integer >= 3")
 
 
 @dataclass(frozen=True)
@@ -97,7 +93,7 @@ class Planar6FreeOptions:
                 self.controller,
                 f"one of {[free_walk.CONTROLLER]} (the others run with --hung)",
             )
-        _check_steps(self.steps)
+        check_steps(self.steps)
 
     def gait_params(self, params: ParameterSet) -> Planar6GaitParams:
         """Table 4.1's planar6 walk with the step options applied.
@@ -136,7 +132,49 @@ class Planar6HungOptions:
         valid = (*hung.CONTROLLERS, "all")
         if self.controller not in valid:
             raise ValidationError("--controller", self.controller, f"one of {list(valid)}")
-        _check_steps(self.steps)
+        check_steps(self.steps, FEWEST_STEPS_MEASURED, "with --hung")
+
+
+def _check_hung_timing(params: ParameterSet, step_period_s: float, steps: int) -> None:
+    """Refuse, before any work, an ``[experiment]`` timing the hung walk cannot run with.
+
+    The control period samples the walk: each step must be a whole number of them, so that
+    a sample falls on every step's start and end, where the steady window of Tables 6.1-6.2
+    begins and ends (with none on them the window can be empty). The serial delay is held in
+    a buffer of delay / period samples: at most a step (a command a step late drives another
+    step; beyond the walk the buffer alone outgrows memory, 4.5 GiB for 1e6 s). The
+    transient steps must end before the closing half step starts.
+
+    Args:
+        params: planar6's parameters (its ``[experiment]``).
+        step_period_s: The gait's step period T_c in [s].
+        steps: Steps of the walk.
+
+    Raises:
+        ValidationError: Naming the entry, its value as written and what is valid.
+    """
+    experiment = params.section("experiment")
+
+    def refuse(key: str, valid: str) -> ValidationError:
+        entry = experiment[key]
+        return ValidationError(f"experiment.{key}", entry.value_as_written, valid, entry.unit)
+
+    period_s = experiment["control_period"].value
+    per_step = step_period_s / period_s
+    if not (1.0 <= per_step <= 1e6 and abs(per_step - round(per_step)) <= 1e-6 * per_step):
+        raise refuse(
+            "control_period",
+            f"a whole fraction of the step period T_c = {step_period_s:g} s (1 to 1e6 "
+            "periods a step, so that a sample falls on each step's start and end)",
+        )
+    if not experiment["serial_delay"].value <= step_period_s:
+        raise refuse("serial_delay", f"at most the step period T_c = {step_period_s:g} s")
+    if not experiment["transient_steps"].value <= steps - 1:
+        raise refuse(
+            "transient_steps",
+            f"at most --steps - 1 = {steps - 1} (the steady window runs from the end of the "
+            "transient steps to the start of the closing half step)",
+        )
 
 
 def _step_length_error(
@@ -188,7 +226,7 @@ class Planar6FreeWalk(WalkExperiment):
         free = options.gait_params(params).with_options(rate_hz=1.0 / dt_s)
         return WalkSize(
             steps=free.steps,
-            min_steps=3,
+            min_steps=FEWEST_STEPS,
             plan=lambda steps: free.with_options(steps=steps),
             zmp_passes=0,
             physics_steps=lambda plan: int(plan.samples),
@@ -315,9 +353,10 @@ class Planar6HungWalk(WalkExperiment):
         gait = Planar6GaitParams.from_parameters(
             params, steps=options.steps, rate_hz=1.0 / period_s
         )
+        _check_hung_timing(params, gait.period_s, gait.steps)
         return WalkSize(
             steps=gait.steps,
-            min_steps=3,
+            min_steps=FEWEST_STEPS_MEASURED,
             plan=lambda steps: gait.with_options(steps=steps),
             zmp_passes=0,
             physics_steps=lambda plan: round(plan.samples * period_s / dt_s),

@@ -72,7 +72,9 @@ def spatial10_command(
     from biped.report.files import run_folder
     from biped.robots.spatial10 import Spatial10Params
     from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
+    from biped.robots.steps import check_steps
 
+    check_steps(steps)
     overrides, origin = load_overrides(params)
     robot = Spatial10Params.load(overrides, origin)
     gait = Spatial10GaitParams.load(

@@ -23,6 +23,7 @@ from biped.robots.experiment import (
 from biped.robots.spatial10 import free_walk
 from biped.robots.spatial10.free_result import FreeWalkResult
 from biped.robots.spatial10.gait import Spatial10GaitParams
+from biped.robots.steps import check_steps
 from biped.sim.walk_verdict import VerdictLimits, free_walk_verdict
 
 __all__ = ["GAITS", "Spatial10Walk", "Spatial10WalkOptions"]
@@ -69,8 +70,8 @@ class Spatial10WalkOptions:
             raise ValidationError(
                 "--controller", self.controller, f"one of {list(free_walk.CONTROLLERS)}"
             )
-        if self.steps is not None and (isinstance(self.steps, bool) or self.steps < 2):
-            raise ValidationError("--steps", self.steps, "an integer >= 2")
+        if self.steps is not None:
+            check_steps(self.steps)
 
     def gait_params(self, params: ParameterSet) -> Spatial10GaitParams:
         """The gait these options walk.
