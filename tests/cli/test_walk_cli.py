@@ -231,7 +231,8 @@ def test_a_terminated_walk_leaves_no_folder(tmp_path: Path) -> None:
     process.send_signal(signal.SIGTERM)
     _, err = process.communicate(timeout=60)
     assert process.returncode == 143, err
-    assert err.strip().splitlines()[-1] == "biped: terminated"
+    last = "biped: terminated; nothing was kept (no output had been written)"
+    assert err.strip().splitlines()[-1] == last
     left = [p.name for p in tmp_path.iterdir()]
     assert "walk" not in left and not any(name.startswith(".walk.") for name in left)
 

@@ -12,6 +12,7 @@ from types import FrameType
 import typer
 
 from biped import __version__
+from biped.cli.budget import KEPT, interrupted_line
 from biped.cli.logs import LOG_LEVELS, configure_logging
 from biped.cli.options import GROUP_SETTINGS
 from biped.errors import BipedError, ValidationError
@@ -131,6 +132,9 @@ class _Terminated(KeyboardInterrupt):
     unfinished output folders removed."""
 
 
+_INTERRUPTED = 130
+"""Exit status of an interrupted command (128 + SIGINT)."""
+
 _terminated: list[int] = []  # the SIGTERMs received (Typer turns the exception into exit 130)
 
 
@@ -144,10 +148,11 @@ def main(argv: list[str] | None = None) -> int:
     in_main = threading.current_thread() is threading.main_thread()
     previous = signal.signal(signal.SIGTERM, _terminate) if in_main else None
     _terminated.clear()
+    KEPT.clear()
     try:
         status = _main(argv)
         if _terminated:
-            print("biped: terminated", file=sys.stderr)
+            print(interrupted_line("terminated"), file=sys.stderr)
             return 143
         return status
     finally:
@@ -190,6 +195,10 @@ def _main(argv: list[str] | None) -> int:
         verbose, level, args = _logging_options(list(sys.argv[1:] if argv is None else argv))
         configure_logging(verbose, level)
         result = app(args=args, standalone_mode=False, prog_name="biped")
+        if result == _INTERRUPTED:
+            # Typer catches a KeyboardInterrupt (Ctrl-C, SIGTERM, a viewer's window closed)
+            # raised in a command and returns 130, which no command returns itself.
+            return _interrupted(_Terminated() if _terminated else KeyboardInterrupt())
     except typer.Exit as stop:
         return int(stop.exit_code)
     except typer.Abort:
@@ -213,11 +222,19 @@ def _main(argv: list[str] | None) -> int:
         print(f"biped: error: {where}{error.strerror or error}", file=sys.stderr)
         return 1
     except KeyboardInterrupt as stop:
-        # Ctrl-C, SIGTERM, or a viewer's window closed (which says so).
-        why = str(stop)
-        print(f"biped: interrupted ({why})" if why else "biped: interrupted", file=sys.stderr)
-        return 130
+        return _interrupted(stop)
     return int(result) if isinstance(result, int) else 0
+
+
+def _interrupted(stop: KeyboardInterrupt) -> int:
+    """Say in one line that the command was interrupted and what it kept; exit status 130.
+
+    Ctrl-C, or a viewer's window closed (which says so); SIGTERM is said by :func:`main`.
+    """
+    if not isinstance(stop, _Terminated):
+        why = str(stop)
+        print(interrupted_line(f"interrupted ({why})" if why else "interrupted"), file=sys.stderr)
+    return _INTERRUPTED
 
 
 if __name__ == "__main__":

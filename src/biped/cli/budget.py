@@ -11,7 +11,7 @@ import sys
 from biped.errors import ValidationError
 from biped.resources import Estimate, format_bytes, format_duration
 
-__all__ = ["LONG_S", "check_decimate", "note_kept", "note_long"]
+__all__ = ["KEPT", "LONG_S", "check_decimate", "interrupted_line", "note_kept", "note_long"]
 
 LONG_S = 120.0
 """A run estimated to take longer than this [s] says so on stderr before it starts."""
@@ -36,6 +36,28 @@ def note_long(estimate: Estimate) -> Estimate:
     return estimate
 
 
+KEPT: list[str] = []
+"""Where this command kept unfinished output (``<out>.incomplete-<time>``), in order: the
+line that says the command was interrupted names them (:func:`biped.cli.app.main`)."""
+
+
 def note_kept(folder: object) -> None:
-    """Say on stderr where an interrupted command's partial output is kept."""
-    print(f"biped: the unfinished output is kept in {folder}", file=sys.stderr, flush=True)
+    """Note where a failed command's partial output is kept, and say so on stderr unless the
+    command was interrupted (Ctrl-C, SIGTERM): then the one line saying so names it.
+
+    Called while the failure is being handled (``run_folder``'s ``on_abandon``).
+    """
+    KEPT.append(str(folder))
+    if not isinstance(sys.exc_info()[1], KeyboardInterrupt):
+        print(f"biped: the unfinished output is kept in {folder}", file=sys.stderr, flush=True)
+
+
+def interrupted_line(what: str) -> str:
+    """The line an interrupted command ends with: ``what`` happened, and what was kept.
+
+    Args:
+        what: ``"interrupted"``, ``"terminated"``, or either with its reason.
+    """
+    if KEPT:
+        return f"biped: {what}; the unfinished output is kept in {', '.join(KEPT)}"
+    return f"biped: {what}; nothing was kept (no output had been written)"

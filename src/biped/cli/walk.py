@@ -24,7 +24,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import typer
 
-from biped.cli.budget import note_long
+from biped.cli.budget import note_kept, note_long
 from biped.cli.options import choices
 from biped.errors import ValidationError
 from biped.robots import registry
@@ -242,7 +242,7 @@ def walk_command(
         except BaseException:
             kept = run.abandon()
             if kept is not None:
-                console.print(f"biped: the unfinished report is kept in {kept}")
+                note_kept(kept)
             raise
     run.commit()
     elapsed = time.perf_counter() - started
