@@ -53,7 +53,10 @@ def test_robots_lists_both_reference_robots(capsys: pytest.CaptureFixture[str]) 
     assert rows["spatial10"]["origin"] == "built-in (biped.robots.spatial10)"
     assert main(["robots"]) == 0
     text = capsys.readouterr().out
-    assert max(len(line) for line in text.splitlines()) <= 100
+    # Piped (as here), each robot is its head line and one whole line a field, none wrapped.
+    from biped.cli.robots import _FIELDS
+
+    assert len(text.splitlines()) == 2 * (1 + len(_FIELDS))
     assert "planar6  (6 joints, planar)" in text
 
 

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import csv
 import io
+import sys
 from pathlib import Path
 
 import pytest
 
 from biped.cli.app import main
-from biped.cli.tables import TextTable, fitted, print_table, write_table_csv
+from biped.cli.tables import TextTable, fill_line, fitted, print_line, print_table, write_table_csv
 
 
 def _console(width: int):  # type: ignore[no-untyped-def]
@@ -168,6 +169,7 @@ def test_robots_fit_the_terminal_and_the_csv_has_a_row_a_robot(
     tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
 ) -> None:
     monkeypatch.setenv("COLUMNS", "60")
+    monkeypatch.setattr(sys.stdout, "isatty", lambda: True)  # on a terminal 60 wide
     path = tmp_path / "robots.csv"
     assert main(["robots", "--csv", str(path)]) == 0
     text = capsys.readouterr().out
@@ -184,3 +186,37 @@ def test_a_csv_that_is_a_folder_is_refused_before_any_work(
     assert main(["motor", "compare", "--csv", str(tmp_path)]) == 2
     err = capsys.readouterr().err
     assert err.startswith("biped: error: --csv") and err.count("\n") == 1
+
+
+def test_piped_prose_is_printed_whole_and_wrapped_on_a_terminal(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    from rich.console import Console
+
+    line = "distance 0.400 m, reach margin 28.4 mm, max ground penetration 1.67 mm " * 2
+    piped = io.StringIO()
+    print_line(Console(file=piped, width=40), line.strip())
+    assert piped.getvalue() == line.strip() + "\n"
+    terminal = io.StringIO()
+    print_line(
+        Console(file=terminal, width=40, force_terminal=True, color_system=None), line.strip()
+    )
+    shown = terminal.getvalue().splitlines()
+    assert len(shown) == 4 and max(len(row) for row in shown) <= 40
+    assert " ".join(row.strip() for row in shown) == line.strip()  # wrapped at words
+    monkeypatch.setenv("COLUMNS", "40")
+    assert fill_line(line.strip(), "  ") == "  " + line.strip()  # capsys: not a terminal
+    monkeypatch.setattr(sys.stdout, "isatty", lambda: True)
+    assert max(len(row) for row in fill_line(line.strip(), "  ").splitlines()) <= 40
+
+
+def test_robots_piped_print_each_record_line_whole(
+    capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    # Piped to a program, even with COLUMNS set, a line is never cut mid-phrase.
+    monkeypatch.setenv("COLUMNS", "60")
+    assert main(["robots"]) == 0
+    text = capsys.readouterr().out
+    source = '    source:      seed 000: "Design and Control of a 6 DOF Biped Robot" (MScEng '
+    source += "thesis, 2006)"
+    assert source in text.splitlines()

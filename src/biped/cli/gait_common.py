@@ -159,7 +159,7 @@ def show_summary(
         describe: Builds the per-joint table and the line of totals printed below it.
         csv: Also write the per-joint table to this CSV file (``--csv``).
     """
-    from biped.cli.tables import print_table, write_table_csv
+    from biped.cli.tables import print_line, print_table, write_table_csv
 
     table, totals = describe()
     if csv is not None:
@@ -174,8 +174,8 @@ def show_summary(
 
     console = Console()
     print_table(table, console)
-    console.print(totals)
+    print_line(console, totals)
     if written:
-        console.print(f"wrote {len(written)} files to {written[0].parent}")
+        print_line(console, f"wrote {len(written)} files to {written[0].parent}")
     if csv is not None:
-        console.print(f"wrote {csv}")
+        print_line(console, f"wrote {csv}")

@@ -12,14 +12,13 @@ import contextlib
 import json
 import math
 import os
-import shutil
-import textwrap
 from pathlib import Path
 from typing import TYPE_CHECKING
 
 import typer
 
 from biped.cli.options import choices
+from biped.cli.tables import fill_line
 from biped.errors import RunStoppedError, ValidationError
 from biped.hw.emulator import PLANTS
 from biped.robots import registry
@@ -223,7 +222,6 @@ def run_command(
         )
         # Every kind of link event, counted (each was logged as it happened).
         counts = ", ".join(f"{label} {count}" for label, count in result.event_counts())
-        width = shutil.get_terminal_size().columns
-        print(textwrap.fill(f"link events: {counts}", max(40, width), subsequent_indent="  "))
+        print(fill_line(f"link events: {counts}", subsequent_indent="  "))
     if result.stop_reason != "completed":
         raise RunStoppedError(result.stop_reason, result.message)

@@ -12,7 +12,14 @@ import typer
 
 from biped.cli.budget import note_kept, note_long
 from biped.cli.options import GROUP_SETTINGS
-from biped.cli.tables import CSV_HELP, TextTable, check_csv_path, print_table, write_table_csv
+from biped.cli.tables import (
+    CSV_HELP,
+    TextTable,
+    check_csv_path,
+    print_line,
+    print_table,
+    write_table_csv,
+)
 from biped.resources import check_memory, largest_fitting
 
 if TYPE_CHECKING:
@@ -165,8 +172,9 @@ def _print(result: StudyResult, table: TextTable, written: list[Path]) -> None:
 
     console = Console()
     print_table(table, console)
-    console.print(
-        f"observer convergence (2 % of the initial error): {_fmt(result.observer_convergence_s)} s"
+    print_line(
+        console,
+        f"observer convergence (2 % of the initial error): {_fmt(result.observer_convergence_s)} s",
     )
     for path in written:
-        console.print(f"wrote {path}")
+        print_line(console, f"wrote {path}")

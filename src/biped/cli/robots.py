@@ -4,14 +4,13 @@ from __future__ import annotations
 
 import json
 import os
-import shutil
 import sys
-import textwrap
 from pathlib import Path
 from typing import IO, TYPE_CHECKING
 
 import typer
 
+from biped.cli.tables import fill_line
 from biped.errors import BipedError, ValidationError
 from biped.robots import registry
 
@@ -58,16 +57,16 @@ def robots_command(
         return
     # One record a robot, each line wrapped to the terminal (a table of such long texts
     # would be a column of fragments).
-    width = max(40, shutil.get_terminal_size().columns)
+    # (Piped, each line is printed whole.)
     label_width = max(len(label) for _, label in _FIELDS) + 1
     indent = " " * (4 + label_width)
     for row in table.rows:
         name, dof, kind, title = (str(v) for v in row[:4])
         head = f"{name}  ({dof} joints, {kind})  {title}"
-        print(textwrap.fill(head, width, subsequent_indent="    "))
+        print(fill_line(head, subsequent_indent="    "))
         for (_, label), value in zip(_FIELDS, row[4:], strict=True):
             first = f"    {label:{label_width}s}"
-            print(textwrap.fill(str(value), width, initial_indent=first, subsequent_indent=indent))
+            print(fill_line(str(value), first, indent))
     if csv is not None:
         print(f"wrote {csv}")
 

@@ -6,9 +6,11 @@ printed. :func:`print_table` prints it with Rich at the console's width (the ter
 ``COLUMNS``): as it is when it fits; else turned (one row per column, one column per row)
 when that fits; else cut into parts of as many columns as fit, each repeating the row's
 label columns; a single column wider than the terminal is wrapped by Rich. So no line is
-longer than the terminal (``tests/cli/test_tables.py``). :func:`write_table_csv` writes the
-same headers and values, numbers with every digit (``repr``), atomically: what ``--csv
-FILE`` writes.
+longer than the terminal (``tests/cli/test_tables.py``). Prose lines (totals, "wrote …")
+are wrapped at words on a terminal only: piped, each is printed whole (:func:`print_line`,
+:func:`fill_line`), so a program reading the output gets each line as written.
+:func:`write_table_csv` writes the same headers and values, numbers with every digit
+(``repr``), atomically: what ``--csv FILE`` writes.
 """
 
 from __future__ import annotations
@@ -27,7 +29,15 @@ if TYPE_CHECKING:
     from rich.console import Console
     from rich.table import Table
 
-__all__ = ["CSV_HELP", "TextTable", "check_csv_path", "print_table", "write_table_csv"]
+__all__ = [
+    "CSV_HELP",
+    "TextTable",
+    "check_csv_path",
+    "fill_line",
+    "print_line",
+    "print_table",
+    "write_table_csv",
+]
 
 CSV_HELP = "Also write the table printed to this CSV file (same headers, numbers in full)."
 """The help of every command's ``--csv``."""
@@ -171,6 +181,37 @@ def print_table(table: TextTable, console: Console | None = None) -> None:
         console = Console()
     for part in fitted(table, console):
         console.print(part)
+
+
+def print_line(console: Console, text: str) -> None:
+    """Print one line of prose: wrapped at words on a terminal, whole when not a terminal.
+
+    Args:
+        console: Where to print.
+        text: The line.
+    """
+    console.print(text, soft_wrap=not console.is_terminal)
+
+
+def fill_line(text: str, initial_indent: str = "", subsequent_indent: str = "") -> str:
+    """A line of prose for ``print``: filled to the terminal's width (at least 40) on a
+    terminal, whole (after ``initial_indent``) when stdout is not a terminal.
+
+    Args:
+        text: The line.
+        initial_indent: Put before its first line.
+        subsequent_indent: Put before each further line, when it is wrapped.
+    """
+    import shutil
+    import sys
+    import textwrap
+
+    if not sys.stdout.isatty():
+        return initial_indent + text
+    width = max(40, shutil.get_terminal_size().columns)
+    return textwrap.fill(
+        text, width, initial_indent=initial_indent, subsequent_indent=subsequent_indent
+    )
 
 
 def check_csv_path(path: Path | None, overwrite: bool = True) -> None:

@@ -303,14 +303,17 @@ def _watched(viewer: LiveViewer) -> Iterator[None]:
 def _print_summary(folder: Path, outcome: WalkOutcome, elapsed: float) -> None:
     from rich.console import Console
 
+    from biped.cli.tables import print_line
+
     console = Console()
-    console.print(outcome.headline)
-    console.print(f"report in {folder} ({len(outcome.report)} files, {elapsed:.1f} s)")
+    print_line(console, outcome.headline)
+    print_line(console, f"report in {folder} ({len(outcome.report)} files, {elapsed:.1f} s)")
     if outcome.verdict is not None:
         v = outcome.verdict
         stable = "n/a (hung)" if v.stable is None else ("yes" if v.stable else "NO")
-        console.print(
+        print_line(
+            console,
             f"verdict: {v.status} (fell: {'yes' if v.fell else 'no'}, stable: {stable}, "
-            f"tracked the plan: {'yes' if v.tracked else 'NO'})"
+            f"tracked the plan: {'yes' if v.tracked else 'NO'})",
         )
-    console.print(f"open {folder / 'index.html'} in a browser to see the plots")
+    print_line(console, f"open {folder / 'index.html'} in a browser to see the plots")

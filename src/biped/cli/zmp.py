@@ -11,7 +11,14 @@ import typer
 
 from biped.cli.budget import note_kept, note_long
 from biped.cli.options import GROUP_SETTINGS
-from biped.cli.tables import CSV_HELP, TextTable, check_csv_path, print_table, write_table_csv
+from biped.cli.tables import (
+    CSV_HELP,
+    TextTable,
+    check_csv_path,
+    print_line,
+    print_table,
+    write_table_csv,
+)
 from biped.resources import check_memory
 
 if TYPE_CHECKING:
@@ -92,9 +99,9 @@ def compare_command(
     console = Console()
     print_table(table, console)
     if written:
-        console.print(f"wrote {len(written)} plots to {out}")
+        print_line(console, f"wrote {len(written)} plots to {out}")
     if csv is not None:
-        console.print(f"wrote {csv}")
+        print_line(console, f"wrote {csv}")
 
 
 def study_table(study: ZmpStudy) -> TextTable:
