@@ -63,6 +63,35 @@ def test_a_non_empty_folder_is_refused_unless_overwritten_whole(tmp_path: Path) 
     assert _names(tmp_path) == ["walk"]
 
 
+def test_a_refused_folder_is_described_by_what_it_holds(tmp_path: Path) -> None:
+    own = tmp_path / "own"
+    own.mkdir()
+    (own / "notes.txt").write_text("mine\n")
+    with pytest.raises(ValidationError) as error:
+        RunFolder(own)
+    assert error.value.valid == (
+        "an empty or new folder (this one holds 1 entry that no run of biped wrote: notes.txt; "
+        "choose an empty folder, or --overwrite to delete it and replace the folder whole)"
+    )
+    for name in ("a.txt", "b.txt", "c.txt"):
+        (own / name).write_text("")
+    with pytest.raises(ValidationError) as error:
+        RunFolder(own)
+    assert "holds 4 entries that no run of biped wrote: a.txt, b.txt, c.txt, ...;" in str(
+        error.value
+    )
+    earlier = tmp_path / "earlier"
+    earlier.mkdir()
+    for name in ("joints.csv", "summary.json"):
+        (earlier / name).write_text("")
+    with pytest.raises(ValidationError) as error:
+        RunFolder(earlier)
+    assert error.value.valid == (
+        "an empty or new folder (this one holds an earlier run: 2 entries, e.g. summary.json; "
+        "pass --overwrite to replace it whole, or name another folder)"
+    )
+
+
 def test_an_empty_existing_folder_is_taken(tmp_path: Path) -> None:
     target = tmp_path / "walk"
     target.mkdir()

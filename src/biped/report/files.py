@@ -141,6 +141,32 @@ def fresh_run_folder(parent: Path, name: str) -> Path:
     return candidate
 
 
+# A file that one of biped's commands writes at the top of its output folder (gait and walk,
+# reproduce, zmp compare, motor compare): a folder holding one is an earlier run's.
+_RUN_MARKERS = frozenset(
+    {"summary.json", "reproduce.json", "k2_preview.png", "observer_states.png"}
+)
+
+
+def _what_is_there(folder: Path) -> str:
+    """What a non-empty output folder holds, for the refusal: an earlier run, or files no
+    run of biped wrote (which ``--overwrite`` would delete)."""
+    names = sorted(entry.name for entry in folder.iterdir())
+    count = f"{len(names)} {'entry' if len(names) == 1 else 'entries'}"
+    markers = sorted(_RUN_MARKERS.intersection(names))
+    if markers:
+        return (
+            f"an empty or new folder (this one holds an earlier run: {count}, e.g. "
+            f"{markers[0]}; pass --overwrite to replace it whole, or name another folder)"
+        )
+    shown = ", ".join(names[:3]) + (", ..." if len(names) > 3 else "")
+    return (
+        f"an empty or new folder (this one holds {count} that no run of biped wrote: "
+        f"{shown}; choose an empty folder, or --overwrite to delete "
+        f"{'it' if len(names) == 1 else 'them'} and replace the folder whole)"
+    )
+
+
 class RunFolder:
     """A run's output folder, written whole or not at all.
 
@@ -175,12 +201,7 @@ class RunFolder:
             if target.exists() and not target.is_dir():
                 raise ValidationError(option, str(target), "a folder (this is a file)")
             if target.is_dir() and any(target.iterdir()) and not overwrite:
-                raise ValidationError(
-                    option,
-                    str(target),
-                    "an empty or new folder (this one holds files of an earlier run; pass "
-                    "--overwrite to replace it whole, or name another folder)",
-                )
+                raise ValidationError(option, str(target), _what_is_there(target))
             target.parent.mkdir(parents=True, exist_ok=True)
             self.path = Path(tempfile.mkdtemp(prefix=f".{target.name}.", dir=target.parent))
             os.chmod(self.path, 0o777 & ~_umask())
