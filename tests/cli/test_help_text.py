@@ -53,3 +53,18 @@ def test_an_option_with_a_fixed_set_shows_it(
     capsys: pytest.CaptureFixture[str],
 ) -> None:
     assert f"{option} <{'|'.join(values)}>" in _help(capsys, *command)
+
+
+@pytest.mark.parametrize("group", [[], ["gait"], ["motor"]])
+def test_no_command_prints_the_help_without_an_error_prefix_and_exits_2(
+    group: list[str], capsys: pytest.CaptureFixture[str]
+) -> None:
+    # The help a --help prints (status 0, stdout), here on stderr with status 2: a command
+    # line without its command did nothing that was asked.
+    assert main([*group, "--help"]) == 0
+    shown = capsys.readouterr().out
+    assert main(group) == 2
+    captured = capsys.readouterr()
+    assert captured.out == "" and captured.err == shown
+    assert captured.err.startswith(f"Usage: biped {' '.join(group)}".rstrip() + " [OPTIONS]")
+    assert "error" not in captured.err.splitlines()[0]

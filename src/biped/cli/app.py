@@ -207,6 +207,12 @@ def _main(argv: list[str] | None) -> int:
     except typer.TyperException as error:
         # Usage errors: unknown option, bad value, missing argument.
         message = error.format_message() if hasattr(error, "format_message") else str(error)
+        if _no_command(error):
+            # `biped` (or `biped gait`) alone: its help, as the mistake needs no more; exit 2
+            # as Click's own no-command case and argparse's missing subcommand, so that a
+            # script that lost its command fails. `biped --help` prints it with status 0.
+            print(message, file=sys.stderr)
+            return 2
         print(f"biped: error: {message}", file=sys.stderr)
         return 2
     except BipedError as error:
@@ -224,6 +230,12 @@ def _main(argv: list[str] | None) -> int:
     except KeyboardInterrupt as stop:
         return _interrupted(stop)
     return int(result) if isinstance(result, int) else 0
+
+
+def _no_command(error: Exception) -> bool:
+    """Whether ``error`` is Typer's "no command given, here is the help" (a group called
+    without arguments); matched by name, as Typer keeps its Click exceptions private."""
+    return any(kind.__name__ == "NoArgsIsHelpError" for kind in type(error).__mro__)
 
 
 def _interrupted(stop: KeyboardInterrupt) -> int:
