@@ -153,7 +153,7 @@ def test_written_markdown_has_the_summary_table(tmp_path: Path) -> None:
     report = run_reproduce(ReproduceOptions(only=("s001.table_3_2",), figures=False))
     write_reproduce(report, tmp_path)
     text = (tmp_path / "reproduce.md").read_text(encoding="utf-8")
-    assert "| all | 3 | 1 | 0 | 0 | 4 |" in text
+    assert "| all | 3 | 1 | 0 | 0 | 0 | 4 |" in text
     assert "## Every numbered figure and table" in text and "Figs. 6.2-6.49" in text
 
 

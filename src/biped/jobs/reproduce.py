@@ -23,6 +23,7 @@ from pathlib import Path
 
 from biped import __version__
 from biped.errors import ValidationError
+from biped.jobs.reproduce_bands import within_band
 from biped.report.files import atomic_write, write_json
 from biped.report.reproduce import Erratum, ReproduceContext, Reproduction, Row, RowSpec
 from biped.report.reproduce_page import ReproduceReport, as_json, html_page, markdown_page
@@ -221,7 +222,9 @@ def _row(spec: RowSpec, context: ReproduceContext) -> tuple[Row, bool]:
     options)."""
     inputs = {"row": spec.id, "figures": context.figures}
     document = context.cache.document(inputs, lambda: spec.compute(context).as_document())
-    return Row.from_document(document), cache_key(inputs) in context.cache.hits
+    # Checked after the cache: a row read back is held to the bands recorded now.
+    row = within_band(Row.from_document(document))
+    return row, cache_key(inputs) in context.cache.hits
 
 
 def write_reproduce(report: ReproduceReport, folder: Path) -> list[Path]:

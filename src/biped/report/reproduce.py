@@ -5,7 +5,7 @@ thesis' table or figure, and a function that computes the :class:`Row` from the 
 ``biped reproduce`` (:mod:`biped.jobs.reproduce`) runs them and
 :mod:`biped.report.reproduce_page` writes the page. Nothing here computes a result: a row
 holds the thesis' value as printed (read from the thesis data file), ours as computed, the
-difference, and one of four statuses (:class:`Status`).
+difference, and one of five statuses (:class:`Status`).
 """
 
 from __future__ import annotations
@@ -31,6 +31,7 @@ __all__ = [
     "RowSpec",
     "Status",
     "status_counts",
+    "status_of",
 ]
 
 
@@ -40,12 +41,29 @@ class Status(enum.StrEnum):
     REPRODUCED = "reproduced"
     """Ours equals the thesis' value within the row's stated tolerance."""
     EXPLAINED = "differs, explained"
-    """Ours differs beyond the tolerance; the row says why, with the evidence."""
+    """Ours differs beyond the tolerance, within the band its explanation accounts for; the
+    row says why, with the evidence."""
+    UNEXPLAINED = "differs, unexplained"
+    """Ours differs beyond the tolerance and has left the band its explanation accounts for:
+    the explanation no longer holds (a regression, or a row to explain anew)."""
     MISSING = "not reproducible from what the thesis prints"
     """The thesis does not print what the result needs; the row says what is missing."""
     OURS = "ours only (the thesis has no such result)"
     """The project's own result beside a thesis' section that has none (a physics check, a
     suggestion the thesis did not try); the row says what it shows and why it is kept."""
+
+
+def status_of(reproduced: bool, explained: bool) -> Status:
+    """A compared row's status from its value: within the thesis' tolerance, else within
+    the band its explanation accounts for, else neither.
+
+    Args:
+        reproduced: Ours is within the row's tolerance of the thesis' value.
+        explained: Ours is within the band the row's explanation accounts for.
+    """
+    if reproduced:
+        return Status.REPRODUCED
+    return Status.EXPLAINED if explained else Status.UNEXPLAINED
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,7 @@ __all__ = ["ReproduceReport", "as_json", "html_page", "markdown_page", "summary_
 _STATUS_CLASS = {
     Status.REPRODUCED: "ok",
     Status.EXPLAINED: "explained",
+    Status.UNEXPLAINED: "unexplained",
     Status.MISSING: "missing",
     Status.OURS: "ours",
 }
@@ -187,7 +188,7 @@ table { border-collapse: collapse; margin: 0.5em 0 1.5em; font-size: 0.9em; }
 th, td { border: 1px solid #bbb; padding: 0.25em 0.5em; vertical-align: top; text-align: left; }
 th { background: #eee; }
 .ok { background: #dff3df; } .explained { background: #fff3cd; } .missing { background: #f3dede; }
-.ours { background: #dde8f6; }
+.ours { background: #dde8f6; } .unexplained { background: #f3b8b8; }
 figure { display: inline-block; margin: 0.5em; max-width: 46em; }
 figure img { max-width: 100%; border: 1px solid #ddd; }
 code { background: #f4f4f4; padding: 0 0.2em; }

@@ -22,7 +22,7 @@ from numpy.typing import NDArray
 
 from biped.gait.lipm import ZmpModel
 from biped.params import load_data_file
-from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status
+from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status, status_of
 from biped.robots.spatial10.ik import inverse_kinematics
 from biped.robots.spatial10.params import Spatial10Params, shipped_parameters
 from biped.robots.theses import printed, words
@@ -223,6 +223,10 @@ def _preview_gains_exact(context: ReproduceContext) -> Row:
     exact = project_servo()
     thesis_on_true = dataclasses.replace(exact, k_e=printed_gains.k_e, k_x=printed_gains.k_x)
     radius = float(np.abs(np.linalg.eigvals(thesis_on_true.closed_loop)).max())
+    rel = np.abs(ours - thesis) / np.abs(thesis)
+    # The explanation holds while its two claims do: K1e agrees with the printed one (to the
+    # row's tolerance) and the printed gains leave the exact plant unstable.
+    status = status_of(bool(np.all(rel <= 5e-4)), bool(rel[0] <= 5e-4 and radius > 1.0))
     return Row(
         id="s001.sec_3_5_2.gains_exact_plant",
         thesis=THESIS,
@@ -231,8 +235,12 @@ def _preview_gains_exact(context: ReproduceContext) -> Row:
         thesis_value=f"K1e, -K1x = {_fmt(thesis)}",
         ours=f"Q_e = 0.1: {_fmt(ours)}; Q_e = 0.12: {_fmt(at_012)}",
         difference=f"-K1x(3): {ours[3]:.3g} against {thesis[3]:g}",
-        status=Status.EXPLAINED,
-        tolerance="relative 5e-4 on each gain",
+        status=status,
+        tolerance=(
+            "relative 5e-4 on each gain; explained while K1e stays within 5e-4 of the "
+            "printed 0.3142 and the printed gains leave the exact plant unstable (spectral "
+            "radius > 1)"
+        ),
         explanation=(
             "On the exact zero-order-hold plant B_d = [T³/6, T²/2, T] no weight gives the "
             f"printed gains: Q_e = 0.1 gives K1e = {ours[0]:.5f} (the printed 0.3142 to 3 "
