@@ -24,7 +24,7 @@ os.environ.setdefault("MUJOCO_GL", "egl")
 
 import typer
 
-from biped.cli.budget import note_long
+from biped.cli.budget import note_kept, note_long
 from biped.cli.options import choices
 from biped.errors import ValidationError
 from biped.robots import registry
@@ -180,8 +180,11 @@ def walk_command(
     )
     from biped.report.files import RunFolder, fresh_run_folder
     from biped.report.video import video_format
+    from biped.robots.steps import check_steps
 
     video = "none" if no_video else video_format(video)  # refused before any work
+    if steps is not None:
+        check_steps(steps)  # every walk's minimum, with its reason (hung planar6 asks for 3)
     viewing = _viewing(view, speed)  # before anything is planned: a refusal costs nothing
     if robot_file is not None:
         registry.load_file(robot_file)
@@ -239,7 +242,7 @@ def walk_command(
         except BaseException:
             kept = run.abandon()
             if kept is not None:
-                console.print(f"biped: the unfinished report is kept in {kept}")
+                note_kept(kept)
             raise
     run.commit()
     elapsed = time.perf_counter() - started
@@ -300,14 +303,17 @@ def _watched(viewer: LiveViewer) -> Iterator[None]:
 def _print_summary(folder: Path, outcome: WalkOutcome, elapsed: float) -> None:
     from rich.console import Console
 
+    from biped.cli.tables import print_line
+
     console = Console()
-    console.print(outcome.headline)
-    console.print(f"report in {folder} ({len(outcome.report)} files, {elapsed:.1f} s)")
+    print_line(console, outcome.headline)
+    print_line(console, f"report in {folder} ({len(outcome.report)} files, {elapsed:.1f} s)")
     if outcome.verdict is not None:
         v = outcome.verdict
         stable = "n/a (hung)" if v.stable is None else ("yes" if v.stable else "NO")
-        console.print(
+        print_line(
+            console,
             f"verdict: {v.status} (fell: {'yes' if v.fell else 'no'}, stable: {stable}, "
-            f"tracked the plan: {'yes' if v.tracked else 'NO'})"
+            f"tracked the plan: {'yes' if v.tracked else 'NO'})",
         )
-    console.print(f"open {folder / 'index.html'} in a browser to see the plots")
+    print_line(console, f"open {folder / 'index.html'} in a browser to see the plots")
