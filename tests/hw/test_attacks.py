@@ -22,7 +22,7 @@ from biped.hw import datalog
 from biped.hw.transport import TransportError, open_serial
 from biped.hw.virtual import VirtualBench
 from biped.robots.planar6 import firmware
-from biped.robots.planar6.board_link import BoardIdentityError
+from biped.robots.planar6.board_link import BoardIdentityError, StartPoseError
 from biped.robots.planar6.c_firmware import CompilerNotFoundError, load_library
 from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
@@ -257,13 +257,25 @@ def test_a_looped_back_line_is_refused_and_never_read_as_a_board() -> None:
     assert not any(s.applied for s in bench.trace)
 
 
-def test_a_second_run_on_boards_braked_after_the_first_one_walks() -> None:
-    # After a run the boards' watchdogs brake them and report WATCHDOG until a command:
-    # that is no trip of the new run, which clears it with its first command.
+def test_a_second_run_on_boards_driven_by_the_first_one_is_refused() -> None:
+    # After a run the boards report WATCHDOG, not BOOTED: their counters count from a pose
+    # the new run cannot know (a reset re-references them mid-run, and the legs sag while
+    # braked), so it refuses to drive them, naming each joint's counts.
     bench = _bench("python", baud=115200)
     first = _walk(bench, steps=2)
     bench.clock.sleep(0.5)
+    assert first.stop_reason == "completed"
     assert all(b.counters.watchdog_trips == 1 for b in bench.emulator.boards)
-    second = _walk(bench, steps=2)
-    assert first.stop_reason == second.stop_reason == "completed", second.message
-    assert second.ticks == first.ticks
+    refused_at_s = bench.t
+    with pytest.raises(StartPoseError, match=r"right-leg controller has been driven") as caught:
+        _walk(bench, steps=2)
+    message = str(caught.value)
+    assert "\n" not in message and "power the boards off and on" in message
+    assert all(
+        f"{joint} {count} counts" in message
+        for joint, count in zip(("r_ankle", "r_knee", "r_hip"), caught.value.counts, strict=True)
+    )
+    bench.clock.sleep(0.2)
+    # Nothing was commanded: every board stayed braked from the refusal on.
+    after = _after(bench, refused_at_s)
+    assert after and not any(applied or driving for _, _, applied, driving in after)

@@ -100,5 +100,11 @@ def test_run_json_over_the_emulator(capsys: pytest.CaptureFixture[str]) -> None:
         "max_tracking_error_deg",
     ):
         assert key in data
-    assert data["ticks"] == planar6_walk(2).t.shape[0]
+    # The legs sagged while the command started (braked, from the emulator's start): the
+    # run homes them to the walk's first pose first, then walks the whole walk.
+    # (A loaded machine may skip a tick: each is counted as an overrun.)
+    n = planar6_walk(2).t.shape[0]
+    assert data["ticks"] + data["counters"]["overruns"] == data["home_ticks"] + n
+    assert data["home_ticks"] == 0 or data["home_from_deg"] > 5.0
+    assert data["worst_tick_ms"] >= data["p99_tick_ms"] > 0.0
     assert data["frames_bad_crc"] == 0 and 0.0 < data["max_tracking_error_deg"] < 25.0

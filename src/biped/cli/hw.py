@@ -14,6 +14,7 @@ import math
 import os
 import shutil
 import textwrap
+import time
 from pathlib import Path
 from typing import TYPE_CHECKING
 
@@ -21,7 +22,7 @@ import typer
 
 from biped.cli.options import choices
 from biped.errors import RunStoppedError, ValidationError
-from biped.hw.emulator import PLANTS
+from biped.hw.emulator import PLANTS, BoardsEmulator
 from biped.robots import registry
 from biped.robots.hardware import FIRMWARES
 
@@ -138,6 +139,12 @@ def emulate_command(
     firmware: str = typer.Option(
         "python", "--firmware", metavar=choices(FIRMWARES), help=_FIRMWARE_HELP
     ),
+    log: Path | None = typer.Option(
+        None,
+        "--log",
+        help="CSV of the plant's own joint angles and duties every sample, from the start "
+        "(what the joints did, whatever the PC believes; biped run --plant-log reads it).",
+    ),
 ) -> None:
     """Emulate the robot's microcontrollers on pseudo-terminals and print their paths."""
     stack = _stack(robot)
@@ -146,7 +153,13 @@ def emulate_command(
         raise ValidationError("--duration", duration, "a time > 0 s")
     if firmware not in FIRMWARES:
         raise ValidationError("--firmware", firmware, " or ".join(f"'{f}'" for f in FIRMWARES))
+    _check_log(log)
     emulator = stack.emulator(baud, plant, firmware)
+    if log is not None:
+        if not isinstance(emulator, BoardsEmulator):
+            emulator.close()
+            raise ValidationError("--log", str(log), f"no plant log for {robot}'s emulator")
+        emulator.record_plant(log)
     try:
         for name, path in zip(emulator.names, emulator.ports, strict=True):
             print(f"{name}: {path}", flush=True)
@@ -171,6 +184,12 @@ def run_command(
         "safely before completing exits with status 3.",
     ),
     as_json: bool = typer.Option(False, "--json", help="Print the figures as JSON."),
+    plant_log: Path | None = typer.Option(
+        None,
+        "--plant-log",
+        help="The plant log of the emulator driven (biped emulate --log): the tracking "
+        "error against the plant's own angles is reported beside the program's (needs --log).",
+    ),
 ) -> None:
     """Walk the robot through its microcontrollers (real ports or biped emulate).
 
@@ -193,6 +212,8 @@ def run_command(
             f"an angle in (0, {limit_max_deg:.1f}] deg, the narrowest joint range (a larger "
             "limit would not stop the robot before a joint left its range)",
         )
+    if plant_log is not None and log is None:
+        raise ValidationError("--plant-log", str(plant_log), "given with --log (the run's log)")
     config = ProgramConfig(tracking_limit_rad=math.radians(limit_deg))
     controller = stack.check_run(port, controller, steps)
     _check_log(log)
@@ -211,16 +232,37 @@ def run_command(
     finally:
         for transport in transports:
             transport.close()
+    truth = None
+    if plant_log is not None and log is not None and result.ticks:
+        from biped.hw.truth import true_tracking_error
+
+        time.sleep(0.5)  # the emulator writes its log every 0.25 s
+        truth = true_tracking_error(log, plant_log)
     if as_json:
-        print(json.dumps(result.as_dict(), indent=2))
+        figures = result.as_dict()
+        if truth is not None:
+            figures["true_tracking_error_deg"] = float(truth.true_deg.max())
+            figures["belief_error_deg"] = float(truth.belief_deg.max())
+        print(json.dumps(figures, indent=2))
     else:
+        if result.home_ticks:
+            print(
+                f"homing: {result.home_ticks} ticks from {result.home_from_deg:.1f} deg off "
+                "the walk's first pose"
+            )
         print(
             f"{result.ticks} ticks, stop: {result.stop_reason}; "
             f"bad CRC {result.counters.get('frames_bad_crc', 0)}, "
             f"dropped {result.counters.get('frames_dropped', 0)}, "
             f"p99 tick {result.p99_tick_ms:.3f} ms, "
+            f"worst tick {result.worst_tick_ms:.3f} ms, "
+            f"overruns {result.counters.get('overruns', 0)}, "
             f"max tracking error {result.max_tracking_error_deg:.2f} deg"
         )
+        if result.line:
+            print(textwrap.fill(result.line, max(40, shutil.get_terminal_size().columns)))
+        if truth is not None:
+            print(truth.summary())
         # Every kind of link event, counted (each was logged as it happened).
         counts = ", ".join(f"{label} {count}" for label, count in result.event_counts())
         width = shutil.get_terminal_size().columns

@@ -4,11 +4,14 @@
 (it wins over ``-v``); WARNING by default, so that what the hardware link reports as it
 happens (a frame that failed its CRC, dropped frames, a board that reset:
 :mod:`biped.hw.datalog`) is seen without asking. Rich is imported at the first record, not
-before: a command that logs nothing (a help screen) never loads it.
+before: a command that logs nothing (a help screen) never loads it; a real-time loop has
+it loaded before its first tick and its records written by a thread of their own
+(:func:`biped.hw.loop_logging.offloaded_logging`).
 """
 
 from __future__ import annotations
 
+import io
 import logging
 
 from biped.errors import ValidationError
@@ -34,18 +37,36 @@ class _LazyRichHandler(logging.Handler):
         Args:
             record: The record.
         """
-        if self._rich is None:
-            from rich.console import Console
-            from rich.logging import RichHandler
-
-            self._rich = RichHandler(
-                console=Console(stderr=True),
-                show_path=False,
-                markup=False,
-                rich_tracebacks=False,
-                log_time_format="%H:%M:%S",
-            )
+        self._rich = self._rich or self.warm_up()
         self._rich.handle(record)
+
+    def warm_up(self) -> logging.Handler:
+        """Make the Rich handler now (its import and first use take tens of milliseconds):
+        a real-time loop calls this before its first tick
+        (:func:`biped.hw.loop_logging.offloaded_logging`)."""
+        if self._rich is None:
+            self._rich = _rich_handler(None)
+            # Rich's first record costs another ~20 ms (imports, first rendering): one
+            # record to a console that writes nowhere pays it here.
+            _rich_handler(io.StringIO()).handle(
+                logging.LogRecord("biped", logging.WARNING, __file__, 0, "warm-up", None, None)
+            )
+        return self._rich
+
+
+def _rich_handler(file: io.StringIO | None) -> logging.Handler:
+    """A Rich handler writing to ``file``, or to stderr when None."""
+    from rich.console import Console
+    from rich.logging import RichHandler
+
+    console = Console(stderr=True) if file is None else Console(file=file, width=80)
+    return RichHandler(
+        console=console,
+        show_path=False,
+        markup=False,
+        rich_tracebacks=False,
+        log_time_format="%H:%M:%S",
+    )
 
 
 _installed: list[logging.Handler] = []  # the handler of the last configure_logging

@@ -7,7 +7,9 @@ any moment leaves every row older than that on disk, and the loop never waits on
 (no ``fsync`` in the loop; the file is synced once, when it is closed). Events (faults,
 stops) go in the row's last column and to the ``biped.hw`` logger as they happen: a fault
 of the link or a board (:data:`EVENT_WARNINGS`) and a stop other than ``completed`` as a
-warning, with what it means; anything else as INFO.
+warning, with what it means; anything else as INFO. With ``background=True`` (the
+real-time programs) the loop does not even format or write: each row is handed to a writer
+thread of the log's own, which formats it and writes it out at the same flush interval.
 """
 
 from __future__ import annotations
@@ -17,8 +19,10 @@ import errno
 import logging
 import math
 import os
+import queue
+import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 from biped.errors import ValidationError
@@ -71,6 +75,9 @@ class RunLog:
         columns: Column names (an ``event`` column is added at the end).
         header: Comment lines written first (``# `` is prepended).
         flush_interval_s: Longest time between two flushes in [s], in (0, 1].
+        background: Format and write the rows in a thread of the log's own, so that
+            :meth:`row` only queues them (:attr:`error` is then set by that thread, a row
+            or two after the failing write).
 
     Raises:
         ValidationError: The path is a folder, or the file cannot be created.
@@ -82,6 +89,7 @@ class RunLog:
         columns: Sequence[str],
         header: Sequence[str] = (),
         flush_interval_s: float = 0.25,
+        background: bool = False,
     ) -> None:
         if not (math.isfinite(flush_interval_s) and 0.0 < flush_interval_s <= 1.0):
             raise ValidationError("flush_interval_s", flush_interval_s, "in (0, 1] s")
@@ -112,6 +120,13 @@ class RunLog:
                 raise ValidationError(
                     "--log", str(path), f"a file that can be written ({self.error})"
                 )
+        # Rows (values, events) or comment lines (None, text); None ends the thread.
+        self._queue: queue.SimpleQueue[tuple[Sequence[float] | None, str] | None] | None = None
+        self._writer: threading.Thread | None = None
+        if background and self._fd is not None:
+            self._queue = queue.SimpleQueue()
+            self._writer = threading.Thread(target=self._write_rows, name="run log", daemon=True)
+            self._writer.start()
 
     def event(self, text: str) -> None:
         """Record an event; it goes into the next row and to the logger.
@@ -124,7 +139,7 @@ class RunLog:
         LOGGER.log(level, "%s", message)
         self._pending.append(text)
 
-    def row(self, values: Sequence[float]) -> None:
+    def row(self, values: Iterable[float]) -> None:
         """Write one tick's row (and the events since the last row).
 
         Args:
@@ -132,14 +147,54 @@ class RunLog:
         """
         pending, self._pending = self._pending, []
         self.rows += 1
+        if self._queue is not None:
+            if self.error is None:  # a copy: the caller may reuse its array
+                self._queue.put(([float(v) for v in values], ";".join(pending)))
+            return
         if self._fd is None:
             return
-        text = ",".join(repr(float(v)) for v in values)  # shortest exact decimal
-        self._buffer.append(f"{text},{';'.join(pending)}\n")
+        self._buffer.append(_line(values, pending))
         now = time.monotonic()
         if now - self._last_flush >= self.flush_interval_s:
             self.flush()
             self._last_flush = now
+
+    def comment(self, text: str) -> None:
+        """Write a comment line (``# text``) after the rows so far, e.g. a run's summary.
+
+        Args:
+            text: One line.
+        """
+        if self._queue is not None:
+            self._queue.put((None, text))
+        elif self._fd is not None:
+            self._buffer.append(f"# {text}\n")
+
+    def _write_rows(self) -> None:
+        """The writer thread: format the queued rows, write them every flush interval."""
+        rows = self._queue
+        if rows is None:
+            return
+        while True:
+            wait_s = self._last_flush + self.flush_interval_s - time.monotonic()
+            item: tuple[Sequence[float] | None, str] | tuple[()] | None
+            try:
+                item = rows.get(timeout=max(wait_s, 1e-3))
+            except queue.Empty:
+                item = ()  # time to flush
+            if item is None:
+                self.flush()
+                return
+            if item and self._fd is not None:
+                values, events = item
+                if values is None:
+                    self._buffer.append(f"# {events}\n")
+                else:
+                    self._buffer.append(_line(values, [events] if events else []))
+            now = time.monotonic()
+            if now - self._last_flush >= self.flush_interval_s:
+                self.flush()
+                self._last_flush = now
 
     def flush(self) -> None:
         """Hand the buffered rows to the operating system; on failure see :attr:`error`."""
@@ -173,6 +228,13 @@ class RunLog:
 
     def close(self) -> None:
         """Flush, sync and close the file (idempotent)."""
+        if self._writer is not None and self._queue is not None:
+            if self._pending:
+                self._queue.put((None, f"events after the last row: {';'.join(self._pending)}"))
+                self._pending = []
+            self._queue.put(None)
+            self._writer.join()
+            self._writer = None
         if self._fd is None:
             return
         if self._pending:
@@ -189,3 +251,9 @@ class RunLog:
                 return
         os.close(fd)
         self._fd = None
+
+
+def _line(values: Iterable[float], events: Sequence[str]) -> str:
+    """One CSV row: the values in their shortest exact decimals, then the events."""
+    text = ",".join(repr(float(v)) for v in values)
+    return f"{text},{';'.join(events)}\n"

@@ -14,6 +14,11 @@ the PC, stamps them on arrival and lets the firmware see them only once their wi
 passed; frames to the PC are written when their last byte would have arrived. A sample that
 is late by more than a period is still run (the plant must not fall behind real time) and
 counted in ``late_samples``.
+
+The boards' plant runs from the emulator's start, before any PC program: braked legs sag
+under gravity meanwhile (planar6's knees from 51.7 deg to about 1 deg in 2 s).
+:meth:`BoardsEmulator.record_plant` logs the plant's own angles (``biped emulate --log``),
+so that what a PC program believed can be set against what the joints did.
 """
 
 from __future__ import annotations
@@ -27,13 +32,16 @@ import threading
 import time
 from collections import deque
 from collections.abc import Callable, Sequence
+from pathlib import Path
 from typing import Any, Protocol
 
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import ValidationError
+from biped.hw.datalog import RunLog
 from biped.hw.transport import Transport, TransportError, open_pty
+from biped.hw.truth import plant_columns
 from biped.sim.plant import Measurement, Plant
 
 __all__ = ["PLANTS", "Board", "BoardsEmulator", "Emulator"]
@@ -292,6 +300,42 @@ class BoardsEmulator(Emulator):
         self.baud = float(baud)
         self._measurement: Measurement | None = None
         self.duties = np.full(len(plant.joints), 0.5)
+        self._plant_log: RunLog | None = None
+        self._t0_s = 0.0
+
+    def record_plant(self, path: Path) -> None:
+        """Log the plant's own angles and the duties it was driven with, every sample.
+
+        One row a sample from the start on (:func:`biped.hw.truth.plant_columns`): the wall
+        time, the emulator's time, each joint's angle as the plant has it (at its encoders'
+        resolution: what the joints do, braked before the PC starts or driven, whatever the
+        PC believes) and the duty each bridge saw. :func:`biped.hw.truth.true_tracking_error`
+        sets a run's log against it.
+
+        Args:
+            path: The CSV file (written from a thread of its own, flushed every 0.25 s).
+
+        Raises:
+            ValidationError: The file cannot be written.
+        """
+        self._plant_log = RunLog(
+            path,
+            plant_columns(self.plant.joints),
+            [f"biped emulate: the plant's own angles, period_s = {self.period_s}"],
+            background=True,
+        )
+
+    def close(self) -> None:
+        """Stop, close every pty and the plant's log."""
+        super().close()
+        if self._plant_log is not None:
+            self._plant_log.close()
+
+    def _record(self, now_s: float) -> None:
+        if self._plant_log is not None and self._measurement is not None:
+            self._plant_log.row(
+                [time.time(), now_s - self._t0_s, *self._measurement.q_rad, *self.duties]
+            )
 
     def reset_board(self, board: int, after_s: float) -> None:
         """Reset one board ``after_s`` into the run (fault injection).
@@ -310,6 +354,8 @@ class BoardsEmulator(Emulator):
 
     def _start(self, now_s: float) -> None:
         self._measurement = self.plant.reset(self.q0_rad)
+        self._t0_s = now_s
+        self._record(now_s)
         pulses = self._pulses()
         for board, joints in zip(self.boards, self._joints, strict=True):
             board.power_up(pulses[joints], now_s)
@@ -354,4 +400,5 @@ class BoardsEmulator(Emulator):
                     out.append((i, sent[0], sent[1]))
             self.duties[joints] = 0.5 if i in self.failures else board.pwm.duties()
         self._measurement = self.plant.step(self.duties)
+        self._record(now_s + self.period_s)
         return out

@@ -6,6 +6,7 @@ Shared by every robot's PC program (planar6's leg boards, spatial10's master).
 from __future__ import annotations
 
 import math
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -14,7 +15,14 @@ from numpy.typing import NDArray
 
 from biped.errors import ValidationError
 
-__all__ = ["EVENT_COUNTERS", "STOP_REASONS", "ProgramConfig", "RunResult"]
+__all__ = [
+    "EVENT_COUNTERS",
+    "LINE_COUNTERS",
+    "STOP_REASONS",
+    "ProgramConfig",
+    "RunResult",
+    "line_trouble",
+]
 
 Array = NDArray[np.float64]
 
@@ -52,6 +60,45 @@ label ``biped run`` prints them under, in that order (the others, such as
 ``frames_received``, count what went right)."""
 
 
+LINE_COUNTERS = (
+    ("frames_bad_crc", "bad CRC toward the PC"),
+    ("sync_lost", "resyncs toward the PC"),
+    ("bytes_skipped", "bytes skipped toward the PC"),
+    ("frames_dropped", "frames lost toward the PC"),
+    ("link_errors_reported", "periods the board saw bad bytes"),
+    ("commands_missed", "periods the board got no command"),
+)
+"""The counters of one link that say what the line did, with the words of
+:func:`line_trouble`: what the PC saw in the bytes toward it, then what the board reports
+of the bytes toward it (its LINK_ERROR and NO_COMMAND status bits)."""
+
+
+def line_trouble(links: Sequence[tuple[str, Mapping[str, int]]], duration_s: float) -> str:
+    """What went wrong on each line, in counts and per second; empty when nothing did.
+
+    Args:
+        links: Each link's name and its counters (:data:`LINE_COUNTERS`' names).
+        duration_s: How long the run talked to the boards in [s].
+
+    Returns:
+        E.g. ``"line trouble in 2.1 s: left-leg controller: 205 periods the board saw bad
+        bytes (97.6/s), ..."``.
+    """
+    span_s = max(duration_s, 1e-3)
+    parts = []
+    for name, counters in links:
+        found = [
+            f"{counters[key]} {label} ({counters[key] / span_s:.1f}/s)"
+            for key, label in LINE_COUNTERS
+            if counters.get(key, 0) > 0
+        ]
+        if found:
+            parts.append(f"{name}: {', '.join(found)}")
+    if not parts:
+        return ""
+    return f"line trouble in {duration_s:.1f} s: " + "; ".join(parts)
+
+
 @dataclass(frozen=True)
 class ProgramConfig:
     """Settings of the control program.
@@ -72,6 +119,13 @@ class ProgramConfig:
             after it that is taken as a reboot [rad] (the joints are braked meanwhile).
         finish_margin_s: spatial10: how long after the walk's planned end the PC waits for
             the master's DONE before it stops the run as incomplete [s].
+        start_tolerance_rad: planar6: largest distance of a joint from the walk's first
+            pose at the start that the walk may begin from without homing [rad].
+        home_speed_rad_s: planar6: peak joint speed of the homing step that moves a robot
+            which is further from the walk's first pose than ``start_tolerance_rad`` (it
+            sagged while braked) to that pose [rad/s]; 0 refuses such a start instead.
+        home_settle_s: planar6: how long the homing step holds the first pose before the
+            walk begins [s].
     """
 
     period_s: float = 0.01
@@ -84,6 +138,9 @@ class ProgramConfig:
     reset_silence_s: float = 0.04
     reset_tolerance_rad: float = math.radians(5.0)
     finish_margin_s: float = 1.0
+    start_tolerance_rad: float = math.radians(5.0)
+    home_speed_rad_s: float = math.radians(30.0)
+    home_settle_s: float = 0.5
 
     def __post_init__(self) -> None:
         for name in (
@@ -94,12 +151,17 @@ class ProgramConfig:
             "start_timeout_s",
             "reset_silence_s",
             "reset_tolerance_rad",
+            "start_tolerance_rad",
         ):
             value = getattr(self, name)
             if not (math.isfinite(value) and value > 0.0):
                 raise ValidationError(name, value, "a number > 0")
         if not 0.0 <= self.phase_guard_s < self.period_s:
             raise ValidationError("phase_guard_s", self.phase_guard_s, "in [0, period_s)")
+        for name in ("home_speed_rad_s", "home_settle_s"):
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0.0):
+                raise ValidationError(name, value, "a number >= 0")
         if self.stop_frames < 1:
             raise ValidationError("stop_frames", self.stop_frames, "an integer >= 1")
 
@@ -120,6 +182,11 @@ class RunResult:
         counters: Fault and link counters by name.
         events: Events in order (also in the log).
         log_path: The log file, if any.
+        home_ticks: planar6: ticks of the homing step before the walk (0: none; they are
+            the first ``home_ticks`` of ``t``, ``q_ref`` and ``q``).
+        home_from_deg: planar6: largest distance of a joint from the walk's first pose
+            when the run began in [deg].
+        line: What went wrong on the lines (:func:`line_trouble`); empty when nothing.
     """
 
     ticks: int
@@ -133,11 +200,24 @@ class RunResult:
     counters: dict[str, int] = field(default_factory=dict)
     events: tuple[str, ...] = ()
     log_path: Path | None = None
+    home_ticks: int = 0
+    home_from_deg: float = 0.0
+    line: str = ""
 
     @property
     def p99_tick_ms(self) -> float:
         """99th percentile of the tick duration in [ms]."""
         return float(np.percentile(self.tick_ms, 99)) if self.tick_ms.size else 0.0
+
+    @property
+    def worst_tick_ms(self) -> float:
+        """Longest tick in [ms] (0 when none ran)."""
+        return float(np.max(self.tick_ms)) if self.tick_ms.size else 0.0
+
+    @property
+    def worst_lateness_ms(self) -> float:
+        """Latest start of a tick after its deadline in [ms] (0 when none ran)."""
+        return float(np.max(self.lateness_ms)) if self.lateness_ms.size else 0.0
 
     @property
     def max_tracking_error_deg(self) -> float:
@@ -161,6 +241,11 @@ class RunResult:
             "frames_bad_crc": self.counters.get("frames_bad_crc", 0),
             "frames_dropped": self.counters.get("frames_dropped", 0),
             "p99_tick_ms": self.p99_tick_ms,
+            "worst_tick_ms": self.worst_tick_ms,
+            "worst_lateness_ms": self.worst_lateness_ms,
+            "home_ticks": self.home_ticks,
+            "home_from_deg": self.home_from_deg,
+            "line": self.line,
             "max_tracking_error_deg": self.max_tracking_error_deg,
             "stop_reason": self.stop_reason,
             "message": self.message,

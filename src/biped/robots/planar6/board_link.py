@@ -9,6 +9,12 @@ takes a board reset only when it looks like one: after a silence of at least
 then re-references the counters on the last angles. Anything else that claims a reset, an
 info frame in mid-run or a frame from another leg, is a fault (:attr:`BoardLink.fault`) that
 stops the run (see :mod:`biped.robots.planar6.program`).
+
+A start needs a pose the PC knows: the boards zero their counters at power-up, with the robot
+placed at its homing pose, and say so (the BOOTED status bit) until their first command. A
+board whose frames lack BOOTED has been driven since (by a program that was killed, say),
+so its counts say nothing the PC can trust about where the joints are: :meth:`BoardLink.home`
+refuses it (:class:`StartPoseError`, naming each joint's counts).
 """
 
 from __future__ import annotations
@@ -44,6 +50,7 @@ __all__ = [
     "BoardLink",
     "Clock",
     "DeadlineClock",
+    "StartPoseError",
     "check_identities",
 ]
 
@@ -62,6 +69,20 @@ class BoardIdentityError(BipedError):
 
     def __init__(self, port: str, message: str) -> None:
         self.port = port
+        super().__init__(message)
+
+
+class StartPoseError(BipedError):
+    """The robot's pose at the start is not one the program knows: nothing was commanded.
+
+    Attributes:
+        board: The board whose counts cannot be trusted, or that is not at the pose asked.
+        counts: Its three counters.
+    """
+
+    def __init__(self, board: str, counts: tuple[int, ...], message: str) -> None:
+        self.board = board
+        self.counts = counts
         super().__init__(message)
 
 
@@ -116,12 +137,45 @@ class BoardLink:
         result: Array = self.offset_rad + counts * self.count_rad
         return result
 
-    def home(self, q_rad: Array) -> None:
-        """Take the newest counts as the angles ``q_rad`` (standstill at the start pose).
+    @property
+    def booted(self) -> bool:
+        """Whether the newest frame says BOOTED: no command has reached the board since it
+        powered up (its counters count from the pose it powered up in)."""
+        return self.newest is not None and bool(self.newest.status & STATUS_BOOTED)
+
+    def home(self, home_rad: Array, joints: tuple[str, ...] = ("1", "2", "3")) -> None:
+        """Take the counters as counting from the homing pose, where the board powered up.
+
+        The angles are then ``home_rad`` plus the counts: the joints that sagged (or were
+        moved) since the power-up are where the counts say, not at the homing pose.
 
         Args:
-            q_rad: The angles in [rad], shape (3,).
+            home_rad: The homing pose of the board's joints in [rad], shape (3,).
+            joints: The joints' names, for the message.
+
+        Raises:
+            StartPoseError: The board's frames lack BOOTED (it has been driven since its
+                power-up, so its counts are not known to count from the homing pose).
         """
+        counts = (0, 0, 0) if self.newest is None else self.newest.counts
+        if not self.booted:
+            moved = np.degrees(np.array(counts, float) * self.count_rad)
+            named = ", ".join(
+                f"{j} {c} counts ({d:+.1f} deg)"
+                for j, c, d in zip(joints, counts, moved, strict=True)
+            )
+            raise StartPoseError(
+                self.name,
+                tuple(counts),
+                f"the {self.name} has been driven since it powered up (no BOOTED in its "
+                f"frames), so the pose it counts from is not known: {named} from where it "
+                "powered up; place the robot at its homing pose and power the boards off "
+                "and on, then run again",
+            )
+        self.offset_rad = np.asarray(home_rad, dtype=float).copy()
+
+    def _reference(self, q_rad: Array) -> None:
+        """Take the newest counts as the angles ``q_rad`` (a reboot in a known pose)."""
         counts = np.zeros(3) if self.newest is None else np.array(self.newest.counts, float)
         self.offset_rad = np.asarray(q_rad, dtype=float) - counts * self.count_rad
 
@@ -212,7 +266,7 @@ class BoardLink:
             # The board restarted: its counters are zero at the pose it rebooted in.
             last = self.angles()
             self.newest = frame
-            self.home(last)
+            self._reference(last)
             self.rebooting = False
             self.commanded = False
             self.counts["resets"] += 1

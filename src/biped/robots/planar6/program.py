@@ -7,9 +7,15 @@ Its modules, as the thesis lists them:
   frame and a first count frame (:class:`biped.hw.transport.LinkTimeoutError` after
   ``start_timeout_s``). Swapped, duplicated, unknown or outdated boards and looped-back lines
   are refused (:class:`biped.robots.planar6.board_link.BoardIdentityError`) before any motor moves.
-  The
-  robot starts from standstill at the trajectory's first pose, and each board's counters are
-  taken as zero there (the boards zero them at power-up, where the robot was placed);
+  Then the start pose: the boards zero their counters at power-up, where the robot was
+  placed at its homing pose (the walk's first pose), and report BOOTED until their first
+  command; the angles are the homing pose plus the counts. A board without BOOTED (driven
+  since its power-up, e.g. by a program that was killed) is refused
+  (:class:`biped.robots.planar6.board_link.StartPoseError`, naming each joint's counts).
+  A robot that sagged while braked, further than ``start_tolerance_rad`` from the first
+  pose, is first moved there by the homing step: a minimum-jerk move at a peak speed of
+  ``home_speed_rad_s``, then ``home_settle_s`` at the pose, under the same controller and
+  checks as the walk (``home_speed_rad_s = 0`` refuses such a start instead);
 - the interrupt module: every tick reads whatever each board has sent and keeps the newest
   frame, counting CRC failures, lost sync and gaps in the frame numbers (``frames_dropped``);
 - the desired trajectory: the planned joint trajectory, one sample a tick;
@@ -56,13 +62,15 @@ from numpy.typing import NDArray
 from biped.errors import ValidationError
 from biped.gait.trajectory import JointTrajectory
 from biped.hw.datalog import RunLog
-from biped.hw.run import STOP_REASONS, ProgramConfig, RunResult
+from biped.hw.loop_logging import offloaded_logging
+from biped.hw.run import STOP_REASONS, ProgramConfig, RunResult, line_trouble
 from biped.hw.transport import LinkTimeoutError, Transport, TransportError
 from biped.robots.planar6.board_link import (
     SYSTEM_CLOCK,
     BoardLink,
     Clock,
     DeadlineClock,
+    StartPoseError,
     check_identities,
 )
 from biped.robots.planar6.protocol import LEG_LEFT, LEG_RIGHT
@@ -119,6 +127,61 @@ def _start(links: Sequence[BoardLink], config: ProgramConfig, log: RunLog, clock
         clock.sleep(0.001)
 
 
+def _home(
+    links: Sequence[BoardLink],
+    first_rad: Array,
+    joints: Sequence[str],
+    config: ProgramConfig,
+) -> tuple[Array, Array, float]:
+    """The start pose and, where the robot is not at the walk's first pose, the homing step.
+
+    Args:
+        links: The links, each with its board's first count frame.
+        first_rad: The walk's first pose, the homing pose, in [rad], shape (6,).
+        joints: The joints' names, for messages.
+        config: Settings (start tolerance, homing speed and settling time).
+
+    Returns:
+        The homing step's reference angles [rad] and speeds [rad/s], shape (m, 6) each
+        (m = 0 when none is needed), and the largest joint distance from the first pose [rad].
+
+    Raises:
+        StartPoseError: A board has been driven since its power-up, or the robot is off the
+            first pose and ``home_speed_rad_s`` is 0.
+    """
+    for i, link in enumerate(links):
+        link.home(first_rad[3 * i : 3 * i + 3], tuple(joints[3 * i : 3 * i + 3]))
+    q_rad = np.concatenate([link.angles() for link in links])
+    delta_rad = first_rad - q_rad
+    distance_rad = float(np.max(np.abs(delta_rad)))
+    empty = np.zeros((0, 6))
+    if distance_rad <= config.start_tolerance_rad:
+        return empty, empty, distance_rad
+    if config.home_speed_rad_s <= 0.0:
+        named = ", ".join(
+            f"{j} {math.degrees(q):.1f} deg (first pose {math.degrees(f):.1f})"
+            for j, q, f in zip(joints, q_rad, first_rad, strict=True)
+        )
+        counts = tuple(c for link in links for c in (link.newest.counts if link.newest else ()))
+        raise StartPoseError(
+            "both boards",
+            counts,
+            f"the robot is {math.degrees(distance_rad):.1f} deg from the walk's first pose "
+            f"(more than {math.degrees(config.start_tolerance_rad):.1f}): {named}; place it "
+            "there, or allow the homing step (home_speed_rad_s > 0)",
+        )
+    # Minimum-jerk move s(u) = 10u^3 - 15u^4 + 6u^5: peak speed 15/8 of the mean.
+    period_s = config.period_s
+    move = max(2, math.ceil(1.875 * distance_rad / config.home_speed_rad_s / period_s))
+    u = np.arange(move) / move
+    s = u**3 * (10.0 - 15.0 * u + 6.0 * u**2)
+    ds = 30.0 * u**2 * (1.0 - u) ** 2 / (move * period_s)
+    settle = round(config.home_settle_s / period_s)
+    q_home = np.vstack([q_rad + np.outer(s, delta_rad), np.tile(first_rad, (settle, 1))])
+    dq_home = np.vstack([np.outer(ds, delta_rad), np.zeros((settle, 6))])
+    return q_home, dq_home, distance_rad
+
+
 class _StopError(Exception):
     """Leaves the loop for a clean stop."""
 
@@ -158,6 +221,8 @@ def run_planar6(
         LinkTimeoutError: A board sent nothing at the start.
         BoardIdentityError: The boards are swapped, duplicated, unknown or outdated, or a
             line is looped back (nothing was commanded).
+        StartPoseError: A board has been driven since its power-up, so the pose its
+            counts start from is not known (nothing was commanded).
         ValidationError: Two ports are not given, or the trajectory does not fit.
     """
     cfg = config or ProgramConfig()
@@ -184,117 +249,108 @@ def run_planar6(
     columns = ["tick", "t_s", "unix_s", "tick_ms"] + [f"q_ref_{j}" for j in joints]
     columns += [f"q_{j}" for j in joints] + [f"duty_{j}" for j in joints]
     log = RunLog(
-        log_path, columns, ["biped run planar6", f"period_s = {cfg.period_s}"], cfg.flush_interval_s
+        log_path,
+        columns,
+        ["biped run planar6", f"period_s = {cfg.period_s}"],
+        cfg.flush_interval_s,
+        background=clock is SYSTEM_CLOCK,
     )
+    q_ref, dq_ref = trajectory.q, trajectory.dq
+    home_ticks, home_from_rad = 0, 0.0
     q_log = np.full((n, 6), np.nan)
     tick_ms, lateness_ms = np.zeros(n), np.zeros(n)
     done = 0
     reason, message = "completed", ""
     held = 0
     duties = np.full(6, 0.5)
+    row = np.zeros(len(columns))
     deadlines: DeadlineClock | None = None
+    started_s = math.nan
     try:
-        first = _start(links, cfg, log, clock)
-        for i, link in enumerate(links):
-            link.home(trajectory.q[0, 3 * i : 3 * i + 3])
-        controller.reset()
-        deadlines = DeadlineClock(cfg.period_s, first + cfg.phase_guard_s, clock)
-        previous = -math.inf
-        while True:
-            tick, late = deadlines.wait()
-            if tick >= n:
-                break
-            begin = clock.monotonic()
-            gap = begin - previous
-            if gap > cfg.link_timeout_s and math.isfinite(previous):
-                raise _StopError(
-                    "stalled",
-                    f"the control loop stalled for {gap * 1e3:.0f} ms (more than the "
-                    f"{cfg.link_timeout_s * 1e3:.0f} ms link timeout): is the machine "
-                    "overloaded, or was the program paused?",
-                    f"stalled:{gap * 1e3:.0f}ms",
+        with offloaded_logging():
+            first = _start(links, cfg, log, clock)
+            q_home, dq_home, home_from_rad = _home(links, trajectory.q[0], joints, cfg)
+            home_ticks = q_home.shape[0]
+            if home_ticks:
+                q_ref = np.vstack([q_home, trajectory.q])
+                dq_ref = np.vstack([dq_home, trajectory.dq])
+                n = q_ref.shape[0]
+                q_log = np.full((n, 6), np.nan)
+                tick_ms, lateness_ms = np.zeros(n), np.zeros(n)
+                log.event(
+                    f"home:{math.degrees(home_from_rad):.1f}deg:{home_ticks * cfg.period_s:.2f}s"
                 )
-            if deadlines.skipped:
-                log.event(f"skipped:{deadlines.skipped}")
-            previous = begin
-            for link in links:
-                try:
-                    link.poll(begin, log)
-                except TransportError as error:
-                    link.alive = False
+            controller.reset()
+            deadlines = DeadlineClock(cfg.period_s, first + cfg.phase_guard_s, clock)
+            started_s = clock.monotonic()
+            previous = -math.inf
+            while True:
+                tick, late = deadlines.wait()
+                if tick >= n:
+                    break
+                begin = clock.monotonic()
+                gap = begin - previous
+                if gap > cfg.link_timeout_s and math.isfinite(previous):
                     raise _StopError(
-                        "port_lost", f"the {link.name} is lost: {error}", f"port_lost:{link.name}"
-                    ) from error
-            for link in links:
-                if link.fault:
-                    raise _StopError("board_fault", link.fault + ": stopped", "board_fault")
-                if not link.armed and tick * cfg.period_s > cfg.link_timeout_s:
-                    raise _StopError(
-                        "board_fault",
-                        f"the {link.name} does not take this program's commands (still "
-                        f"braked after {tick * cfg.period_s * 1e3:.0f} ms): stopped",
-                        f"board_fault:{link.name}",
+                        "stalled",
+                        f"the control loop stalled for {gap * 1e3:.0f} ms (more than the "
+                        f"{cfg.link_timeout_s * 1e3:.0f} ms link timeout): is the machine "
+                        "overloaded, or was the program paused?",
+                        f"stalled:{gap * 1e3:.0f}ms",
                     )
-                if link.watchdog:
-                    raise _StopError(
-                        "board_watchdog",
-                        f"the {link.name} reports that its watchdog braked its motors (no "
-                        "fresh command for its watchdog time): check the link",
-                        f"board_watchdog:{link.name}",
-                    )
-            q = np.concatenate([link.angles() for link in links])
-            command = controller.step(trajectory.q[tick], trajectory.dq[tick], q)
-            for i, link in enumerate(links):
-                if link.fresh:
-                    duties[3 * i : 3 * i + 3] = command[3 * i : 3 * i + 3]
-            if not all(link.fresh for link in links):
-                held += 1
-                for link in links:
-                    silent = begin - link.last_frame_s
-                    if silent > cfg.link_timeout_s:
+                if deadlines.skipped:
+                    log.event(f"skipped:{deadlines.skipped}")
+                previous = begin
+                _tick_links(links, tick, begin, cfg, log)
+                q = np.concatenate([link.angles() for link in links])
+                command = controller.step(q_ref[tick], dq_ref[tick], q)
+                for i, link in enumerate(links):
+                    if link.fresh:
+                        duties[3 * i : 3 * i + 3] = command[3 * i : 3 * i + 3]
+                if not all(link.fresh for link in links):
+                    held += 1
+                    for link in links:
+                        silent = begin - link.last_frame_s
+                        if silent > cfg.link_timeout_s:
+                            raise _StopError(
+                                "link_timeout",
+                                str(LinkTimeoutError(link.name, silent, "is it still on?")),
+                                f"link_timeout:{link.name}",
+                            )
+                for i, link in enumerate(links):
+                    try:
+                        link.command(duties[3 * i : 3 * i + 3])
+                    except TransportError as error:
+                        link.alive = False
                         raise _StopError(
-                            "link_timeout",
-                            str(LinkTimeoutError(link.name, silent, "is it still on?")),
-                            f"link_timeout:{link.name}",
-                        )
-            for i, link in enumerate(links):
-                try:
-                    link.command(duties[3 * i : 3 * i + 3])
-                except TransportError as error:
-                    link.alive = False
+                            "port_lost",
+                            f"the {link.name} is lost: {error}",
+                            f"port_lost:{link.name}",
+                        ) from error
+                written = clock.monotonic()
+                for link in links:
+                    link.fresh = False
+                q_log[tick] = q
+                row[0], row[1], row[2] = tick, tick * cfg.period_s, time.time()
+                row[3] = 1e3 * (written - begin)
+                row[4:10], row[10:16], row[16:22] = q_ref[tick], q, duties
+                log.row(row)
+                lateness_ms[done] = 1e3 * late
+                # The whole tick, the log row included: what the loop's deadline must hold.
+                tick_ms[done] = 1e3 * (clock.monotonic() - begin)
+                done += 1
+                if log.error is not None:
+                    raise _StopError("log_error", log.error, "log_error")
+                error_rad = float(np.max(np.abs(q_ref[tick] - q)))
+                if error_rad > cfg.tracking_limit_rad:
                     raise _StopError(
-                        "port_lost", f"the {link.name} is lost: {error}", f"port_lost:{link.name}"
-                    ) from error
-            end = clock.monotonic()
-            for link in links:
-                link.fresh = False
-            q_log[tick] = q
-            tick_ms[done] = 1e3 * (end - begin)
-            lateness_ms[done] = 1e3 * late
-            done += 1
-            log.row(
-                [
-                    tick,
-                    tick * cfg.period_s,
-                    time.time(),
-                    tick_ms[done - 1],
-                    *trajectory.q[tick],
-                    *q,
-                    *duties,
-                ]
-            )
-            if log.error is not None:
-                raise _StopError("log_error", log.error, "log_error")
-            error_rad = float(np.max(np.abs(trajectory.q[tick] - q)))
-            if error_rad > cfg.tracking_limit_rad:
-                raise _StopError(
-                    "tracking_error",
-                    f"tracking error {math.degrees(error_rad):.1f} deg at t = "
-                    f"{tick * cfg.period_s:.2f} s exceeds the limit of "
-                    f"{math.degrees(cfg.tracking_limit_rad):.1f} deg: lower the gains or "
-                    "slow the gait",
-                    "tracking_error",
-                )
+                        "tracking_error",
+                        f"tracking error {math.degrees(error_rad):.1f} deg at t = "
+                        f"{tick * cfg.period_s:.2f} s exceeds the limit of "
+                        f"{math.degrees(cfg.tracking_limit_rad):.1f} deg: lower the gains or "
+                        "slow the gait",
+                        "tracking_error",
+                    )
     except _StopError as stop:
         reason, message = stop.reason, stop.message
         log.event(stop.event)
@@ -305,24 +361,81 @@ def run_planar6(
         for link in links:
             link.stop(cfg.stop_frames)
         log.event(f"stop:{reason}")
+        if done:
+            worst = int(np.argmax(tick_ms[:done]))
+            log.comment(
+                f"worst tick {tick_ms[worst]:.3f} ms (tick {worst}), latest start "
+                f"{float(np.max(lateness_ms[:done])):.3f} ms after its deadline, overruns "
+                f"{0 if deadlines is None else deadlines.overruns}"
+            )
         log.close()
     if reason == "completed" and log.error is not None:
         reason, message = "log_error", log.error  # the log could not be closed whole
     counters = _counters(links, held, 0 if deadlines is None else deadlines.overruns)
+    talked_s = done * cfg.period_s if math.isfinite(started_s) else 0.0
+    line = line_trouble([(link.name, _link_counters(link)) for link in links], talked_s)
+    if line and reason != "completed":
+        message = f"{message}; {line}"
     ticks_run = np.flatnonzero(np.isfinite(q_log[:, 0]))
     return RunResult(
         ticks=done,
         stop_reason=reason,
         message=message,
         t=np.asarray(ticks_run * cfg.period_s, dtype=np.float64),
-        q_ref=trajectory.q[ticks_run],
+        q_ref=q_ref[ticks_run],
         q=q_log[ticks_run],
         tick_ms=tick_ms[:done],
         lateness_ms=lateness_ms[:done],
         counters=counters,
         events=tuple(log.events),
         log_path=log_path,
+        home_ticks=home_ticks,
+        home_from_deg=math.degrees(home_from_rad),
+        line=line,
     )
+
+
+def _tick_links(
+    links: Sequence[BoardLink], tick: int, now_s: float, cfg: ProgramConfig, log: RunLog
+) -> None:
+    """The interrupt module's part of a tick: read every link, stop on what they report."""
+    for link in links:
+        try:
+            link.poll(now_s, log)
+        except TransportError as error:
+            link.alive = False
+            raise _StopError(
+                "port_lost", f"the {link.name} is lost: {error}", f"port_lost:{link.name}"
+            ) from error
+    for link in links:
+        if link.fault:
+            raise _StopError("board_fault", link.fault + ": stopped", "board_fault")
+        if not link.armed and tick * cfg.period_s > cfg.link_timeout_s:
+            raise _StopError(
+                "board_fault",
+                f"the {link.name} does not take this program's commands (still "
+                f"braked after {tick * cfg.period_s * 1e3:.0f} ms): stopped",
+                f"board_fault:{link.name}",
+            )
+        if link.watchdog:
+            raise _StopError(
+                "board_watchdog",
+                f"the {link.name} reports that its watchdog braked its motors (no "
+                "fresh command for its watchdog time): check the link",
+                f"board_watchdog:{link.name}",
+            )
+
+
+def _link_counters(link: BoardLink) -> dict[str, int]:
+    """One link's line counters (:data:`biped.hw.run.LINE_COUNTERS`)."""
+    return {
+        "frames_bad_crc": link.parser.counters.bad_crc,
+        "sync_lost": link.parser.counters.sync_lost,
+        "bytes_skipped": link.parser.counters.bytes_skipped,
+        "frames_dropped": link.counts["dropped"],
+        "link_errors_reported": link.counts["link_error"],
+        "commands_missed": link.counts["no_command"],
+    }
 
 
 def _counters(links: Sequence[BoardLink], held: int, overruns: int) -> dict[str, int]:
@@ -330,6 +443,7 @@ def _counters(links: Sequence[BoardLink], held: int, overruns: int) -> dict[str,
         "frames_bad_crc": sum(link.parser.counters.bad_crc for link in links),
         "frames_dropped": sum(link.counts["dropped"] for link in links),
         "sync_lost": sum(link.parser.counters.sync_lost for link in links),
+        "bytes_skipped": sum(link.parser.counters.bytes_skipped for link in links),
         "frames_received": sum(link.parser.counters.frames for link in links),
         "held_ticks": held,
         "overruns": overruns,
