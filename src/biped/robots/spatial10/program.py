@@ -41,8 +41,9 @@ from biped.errors import ValidationError
 from biped.gait.swing import swing_trajectory
 from biped.hw.clock import SYSTEM_CLOCK, Clock, DeadlineClock
 from biped.hw.datalog import RunLog
+from biped.hw.loop_logging import offloaded_logging
 from biped.hw.run import STOP_REASONS as PROGRAM_STOP_REASONS
-from biped.hw.run import ProgramConfig, RunResult
+from biped.hw.run import ProgramConfig, RunResult, line_trouble
 from biped.hw.transport import LinkTimeoutError, Transport, TransportError, wire_time_s
 from biped.robots.spatial10.gait import Spatial10Walk
 from biped.robots.spatial10.protocol import (
@@ -267,7 +268,13 @@ def run_spatial10(
     joints = list(walk.joints.joints)
     columns = ["tick", "t_s", "unix_s", "tick_ms", "sample"]
     columns += [f"q_ref_{j}" for j in joints] + [f"q_{j}" for j in joints]
-    log = RunLog(log_path, columns, ["biped run spatial10"], cfg.flush_interval_s)
+    log = RunLog(
+        log_path,
+        columns,
+        ["biped run spatial10"],
+        cfg.flush_interval_s,
+        background=clock is SYSTEM_CLOCK,
+    )
     link.log = log
     n = walk.joints.t.shape[0]
     limit_ticks = math.ceil((walk.joints.t[-1] + cfg.finish_margin_s) / cfg.period_s)
@@ -277,126 +284,143 @@ def run_spatial10(
     deadlines: DeadlineClock | None = None
     seq = 0
     timeout_ms = 1e3 * cfg.link_timeout_s
-    try:
+    # Records and log rows leave the loop through threads (no stall on stderr or disk).
+    with offloaded_logging():
         try:
-            transport.read()
-            link.request(MessageFrame(STOP, 0xFF))  # an idle master, whatever it was doing
-            for frame in frames:
-                link.request(frame)
-            seq = len(frames)
-            link.forget_at = (START, seq % 256)
-            link.request(MessageFrame(START, seq % 256))
-            seq += 1
-        except LinkTimeoutError as lost:
-            reason, message = "link_timeout", str(lost)
-            raise
-        deadlines = DeadlineClock(cfg.period_s, clock.monotonic(), clock)
-        last_sample, last_advance_s = -1, clock.monotonic()
-        while True:
-            due = deadlines.t0_s + (deadlines.k + 1) * deadlines.period_s
-            tick, late = deadlines.wait()
-            begin = clock.monotonic()
-            behind = begin - due
-            if behind > cfg.link_timeout_s:
-                # Paused or starved: no keep-alive went out for that long, so the master's
-                # watchdog may have braked mid-step; nothing measured since is trusted.
-                log.event(f"stalled:{1e3 * behind:.0f}ms")
-                reason = "stalled"
-                message = (
-                    f"the PC program fell {1e3 * behind:.0f} ms behind its deadline (more than "
-                    f"the {timeout_ms:.0f} ms link timeout): was the process paused?"
+            try:
+                transport.read()
+                link.request(MessageFrame(STOP, 0xFF))  # an idle master, whatever it was doing
+                for frame in frames:
+                    link.request(frame)
+                seq = len(frames)
+                link.forget_at = (START, seq % 256)
+                link.request(MessageFrame(START, seq % 256))
+                seq += 1
+            except LinkTimeoutError as lost:
+                reason, message = "link_timeout", str(lost)
+                raise
+            deadlines = DeadlineClock(cfg.period_s, clock.monotonic(), clock)
+            last_sample, last_advance_s = -1, clock.monotonic()
+            while True:
+                due = deadlines.t0_s + (deadlines.k + 1) * deadlines.period_s
+                tick, late = deadlines.wait()
+                begin = clock.monotonic()
+                behind = begin - due
+                if behind > cfg.link_timeout_s:
+                    # Paused or starved: no keep-alive went out for that long, so the master's
+                    # watchdog may have braked mid-step; nothing measured since is trusted.
+                    log.event(f"stalled:{1e3 * behind:.0f}ms")
+                    reason = "stalled"
+                    message = (
+                        f"the PC program fell {1e3 * behind:.0f} ms behind its deadline (more than "
+                        f"the {timeout_ms:.0f} ms link timeout): was the process paused?"
+                    )
+                    break
+                link.poll()
+                telemetry = link.telemetry if link.fresh else None
+                link.fresh = False
+                if telemetry is not None:
+                    sample = min(telemetry.sample, n - 1)
+                    q = np.array(telemetry.angles_rad)
+                    ref = walk.joints.q[sample]
+                    rows_ref.append(ref)
+                    rows_q.append(q)
+                    log.row([tick, tick * cfg.period_s, time.time(), 0.0, sample, *ref, *q])
+                    error_rad = float(np.max(np.abs(ref - q)))
+                    if log.error is not None:
+                        reason, message = "log_error", log.error
+                        break
+                status = 0 if telemetry is None else telemetry.status
+                if link.fault is not None or status & STATUS_FAULT:
+                    reason = "board_fault"
+                    why = link.fault or "no reason received"
+                    message = f"the {_NAME} braked on a firmware fault: {why}"
+                    break
+                if telemetry is not None:
+                    if status & STATUS_BRAKED:
+                        reason = "board_braked"
+                        message = (
+                            f"the {_NAME} braked its slaves at sample {telemetry.sample} of {n} "
+                            "although no STOP was sent: its watchdog (no frame from the PC within "
+                            "its watchdog time: a jammed line, or the PC late) or a fault braked it"
+                        )
+                        break
+                    if error_rad > cfg.tracking_limit_rad:
+                        reason = "tracking_error"
+                        message = (
+                            f"tracking error {math.degrees(error_rad):.1f} deg at sample {sample}"
+                        )
+                        break
+                    if status & STATUS_DONE:
+                        reason, message = "completed", ""
+                        break
+                    if telemetry.sample != last_sample:
+                        last_sample, last_advance_s = telemetry.sample, link.telemetry_s
+                silent = begin - link.last_heard_s
+                if silent > cfg.link_timeout_s:
+                    reason = "link_timeout"
+                    message = str(LinkTimeoutError(_NAME, silent, "is it still on?"))
+                    break
+                still = begin - last_advance_s
+                if still > cfg.link_timeout_s:
+                    reason = "board_stalled"
+                    message = (
+                        f"the {_NAME} talks but its sample counter has not advanced for "
+                        f"{1e3 * still:.0f} ms (stuck at sample {max(last_sample, 0)} of {n})"
+                    )
+                    break
+                transport.write(
+                    MessageFrame(KEEPALIVE, seq % 256, struct.pack("<H", tick & 0xFFFF)).encode()
                 )
-                break
-            link.poll()
-            telemetry = link.telemetry if link.fresh else None
-            link.fresh = False
-            if telemetry is not None:
-                sample = min(telemetry.sample, n - 1)
-                q = np.array(telemetry.angles_rad)
-                ref = walk.joints.q[sample]
-                rows_ref.append(ref)
-                rows_q.append(q)
-                log.row([tick, tick * cfg.period_s, time.time(), 0.0, sample, *ref, *q])
-                error_rad = float(np.max(np.abs(ref - q)))
+                seq += 1
+                tick_ms.append(1e3 * (clock.monotonic() - begin))
+                late_ms.append(1e3 * late)
                 if log.error is not None:
                     reason, message = "log_error", log.error
                     break
-            status = 0 if telemetry is None else telemetry.status
-            if link.fault is not None or status & STATUS_FAULT:
-                reason = "board_fault"
-                message = (
-                    f"the {_NAME} braked on a firmware fault: {link.fault or 'no reason received'}"
-                )
-                break
-            if telemetry is not None:
-                if status & STATUS_BRAKED:
-                    reason = "board_braked"
+                if tick >= limit_ticks:
                     message = (
-                        f"the {_NAME} braked its slaves at sample {telemetry.sample} of {n} "
-                        "although no STOP was sent: its watchdog (no frame from the PC within "
-                        "its watchdog time: a jammed line, or the PC late) or a fault braked it"
+                        f"the {_NAME} did not report the walk done within {limit_ticks} ticks "
+                        f"(last sample {max(last_sample, 0)} of {n})"
                     )
                     break
-                if error_rad > cfg.tracking_limit_rad:
-                    reason = "tracking_error"
-                    message = f"tracking error {math.degrees(error_rad):.1f} deg at sample {sample}"
+        except TransportError as error:
+            reason, message = "port_lost", f"the {_NAME} is lost: {error}"
+        except KeyboardInterrupt:
+            reason, message = "interrupted", "interrupted (Ctrl-C)"
+        finally:
+            # The STOP frames must not queue behind a backlog. (AttributeError: a transport
+            # written before Transport had discard_output.)
+            with contextlib.suppress(TransportError, AttributeError):
+                transport.discard_output()
+            for _ in range(cfg.stop_frames):
+                try:
+                    transport.write(MessageFrame(STOP, seq % 256).encode())
+                    seq += 1
+                except TransportError:
                     break
-                if status & STATUS_DONE:
-                    reason, message = "completed", ""
-                    break
-                if telemetry.sample != last_sample:
-                    last_sample, last_advance_s = telemetry.sample, link.telemetry_s
-            silent = begin - link.last_heard_s
-            if silent > cfg.link_timeout_s:
-                reason = "link_timeout"
-                message = str(LinkTimeoutError(_NAME, silent, "is it still on?"))
-                break
-            still = begin - last_advance_s
-            if still > cfg.link_timeout_s:
-                reason = "board_stalled"
-                message = (
-                    f"the {_NAME} talks but its sample counter has not advanced for "
-                    f"{1e3 * still:.0f} ms (stuck at sample {max(last_sample, 0)} of {n})"
+            log.event(f"stop:{reason}")
+            if tick_ms:
+                log.comment(
+                    f"worst tick {max(tick_ms):.3f} ms, latest start {max(late_ms):.3f} ms "
+                    f"after its deadline, overruns {0 if deadlines is None else deadlines.overruns}"
                 )
-                break
-            transport.write(
-                MessageFrame(KEEPALIVE, seq % 256, struct.pack("<H", tick & 0xFFFF)).encode()
-            )
-            seq += 1
-            tick_ms.append(1e3 * (clock.monotonic() - begin))
-            late_ms.append(1e3 * late)
-            if log.error is not None:
-                reason, message = "log_error", log.error
-                break
-            if tick >= limit_ticks:
-                message = (
-                    f"the {_NAME} did not report the walk done within {limit_ticks} ticks "
-                    f"(last sample {max(last_sample, 0)} of {n})"
-                )
-                break
-    except TransportError as error:
-        reason, message = "port_lost", f"the {_NAME} is lost: {error}"
-    except KeyboardInterrupt:
-        reason, message = "interrupted", "interrupted (Ctrl-C)"
-    finally:
-        # The STOP frames must not queue behind a backlog. (AttributeError: a transport
-        # written before Transport had discard_output.)
-        with contextlib.suppress(TransportError, AttributeError):
-            transport.discard_output()
-        for _ in range(cfg.stop_frames):
-            try:
-                transport.write(MessageFrame(STOP, seq % 256).encode())
-                seq += 1
-            except TransportError:
-                break
-        log.event(f"stop:{reason}")
-        log.close()
+            log.close()
     if log.error is not None and reason != "log_error":
         if reason == "completed":  # the walk was done, but its record is not whole
             reason, message = "log_error", log.error
         else:
             message = f"{message}; and {log.error}"
     q_ref = np.array(rows_ref).reshape(-1, 10)
+    line_counters = {
+        "frames_bad_crc": link.parser.counters.bad_crc,
+        "sync_lost": link.parser.counters.sync_lost,
+        "bytes_skipped": link.parser.counters.bytes_skipped,
+        "frames_dropped": link.dropped,
+    }
+    line = line_trouble([(_NAME, line_counters)], len(tick_ms) * cfg.period_s)
+    if line and reason != "completed":
+        message = f"{message}; {line}"
     return RunResult(
         ticks=len(tick_ms),
         stop_reason=reason,
@@ -417,4 +441,5 @@ def run_spatial10(
         },
         events=tuple(log.events),
         log_path=log_path,
+        line=line,
     )
