@@ -39,6 +39,10 @@ def test_bad_input_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
     _one_line_error(capsys, [*two, "--limit-deg", "1e9"], "in (0, 90.0] deg")
     _one_line_error(capsys, [*two, "--steps", "100000"], "--steps = 100000")
     _one_line_error(capsys, [*two, "--log", "/proc/none/run.csv"], "--log")
+    _one_line_error(capsys, [*two, "--plant-log", "plant.csv"], "given with --log")
+    _one_line_error(
+        capsys, ["emulate", "spatial10", "--log", "plant.csv", "--duration", "0.1"], "no plant log"
+    )
     _one_line_error(capsys, ["run", "planar6", "--port", "/x", "--port", "/x"], "one per board")
     _one_line_error(capsys, ["run", "spatial10", "--port", "/x", "--steps", "8"], "[2, 7]")
 

@@ -13,7 +13,9 @@ Rich at its first record: 52-82 ms, five to eight periods of planar6's loop).
   instead of being formatted with their source line (a file read) in the loop.
 
 On leaving, the listener drains the queue (every record is written) and the handlers and
-the warnings hook are put back.
+the warnings hook are put back. Only the ``biped`` logger's own handlers move (the command
+line's); a logger without handlers is left as it is, its records reaching the root's
+handlers as before.
 """
 
 from __future__ import annotations
@@ -56,6 +58,16 @@ def offloaded_logging(name: str = "biped") -> Iterator[None]:
     """
     logger = logging.getLogger(name)
     handlers = list(logger.handlers)
+    previous = warnings.showwarning
+    if not handlers:
+        # Nothing to move: records go where they went (a caller's root handlers, or
+        # Python's last resort on stderr, neither of which has a first-use cost).
+        warnings.showwarning = _show_warning
+        try:
+            yield
+        finally:
+            warnings.showwarning = previous
+        return
     for handler in handlers:
         warm_up = getattr(handler, "warm_up", None)
         if callable(warm_up):
@@ -66,7 +78,6 @@ def offloaded_logging(name: str = "biped") -> Iterator[None]:
     for handler in handlers:
         logger.removeHandler(handler)
     logger.addHandler(feeder)
-    previous = warnings.showwarning
     warnings.showwarning = _show_warning
     listener.start()
     try:
