@@ -118,6 +118,13 @@ def test_line_trouble_counts_and_rates() -> None:
         "board saw bad bytes (20.0/s), 80 periods the board got no command (40.0/s)"
     )
     assert line_trouble([("right", {"frames_bad_crc": 0})], 1.0) == ""
+    recent = line_trouble(
+        [("left", {"commands_missed": 11, "sync_lost": 1})], 4.0, [{"commands_missed": 10}]
+    )
+    assert recent == (
+        "line trouble in 4.0 s: left: 1 resync toward the PC (0.2/s; 0 in the last 1.0 s), "
+        "11 periods the board got no command (2.8/s; 10 in the last 1.0 s)"
+    )
 
 
 def test_a_stop_on_a_noisy_line_toward_a_board_names_the_line() -> None:
@@ -135,7 +142,11 @@ def test_a_stop_on_a_noisy_line_toward_a_board_names_the_line() -> None:
     assert "right-leg controller" not in result.line  # its line was clean
     assert result.message.endswith(result.line)
     left = result.line.partition("left-leg controller: ")[2]
-    assert "periods the board saw bad bytes" in left or "periods the board got no command" in left
+    assert "periods the board got no command (" in left and " in the last " in left
+    # The noise began 0.5 s in: the last second (or the whole run, when shorter) holds
+    # what the board missed.
+    last = int(left.partition("periods the board got no command (")[2].split("; ")[1].split()[0])
+    assert last >= 5 and f"{result.counters['commands_missed']} periods" in left
     missed = result.counters["commands_missed"] + result.counters["link_errors_reported"]
     assert missed >= 5
 

@@ -61,37 +61,49 @@ label ``biped run`` prints them under, in that order (the others, such as
 
 
 LINE_COUNTERS = (
-    ("frames_bad_crc", "bad CRC toward the PC"),
-    ("sync_lost", "resyncs toward the PC"),
-    ("bytes_skipped", "bytes skipped toward the PC"),
-    ("frames_dropped", "frames lost toward the PC"),
-    ("link_errors_reported", "periods the board saw bad bytes"),
-    ("commands_missed", "periods the board got no command"),
+    ("frames_bad_crc", "bad CRC toward the PC", "bad CRC toward the PC"),
+    ("sync_lost", "resync toward the PC", "resyncs toward the PC"),
+    ("bytes_skipped", "byte skipped toward the PC", "bytes skipped toward the PC"),
+    ("frames_dropped", "frame lost toward the PC", "frames lost toward the PC"),
+    ("link_errors_reported", "period the board saw bad bytes", "periods the board saw bad bytes"),
+    ("commands_missed", "period the board got no command", "periods the board got no command"),
 )
-"""The counters of one link that say what the line did, with the words of
-:func:`line_trouble`: what the PC saw in the bytes toward it, then what the board reports
-of the bytes toward it (its LINK_ERROR and NO_COMMAND status bits)."""
+"""The counters of one link that say what the line did (name, then the words of
+:func:`line_trouble` for one and for more): what the PC saw in the bytes toward it, then
+what the board reports of the bytes toward it (its LINK_ERROR and NO_COMMAND status bits)."""
 
 
-def line_trouble(links: Sequence[tuple[str, Mapping[str, int]]], duration_s: float) -> str:
+def line_trouble(
+    links: Sequence[tuple[str, Mapping[str, int]]],
+    duration_s: float,
+    recent: Sequence[Mapping[str, int]] | None = None,
+    recent_s: float = 1.0,
+) -> str:
     """What went wrong on each line, in counts and per second; empty when nothing did.
 
     Args:
-        links: Each link's name and its counters (:data:`LINE_COUNTERS`' names).
+        links: Each link's name and its counters over the run (:data:`LINE_COUNTERS`' names).
         duration_s: How long the run talked to the boards in [s].
+        recent: Each link's counters over the run's last ``recent_s`` (the same order as
+            ``links``); None to leave them out.
+        recent_s: The span of ``recent`` in [s].
 
     Returns:
-        E.g. ``"line trouble in 2.1 s: left-leg controller: 205 periods the board saw bad
-        bytes (97.6/s), ..."``.
+        E.g. ``"line trouble in 3.9 s: left-leg controller: 11 periods the board got no
+        command (2.8/s; 11 in the last 1.0 s)"``.
     """
     span_s = max(duration_s, 1e-3)
     parts = []
-    for name, counters in links:
-        found = [
-            f"{counters[key]} {label} ({counters[key] / span_s:.1f}/s)"
-            for key, label in LINE_COUNTERS
-            if counters.get(key, 0) > 0
-        ]
+    for i, (name, counters) in enumerate(links):
+        found = []
+        for key, one, more in LINE_COUNTERS:
+            count = counters.get(key, 0)
+            if count <= 0:
+                continue
+            last = (
+                "" if recent is None else f"; {recent[i].get(key, 0)} in the last {recent_s:.1f} s"
+            )
+            found.append(f"{count} {one if count == 1 else more} ({count / span_s:.1f}/s{last})")
         if found:
             parts.append(f"{name}: {', '.join(found)}")
     if not parts:

@@ -63,7 +63,7 @@ from biped.errors import ValidationError
 from biped.gait.trajectory import JointTrajectory
 from biped.hw.datalog import RunLog
 from biped.hw.loop_logging import offloaded_logging
-from biped.hw.run import STOP_REASONS, ProgramConfig, RunResult, line_trouble
+from biped.hw.run import LINE_COUNTERS, STOP_REASONS, ProgramConfig, RunResult, line_trouble
 from biped.hw.transport import LinkTimeoutError, Transport, TransportError
 from biped.robots.planar6.board_link import (
     SYSTEM_CLOCK,
@@ -259,6 +259,7 @@ def run_planar6(
     home_ticks, home_from_rad = 0, 0.0
     q_log = np.full((n, 6), np.nan)
     tick_ms, lateness_ms = np.zeros(n), np.zeros(n)
+    trouble = np.zeros((n, 2, len(LINE_COUNTERS)), dtype=np.int64)  # each tick's counters
     done = 0
     reason, message = "completed", ""
     held = 0
@@ -277,6 +278,7 @@ def run_planar6(
                 n = q_ref.shape[0]
                 q_log = np.full((n, 6), np.nan)
                 tick_ms, lateness_ms = np.zeros(n), np.zeros(n)
+                trouble = np.zeros((n, 2, len(LINE_COUNTERS)), dtype=np.int64)
                 log.event(
                     f"home:{math.degrees(home_from_rad):.1f}deg:{home_ticks * cfg.period_s:.2f}s"
                 )
@@ -302,6 +304,8 @@ def run_planar6(
                     log.event(f"skipped:{deadlines.skipped}")
                 previous = begin
                 _tick_links(links, tick, begin, cfg, log)
+                for i, link in enumerate(links):
+                    trouble[done, i] = _line_counts(link)
                 q = np.concatenate([link.angles() for link in links])
                 command = controller.step(q_ref[tick], dq_ref[tick], q)
                 for i, link in enumerate(links):
@@ -373,7 +377,15 @@ def run_planar6(
         reason, message = "log_error", log.error  # the log could not be closed whole
     counters = _counters(links, held, 0 if deadlines is None else deadlines.overruns)
     talked_s = done * cfg.period_s if math.isfinite(started_s) else 0.0
-    line = line_trouble([(link.name, _link_counters(link)) for link in links], talked_s)
+    window = round(1.0 / cfg.period_s)  # the last second's ticks
+    totals = [_line_counts(link) for link in links]
+    before = trouble[done - window] if done > window else np.zeros_like(trouble[0])
+    line = line_trouble(
+        [(link.name, _named(total)) for link, total in zip(links, totals, strict=True)],
+        talked_s,
+        [_named(np.subtract(total, base)) for total, base in zip(totals, before, strict=True)],
+        min(window, done) * cfg.period_s,
+    )
     if line and reason != "completed":
         message = f"{message}; {line}"
     ticks_run = np.flatnonzero(np.isfinite(q_log[:, 0]))
@@ -426,16 +438,22 @@ def _tick_links(
             )
 
 
-def _link_counters(link: BoardLink) -> dict[str, int]:
-    """One link's line counters (:data:`biped.hw.run.LINE_COUNTERS`)."""
-    return {
-        "frames_bad_crc": link.parser.counters.bad_crc,
-        "sync_lost": link.parser.counters.sync_lost,
-        "bytes_skipped": link.parser.counters.bytes_skipped,
-        "frames_dropped": link.counts["dropped"],
-        "link_errors_reported": link.counts["link_error"],
-        "commands_missed": link.counts["no_command"],
-    }
+def _line_counts(link: BoardLink) -> tuple[int, int, int, int, int, int]:
+    """One link's line counters, in the order of :data:`biped.hw.run.LINE_COUNTERS`."""
+    parsed = link.parser.counters
+    counts = link.counts
+    return (
+        parsed.bad_crc,
+        parsed.sync_lost,
+        parsed.bytes_skipped,
+        counts["dropped"],
+        counts["link_error"],
+        counts["no_command"],
+    )
+
+
+def _named(counts: Sequence[int] | NDArray[np.int64]) -> dict[str, int]:
+    return {key: int(c) for (key, _, _), c in zip(LINE_COUNTERS, counts, strict=True)}
 
 
 def _counters(links: Sequence[BoardLink], held: int, overruns: int) -> dict[str, int]:
