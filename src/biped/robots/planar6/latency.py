@@ -211,7 +211,9 @@ def link_row(
     delay = max(ages, key=lambda a: ages[a]) if ages else -1
     on_time = ages[delay] / sum(ages.values()) if ages else 0.0
     on_time *= 1.0 - result.counters["held_ticks"] / max(result.ticks, 1)
-    errors = tuple(float(e) for e in np.degrees(np.nanmax(np.abs(result.q_ref - result.q), axis=0)))
+    walked = slice(result.home_ticks, None)  # the walk's ticks, after any homing step
+    error_rad = np.abs(result.q_ref[walked] - result.q[walked])
+    errors = tuple(float(e) for e in np.degrees(np.nanmax(error_rad, axis=0)))
     label = f"link {baud}" + (" (ptys)" if real_time else "")
     return LatencyRow(label, float(baud), delay, errors, on_time)
 
