@@ -39,6 +39,10 @@ def test_bad_input_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
     _one_line_error(capsys, [*two, "--limit-deg", "1e9"], "in (0, 90.0] deg")
     _one_line_error(capsys, [*two, "--steps", "100000"], "--steps = 100000")
     _one_line_error(capsys, [*two, "--log", "/proc/none/run.csv"], "--log")
+    _one_line_error(capsys, [*two, "--plant-log", "plant.csv"], "given with --log")
+    _one_line_error(
+        capsys, ["emulate", "spatial10", "--log", "plant.csv", "--duration", "0.1"], "no plant log"
+    )
     _one_line_error(capsys, ["run", "planar6", "--port", "/x", "--port", "/x"], "one per board")
     _one_line_error(capsys, ["run", "spatial10", "--port", "/x", "--steps", "8"], "[2, 7]")
 
@@ -100,5 +104,11 @@ def test_run_json_over_the_emulator(capsys: pytest.CaptureFixture[str]) -> None:
         "max_tracking_error_deg",
     ):
         assert key in data
-    assert data["ticks"] == planar6_walk(2).t.shape[0]
+    # The legs sagged while the command started (braked, from the emulator's start): the
+    # run homes them to the walk's first pose first, then walks the whole walk.
+    # (A loaded machine may skip a tick: each is counted as an overrun.)
+    n = planar6_walk(2).t.shape[0]
+    assert data["ticks"] + data["counters"]["overruns"] == data["home_ticks"] + n
+    assert data["home_ticks"] == 0 or data["home_from_deg"] > 5.0
+    assert data["worst_tick_ms"] >= data["p99_tick_ms"] > 0.0
     assert data["frames_bad_crc"] == 0 and 0.0 < data["max_tracking_error_deg"] < 25.0
