@@ -36,7 +36,7 @@ def _attacks() -> dict[str, tuple[str, object]]:
         "PC paused 300 ms": ("pause", 0.3),
         "PC paused 2 s": ("pause", 2.0),
         "ports swapped": ("swap", None),
-        "forged reboot info frame toward the PC": ("up", InfoFrame(1, 2, 2, 0, 1).encode()),
+        "forged reboot info frame toward the PC": ("up", InfoFrame(1, 3, 0, 1).encode()),
         "forged BOOTED frame, counts +540": ("up", UpFrame(0, STATUS_BOOTED, (540, 0, 0)).encode()),
         "right board resets (a real reboot)": ("reset", None),
     }

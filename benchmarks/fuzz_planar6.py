@@ -1,6 +1,6 @@
-"""Fuzz planar6's two frame parsers, protocol version 1 (before) against version 2 (now).
+"""Fuzz planar6's two frame parsers, protocol versions 1 and 2 (before) against 3 (now).
 
-    python benchmarks/fuzz_planar6.py [--frames N] [--before REV]
+    python benchmarks/fuzz_planar6.py [--frames N] [--only up|down] [--versions 1,2,3]
 
 For each parser (the PC's up parser, a board's down parser) and each protocol, N frames
 (default 1,000,000 per parser) go through four kinds of stream, fed as the PC or a board
@@ -8,14 +8,15 @@ reads them, a period at a time:
 
 - corrupted: each frame with 1-8 random bits flipped anywhere, then an intact frame;
 - truncated: each frame cut at a random byte (the rest lost), then an intact frame;
+- lost_last: each frame without its last byte, then an intact frame;
 - foreign: only frames of the other direction (a looped-back line, a crossed cable);
 - garbage: 1-40 random bytes (a third of them sync bytes), then intact frames.
 
 Counted: frames accepted that were never sent intact and whose CRC fails by a reference
 computation (must be 0), false frames (accepted, never sent) per corrupted, truncated and
 foreign frame, and the resynchronisation distance after garbage (bytes from the end of the
-garbage to the end of the first frame taken again). Version 1 is read from git (``REV``,
-default the last commit before version 2) into a temporary module.
+garbage to the end of the first frame taken again). Versions 1 and 2 are read from git (the
+last commit with each) into temporary modules.
 """
 
 from __future__ import annotations
@@ -31,25 +32,33 @@ from pathlib import Path
 from types import ModuleType
 from typing import Any
 
-from biped.robots.planar6 import protocol as v2
+from biped.robots.planar6 import protocol as now
 
-BEFORE = "47e086b"
+# Where each earlier version's frames were last defined: (revision, path).
+BEFORE = {
+    1: ("47e086b", "src/biped/hw/protocol.py"),
+    2: ("9e1e9c0", "src/biped/robots/planar6/protocol.py"),
+}
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _load_v1(rev: str) -> ModuleType:
+def _load(version: int) -> ModuleType:
+    if version == now.PROTOCOL_VERSION:
+        return now
+    rev, file = BEFORE[version]
     source = subprocess.run(
-        ["git", "-C", str(ROOT), "show", f"{rev}:src/biped/robots/planar6/protocol.py"],
+        ["git", "-C", str(ROOT), "show", f"{rev}:{file}"],
         capture_output=True,
         text=True,
         check=True,
     ).stdout
-    path = Path(tempfile.mkdtemp()) / "protocol_v1.py"
+    name = f"protocol_v{version}"
+    path = Path(tempfile.mkdtemp()) / f"{name}.py"
     path.write_text(source)
-    spec = importlib.util.spec_from_file_location("protocol_v1", path)
+    spec = importlib.util.spec_from_file_location(name, path)
     assert spec is not None and spec.loader is not None
     module = importlib.util.module_from_spec(spec)
-    sys.modules["protocol_v1"] = module  # dataclasses look their module up
+    sys.modules[name] = module  # dataclasses look their module up
     spec.loader.exec_module(module)
     return module
 
@@ -87,14 +96,15 @@ class _Proto:
     @property
     def crc_bytes(self) -> int:
         """Length of the frame's CRC [bytes]."""
-        return 2 if self.direction == "down" and self.version == 2 else 1
+        return 2 if self.direction == "down" and self.version >= 2 else 1
 
     def crc_ok(self, raw: bytes) -> bool:
         """Whether accepted bytes pass their CRC, recomputed here from the definition."""
         if self.direction == "up" or self.version == 1:
             return _crc(raw[:-1], 8, 0x2F, 0xFF) == raw[-1]
-        return v2.check_down(raw, v2.LEG_RIGHT, self.counter) is not None or (
-            v2.check_down(raw, 0, 0) is not None
+        m = self.m
+        return m.check_down(raw, m.LEG_RIGHT, self.counter) is not None or (
+            m.check_down(raw, 0, 0) is not None
         )
 
 
@@ -112,7 +122,7 @@ def _fuzz(proto: _Proto, frames: int, seed: int) -> dict[str, float]:
     rng = random.Random(seed)
     share = frames // 4
     result: dict[str, float] = {}
-    for kind in ("corrupted", "truncated", "foreign", "garbage"):
+    for kind in ("corrupted", "truncated", "lost_last", "foreign", "garbage"):
         parser = proto.parser()
         sent: set[bytes] = set()
         bodies: set[bytes] = set()  # the first bytes of every frame put on the line
@@ -126,10 +136,11 @@ def _fuzz(proto: _Proto, frames: int, seed: int) -> dict[str, float]:
                 for _ in range(rng.randrange(1, 9)):
                     bad[rng.randrange(len(bad))] ^= 1 << rng.randrange(8)
                 chunks = [bytes(bad), good]
-            elif kind == "truncated":
+            elif kind in ("truncated", "lost_last"):
                 whole = proto.frame(rng)
                 bodies.add(whole[: -proto.crc_bytes])
-                chunks = [whole[: rng.randrange(1, len(whole))], good]
+                cut = rng.randrange(1, len(whole)) if kind == "truncated" else len(whole) - 1
+                chunks = [whole[:cut], good]
             elif kind == "foreign":
                 chunks = [proto.foreign(rng)]
             else:
@@ -165,7 +176,7 @@ def _fuzz(proto: _Proto, frames: int, seed: int) -> dict[str, float]:
             result["resync_mean_bytes"] = sum(distances) / max(len(distances), 1)
             result["resync_max_bytes"] = max(distances, default=0)
             result["resync_missing"] = share - len(distances)
-    result["frames"] = 4 * share
+    result["frames"] = 4 * share  # per kind: frames / 4 (lost_last is on top)
     return result
 
 
@@ -177,15 +188,16 @@ def main(argv: list[str] | None = None) -> dict[str, dict[str, float]]:
     """
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=1_000_000, help="frames per parser")
-    parser.add_argument("--before", default=BEFORE, help="git revision of protocol version 1")
     parser.add_argument("--only", choices=("up", "down"), help="one parser only")
+    parser.add_argument("--versions", default="1,2,3", help="protocol versions, e.g. 2,3")
+    parser.add_argument("--seed", type=int, default=7, help="seed of the random streams")
     args = parser.parse_args(argv)
-    v1 = _load_v1(args.before)
+    modules = {int(v): _load(int(v)) for v in args.versions.split(",")}
     out: dict[str, dict[str, float]] = {}
     for direction in ("up", "down") if args.only is None else (args.only,):
-        for version, module in ((1, v1), (2, v2)):
+        for version, module in modules.items():
             begin = time.monotonic()
-            figures = _fuzz(_Proto(version, direction, module), args.frames, seed=7)
+            figures = _fuzz(_Proto(version, direction, module), args.frames, seed=args.seed)
             figures["seconds"] = time.monotonic() - begin
             out[f"{direction} v{version}"] = figures
             n = figures["frames"] / 4
@@ -193,7 +205,9 @@ def main(argv: list[str] | None = None) -> dict[str, dict[str, float]]:
                 f"{direction:4s} parser v{version}: {int(figures['frames']):,} frames; "
                 f"bad CRC accepted {int(sum(v for k, v in figures.items() if 'bad_crc' in k))}; "
                 f"false per corrupted {figures['corrupted_false'] / n:.2e}, "
-                f"per truncated {figures['truncated_false'] / n:.2e}, "
+                f"per truncated {figures['truncated_false'] / n:.2e} "
+                f"({int(figures['truncated_false'])}), "
+                f"per lost last byte {figures['lost_last_false'] / n:.2e}, "
                 f"per foreign {figures['foreign_false'] / n:.2e}; made-up content "
                 f"{int(sum(v for k, v in figures.items() if 'made_up' in k))}; "
                 f"resync mean {figures['resync_mean_bytes']:.1f} B, "

@@ -121,9 +121,9 @@ def test_swapped_duplicated_unknown_or_outdated_boards_are_refused(
         with pytest.raises(BoardIdentityError, match=expected):
             run_planar6(other.ports, walk, controller, count_rad(), clock=other.clock)
         assert not any(s.applied for s in other.trace)
-    monkeypatch.setattr(firmware, "PROTOCOL_VERSION", 1)
+    monkeypatch.setattr(firmware, "PROTOCOL_VERSION", 2)
     old = _bench("python")
-    with pytest.raises(BoardIdentityError, match="protocol version 1, this program 2"):
+    with pytest.raises(BoardIdentityError, match="protocol version 2, this program 3"):
         run_planar6(old.ports, walk, controller, count_rad(), clock=old.clock)
     assert not any(s.applied for s in old.trace)
 
@@ -132,7 +132,9 @@ def test_a_forged_reset_is_a_fault_and_a_real_one_is_taken(firmware_kind: str) -
     # One info frame numbered 0 (what a rebooted board sends) injected in mid-run, and one
     # count frame with the BOOTED bit and counts 540 off: neither looks like a reboot.
     forged = {
-        "info": InfoFrame(1, 2, 2, 0, STATUS_BOOTED).encode(),
+        "info": InfoFrame(1, 3, 0, STATUS_BOOTED).encode(),
+        # numbered where a rebooted board would start (a block on), but with no silence
+        "info_new_block": InfoFrame(1, 3, 2 << 16, STATUS_BOOTED).encode(),
         "booted": UpFrame(0, STATUS_BOOTED, (540, 0, 0)).encode(),
     }
     for name, frame in forged.items():

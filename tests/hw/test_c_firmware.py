@@ -100,10 +100,10 @@ def test_crc16_matches_protocol_on_known_vectors() -> None:
         data = rng.integers(0, 256, int(rng.integers(0, 200)), dtype=np.uint8).tobytes()
         initial = int(rng.integers(0, 0x10000))
         assert crc16(data, initial) == protocol.crc16(data, initial)
-    # A down frame's CRC covers the leg id, the sync byte and the answered frame's 12 high
+    # A down frame's CRC covers the leg id, the sync byte and the answered frame's 28 high
     # bits (not sent), then the bytes after the sync.
-    frame = DownFrame(0x1234, 0b101, (1, 128, 255), LEG_RIGHT).encode()
-    hidden = bytes((LEG_RIGHT, 0x5A, 0x01, 0x23))
+    frame = DownFrame(0xABCD1234, 0b101, (1, 128, 255), LEG_RIGHT).encode()
+    hidden = bytes((LEG_RIGHT, 0x5A, 0xAB, 0xCD, 0x01, 0x23))
     assert crc16(hidden + frame[1:5]) == int.from_bytes(frame[5:], "little")
 
 
@@ -143,7 +143,7 @@ def test_core_is_clean_c99_and_counts_edges(tmp_path: Path) -> None:
         '#include <stdio.h>\n#include "leg_core.h"\n'
         "int main(void) {\n"
         "  struct leg leg; int i;\n"
-        "  leg_init(&leg, 10u, 1u);\n"
+        "  leg_init(&leg, 10u, 1u, 7u);\n"
         "  for (i = 0; i < 40000; ++i) leg_count_edge(&leg, 0u, 1);\n"
         "  for (i = 0; i < 3; ++i) leg_count_edge(&leg, 1u, -1);\n"
         '  printf("%d %d %d\\n", leg_count(&leg, 0u), leg_count(&leg, 1u),\n'
@@ -170,13 +170,13 @@ def _down_bytes(rng: np.random.Generator, counter: int) -> bytes:
         lv = (int(levels[0]), int(levels[1]), int(levels[2]))
         if kind < 0.85:  # a command, mostly fresh (age 1-3), sometimes stale (4) or old
             age = int(rng.integers(1, 5)) if rng.random() < 0.95 else int(rng.integers(5, 40))
-            frame = DownFrame((counter - age) % 65536, brake, lv, LEG_RIGHT)
+            frame = DownFrame((counter - age) % (1 << 32), brake, lv, LEG_RIGHT)
         elif kind < 0.91:
             frame = DownFrame.stop()
         elif kind < 0.96:
             frame = DownFrame.info_request()
         else:  # a command for the other leg: it never checks here
-            frame = DownFrame((counter - 1) % 65536, brake, lv, LEG_LEFT)
+            frame = DownFrame((counter - 1) % (1 << 32), brake, lv, LEG_LEFT)
         data += frame.encode()
     return bytes(data)
 
@@ -309,8 +309,10 @@ def test_status_bits_from_boot_to_watchdog(
         request.getfixturevalue("c_core")
     board = board_class("board", 115200, leg=LEG_RIGHT)  # 0.1 s watchdog: 10 idle periods
     zero = np.zeros(3, dtype=np.int64)
+    board.eeprom_block = 5  # this board has booted before: its EEPROM says block 5
     board.power_up(zero, 0.0)
-    number = 0  # the full number of the next up frame
+    assert board.eeprom_block == 7  # two ahead, stored before the first frame
+    number = 5 << 16  # the full number of the next up frame
 
     def frame(k: float, *commands: DownFrame) -> UpFrame | InfoFrame:
         nonlocal number
@@ -330,11 +332,11 @@ def test_status_bits_from_boot_to_watchdog(
         return up.status
 
     def command(levels: tuple[int, int, int], age: int = 1, brake: int = 0) -> DownFrame:
-        return DownFrame((number - age) % 65536, brake, levels, LEG_RIGHT)
+        return DownFrame((number - age) % (1 << 32), brake, levels, LEG_RIGHT)
 
     first = frame(0.5)  # the first frame after power-up says who the board is
     assert isinstance(first, InfoFrame)
-    assert (first.leg, first.protocol, first.counter) == (LEG_RIGHT, 2, 0)
+    assert (first.leg, first.protocol, first.counter) == (LEG_RIGHT, 3, 5 << 16)
     assert first.flags == STATUS_BOOTED | STATUS_NO_COMMAND
     assert status(1) == STATUS_BOOTED | STATUS_NO_COMMAND
     # A command of the other leg, or one that answers nothing recent, is not applied.
@@ -348,8 +350,13 @@ def test_status_bits_from_boot_to_watchdog(
     assert board.pwm.brake == 0b111 and board.counters.stale == 2
     assert status(3, command((200, 10, 128))) == 0  # the first fresh command: BOOTED off
     assert board.pwm.levels == (200, 10, 128) and board.pwm.brake == 0
-    assert [status(k) for k in range(4, 14)] == [STATUS_NO_COMMAND] * 10
-    assert board.pwm.levels == (200, 10, 128)  # 10 periods idle: still driving
+    assert [status(k) for k in (4, 5)] == [STATUS_NO_COMMAND] * 2
+    assert board.pwm.levels == (200, 10, 128) and board.pwm.brake == 0  # held 2 periods
+    # The 3rd idle period: the newest command is out of the freshness window, so the
+    # outputs go to 50 % with every brake on; the watchdog's trip still comes at the 11th.
+    assert status(6) == STATUS_NO_COMMAND
+    assert board.pwm.levels == (128, 128, 128) and board.pwm.brake == 0b111
+    assert [status(k) for k in range(7, 14)] == [STATUS_NO_COMMAND] * 7
     assert status(14) == STATUS_WATCHDOG | STATUS_NO_COMMAND  # the 11th: braked
     assert board.pwm.levels == (128, 128, 128) and board.pwm.brake == 0b111
     corrupt = bytearray(command((1, 2, 3)).encode())
@@ -358,8 +365,8 @@ def test_status_bits_from_boot_to_watchdog(
     assert status(15) == STATUS_WATCHDOG | STATUS_LINK_ERROR | STATUS_NO_COMMAND
     # After the trip only a fresh command drives again: played-back old ones do not, those
     # 4-15 frames old are counted stale, older ones fail their CRC (the hidden high bits).
-    old = [DownFrame((number - age) % 65536, 0, (250,) * 3, LEG_RIGHT) for age in range(4, 16)]
-    ancient = DownFrame((number - 17) % 65536, 0, (250,) * 3, LEG_RIGHT)
+    old = [DownFrame(number - age, 0, (250,) * 3, LEG_RIGHT) for age in range(4, 16)]
+    ancient = DownFrame(number - 17, 0, (250,) * 3, LEG_RIGHT)
     assert status(16, *old, ancient) == STATUS_WATCHDOG | STATUS_LINK_ERROR | STATUS_NO_COMMAND
     assert board.pwm.brake == 0b111
     # The failed frame left the parser hunting: it takes the next command once the one

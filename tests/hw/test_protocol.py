@@ -19,7 +19,6 @@ from biped.hw.transport import wire_time_s
 from biped.robots.planar6.latency import link_delay_periods
 from biped.robots.planar6.protocol import (
     DOWN_FRAME_BYTES,
-    FIRMWARE_VERSION,
     LEG_LEFT,
     LEG_RIGHT,
     MAX_COMMAND_AGE,
@@ -77,7 +76,7 @@ def _up_checks(raw: bytes) -> bool:
 def test_each_direction_fits_the_period_at_9600_baud() -> None:
     # 960 bytes/s at 9600 8N1: 9.6 bytes per 10 ms period, in each direction.
     assert len(UpFrame(0, 0, (0, 0, 0)).encode()) == UP_FRAME_BYTES == 9
-    assert len(InfoFrame(LEG_LEFT, 2, 2, 0, 0).encode()) == UP_FRAME_BYTES
+    assert len(InfoFrame(LEG_LEFT, 3, 0, 0).encode()) == UP_FRAME_BYTES
     assert len(DownFrame(0, 0, (0, 0, 0), LEG_RIGHT).encode()) == DOWN_FRAME_BYTES == 7
     assert wire_time_s(UP_FRAME_BYTES, 9600) == pytest.approx(9.375e-3)
     assert wire_time_s(DOWN_FRAME_BYTES, 9600) == pytest.approx(7.2917e-3, abs=1e-7)
@@ -91,7 +90,8 @@ def test_check_values_of_the_crcs() -> None:
     # Published check values: CRC-16/CCITT-FALSE 0x29B1; CRC-8 0x2F with init 0xFF and
     # final XOR 0xFF gives 0xDF, so 0xDF ^ 0xFF without the final XOR.
     assert crc16(b"123456789") == 0x29B1
-    assert crc8(b"123456789") == 0xDF ^ 0xFF
+    assert crc8(b"123456789") == 0xDF ^ 0xFF == 0x20  # the value hw/crc.py states
+    assert crc8(b"123456789", initial=0x00) == 0x3E  # CRC-8/OPENSAFETY: init 0, not ours
     rng = random.Random(3)
     for _ in range(300):
         data = bytes(rng.randrange(256) for _ in range(rng.randrange(40)))
@@ -102,7 +102,7 @@ def test_check_values_of_the_crcs() -> None:
 def test_round_trips_stop_and_request() -> None:
     up = UpFrame(7, 0b1010, (-32768, 0, 32767))
     assert check_up(up.encode()) == up
-    info = InfoFrame(LEG_LEFT, 2, 2, 0xBEEF, 0b1001)
+    info = InfoFrame(LEG_LEFT, 3, 0x2BEEF, 0b1001)
     assert check_up(info.encode()) == info
     assert info.seq == 0xF
     stop = DownFrame.stop()
@@ -135,10 +135,50 @@ def test_a_command_checks_only_on_its_board_for_its_frame() -> None:
     assert taken == list(range(16))
 
 
+def test_a_command_of_another_block_checks_only_by_chance() -> None:
+    # A recorded command played back in a later block (another boot, or the same boot 655 s
+    # on) differs in the hidden block bytes: the CRC-16 then passes it with probability
+    # 2^-16 per try. 16 recorded commands, each tried at every number of the next block
+    # where the board would take it (ages 1-3): 16 x 12,288 tries, 3.0 passes expected; in
+    # its own block none ever passes (test above), and without the block in the CRC every
+    # try at the right low 16 bits would.
+    rng = random.Random(5)
+    passed = tries = 0
+    for _ in range(16):
+        answers = rng.randrange(1 << 16)
+        raw = DownFrame(answers, 0, (rng.randrange(256), 7, 200), LEG_RIGHT).encode()
+        for counter in range(1 << 16, 2 << 16):
+            age = (counter - answers) % 16
+            if 1 <= age <= MAX_COMMAND_AGE:
+                tries += 1
+                passed += check_down(raw, LEG_RIGHT, counter) is not None
+        assert check_down(raw, LEG_RIGHT, (1 << 16) + answers + 1) is None  # same low bits
+    assert tries == 16 * 12_288
+    assert passed <= 9, passed  # Poisson(3.0): P(> 9) < 1e-3
+
+
+def test_a_command_that_lost_its_last_byte_never_checks() -> None:
+    # Read with the next frame's sync byte in place of its last byte, a command differs from
+    # one that checks in exactly that byte (its last byte is never the sync byte: the spare
+    # bit), and the CRC-16 detects every single-byte error. Version 2 passed 1 in 256.
+    rng = random.Random(8)
+    spare = 0
+    for _ in range(100_000):
+        answers = rng.randrange(1 << 32)
+        frame = DownFrame(answers, rng.randrange(8), (rng.randrange(256),) * 3, LEG_RIGHT)
+        raw = frame.encode()
+        assert raw[-1] != 0x5A
+        spare += bool(raw[1] & 0x8)
+        board = (answers + rng.randrange(1, MAX_COMMAND_AGE + 1)) % (1 << 32)
+        assert check_down(raw, LEG_RIGHT, board) == frame
+        assert check_down(raw[:-1] + b"\x5a", LEG_RIGHT, board) is None
+    assert 300 < spare < 500  # about 1 in 256 needed the spare bit
+
+
 def test_every_single_byte_corruption_is_detected() -> None:
     frames = [
         (UpFrame(5, 0b1100, (1234, -42, 777)).encode(), "up"),
-        (InfoFrame(LEG_RIGHT, 2, 2, 37, 1).encode(), "up"),
+        (InfoFrame(LEG_RIGHT, 3, 0x30025, 1).encode(), "up"),
         (DownFrame(37, 0b010, (1, 128, 255), LEG_RIGHT).encode(), "down"),
         (DownFrame.stop().encode(), "down"),
     ]
@@ -224,12 +264,13 @@ def test_truncated_frames_and_foreign_frames_give_few_false_frames() -> None:
         sent.add(good)
         false += sum(f.encode() not in sent for f in parser.feed(cut + good))
     assert false <= 3, false
+    # (40,000 x 1/256 x 1/256: 0.6 expected; this stream gives 2)
     foreign = up_parser()
     stream = b"".join(
         DownFrame(rng.randrange(65536), 0, (rng.randrange(256), 128, 0xA5), LEG_RIGHT).encode()
         for _ in range(40_000)
     )
-    assert len(foreign.feed(stream)) <= 1
+    assert len(foreign.feed(stream)) <= 3
 
 
 @settings(max_examples=200, deadline=None)
@@ -267,29 +308,42 @@ def test_slave_messages_and_the_i2c_budget() -> None:
 
 
 def test_frames_are_the_bytes_of_docs_protocol_md() -> None:
-    # Protocol version 2, byte by byte as docs/protocol.md lays it out (and as the C firmware
+    # Protocol version 3, byte by byte as docs/protocol.md lays it out (and as the C firmware
     # reads it); CRCs by the bit-by-bit reference above.
     up = UpFrame(7, 0b1010, (-2, 300, 0)).encode()
     body = bytes((0xA5, 0x7A, 0xFE, 0xFF, 0x2C, 0x01, 0x00, 0x00))
     assert up == body + bytes((_reference_crc(body, 8, 0x2F, 0xFF),))
-    info = InfoFrame(LEG_LEFT, PROTOCOL_VERSION, FIRMWARE_VERSION, 0xBEEF, 0b01).encode()
-    body = bytes((0xA5, 0xF3, 2, 2, 2, 0xEF, 0xBE, 0x01))  # left leg id 2, versions 2 and 2
+    # Info frame of the left leg (id 2), protocol 3, frame 0x1234BEEF, status 0b01: the
+    # number's low 4 bits in byte 1, bits 4-31 and the status in the u32 of bytes 4-7.
+    info = InfoFrame(LEG_LEFT, PROTOCOL_VERSION, 0x1234BEEF, 0b01).encode()
+    body = bytes((0xA5, 0xF3, 2, 3, 0xEE, 0x4B, 0x23, 0x11))
     assert info == body + bytes((_reference_crc(body, 8, 0x2F, 0xFF),))
-    # A command for the right board (key 1) answering frame 0x4A37: bits 12-15 (0x4) and
-    # 4-11 (0xA3) of the number are covered by the CRC but not sent.
-    down = DownFrame(0x4A37, 0b101, (10, 20, 30), LEG_RIGHT).encode()
+    assert check_up(info) == InfoFrame(LEG_LEFT, 3, 0x1234BEEF, 0b01)
+    # A command for the right board (key 1) answering frame 0x00024A37: the block (0x0002)
+    # and bits 12-15 (0x4) and 4-11 (0xA3) of the number are covered by the CRC, not sent.
+    down = DownFrame(0x24A37, 0b101, (10, 20, 30), LEG_RIGHT).encode()
     sent = bytes((0x5A, 0x75, 10, 20, 30))
-    crc = _reference_crc(bytes((1, 0x5A, 0x4, 0xA3)) + sent[1:], 16, 0x1021, 0xFFFF)
+    crc = _reference_crc(bytes((1, 0x5A, 0, 2, 0x4, 0xA3)) + sent[1:], 16, 0x1021, 0xFFFF)
     assert down == sent + struct.pack("<H", crc)
+    # Where the CRC's high byte would be the sync byte, bit 3 (the spare bit) is set.
+    spare = DownFrame(0x55, 0, (1, 2, 3), LEG_RIGHT)
+    plain = bytes((0x5A, 0x50, 1, 2, 3))
+    assert (
+        _reference_crc(bytes((1, 0x5A, 0, 0, 0, 0x05)) + plain[1:], 16, 0x1021, 0xFFFF) >> 8 == 0x5A
+    )
+    body = bytes((0x5A, 0x58, 1, 2, 3))
+    crc = _reference_crc(bytes((1, 0x5A, 0, 0, 0, 0x05)) + body[1:], 16, 0x1021, 0xFFFF)
+    assert spare.encode() == body + struct.pack("<H", crc)
+    assert check_down(spare.encode(), LEG_RIGHT, 0x57) == spare
     # A request: key 0, bit 3 set, every brake on, duties 128.
     request = DownFrame.info_request().encode()
     assert request[:5] == bytes((0x5A, 0x0F, 128, 128, 128))
-    crc = _reference_crc(bytes((0, 0x5A, 0, 0)) + request[1:5], 16, 0x1021, 0xFFFF)
+    crc = _reference_crc(bytes((0, 0x5A, 0, 0, 0, 0)) + request[1:5], 16, 0x1021, 0xFFFF)
     assert request[5:] == struct.pack("<H", crc)
-    # The counters are 16 bits.
-    assert InfoFrame(LEG_RIGHT, 2, 2, 0xFFFF, 0).counter == 0xFFFF
+    # The frame numbers are 32 bits.
+    assert InfoFrame(LEG_RIGHT, 3, 0xFFFFFFFF, 0).counter == 0xFFFFFFFF
     with pytest.raises(ValidationError, match="counter"):
-        InfoFrame(LEG_RIGHT, 2, 2, 0x10000, 0)
+        InfoFrame(LEG_RIGHT, 3, 1 << 32, 0)
 
 
 def test_status_bits_command_age_and_count_range_of_the_spec() -> None:
@@ -301,10 +355,11 @@ def test_status_bits_command_age_and_count_range_of_the_spec() -> None:
     for counts in ((32768, 0, 0), (0, -32769, 0)):
         with pytest.raises(ValidationError, match="counts"):
             UpFrame(0, 0, counts)
-    # A command names the up frame it answers by 4 bits; the board, at counter n, reads the
-    # full number back modulo 2^16, across the wrap.
-    raw = DownFrame(0xFFFE, 0, (1, 2, 3), LEG_LEFT).encode()
-    assert check_down(raw, LEG_LEFT, 0x0001) == DownFrame(0xFFFE, 0, (1, 2, 3), LEG_LEFT)
+    # A command names the up frame it answers by 4 bits; the board, at number n, reads the
+    # full number back modulo 2^32, across a block's end and across the wrap.
+    for answers, board in ((0x1FFFE, 0x20001), (0xFFFFFFFE, 0x1)):
+        raw = DownFrame(answers, 0, (1, 2, 3), LEG_LEFT).encode()
+        assert check_down(raw, LEG_LEFT, board) == DownFrame(answers, 0, (1, 2, 3), LEG_LEFT)
 
 
 @pytest.mark.parametrize(
@@ -312,9 +367,9 @@ def test_status_bits_command_age_and_count_range_of_the_spec() -> None:
     [
         (lambda: UpFrame(16, 0, (0, 0, 0)), "seq"),
         (lambda: UpFrame(0, 16, (0, 0, 0)), "status"),
-        (lambda: InfoFrame(256, 2, 2, 0, 0), "leg"),
-        (lambda: InfoFrame(LEG_LEFT, 2, 2, 0, 256), "flags"),
-        (lambda: DownFrame(0x10000, 0, (0, 0, 0), LEG_LEFT), "answers"),
+        (lambda: InfoFrame(256, 3, 0, 0), "leg"),
+        (lambda: InfoFrame(LEG_LEFT, 3, 0, 16), "flags"),
+        (lambda: DownFrame(1 << 32, 0, (0, 0, 0), LEG_LEFT), "answers"),
         (lambda: DownFrame(1, 8, (0, 0, 0), LEG_LEFT), "brake"),
         (lambda: DownFrame(1, 0, (0, 0, 256), LEG_LEFT), "levels"),
         (lambda: DownFrame(1, 0, (0, 0, 0), 256), "leg"),
@@ -329,9 +384,9 @@ def test_a_field_one_past_its_bits_is_refused(build: object, field: str) -> None
 def test_every_field_at_its_largest_value_round_trips() -> None:
     up = UpFrame(15, 15, (32767, -32768, 0))
     assert check_up(up.encode()) == up
-    info = InfoFrame(255, 255, 255, 0xFFFF, 255)
+    info = InfoFrame(255, 255, 0xFFFFFFFF, 15)
     assert check_up(info.encode()) == info
-    down = DownFrame(0xFFFF, 7, (255, 255, 255), LEG_RIGHT)
+    down = DownFrame(0xFFFFFFFF, 7, (255, 255, 255), LEG_RIGHT)
     assert check_down(down.encode(), LEG_RIGHT, 0x0000) == down
 
 

@@ -1,10 +1,13 @@
 """The two CRCs of the serial frames: CRC-8 (polynomial 0x2F) and CRC-16/CCITT (0x1021).
 
 Both are MSB first, without reflection or final XOR (CRC-8 table-driven here, CRC-16 by
-:func:`binascii.crc_hqx`); the C firmware
-computes the same bit by bit (``firmware_c/leg_core.c``), and the tests hold the two to each
-other and to published check values ("123456789": CRC-8/0x2F with initial 0xFF gives 0x3E,
-CRC-16/CCITT-FALSE gives 0x29B1).
+:func:`binascii.crc_hqx`); the C firmware computes the same bit by bit
+(``firmware_c/leg_core.c``), and the tests hold the two to each other and to published check
+values. The CRC-8 is width 8, poly 0x2F, init 0xFF, refin false, refout false, xorout 0x00:
+CRC-8/AUTOSAR without its final XOR (AUTOSAR has xorout 0xFF and check 0xDF), so its check
+value, the CRC of the ASCII bytes "123456789", is 0xDF ^ 0xFF = 0x20 (0x3E is
+CRC-8/OPENSAFETY's, the same polynomial from init 0x00). The CRC-16 is CRC-16/CCITT-FALSE
+(poly 0x1021, init 0xFFFF, no reflection, xorout 0x0000), check 0x29B1.
 
 - CRC-8, polynomial 0x2F (x⁸ + x⁵ + x³ + x² + x + 1): Hamming distance 4 up to 119 data bits
   (Koopman and Chakravarty, 2004), so any 1-3 flipped bits and any burst of up to 8 bits.

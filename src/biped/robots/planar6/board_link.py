@@ -5,8 +5,9 @@
 as the key, follows the board's full frame number (from its info frame, then by the 4-bit
 numbers), counts gaps, reads the status bits and turns the counters into joint angles. It
 takes a board reset only when it looks like one: after a silence of at least
-``reset_silence_s``, an info frame numbered 0 from the same leg, then counts near zero; it
-then re-references the counters on the last angles. Anything else that claims a reset, an
+``reset_silence_s``, an info frame from the same leg numbered at the start of a block after
+the board's last one (a rebooted board starts a block no boot has used), then counts near
+zero; it then re-references the counters on the last angles. Anything else that claims a reset, an
 info frame in mid-run or a frame from another leg, is a fault (:attr:`BoardLink.fault`) that
 stops the run (see :mod:`biped.robots.planar6.program`).
 """
@@ -23,6 +24,7 @@ from biped.hw.clock import SYSTEM_CLOCK, Clock, DeadlineClock
 from biped.hw.datalog import RunLog
 from biped.hw.transport import Transport, TransportError
 from biped.robots.planar6.protocol import (
+    BLOCK_FRAMES,
     COUNTER_MODULO,
     LEG_IDS,
     PROTOCOL_VERSION,
@@ -97,6 +99,7 @@ class BoardLink:
         self.parser = up_parser()
         self.info: InfoFrame | None = None
         self.counter: int | None = None
+        self._boot_number = 0  # the number of a rebooted board's first frame
         self.newest: UpFrame | None = None
         self.fresh = False
         self.last_frame_s = -math.inf
@@ -169,7 +172,7 @@ class BoardLink:
         same = frame.leg == self.leg and frame.protocol == PROTOCOL_VERSION
         if same and self.counter is not None and not self.rebooting:
             step = (frame.counter - self.counter) % COUNTER_MODULO
-            if 1 <= step <= SEQ_MODULO and frame.counter != 0:
+            if 1 <= step <= SEQ_MODULO:  # a reboot jumps to a block two on, at least
                 # The answer to a request still on its way at the start: the next numbers.
                 if step > 1:
                     self.counts["dropped"] += step - 1
@@ -178,16 +181,23 @@ class BoardLink:
         silence = now_s - self.last_frame_s
         if frame.leg != self.leg or frame.protocol != PROTOCOL_VERSION:
             self._fault(f"answered as board {frame.leg}, protocol {frame.protocol} in mid-run", log)
-        elif frame.counter != 0 or silence < self.reset_silence_s:
+        elif (
+            frame.counter % BLOCK_FRAMES != 0
+            or self.counter is None
+            or frame.counter // BLOCK_FRAMES <= self.counter // BLOCK_FRAMES
+            or silence < self.reset_silence_s
+        ):
             self._fault(
                 f"sent an info frame numbered {frame.counter} after {silence * 1e3:.0f} ms of "
-                f"silence in mid-run: a reboot starts at 0 after >= "
-                f"{self.reset_silence_s * 1e3:.0f} ms (a false frame, or a second board?)",
+                f"silence in mid-run: a reboot starts a new block of {BLOCK_FRAMES} numbers "
+                f"after >= {self.reset_silence_s * 1e3:.0f} ms (a false frame, or a second "
+                "board?)",
                 log,
             )
         else:
             self.rebooting = True
             self.counter = frame.counter
+            self._boot_number = frame.counter
             self.info = frame
             log.event(f"reboot:{self.name}")
 
@@ -202,7 +212,8 @@ class BoardLink:
         booted = bool(frame.status & STATUS_BOOTED)
         if self.rebooting:
             moved = np.abs(np.array(frame.counts, float) * self.count_rad)
-            if not booted or self.counter > 3 or float(moved.max()) > self.reset_tolerance_rad:
+            since = self.counter - self._boot_number
+            if not booted or since > 3 or float(moved.max()) > self.reset_tolerance_rad:
                 self._fault(
                     f"rebooted, but its first frame (number {self.counter}, counts "
                     f"{list(frame.counts)}) is not a board that restarted near its pose",

@@ -190,7 +190,8 @@ def load_library() -> ctypes.PyDLL:
     state = ctypes.c_void_p
     u8, u16 = ctypes.c_uint8, ctypes.c_uint16
     prototypes: dict[str, tuple[object, list[object]]] = {
-        "leg_init": (None, [state, u16, u8]),
+        "leg_init": (None, [state, u16, u8, u16]),
+        "leg_next_block": (u16, [state]),
         "leg_rx": (None, [state, ctypes.c_char_p, u16]),
         "leg_rx_byte": (None, [state, u8]),
         "leg_count_add": (None, [state, u8, u16]),
@@ -199,7 +200,7 @@ def load_library() -> ctypes.PyDLL:
         "leg_level": (u8, [state, u8]),
         "leg_brake": (u8, [state]),
         "leg_count": (ctypes.c_int16, [state, u8]),
-        "leg_counter": (u16, [state]),
+        "leg_counter": (ctypes.c_uint32, [state]),
         "leg_diagnostics": (ctypes.POINTER(_Diag), [state]),
         "leg_crc8": (u8, [ctypes.c_char_p, u16, u8]),
         "leg_crc16": (u16, [ctypes.c_char_p, u16, u16]),
@@ -349,7 +350,7 @@ class CLegFirmware(BoardShell):
         self._lib = load_library()
         words = (self._lib.leg_state_size() + 7) // 8
         self._state = (ctypes.c_uint64 * words)()  # 8-byte aligned
-        self._lib.leg_init(self._state, ticks, leg)
+        self._lib.leg_init(self._state, ticks, leg, 0)
         self.counter = _CCounter(self._lib, self._state)
         self.pwm = _CPWM(self._lib, self._state)
         self._frame = ctypes.create_string_buffer(UP_FRAME_BYTES)
@@ -394,9 +395,15 @@ class CLegFirmware(BoardShell):
             self._before = self.counters
         self._ever_powered = True
         self._powered = True
-        self._lib.leg_init(self._state, self.watchdog_ticks, self.leg)
+        block = self.eeprom_block % 65536
+        self._lib.leg_init(self._state, self.watchdog_ticks, self.leg, block)
+        self.eeprom_block = int(self._lib.leg_next_block(self._state))  # before any frame
         self.counter.zero(pulses)
         self._arriving.clear()
+
+    def frame_number(self) -> int:
+        """Full number of the next up frame."""
+        return int(self._lib.leg_counter(self._state))
 
     def sample(self, pulses: NDArray[np.int64], now_s: float) -> tuple[bytes, float] | None:
         """One control period starts: the C core's ``leg_tick``.
@@ -417,6 +424,7 @@ class CLegFirmware(BoardShell):
                 lib.leg_rx(state, chunk, len(chunk))
         self.counter.registers(pulses)  # the edges of the last period reach the counters
         lib.leg_tick(state, self._frame)
+        self.eeprom_block = int(lib.leg_next_block(state))  # the HAL's EEPROM write
         frame = self._frame.raw
         if self.tx_wire.busy(now_s):
             return None  # the USART is still sending the last frame: skip this one

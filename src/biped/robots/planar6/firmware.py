@@ -15,15 +15,20 @@ Its modules, as the thesis lists them (Fig. 2.5):
 
 Additions the thesis does not describe, all assumed and documented here:
 
-- identity and freshness (protocol version 2, :mod:`biped.robots.planar6.protocol`): the board has
-  a leg
-  id, numbers its up frames with a 16-bit period counter, sends an info frame (leg, protocol
-  and firmware versions, counter) first after every power-up and when asked, and applies a
-  command only when it answers one of its last
-  :data:`~biped.robots.planar6.protocol.MAX_COMMAND_AGE`
-  frames; older ones are counted as stale and dropped. So a command is never applied late,
-  whatever backlog the line holds, and after a watchdog trip the board stays braked until a
-  fresh command comes;
+- identity and freshness (protocol version 3, :mod:`biped.robots.planar6.protocol`): the board has
+  a leg id, numbers its up frames with a 32-bit frame number whose high 16 bits are a block
+  kept in EEPROM (:attr:`BoardShell.eeprom_block`, which a reset does not clear: each
+  power-up starts at a block no earlier boot used), sends an info frame (leg, protocol,
+  number) first after every power-up and when asked, and applies a command only when it
+  answers one of its last :data:`~biped.robots.planar6.protocol.MAX_COMMAND_AGE` frames;
+  older ones are counted as stale and dropped. So a command is never applied late, whatever
+  backlog the line holds, never after a reboot, and after a watchdog trip the board stays
+  braked until a fresh command comes;
+- a quiet line: once the newest command is older than the freshness window
+  (:data:`~biped.robots.planar6.protocol.MAX_COMMAND_AGE` periods without a fresh one), the
+  outputs go to 50 % with every brake on at that period's start, so a silent or jammed line
+  never holds a duty for the watchdog's whole time; the watchdog's trip (its status bit,
+  which stops the PC program) still comes after ``watchdog_s``;
 
 - a watchdog: no fresh command for ``watchdog_s`` (100 ms = 10 periods: it rides through a
   50 ms stall of the link, yet stops a robot whose PC has died before a walking joint runs
@@ -49,8 +54,8 @@ from numpy.typing import NDArray
 from biped.errors import ValidationError
 from biped.hw.transport import WireClock
 from biped.robots.planar6.protocol import (
+    BLOCK_FRAMES,
     COUNTER_MODULO,
-    FIRMWARE_VERSION,
     LEG_IDS,
     MAX_COMMAND_AGE,
     PROTOCOL_VERSION,
@@ -182,6 +187,8 @@ class BoardShell:
         self._powered = False
         self._off_until = -math.inf
         self._ever_powered = False
+        self.eeprom_block = 0
+        """The block the next power-up starts at: the board's EEPROM, kept over resets."""
 
     def power_up(self, pulses: NDArray[np.int64], now_s: float) -> None:
         """Power-up: the program starts from scratch (provided by the program).
@@ -283,6 +290,7 @@ class LegFirmware(BoardShell):
         self.pwm = PWMModule()
         self.counters = FirmwareCounters()
         self._counter = 0
+        self._idle_periods = 0
         self._parser = down_parser(leg, self._period_counter)
         self._parser.in_sync = True
         self._booted = True
@@ -293,6 +301,10 @@ class LegFirmware(BoardShell):
         self._info_due = True
 
     def _period_counter(self) -> int:
+        return self._counter
+
+    def frame_number(self) -> int:
+        """Full number of the next up frame."""
         return self._counter
 
     def brake(self) -> None:
@@ -317,7 +329,12 @@ class LegFirmware(BoardShell):
         # during the boot), so the first command after a reset is not held back a period.
         self._parser.in_sync = True
         self._arriving.clear()
-        self._counter = 0
+        # A block no boot has used; the EEPROM gets the one after the next before any frame
+        # goes out, so a power loss now or mid-block never starts a later boot on it.
+        block = self.eeprom_block % (COUNTER_MODULO // BLOCK_FRAMES)
+        self._counter = block * BLOCK_FRAMES
+        self.eeprom_block = block + 2
+        self._idle_periods = 0
         self._booted = True
         self._watchdog = False
         self._last_command_s = now_s
@@ -340,8 +357,13 @@ class LegFirmware(BoardShell):
         self._deliver(now_s)
         if self._new_command:
             self._last_command_s = now_s
-        elif not self._booted:
-            self.counters.missed_periods += 1
+            self._idle_periods = 0
+        else:
+            self._idle_periods += 1
+            if not self._booted:
+                self.counters.missed_periods += 1
+            if self._idle_periods == MAX_COMMAND_AGE:
+                self.pwm.stop()  # a quiet line: the last command is no longer fresh
         # Before the first command the outputs are braked already: nothing to trip.
         stale = now_s - self._last_command_s > self.watchdog_s
         if stale and not self._booted and not self._watchdog:
@@ -359,12 +381,14 @@ class LegFirmware(BoardShell):
         frame: bytes
         if self._info_due:
             self._info_due = False
-            info = InfoFrame(self.leg, PROTOCOL_VERSION, FIRMWARE_VERSION, self._counter, status)
+            info = InfoFrame(self.leg, PROTOCOL_VERSION, self._counter, status)
             frame = info.encode()
         else:
             counts = self.counter.registers(pulses)
             frame = UpFrame(self._counter % 16, status, counts).encode()
         self._counter = (self._counter + 1) % COUNTER_MODULO
+        if self._counter % BLOCK_FRAMES == 0:  # a new block: reserve the one after it
+            self.eeprom_block = self._counter // BLOCK_FRAMES + 2
         if self.tx_wire.busy(now_s):
             return None  # the USART is still sending the last frame: skip this one
         return frame, self.tx_wire.send(UP_FRAME_BYTES, now_s)

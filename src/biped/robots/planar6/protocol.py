@@ -14,19 +14,28 @@ down (PC → leg)        sync 0x5A, seq|flags, 3 × uint8 duty, CRC16  7       7
 
 - Counts are the firmware's 16-bit counter registers, little-endian, two's complement.
 - Duties are the 8-bit timer compare values; the duty is ``value / 255``.
-- Each board numbers its up frames with a 16-bit period counter ``n`` (zero at power-up);
-  the frame carries its low 4 bits. A down frame answers one up frame: it carries that
-  frame's low 4 bits, and its CRC-16 covers, besides its own bytes, the board's leg id and
-  the counter's 12 high bits, which are not sent. The CRC runs over ``leg, sync, the 12 high
-  bits, the five other bytes`` so that the answered number is one contiguous 16-bit field
-  (the high bits, then the 4 bits on the line). So the board, which knows its own counter,
-  recomputes the answered frame's full number, and a command computed for any other frame
-  (an old one played back from a backlog) fails its CRC: the difference is a burst of at
-  most 16 bits, and CRC-16/CCITT detects every such burst. One meant for the other leg
+- Each board numbers its up frames with a 32-bit frame number ``n`` that no boot repeats:
+  its high 16 bits are a block number that the board keeps in EEPROM, so a power-up starts
+  at a block no earlier boot has used (:data:`BLOCK_FRAMES` frames a block, 655.36 s at
+  100 Hz; the board writes the next free block when it starts one, two blocks ahead, so a
+  power loss mid-write never goes back). The frame carries the low 4 bits. A down frame
+  answers one up frame: it carries that frame's low 4 bits, and its CRC-16 covers, besides
+  its own bytes, the board's leg id and the other 28 bits, which are not sent: ``leg,
+  sync, block (2 bytes), bits 12-15, bits 4-11, the five other bytes``, so that the low
+  16 bits are one contiguous field. The board, which knows its own number, recomputes the
+  answered frame's full number, and a command computed for any other frame fails its CRC:
+  in the same block, the difference is a burst of at most 16 bits, which CRC-16/CCITT
+  always detects; from another block (another boot, or the same boot more than a block
+  earlier), the CRC lets it through with probability 2^-16. One meant for the other leg
   fails too (a different key byte). The board applies a command only when it answers one
   of its last :data:`MAX_COMMAND_AGE` frames.
+- A command's line bytes never end in :data:`DOWN_SYNC`: where the CRC's high byte would
+  be the sync byte, the PC sets bit 3 (:data:`DOWN_SPARE`, no meaning in a keyed frame),
+  which changes the CRC's high byte. So a frame that lost its last byte and is read with
+  the next frame's sync byte in its place differs from a frame that checks in exactly one
+  byte, which the CRC always detects.
 - Info frames (status :data:`STATUS_INFO`, a combination a count frame never has) say which
-  leg, protocol and firmware the board is and its full counter. A board sends one as its
+  leg and protocol the board is and its full frame number. A board sends one as its
   first frame after every power-up and one answering each request (a down frame with
   :data:`DOWN_REQUEST` set and key 0). Up frames have no hidden key: a key chosen by a field
   of the frame would let one corrupted byte change the key too and pass by chance.
@@ -52,9 +61,11 @@ from biped.hw.crc import crc8, crc16
 from biped.hw.framing import FrameParser, ParserCounters
 
 __all__ = [
+    "BLOCK_FRAMES",
     "COUNTER_MODULO",
     "DOWN_FRAME_BYTES",
     "DOWN_REQUEST",
+    "DOWN_SPARE",
     "DOWN_SYNC",
     "FIRMWARE_VERSION",
     "LEG_IDS",
@@ -76,6 +87,7 @@ __all__ = [
     "InfoFrame",
     "ParserCounters",
     "UpFrame",
+    "block_of",
     "check_down",
     "check_up",
     "command_age",
@@ -86,10 +98,11 @@ __all__ = [
     "up_parser",
 ]
 
-PROTOCOL_VERSION = 2
-"""Version of these frames, sent in every info frame (1: the frames without keys or info)."""
-FIRMWARE_VERSION = 2
-"""Version of the leg-board program (Python and C alike), sent in every info frame."""
+PROTOCOL_VERSION = 3
+"""Version of these frames, sent in every info frame (1: the frames without keys or info;
+2: 16-bit frame numbers that restart at 0 on every power-up)."""
+FIRMWARE_VERSION = 3
+"""Version of the leg-board program (Python and C alike; docs/firmware.md)."""
 LEG_RIGHT = 1
 """Leg id of the right leg's board (motors r_ankle, r_knee, r_hip)."""
 LEG_LEFT = 2
@@ -110,8 +123,10 @@ STOP_DUTY_LEVEL = 128
 """Compare value nearest 50 % (128 / 255 = 50.2 %), sent with the brake in a stop frame."""
 SEQ_MODULO = 16
 """Up frames show their number modulo this (4 bits)."""
-COUNTER_MODULO = 1 << 16
-"""The boards' period counters wrap at this (16 bits: 655 s at 100 Hz)."""
+COUNTER_MODULO = 1 << 32
+"""The boards' frame numbers wrap at this (32 bits: 497 days of running at 100 Hz)."""
+BLOCK_FRAMES = 1 << 16
+"""Frames of one block of frame numbers (655.36 s at 100 Hz): a power-up starts a new one."""
 MAX_COMMAND_AGE = 3
 """Oldest command a board applies [periods]: it answers one of the board's last three frames.
 
@@ -120,7 +135,9 @@ a bound of 2 would leave the PC and its serial adapter 1.3 ms, which a loaded PC
 adapter's latency timer) overruns: measured over ptys on a busy 2-core machine, in 40 of 109
 periods the newest command came 3 periods old and was dropped. 3 periods leave 11.3 ms."""
 DOWN_REQUEST = 0x8
-"""Bit 3 of a down frame's second byte: a request for an info frame (key 0, no command)."""
+"""Bit 3 of a down frame's second byte: in a key-0 frame, a request for an info frame."""
+DOWN_SPARE = DOWN_REQUEST
+"""Bit 3 in a keyed command: set only so that the frame's last byte is not the sync byte."""
 
 STATUS_BOOTED = 0x1
 """Status bit: no valid command since power-up or reset (the counters restarted at zero)."""
@@ -139,15 +156,34 @@ _COUNT_MIN, _COUNT_MAX = -32768, 32767
 
 
 def _down_crc(frame: bytes, leg: int, counter: int) -> int:
-    """CRC-16 of a down frame: over leg, sync, counter bits 12-15 and 4-11, then bytes 1-4.
+    """CRC-16 of a down frame: over leg, sync, the block, number bits 12-15 and 4-11, then
+    bytes 1-4.
 
     Args:
         frame: At least the first five bytes of the frame.
         leg: The key: the board's leg id (0 for requests and stops).
         counter: Full number of the answered up frame (0 with key 0).
     """
-    hidden = bytes((leg, frame[0], (counter >> 12) & 0x0F, (counter >> 4) & 0xFF))
+    hidden = bytes(
+        (
+            leg,
+            frame[0],
+            (counter >> 24) & 0xFF,
+            (counter >> 16) & 0xFF,
+            (counter >> 12) & 0x0F,
+            (counter >> 4) & 0xFF,
+        )
+    )
     return crc16(hidden + bytes(frame[1:5]))
+
+
+def block_of(counter: int) -> int:
+    """The block of a frame number (its high 16 bits).
+
+    Args:
+        counter: The frame number.
+    """
+    return counter // BLOCK_FRAMES
 
 
 def _byte(name: str, value: int, low: int, high: int) -> int:
@@ -197,26 +233,24 @@ class UpFrame:
 
 @dataclass(frozen=True)
 class InfoFrame:
-    """Leg → PC: which board this is, and its full period counter.
+    """Leg → PC: which board this is, and its full frame number.
 
     Attributes:
-        seq: Low 4 bits of ``counter``.
         leg: Leg id (:data:`LEG_IDS`; any other value is an unknown board).
         protocol: Protocol version (:data:`PROTOCOL_VERSION`).
-        firmware: Firmware version.
-        counter: The frame's full 16-bit number.
-        flags: Bit 0 booted (no command since power-up), bit 1 braked by the watchdog.
+        counter: The frame's full 32-bit number.
+        flags: The status bits a count frame would have carried (0-15).
     """
 
     leg: int
     protocol: int
-    firmware: int
     counter: int
     flags: int
 
     def __post_init__(self) -> None:
-        for name in ("leg", "protocol", "firmware", "flags"):
+        for name in ("leg", "protocol"):
             _byte(name, getattr(self, name), 0, 255)
+        _byte("flags", self.flags, 0, 15)
         _byte("counter", self.counter, 0, COUNTER_MODULO - 1)
 
     @property
@@ -226,15 +260,10 @@ class InfoFrame:
 
     def encode(self) -> bytes:
         """The 9 bytes on the line."""
+        # Bytes 4-7: number bits 4-31 (its low 4 are in byte 1), then the status nibble.
+        word = (self.counter >> 4) | (self.flags << 28)
         body = struct.pack(
-            "<BBBBBHB",
-            UP_SYNC,
-            (self.seq << 4) | STATUS_INFO,
-            self.leg,
-            self.protocol,
-            self.firmware,
-            self.counter,
-            self.flags,
+            "<BBBBI", UP_SYNC, (self.seq << 4) | STATUS_INFO, self.leg, self.protocol, word
         )
         return body + bytes((crc8(body),))
 
@@ -298,7 +327,12 @@ class DownFrame:
         """The 7 bytes on the line."""
         head = (self.seq << 4) | (DOWN_REQUEST if self.request else 0) | self.brake
         body = struct.pack("<BB3B", DOWN_SYNC, head, *self.levels)
-        return body + struct.pack("<H", _down_crc(body, self.leg, self.answers))
+        crc = _down_crc(body, self.leg, self.answers)
+        if crc >> 8 == DOWN_SYNC and self.leg != 0:
+            # Never end on the sync byte (see the module notes): flip the spare bit.
+            body = struct.pack("<BB3B", DOWN_SYNC, head | DOWN_SPARE, *self.levels)
+            crc = _down_crc(body, self.leg, self.answers)
+        return body + struct.pack("<H", crc)
 
 
 def duty_levels(duties: tuple[float, ...] | list[float]) -> tuple[int, int, int]:
@@ -320,10 +354,9 @@ def check_up(frame: bytes) -> UpFrame | InfoFrame | None:
     if crc8(frame[:-1]) != frame[-1]:
         return None
     if frame[1] & 0xF == STATUS_INFO:
-        _, _, leg_id, protocol, firmware, counter, flags = struct.unpack_from("<BBBBBHB", frame)
-        if counter % SEQ_MODULO != frame[1] >> 4:
-            return None  # the number on the line disagrees with the full one: not a frame
-        return InfoFrame(leg_id, protocol, firmware, counter, flags)
+        _, head, leg_id, protocol, word = struct.unpack_from("<BBBBI", frame)
+        counter = ((word & 0x0FFFFFFF) << 4) | (head >> 4)
+        return InfoFrame(leg_id, protocol, counter, word >> 28)
     _, head, c1, c2, c3 = struct.unpack_from("<BB3h", frame)
     return UpFrame(head >> 4, head & 0xF, (c1, c2, c3))
 
@@ -344,7 +377,7 @@ def check_down(frame: bytes, leg: int, counter: int) -> DownFrame | None:
     seq, request, brake = head >> 4, bool(head & DOWN_REQUEST), head & 0x7
     levels = (frame[2], frame[3], frame[4])
     answers = (counter - command_age(counter, seq)) % COUNTER_MODULO
-    if not request and _down_crc(frame, leg, answers) == crc:
+    if _down_crc(frame, leg, answers) == crc:  # bit 3 is the spare bit here
         return DownFrame(answers, brake, levels, leg)
     if seq == 0 and _down_crc(frame, 0, 0) == crc and (request or brake == 0b111):
         return DownFrame(0, brake, levels, 0, request)

@@ -23,6 +23,15 @@
  * clk/1024, 72 counts). Another crystal works if its baud and tick errors are small: the
  * build stops when the tick is off by more than 1 % and setbaud.h warns beyond 2 %.
  *
+ * Frame numbers: the high 16 bits of the board's 32-bit frame number are a block kept in
+ * EEPROM (address 0, a uint16). At power-up the board starts at the stored block and,
+ * before its first frame, stores the block two ahead (leg_next_block); whenever its number
+ * enters a new block it stores the next two-ahead value, one byte a period, high byte
+ * first, so that a power loss mid-write leaves a value no smaller than the old one. So no
+ * boot ever reuses a frame number, and a command recorded before a reset never checks
+ * after it. Erased EEPROM (0xFFFF) counts as block 0: program with the EESAVE fuse set, or
+ * a re-flash restarts the numbering.
+ *
  * Each 10 ms period (Timer0 compare match), the main loop
  *   1. hands every received byte to the parser (leg_rx_byte),
  *   2. snapshots the three counters with interrupts off and runs leg_tick_counts, which
@@ -46,6 +55,7 @@
 #error "define LEG_ID: make avr LEG=right (1) or LEG=left (2)"
 #endif
 
+#include <avr/eeprom.h>
 #include <avr/interrupt.h>
 #include <avr/io.h>
 #include <avr/sleep.h>
@@ -90,6 +100,9 @@
 #define RX_RING 32u /* bytes; a power of two. 6 bytes arrive per period at 9600 bit/s. */
 
 static struct leg board;
+static uint16_t EEMEM ee_block;   /* the block the next power-up starts at */
+static uint16_t stored_block;     /* what ee_block holds (or is being written to) */
+static uint8_t store_step;        /* 0 idle, 1 high byte next, 2 low byte next */
 static volatile uint8_t rx_ring[RX_RING];
 static volatile uint8_t rx_head; /* written by the RX interrupt */
 static uint8_t rx_tail;          /* read by the main loop */
@@ -201,6 +214,27 @@ static void write_outputs(void)
     PORTA = (uint8_t)((PORTA & ~BRAKE_MASK) | pins);
 }
 
+/* Keep ee_block at leg_next_block without blocking the loop: one byte a period, when the
+   EEPROM is ready, high byte first. */
+static void store_block(void)
+{
+    uint16_t next = leg_next_block(&board);
+
+    if (store_step == 0u && next != stored_block) {
+        stored_block = next;
+        store_step = 1u;
+    }
+    if (store_step != 0u && eeprom_is_ready()) {
+        if (store_step == 1u) {
+            eeprom_update_byte((uint8_t *)&ee_block + 1, (uint8_t)(stored_block >> 8));
+            store_step = 2u;
+        } else {
+            eeprom_update_byte((uint8_t *)&ee_block, (uint8_t)(stored_block & 0xFFu));
+            store_step = 0u;
+        }
+    }
+}
+
 static void drain_rx(void)
 {
     while (rx_tail != rx_head) {
@@ -222,6 +256,7 @@ static void period(void)
     }
     leg_tick_counts(&board, counts, frame);
     write_outputs();
+    store_block();
     if (tx_next >= LEG_UP_FRAME_BYTES) {
         for (i = 0; i < LEG_UP_FRAME_BYTES; ++i) {
             tx_frame[i] = frame[i];
@@ -233,7 +268,14 @@ static void period(void)
 
 int main(void)
 {
-    leg_init(&board, WATCHDOG_TICKS, LEG_ID);
+    uint16_t block = eeprom_read_word(&ee_block);
+
+    if (block == 0xFFFFu) {
+        block = 0u; /* erased */
+    }
+    leg_init(&board, WATCHDOG_TICKS, LEG_ID, block);
+    stored_block = leg_next_block(&board);
+    eeprom_write_word(&ee_block, stored_block); /* before the first frame (blocks ~17 ms) */
     init_ports();
     init_pwm();
     init_usart();

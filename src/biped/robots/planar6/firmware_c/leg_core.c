@@ -52,9 +52,10 @@ void leg_stop(struct leg *leg)
     leg->brake = LEG_BRAKE_ALL;
 }
 
-void leg_init(struct leg *leg, uint16_t watchdog_ticks, uint8_t leg_id)
+void leg_init(struct leg *leg, uint16_t watchdog_ticks, uint8_t leg_id, uint16_t block)
 {
     memset(leg, 0, sizeof(*leg));
+    leg->counter = (uint32_t)block << LEG_BLOCK_SHIFT;
     leg_stop(leg);
     leg->booted = 1u;
     leg->info_due = 1u;
@@ -87,19 +88,27 @@ static void rx_lose_sync(struct leg *leg, uint32_t *counter)
 
 enum { DOWN_NONE, DOWN_COMMAND, DOWN_STOP, DOWN_REQUEST };
 
-/* CRC-16 of a down frame (biped.hw.protocol._down_crc): over the key, the sync byte, bits
-   12-15 and 4-11 of the answered frame's number, then bytes 1-4. The number is then one
-   contiguous 16-bit field with the 4 bits on the line, so a command for another frame
-   differs from this one in a burst of at most 16 bits, which the CRC always detects. */
-static uint16_t down_crc(const uint8_t *frame, uint8_t leg_id, uint16_t answers)
+uint16_t leg_next_block(const struct leg *leg)
 {
-    uint8_t hidden[4];
+    return (uint16_t)((leg->counter >> LEG_BLOCK_SHIFT) + 2u);
+}
+
+/* CRC-16 of a down frame (biped.robots.planar6.protocol._down_crc): over the key, the sync
+   byte, bits 24-31, 16-23, 12-15 and 4-11 of the answered frame's number, then bytes 1-4.
+   The low 16 bits are then one contiguous field with the 4 bits on the line, so a command
+   for another frame of the same block differs from this one in a burst of at most 16
+   bits, which the CRC always detects. */
+static uint16_t down_crc(const uint8_t *frame, uint8_t leg_id, uint32_t answers)
+{
+    uint8_t hidden[6];
 
     hidden[0] = leg_id;
     hidden[1] = frame[0];
-    hidden[2] = (uint8_t)((answers >> 12) & 0x0Fu);
-    hidden[3] = (uint8_t)((answers >> 4) & 0xFFu);
-    return leg_crc16(frame + 1, LEG_DOWN_FRAME_BYTES - 3u, leg_crc16(hidden, 4u, 0xFFFFu));
+    hidden[2] = (uint8_t)((answers >> 24) & 0xFFu);
+    hidden[3] = (uint8_t)((answers >> 16) & 0xFFu);
+    hidden[4] = (uint8_t)((answers >> 12) & 0x0Fu);
+    hidden[5] = (uint8_t)((answers >> 4) & 0xFFu);
+    return leg_crc16(frame + 1, LEG_DOWN_FRAME_BYTES - 3u, leg_crc16(hidden, 6u, 0xFFFFu));
 }
 
 /* What the frame at the window's start is (biped.hw.protocol.check_down): a command that
@@ -111,7 +120,8 @@ static uint8_t down_check(const struct leg *leg)
     uint8_t seq = (uint8_t)(f[1] >> 4);
     uint8_t age = (uint8_t)((leg->counter - seq) & (LEG_SEQ_MODULO - 1u));
 
-    if (!(f[1] & LEG_DOWN_REQUEST) && down_crc(f, leg->leg_id, (uint16_t)(leg->counter - age)) == crc) {
+    /* In a command bit 3 is the spare bit, covered by the CRC like every other. */
+    if (down_crc(f, leg->leg_id, leg->counter - age) == crc) {
         return DOWN_COMMAND;
     }
     if (seq == 0u && down_crc(f, 0u, 0u) == crc) {
@@ -253,6 +263,9 @@ void leg_tick_counts(struct leg *leg, const uint16_t counts[LEG_JOINTS],
         if (leg->idle_ticks != 0xFFFFu) {
             ++leg->idle_ticks;
         }
+        if (leg->idle_ticks == LEG_MAX_AGE) {
+            leg_stop(leg); /* a quiet line: the last command is no longer fresh */
+        }
     }
     leg->pending = DOWN_NONE;
     /* Before the first command the outputs are braked already: nothing to trip. */
@@ -273,10 +286,10 @@ void leg_tick_counts(struct leg *leg, const uint16_t counts[LEG_JOINTS],
         out[1] = (uint8_t)(((leg->counter & 0xFu) << 4) | LEG_STATUS_INFO);
         out[2] = leg->leg_id;
         out[3] = LEG_PROTOCOL_VERSION;
-        out[4] = LEG_FIRMWARE_VERSION;
-        out[5] = (uint8_t)(leg->counter & 0xFFu);
-        out[6] = (uint8_t)(leg->counter >> 8);
-        out[7] = status;
+        out[4] = (uint8_t)((leg->counter >> 4) & 0xFFu);
+        out[5] = (uint8_t)((leg->counter >> 12) & 0xFFu);
+        out[6] = (uint8_t)((leg->counter >> 20) & 0xFFu);
+        out[7] = (uint8_t)(((leg->counter >> 28) & 0x0Fu) | (uint32_t)status << 4);
     } else {
         out[1] = (uint8_t)(((leg->counter & 0xFu) << 4) | status);
         for (j = 0; j < LEG_JOINTS; ++j) {
@@ -285,7 +298,7 @@ void leg_tick_counts(struct leg *leg, const uint16_t counts[LEG_JOINTS],
         }
     }
     out[LEG_UP_FRAME_BYTES - 1u] = leg_crc8(out, LEG_UP_FRAME_BYTES - 1u, 0xFFu);
-    leg->counter = (uint16_t)(leg->counter + 1u);
+    leg->counter = leg->counter + 1u;
 }
 
 void leg_tick(struct leg *leg, uint8_t out[LEG_UP_FRAME_BYTES])
@@ -314,7 +327,7 @@ int16_t leg_count(const struct leg *leg, uint8_t joint)
     return raw < 0x8000u ? (int16_t)raw : (int16_t)(-(int16_t)(0xFFFFu - raw) - 1);
 }
 
-uint16_t leg_counter(const struct leg *leg)
+uint32_t leg_counter(const struct leg *leg)
 {
     return leg->counter;
 }

@@ -12,21 +12,27 @@
  *                           of each period (leg_level, leg_brake)
  *
  * plus what the thesis does not describe: a watchdog (no fresh command for more than
- * watchdog_ticks periods brakes all three motors until a fresh command comes), a leg id,
- * a 16-bit period counter that numbers the up frames, info frames, and the freshness rule
- * (a command is applied only when it answers one of the board's last LEG_MAX_AGE frames).
+ * watchdog_ticks periods brakes all three motors until a fresh command comes), a quiet-line
+ * stop (LEG_MAX_AGE periods without a fresh command: 50 % and every brake on, at once), a
+ * leg id, a 32-bit frame number whose high 16 bits are a block kept in EEPROM by the HAL
+ * (a power-up starts at a block no earlier boot used: leg_init takes it, leg_next_block
+ * says what to store), info frames, and the freshness rule (a command is applied only when
+ * it answers one of the board's last LEG_MAX_AGE frames).
  *
- * The frames are those of docs/protocol.md (and src/biped/hw/protocol.py), version 2:
+ * The frames are those of docs/protocol.md (and src/biped/robots/planar6/protocol.py),
+ * version 3:
  *
  *   up   (leg -> PC)  0xA5, n << 4 | status, 3 x int16 count (little-endian), CRC-8
- *   info (leg -> PC)  0xA5, n << 4 | 0x3, leg, protocol, firmware, n (u16), status, CRC-8
- *   down (PC -> leg)  0x5A, m << 4 | request << 3 | brake, 3 x uint8 level, CRC-16 (LE)
+ *   info (leg -> PC)  0xA5, n << 4 | 0x3, leg, protocol, n >> 4 | status << 28 (u32), CRC-8
+ *   down (PC -> leg)  0x5A, m << 4 | bit3 << 3 | brake, 3 x uint8 level, CRC-16 (LE)
  *
- * n is the period counter's low 4 bits in byte 1; m the low 4 bits of the frame a command
- * answers. CRC-8: polynomial 0x2F, initial value 0xFF, MSB first, no final XOR, over every
- * byte before it. CRC-16/CCITT: polynomial 0x1021, initial 0xFFFF, over the key (the leg
- * id; 0 for requests and stops), the sync byte, bits 12-15 and 4-11 of the answered frame's
- * full number (0 with key 0), none of them sent, then bytes 1-4.
+ * n is the frame number's low 4 bits in byte 1; m the low 4 bits of the frame a command
+ * answers; bit 3 is a request in a key-0 frame and a spare bit in a command (the PC sets it
+ * so that the frame never ends in the sync byte). CRC-8: polynomial 0x2F, initial value
+ * 0xFF, MSB first, no final XOR, over every byte before it. CRC-16/CCITT: polynomial
+ * 0x1021, initial 0xFFFF, over the key (the leg id; 0 for requests and stops), the sync
+ * byte, bits 24-31, 16-23, 12-15 and 4-11 of the answered frame's full number (0 with key
+ * 0), none of them sent, then bytes 1-4.
  *
  * Portable C99: no hardware headers, no dynamic memory, one fixed-size state struct. The
  * AVR build (avr_atmega16.c) and the host tests (biped.hw.c_firmware) compile this same
@@ -55,8 +61,9 @@ extern "C" {
 #define LEG_BRAKE_ALL 0x7u
 #define LEG_DOWN_REQUEST 0x8u /* bit 3 of a down frame's byte 1: send an info frame */
 #define LEG_MAX_AGE 3u        /* oldest command applied [periods] (protocol.MAX_COMMAND_AGE) */
-#define LEG_PROTOCOL_VERSION 2u
-#define LEG_FIRMWARE_VERSION 2u
+#define LEG_PROTOCOL_VERSION 3u
+#define LEG_FIRMWARE_VERSION 3u
+#define LEG_BLOCK_SHIFT 16u /* a block is 2^16 frame numbers (655.36 s at 100 Hz) */
 #define LEG_ID_RIGHT 1u
 #define LEG_ID_LEFT 2u
 
@@ -103,7 +110,7 @@ struct leg {
     uint8_t brake;
     /* period state */
     uint8_t leg_id;
-    uint16_t counter; /* number of the next up frame (wraps at 2^16) */
+    uint32_t counter; /* number of the next up frame (wraps at 2^32) */
     uint8_t booted;
     uint8_t watchdog;
     uint16_t idle_ticks;     /* periods since the last latched command (saturates) */
@@ -112,11 +119,16 @@ struct leg {
 };
 
 /* Initialisation module (power-up or reset): counters zero, PWM at 128 with every brake
-   on, frame counter 0 (the first up frame is an info frame), BOOTED until the first fresh
-   command, diagnostics cleared. The watchdog brakes after more than watchdog_ticks periods
-   without a fresh command (clamped to LEG_WATCHDOG_MAX_TICKS). leg_id is the board's leg
-   (LEG_ID_RIGHT or LEG_ID_LEFT). */
-void leg_init(struct leg *leg, uint16_t watchdog_ticks, uint8_t leg_id);
+   on, frame number block << 16 (the first up frame is an info frame), BOOTED until the
+   first fresh command, diagnostics cleared. The watchdog brakes after more than
+   watchdog_ticks periods without a fresh command (clamped to LEG_WATCHDOG_MAX_TICKS).
+   leg_id is the board's leg (LEG_ID_RIGHT or LEG_ID_LEFT); block is the one the EEPROM
+   holds, which no earlier boot used. Store leg_next_block before the first up frame. */
+void leg_init(struct leg *leg, uint16_t watchdog_ticks, uint8_t leg_id, uint16_t block);
+
+/* The block the EEPROM must hold from now on (two after the current one: a power loss while
+   it is written never starts a boot on a used block if the HAL writes the high byte first). */
+uint16_t leg_next_block(const struct leg *leg);
 
 /* One byte off the line, in order. Never fails; a fresh command or a stop that checks
    becomes what the next leg_tick latches (a newer one replaces it); a request makes the
@@ -162,7 +174,7 @@ uint8_t leg_brake(const struct leg *leg);
 int16_t leg_count(const struct leg *leg, uint8_t joint);
 
 /* Full number of the next up frame (its low 4 bits are the sequence number on the line). */
-uint16_t leg_counter(const struct leg *leg);
+uint32_t leg_counter(const struct leg *leg);
 
 /* The diagnostics since the last leg_init. */
 const struct leg_diag *leg_diagnostics(const struct leg *leg);
