@@ -23,7 +23,7 @@ samples that latched a fresh command while the replay ran). The right board is t
 from __future__ import annotations
 
 import contextlib
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -32,7 +32,9 @@ from numpy.typing import NDArray
 from biped.actuation.pid import DutyPID, load_gain_set
 from biped.errors import ValidationError
 from biped.gait.trajectory import JointTrajectory
+from biped.hw.clock import Clock
 from biped.hw.emulator import BoardsEmulator
+from biped.hw.transport import Transport
 from biped.hw.virtual import VirtualBench
 from biped.robots.planar6.board_link import BoardLink
 from biped.robots.planar6.emulator import Planar6Emulator
@@ -141,23 +143,26 @@ def _substitute(transport: object, frames: dict[int, bytes], played: list[int]) 
         BoardLink.send = original  # type: ignore[method-assign]
 
 
-def _run(bench: VirtualBench, walk: JointTrajectory) -> RunResult:
+def _run(ports: Sequence[Transport], clock: Clock, walk: JointTrajectory) -> RunResult:
     controller = DutyPID(load_gain_set("pid_II", shipped_parameters()))
-    return run_planar6(bench.ports, walk, controller, count_rad(), clock=bench.clock)
+    return run_planar6(ports, walk, controller, count_rad(), clock=clock)
 
 
-def record(bench: VirtualBench, walk: JointTrajectory, board: int = 0) -> Recording:
-    """Run the walk once and record the PC's commands to ``board``.
+def record(
+    ports: Sequence[Transport], clock: Clock, walk: JointTrajectory, board: int = 0
+) -> Recording:
+    """Run the walk once with the PC program and record its commands to ``board``.
 
     Args:
-        bench: A fresh bench.
+        ports: The right leg's port, then the left leg's (a bench's, or ptys).
+        clock: The program's clock.
         walk: The walk.
         board: The target board.
     """
     frames: dict[int, bytes] = {}
-    with _tap(bench.ports[board], frames):
-        _run(bench, walk)
-    bench.clock.sleep(0.2)  # the boards brake on the stop frames
+    with _tap(ports[board], frames):
+        _run(ports, clock, walk)
+    clock.sleep(0.2)  # the boards brake on the stop frames
     return Recording(frames)
 
 
@@ -198,7 +203,7 @@ def replay(kind: str, firmware: str = "python", steps: int = 3, baud: int = 9600
     walk = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=steps)).joints
     emulator = Planar6Emulator(baud, q0_rad=walk.q[0], firmware=firmware, open_ptys=False)
     bench = VirtualBench(emulator)
-    recording = record(bench, walk)
+    recording = record(bench.ports, bench.clock, walk)
     board = 0
     if kind in ("after_reset", "new_run"):
         emulator.boards[board].reset(bench.t)
@@ -213,7 +218,7 @@ def replay(kind: str, firmware: str = "python", steps: int = 3, baud: int = 9600
     if kind == "new_run":
         played_list: list[int] = []
         with _substitute(bench.ports[board], recording.frames, played_list):
-            _run(bench, walk)
+            _run(bench.ports, bench.clock, walk)
         bench.clock.sleep(0.2)
         played = len(played_list)
     else:
@@ -244,45 +249,27 @@ class StopExcursion:
         excursion_deg: Largest move of any of those boards' joints from its angle at the
             cause, over the next 2 s (the plant's encoder angles; braked legs sag under
             gravity meanwhile) [deg].
-        excursion_200ms_deg: The same over the first 200 ms (what the held duties drive,
-            the watchdog's 100 ms and the PC's stop included) [deg].
+        beyond_stop_deg: Largest difference, over the same 2 s, between those joints and
+            the same walk with those boards braked at the very instant of the cause (what
+            the duties held after it cost) [deg].
     """
 
     cause: str
     outcome: str
     quiet_after_ms: float
     excursion_deg: float
-    excursion_200ms_deg: float
+    beyond_stop_deg: float
 
 
-def stop_excursion(
-    cause: str, firmware: str = "python", at_s: float = 1.0, steps: int = 3, baud: int = 9600
-) -> StopExcursion:
-    """Walk, stop the commands at ``at_s`` as ``cause`` says, and measure the plant.
+_AFFECTED = {"pc_killed": (0, 1), "pc_paused": (0, 1), "line_jammed": (0,)}
 
-    ``pc_killed``: nothing the PC writes reaches the line from ``at_s`` on (no stop frames
-    either). ``pc_paused``: the PC program stops for 2 s (it then stops on ``stalled``).
-    ``line_jammed``: a random byte every 10 ms toward the right board, which loses every
-    command. ``garbage_before_stop``: 10 kB of garbage toward the right board, which queues
-    the PC's commands and stop frames behind it.
 
-    Args:
-        cause: One of :data:`STOP_CAUSES`.
-        firmware: ``"python"`` or ``"c"``.
-        at_s: When, in [s] of the run.
-        steps: Steps of the walk.
-        baud: Line rate in [bit/s].
-    """
-    import math
+def _stopped_walk(
+    cause: str, firmware: str, at_s: float, walk: JointTrajectory, baud: int
+) -> tuple[str, VirtualBench, list[tuple[float, NDArray[np.float64]]]]:
+    """One walk whose commands stop at ``at_s``; the stop reason, bench and plant angles."""
     import random
 
-    from biped.robots.planar6 import Planar6Params
-    from biped.robots.planar6.gait import plan_walk
-    from biped.robots.planar6.pattern import Planar6GaitParams
-
-    if cause not in STOP_CAUSES:
-        raise ValidationError("cause", cause, f"one of {', '.join(STOP_CAUSES)}")
-    walk = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=steps)).joints
     emulator = Planar6Emulator(baud, q0_rad=walk.q[0], firmware=firmware, open_ptys=False)
     bench = VirtualBench(emulator)
     angles: list[tuple[float, NDArray[np.float64]]] = []
@@ -296,47 +283,74 @@ def stop_excursion(
         return out
 
     emulator._sample = recorded  # type: ignore[method-assign]
-    boards = [0, 1]
-    if cause == "pc_killed":
-        for port in bench.ports:
-            write = port.write
+    boards = _AFFECTED.get(cause.removeprefix("ideal:"), (0,))
+    if cause == "pc_killed" or cause.startswith("ideal:"):
+        for i in boards:
+            write = bench.ports[i].write
 
-            def dead(data: bytes, write: object = write) -> None:
+            def dead(data: bytes, write: Callable[[bytes], None] = write) -> None:
                 if bench.t < at_s:
-                    write(data)  # type: ignore[operator]
+                    write(data)
 
-            port.write = dead  # type: ignore[method-assign]
+            bench.ports[i].write = dead  # type: ignore[method-assign]
+    if cause.startswith("ideal:"):
+        # Braked at every sample from the cause on: the stop the boards cannot beat.
+        for k in range(round(2.5 / emulator.period_s)):
+            for i in boards:
+                bench.at(at_s + k * emulator.period_s, emulator.boards[i].brake)
     elif cause == "pc_paused":
         bench.pause_pc(at_s, 2.0)
     elif cause == "line_jammed":
-        boards = [0]
         noise = random.Random(4)
         for k in range(400):
             bench.inject_down(0, bytes((noise.randrange(256),)), at_s + 0.01 * k)
-    else:
-        boards = [0]
+    elif cause == "garbage_before_stop":
         bench.inject_down(0, bytes(range(256)) * 40, at_s)
-    result = _run(bench, walk)
+    result = _run(bench.ports, bench.clock, walk)
     bench.clock.sleep(max(0.0, at_s + 2.5 - bench.t))
+    return result.stop_reason, bench, angles
+
+
+def stop_excursion(
+    cause: str, firmware: str = "python", at_s: float = 1.0, steps: int = 3, baud: int = 9600
+) -> StopExcursion:
+    """Walk, stop the commands at ``at_s`` as ``cause`` says, and measure the plant.
+
+    ``pc_killed``: nothing the PC writes reaches the line from ``at_s`` on (no stop frames
+    either). ``pc_paused``: the PC program stops for 2 s (it then stops on ``stalled``).
+    ``line_jammed``: a random byte every 10 ms toward the right board, which loses every
+    command. ``garbage_before_stop``: 10 kB of garbage toward the right board, which queues
+    the PC's commands and stop frames behind it. The reference is the same walk with the
+    affected boards braked at ``at_s`` exactly.
+
+    Args:
+        cause: One of :data:`STOP_CAUSES`.
+        firmware: ``"python"`` or ``"c"``.
+        at_s: When, in [s] of the run.
+        steps: Steps of the walk.
+        baud: Line rate in [bit/s].
+    """
+    import math
+
+    from biped.robots.planar6 import Planar6Params
+    from biped.robots.planar6.gait import plan_walk
+    from biped.robots.planar6.pattern import Planar6GaitParams
+
+    if cause not in STOP_CAUSES:
+        raise ValidationError("cause", cause, f"one of {', '.join(STOP_CAUSES)}")
+    walk = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=steps)).joints
+    outcome, bench, angles = _stopped_walk(cause, firmware, at_s, walk, baud)
+    _, _, ideal = _stopped_walk(f"ideal:{cause}", firmware, at_s, walk, baud)
+    boards = _AFFECTED.get(cause, (0,))
     joints = [j for b in boards for j in range(3 * b, 3 * b + 3)]
     start = next(q for t, q in angles if t >= at_s - 1e-9)
-
-    def moved(window_s: float) -> float:
-        return max(
-            float(np.max(np.abs(q[joints] - start[joints])))
-            for t, q in angles
-            if at_s <= t <= at_s + window_s + 1e-9
-        )
-
+    window = [(t, q) for t, q in angles if at_s <= t <= at_s + 2.0 + 1e-9]
+    moved = max(float(np.max(np.abs(q[joints] - start[joints]))) for _, q in window)
+    reference = dict(ideal)
+    beyond = max(float(np.max(np.abs(q[joints] - reference[t][joints]))) for t, q in window)
     quiet = math.inf
     for t in sorted({s.t_s for s in bench.trace if s.t_s >= at_s}):
         if not any(s.driving for s in bench.trace if s.t_s == t and s.board in boards):
             quiet = t - at_s
             break
-    return StopExcursion(
-        cause,
-        result.stop_reason,
-        quiet * 1e3,
-        math.degrees(moved(2.0)),
-        math.degrees(moved(0.2)),
-    )
+    return StopExcursion(cause, outcome, quiet * 1e3, math.degrees(moved), math.degrees(beyond))
