@@ -7,7 +7,11 @@ program runs the default 3-step walk at 9600 bit/s against the emulated boards
 (:mod:`biped.hw.virtual`), and the bench goes on 15 s after the program has returned.
 Printed per attack: the PC's stop reason and exit status, how long after the attack each
 board's motors were all braked, and the samples after the PC's last command at which a
-board still applied a command or drove a motor (both must be 0).
+board still applied a command or drove a motor (both must be 0). Then the replays of a
+recorded walk (after a reset, after 655.36 s, into a new run:
+:func:`biped.robots.planar6.attacks.replay`) and, for each way the commands stop, how far the
+plant's joints went (:func:`biped.robots.planar6.attacks.stop_excursion`, worst of six
+instants).
 """
 
 from __future__ import annotations
@@ -19,6 +23,7 @@ from biped.actuation.pid import DutyPID, load_gain_set
 from biped.errors import BipedError
 from biped.hw.virtual import VirtualBench
 from biped.robots.planar6 import Planar6Params
+from biped.robots.planar6.attacks import REPLAYS, STOP_CAUSES, replay, stop_excursion
 from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.gait import plan_walk
 from biped.robots.planar6.latency import count_rad
@@ -28,6 +33,7 @@ from biped.robots.planar6.program import run_planar6
 from biped.robots.planar6.protocol import STATUS_BOOTED, InfoFrame, UpFrame
 
 ATTACK_S = 1.0
+INSTANTS_S = (0.5, 0.9, 1.3, 1.7, 2.1, 2.5)
 
 
 def _attacks() -> dict[str, tuple[str, object]]:
@@ -105,6 +111,20 @@ def main(argv: list[str] | None = None) -> int:
             f"{row['attack']:42s} exit {row['exit']}  {str(row['outcome'])[:60]:60s} "
             f"braked after {row['braked_after_ms']} ms; after the PC's last command: "
             f"{row['applied_after_pc']} applied, {row['driving_after_pc']} driving"
+        )
+    for kind in REPLAYS:
+        result = replay(kind, args.firmware)
+        print(
+            f"replay {kind:12s}: {result.played} of {result.recorded} recorded commands "
+            f"played, {result.applied} applied, {result.driving} samples driving"
+        )
+    for cause in STOP_CAUSES:
+        rows = [stop_excursion(cause, args.firmware, at_s=a) for a in INSTANTS_S]
+        print(
+            f"stop {cause:20s}: quiet after {max(r.quiet_after_ms for r in rows):.0f} ms; "
+            f"beyond a stop at that instant {max(r.beyond_stop_deg for r in rows):.1f} deg, "
+            f"moved {max(r.excursion_deg for r in rows):.1f} deg in 2 s "
+            f"({', '.join(sorted({r.outcome for r in rows}))})"
         )
     return 0
 

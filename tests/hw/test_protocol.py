@@ -137,11 +137,12 @@ def test_a_command_checks_only_on_its_board_for_its_frame() -> None:
 
 def test_a_command_of_another_block_checks_only_by_chance() -> None:
     # A recorded command played back in a later block (another boot, or the same boot 655 s
-    # on) differs in the hidden block bytes: the CRC-16 then passes it with probability
-    # 2^-16 per try. 16 recorded commands, each tried at every number of the next block
-    # where the board would take it (ages 1-3): 16 x 12,288 tries, 3.0 passes expected; in
-    # its own block none ever passes (test above), and without the block in the CRC every
-    # try at the right low 16 bits would.
+    # on) differs in the hidden block bytes too. Block 0 against block 1 is one differing
+    # bit 21 bits ahead of the low-16 field's end: the CRC misses only the few such patterns
+    # that are multiples of its polynomial (for arbitrary block differences about 2^-16 per
+    # try). 16 recorded commands, each tried at every number of the next block where the
+    # board would take it (ages 1-3): none passes. Without the block in the CRC each would
+    # pass at the number with its own low 16 bits.
     rng = random.Random(5)
     passed = tries = 0
     for _ in range(16):
@@ -154,7 +155,7 @@ def test_a_command_of_another_block_checks_only_by_chance() -> None:
                 passed += check_down(raw, LEG_RIGHT, counter) is not None
         assert check_down(raw, LEG_RIGHT, (1 << 16) + answers + 1) is None  # same low bits
     assert tries == 16 * 12_288
-    assert passed <= 9, passed  # Poisson(3.0): P(> 9) < 1e-3
+    assert passed == 0
 
 
 def test_a_command_that_lost_its_last_byte_never_checks() -> None:

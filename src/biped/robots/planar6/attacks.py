@@ -58,7 +58,7 @@ __all__ = [
 REPLAYS = ("after_reset", "after_wrap", "new_run")
 """The replays :func:`replay` runs."""
 
-_LOW_BITS = 0xFFFF  # the frame numbers' bits the replay aligns on (all of version 2's)
+_LOW_BITS = 0xFFFF  # the bits the replay aligns on (version 2's whole frame number)
 
 
 @dataclass(frozen=True)

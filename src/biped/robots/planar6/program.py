@@ -14,7 +14,7 @@ Its modules, as the thesis lists them:
   frame, counting CRC failures, lost sync and gaps in the frame numbers (``frames_dropped``);
 - the desired trajectory: the planned joint trajectory, one sample a tick;
 - the joint controllers (PD/PID on duty, eq. 5.4) and PWM generation (duty → compare value),
-  each command answering the newest frame of its board (protocol version 2: a board applies
+  each command answering the newest frame of its board (protocol version 3: a board applies
   only commands that answer one of its last three frames);
 - data saving: one log row a tick (:class:`biped.hw.datalog.RunLog`).
 
@@ -114,7 +114,7 @@ def _start(links: Sequence[BoardLink], config: ProgramConfig, log: RunLog, clock
             raise LinkTimeoutError(
                 waiting[0].name,
                 now - begin,
-                "is the emulator running, and is the board's firmware protocol version 2?",
+                "is the emulator running, and is the board's firmware protocol version 3?",
             )
         clock.sleep(0.001)
 

@@ -1,14 +1,14 @@
 """planar6's serial frames between the PC and each leg's ATmega16 (seed 000, §2.2-2.3).
 
 One RS-232 link per leg, 9600 bit/s 8N1 (seed 000, §2.2.3), so each direction carries
-960 bytes/s: 9.6 bytes per 10 ms control period. Protocol version 2 (docs/protocol.md gives
+960 bytes/s: 9.6 bytes per 10 ms control period. Protocol version 3 (docs/protocol.md gives
 the full layout and the reasons):
 
 =====================  ==========================================  ======  ===========
 direction              layout                                      bytes   at 9600
 =====================  ==========================================  ======  ===========
 up (leg → PC)          sync 0xA5, seq|status, 3 × int16 count, CRC  9       9.375 ms
-up, info frame         sync 0xA5, seq|0x3, leg, versions, n, CRC    9       9.375 ms
+up, info frame         sync 0xA5, seq|0x3, leg, version, n, CRC     9       9.375 ms
 down (PC → leg)        sync 0x5A, seq|flags, 3 × uint8 duty, CRC16  7       7.292 ms
 =====================  ==========================================  ======  ===========
 
