@@ -35,7 +35,8 @@ Additions the thesis does not describe, all assumed and documented here:
   far) brakes all three motors until commands come back;
 - a reset (:meth:`LegFirmware.reset`): the board is silent for ``boot_s`` (65 ms, the
   ATmega16's longest start-up delay set by its SUT fuses), then powers up again with its
-  counters at zero, sequence 0 and the BOOTED status bit until the first valid command.
+  counters at zero, its frame number at the start of the block its EEPROM holds, and the
+  BOOTED status bit until the first valid command.
 
 The emulated PWM module updates its compare registers at the start of a control period, not
 mid-period, because the plant holds each command over whole periods
