@@ -268,16 +268,17 @@ static void period(void)
 
 int main(void)
 {
-    uint16_t block = eeprom_read_word(&ee_block);
+    uint16_t block;
 
+    init_ports(); /* brakes on first */
+    init_pwm();
+    block = eeprom_read_word(&ee_block);
     if (block == 0xFFFFu) {
         block = 0u; /* erased */
     }
     leg_init(&board, WATCHDOG_TICKS, LEG_ID, block);
     stored_block = leg_next_block(&board);
     eeprom_write_word(&ee_block, stored_block); /* before the first frame (blocks ~17 ms) */
-    init_ports();
-    init_pwm();
     init_usart();
     init_encoders();
     init_tick();
