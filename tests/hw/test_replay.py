@@ -10,10 +10,12 @@ from __future__ import annotations
 
 import time
 
+import numpy as np
 import pytest
 from hw_support import planar6_walk
 
 from biped.actuation.pid import DutyPID, load_gain_set
+from biped.errors import ValidationError
 from biped.hw.clock import SYSTEM_CLOCK
 from biped.hw.emulator import Board
 from biped.hw.transport import SerialTransport, open_serial
@@ -174,3 +176,29 @@ def _replay_on_port(
         driving += any(not (pwm.brake >> j) & 1 and pwm.levels[j] != 128 for j in range(3))
         time.sleep(0.001)
     return played, driving
+
+
+def test_a_restarted_emulator_starts_at_a_random_block() -> None:
+    # A `biped emulate` process keeps no EEPROM: each one starts its boards at a random
+    # block, so a recording from an earlier process does not check on a later one.
+    from biped.robots.planar6.hardware import Planar6Hardware
+
+    pose = np.zeros(6)
+    blocks = {
+        Planar6Emulator(q0_rad=pose, open_ptys=False, eeprom_block=None).boards[0].eeprom_block
+        for _ in range(8)
+    }
+    assert len(blocks) >= 7  # 8 draws of 65,536: a repeat has a chance of 4e-4
+    assert Planar6Emulator(q0_rad=pose, open_ptys=False).boards[1].eeprom_block == 0
+    with pytest.raises(ValidationError, match="block in"):
+        Planar6Emulator(q0_rad=pose, open_ptys=False, eeprom_block=1 << 16)
+    # What `biped emulate planar6` builds.
+    drawn = []
+    for _ in range(3):
+        emulator = Planar6Hardware().emulator(9600, "joint", "python")
+        try:
+            assert isinstance(emulator, Planar6Emulator)
+            drawn.append(emulator.boards[0].eeprom_block)
+        finally:
+            emulator.close()
+    assert len(set(drawn)) >= 2

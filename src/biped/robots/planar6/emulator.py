@@ -12,6 +12,8 @@ as the thesis' robot is hung at its start pose), with its counters zeroed there.
 
 from __future__ import annotations
 
+import secrets
+
 import numpy as np
 from numpy.typing import ArrayLike, NDArray
 
@@ -57,6 +59,9 @@ class Planar6Emulator(BoardsEmulator):
             ``"c"`` (the C firmware's core, :class:`~biped.robots.planar6.c_firmware.
             CLegFirmware`, built on demand).
         open_ptys: Open the two ptys (False for :mod:`biped.hw.virtual`).
+        eeprom_block: The frame-number block each board's EEPROM holds at the start; None
+            for a random one (``biped emulate``: a process keeps no EEPROM, so a restarted
+            emulator repeats an earlier one's numbers only by a 1-in-65,536 chance).
     """
 
     def __init__(
@@ -68,6 +73,7 @@ class Planar6Emulator(BoardsEmulator):
         boot_s: float = 0.065,
         firmware: str = "python",
         open_ptys: bool = True,
+        eeprom_block: int | None = 0,
     ) -> None:
         if plant is None:
             from biped.robots.planar6.joint_model import planar6_plant
@@ -76,17 +82,24 @@ class Planar6Emulator(BoardsEmulator):
         if plant.command_kind != "duty" or len(plant.joints) != 6:
             raise ValidationError("plant", plant.joints, "six duty-driven joints")
         q0 = _default_planar6_pose() if q0_rad is None else np.asarray(q0_rad, float)
-        boards: list[Board]
+        shells: list[LegFirmware | CLegFirmware]
         if firmware == "python":
-            boards = [
+            shells = [
                 LegFirmware(n, baud, watchdog_s, boot_s, leg=leg) for n, _, leg in PLANAR6_BOARDS
             ]
         elif firmware == "c":
-            boards = [
+            shells = [
                 CLegFirmware(n, baud, watchdog_s, boot_s, plant.dt_s, leg=leg)
                 for n, _, leg in PLANAR6_BOARDS
             ]
         else:
             raise ValidationError("--firmware", firmware, "'python' or 'c'")
+        if eeprom_block is not None and not 0 <= eeprom_block < 1 << 16:
+            raise ValidationError("eeprom_block", eeprom_block, "a block in [0, 65535]")
+        for shell in shells:
+            shell.eeprom_block = (
+                secrets.randbelow(1 << 16) if eeprom_block is None else eeprom_block
+            )
+        boards: list[Board] = list(shells)
         named = [(n, joints, b) for (n, joints, _), b in zip(PLANAR6_BOARDS, boards, strict=True)]
         super().__init__(named, plant, q0, baud, open_ptys)

@@ -51,7 +51,7 @@ class Planar6Hardware(HardwareStack):
     def emulator(self, baud: int, plant: str, firmware: str) -> Emulator:
         from biped.robots.planar6.emulator import Planar6Emulator
 
-        return Planar6Emulator(baud, self.plant(plant, 0.01), firmware=firmware)
+        return Planar6Emulator(baud, self.plant(plant, 0.01), firmware=firmware, eeprom_block=None)
 
     def check_run(self, ports: Sequence[str], controller: str | None, steps: int) -> str:
         from biped.actuation.pid import GAIN_SETS
