@@ -184,7 +184,7 @@ def main(argv: list[str] | None = None) -> dict[str, dict[str, float]]:
     """Fuzz both parsers of both versions; print a table and return the figures.
 
     Args:
-        argv: Command-line arguments (``--frames``, ``--before``).
+        argv: Command-line arguments (``--frames``, ``--only``, ``--versions``, ``--seed``).
     """
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--frames", type=int, default=1_000_000, help="frames per parser")
