@@ -7,9 +7,9 @@ numbers), counts gaps, reads the status bits and turns the counters into joint a
 takes a board reset only when it looks like one: after a silence of at least
 ``reset_silence_s``, an info frame from the same leg numbered at the start of a block after
 the board's last one (a rebooted board starts a block no boot has used), then counts near
-zero; it then re-references the counters on the last angles. Anything else that claims a reset, an
-info frame in mid-run or a frame from another leg, is a fault (:attr:`BoardLink.fault`) that
-stops the run (see :mod:`biped.robots.planar6.program`).
+zero; it then re-references the counters on the last angles. Anything else that claims a
+reset, an info frame in mid-run or a frame from another leg, is a fault
+(:attr:`BoardLink.fault`) that stops the run (see :mod:`biped.robots.planar6.program`).
 """
 
 from __future__ import annotations
