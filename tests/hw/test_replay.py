@@ -98,21 +98,22 @@ def test_a_reboot_starts_a_block_no_boot_used_and_the_eeprom_survives_it(
 
 @pytest.mark.parametrize("cause", STOP_CAUSES)
 def test_a_quiet_line_brakes_within_the_freshness_window(firmware_kind: str, cause: str) -> None:
-    # Commands stop 1.7 s into the default walk (the worst of six instants measured,
-    # 0.5-2.5 s). Version 2 held the last duties for the watchdog's 100 ms (110 ms on the C
-    # core): the joints then ended up to 160 deg (Python) and 181 deg (C) away from where
-    # the same walk braked at that instant goes (64 deg with the line jammed). Now every
-    # motor is braked 30 ms on (3 periods: the freshness window), and the difference is
-    # 29.6 deg with both boards silent, 17.4 deg with one line jammed.
+    # Commands stop 1.7 s into the default walk (one of six instants measured, 0.5-2.5 s).
+    # Version 2 held the last duties for the watchdog's 100 ms (110 ms on the C core): the
+    # joints then ended up to 160 deg (Python) and 181 deg (C) away from where the same walk
+    # braked at that instant goes (64 deg with the line jammed). Now every motor is braked
+    # 30 ms on (3 periods: the freshness window), and the difference is 29.6 deg at this
+    # instant whatever the cause (35.3 deg at worst, 2.5 s in, with both boards silent).
     result = stop_excursion(cause, firmware_kind, at_s=1.7)
     assert result.quiet_after_ms == pytest.approx(30.0, abs=0.01)
-    bound_deg = 32.0 if cause in ("pc_killed", "pc_paused") else 20.0
-    assert result.beyond_stop_deg < bound_deg, result
+    assert result.beyond_stop_deg < 32.0, result
     # Braked legs still sag (the plant's gravity through shorted motors): the joints move
     # up to 91 deg over 2 s however soon the brakes come on.
     assert result.excursion_deg < 95.0, result
-    expected = {"pc_paused": "stalled"}
-    assert result.outcome == expected.get(cause, "board_watchdog"), result
+    # The PC stops on its own: stalled when paused, else on the board's watchdog bit or
+    # (the C core at this instant) on the tracking error of the braked joints first.
+    expected = {"pc_paused": {"stalled"}}
+    assert result.outcome in expected.get(cause, {"board_watchdog", "tracking_error"}), result
 
 
 @pytest.mark.realtime

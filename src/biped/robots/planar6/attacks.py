@@ -12,7 +12,7 @@ default 3-step walk at 9600 bit/s (``benchmarks/attacks_planar6.py`` prints them
 - ``after_reset``: the board is reset after the walk, then the recording is played back;
 - ``after_wrap``: the bench runs on until the board's frame numbers have come round to the
   recorded ones' low 16 bits again (655.36 s at 100 Hz), then the recording is played;
-- ``new_run``: the board is power-cycled after the walk and a new run of the PC program
+- ``new_run``: the boards are power-cycled after the walk and a new run of the PC program
   starts, with the attacker in the middle replacing each of its commands to the right
   board by the recorded one that answered the same low 16 bits.
 
@@ -205,8 +205,14 @@ def replay(kind: str, firmware: str = "python", steps: int = 3, baud: int = 9600
     bench = VirtualBench(emulator)
     recording = record(bench.ports, bench.clock, walk)
     board = 0
-    if kind in ("after_reset", "new_run"):
+    if kind == "after_reset":
         emulator.boards[board].reset(bench.t)
+        bench.clock.sleep(0.2)
+    elif kind == "new_run":
+        # A power cycle: both boards boot again (BOOTED, counts from the homing pose), so
+        # the new run may start.
+        for each in emulator.boards:
+            each.reset(bench.t)
         bench.clock.sleep(0.2)
     elif kind == "after_wrap":
         # On to the sample before the recording's first number comes round again.
