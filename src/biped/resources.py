@@ -288,11 +288,37 @@ def _resident_bytes() -> int:
         return int(stream.read().split()[1]) * os.sysconf("SC_PAGE_SIZE")
 
 
+class _PeakSampler:
+    """The largest resident memory seen while a ``with`` block runs, read every 2 ms [B]."""
+
+    def __init__(self) -> None:
+        import threading
+
+        self.peak = 0
+        self._done = threading.Event()
+        self._thread = threading.Thread(target=self._sample, daemon=True)
+
+    def _sample(self) -> None:
+        while True:
+            self.peak = max(self.peak, _resident_bytes())
+            if self._done.wait(0.002):
+                return
+
+    def __enter__(self) -> _PeakSampler:
+        self._thread.start()
+        return self
+
+    def __exit__(self, *_: object) -> None:
+        self._done.set()
+        self._thread.join()
+
+
 def measure(function: Callable[[], object]) -> Estimate:
     """Run ``function`` in a forked child and measure it: what the cost models are fitted to.
 
     The child starts with everything the caller has imported; its peak resident memory
-    (``getrusage``) above its resident memory at the start is the peak the function adds.
+    (``getrusage``'s, or the largest sampled every 2 ms where that is more) above its
+    resident memory at the start is the peak the function adds.
     Linux only (``fork``, ``/proc``).
 
     Args:
@@ -313,11 +339,15 @@ def measure(function: Callable[[], object]) -> Estimate:
         try:
             os.close(read_end)
             start = _resident_bytes()
+            sampled = _PeakSampler()
             begin = time.perf_counter()
             try:
-                function()
+                with sampled:
+                    function()
                 elapsed = time.perf_counter() - begin
-                peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+                # The kernel's high-water mark misses memory given back by madvise (glibc
+                # trimming a thread's arena), so the sampled peak stands beside it.
+                peak = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024, sampled.peak)
                 report: dict[str, object] = {
                     "memory_bytes": max(0, peak - start),
                     "time_s": elapsed,
