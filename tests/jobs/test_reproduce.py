@@ -130,7 +130,18 @@ def test_cli_writes_a_self_contained_page_and_reuses_its_cache(tmp_path: Path) -
     assert "data:image/png;base64," in page and 'src="http' not in page
     assert "<h2>Errata</h2>" in page and "144.06" in page
     data = json.loads((out / "reproduce.json").read_text(encoding="utf-8"))
-    assert [r["status"] for r in data["rows"]] == [Status.REPRODUCED.value] * 2
+    # Fig. 3.32 differs on the thesis' own servo at 0.1 % of the peak (N = 1571) and is
+    # explained by the 1 % reading (N = 1056); Table 4.1 reproduces.
+    assert [r["status"] for r in data["rows"]] == [
+        Status.EXPLAINED.value,
+        Status.REPRODUCED.value,
+    ]
+    # The run is named: commit, sources, versions, date, CPU.
+    run = data["run"]
+    assert run["source_hash"] == source_hash() and run["libraries"] == dependency_versions()
+    assert re.fullmatch(r"\d{4}-\d\d-\d\dT\d\d:\d\d:\d\dZ", run["date_utc"])
+    assert run["python"] and run["host_cpu"] and run["commit"]
+    assert f"sources {source_hash()[:16]}" in page
     assert (out / "figures" / "fig_3_32.png").is_file()
     assert main(args) == 0  # an earlier report is replaced without --overwrite
 
@@ -153,7 +164,9 @@ def test_written_markdown_has_the_summary_table(tmp_path: Path) -> None:
     report = run_reproduce(ReproduceOptions(only=("s001.table_3_2",), figures=False))
     write_reproduce(report, tmp_path)
     text = (tmp_path / "reproduce.md").read_text(encoding="utf-8")
-    assert "| all | 3 | 1 | 0 | 0 | 0 | 4 |" in text
+    # Three rows reproduce; Q_ec = 1e5's K2c is a misprint (254.75 printed, 354.75 computed).
+    assert "| all | 3 | 0 | 1 | 0 | 0 | 0 | 0 | 4 |" in text
+    assert "| thesis | reproduced | agrees, by a model with assumed parameters | differs " in text
     assert "## Every numbered figure and table" in text and "Figs. 6.2-6.49" in text
 
 
@@ -175,6 +188,9 @@ def test_a_second_run_recomputes_nothing(tmp_path: Path, monkeypatch: pytest.Mon
     assert again_cache.misses == [] and sorted(again_cache.hits) == sorted(first_cache.misses)
     assert again.rows == first.rows and again.errata == first.errata
     assert (first.cached_rows, again.cached_rows) == (0, 2)
+    # The cold time is kept with the rows: a cached run reports the first run's.
+    assert first.cold_s > 0.0 and again.cold_s == first.cold_s
+    assert again.wall_s < first.wall_s
     assert [f.png for f in again.rows[0].figures] == [f.png for f in first.rows[0].figures]
     changed = RunCache(tmp_path / "c", earlier=tmp_path / "a")
     monkeypatch.undo()

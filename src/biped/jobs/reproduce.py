@@ -27,6 +27,7 @@ from biped.jobs.reproduce_bands import within_band
 from biped.report.files import atomic_write, write_json
 from biped.report.reproduce import Erratum, ReproduceContext, Reproduction, Row, RowSpec
 from biped.report.reproduce_page import ReproduceReport, as_json, html_page, markdown_page
+from biped.report.reproduce_run import this_run
 from biped.report.run_cache import RunCache, cache_key
 from biped.robots import registry
 from biped.robots.theses import inventory
@@ -117,14 +118,16 @@ def run_reproduce(
     start = time.perf_counter()
     rows: list[Row] = []
     cached = 0
+    cold_s = 0.0
     with _Workers([spec for _, spec in chosen], context) as workers:
         for _, spec in chosen:
             if progress is not None:
                 progress(done / total, spec.id)
             worked = workers.wait(spec.id)
-            row, from_cache = _row(spec, context)
+            row, from_cache, compute_s = _row(spec, context)
             rows.append(row)
             cached += from_cache and not worked
+            cold_s += compute_s
             done += spec.weight
     if progress is not None:
         progress(1.0, "errata")
@@ -146,6 +149,8 @@ def run_reproduce(
         wall_s=time.perf_counter() - start,
         coverage=inventory(),
         cached_rows=cached,
+        cold_s=cold_s,
+        run=this_run(),
     )
 
 
@@ -217,14 +222,26 @@ def _errata(reproduction: Reproduction, cache: RunCache) -> list[Erratum]:
     return [Erratum(**{k: str(v) for k, v in e.items()}) for e in found]
 
 
-def _row(spec: RowSpec, context: ReproduceContext) -> tuple[Row, bool]:
-    """One row, and whether it came from the cache (this package made it before with these
-    options)."""
+def _row(spec: RowSpec, context: ReproduceContext) -> tuple[Row, bool, float]:
+    """One row, whether it came from the cache (this package made it before with these
+    options), and how long it took to compute in [s] when it was computed (kept with it)."""
     inputs = {"row": spec.id, "figures": context.figures}
-    document = context.cache.document(inputs, lambda: spec.compute(context).as_document())
+
+    def compute() -> dict[str, object]:
+        start = time.perf_counter()
+        document = spec.compute(context).as_document()
+        document["compute_s"] = time.perf_counter() - start
+        return document
+
+    document = context.cache.document(inputs, compute)
     # Checked after the cache: a row read back is held to the bands recorded now.
     row = within_band(Row.from_document(document))
-    return row, cache_key(inputs) in context.cache.hits
+    compute_s = document.get("compute_s", 0.0)
+    return (
+        row,
+        cache_key(inputs) in context.cache.hits,
+        float(compute_s) if isinstance(compute_s, int | float) else 0.0,
+    )
 
 
 def write_reproduce(report: ReproduceReport, folder: Path) -> list[Path]:

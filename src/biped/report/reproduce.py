@@ -5,14 +5,16 @@ thesis' table or figure, and a function that computes the :class:`Row` from the 
 ``biped reproduce`` (:mod:`biped.jobs.reproduce`) runs them and
 :mod:`biped.report.reproduce_page` writes the page. Nothing here computes a result: a row
 holds the thesis' value as printed (read from the thesis data file), ours as computed, the
-difference, and one of five statuses (:class:`Status`).
+difference, and one of seven statuses (:class:`Status`), computed from the value and its
+tolerance every time the row runs (:func:`status_of`, :func:`misprint_status`,
+:func:`model_status`).
 """
 
 from __future__ import annotations
 
 import base64
 import enum
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING
 
@@ -30,6 +32,8 @@ __all__ = [
     "Row",
     "RowSpec",
     "Status",
+    "misprint_status",
+    "model_status",
     "status_counts",
     "status_of",
 ]
@@ -39,7 +43,16 @@ class Status(enum.StrEnum):
     """How a row of the report stands against the thesis."""
 
     REPRODUCED = "reproduced"
-    """Ours equals the thesis' value within the row's stated tolerance."""
+    """Ours equals the thesis' value within the row's stated tolerance, computed from what
+    the thesis prints (its equations, plant and weights)."""
+    MODEL = "agrees, by a model with assumed parameters"
+    """Ours is within the tolerance, but computed by a model whose parameters the thesis
+    does not print (masses, friction, contact ...): agreement, not reproduction; the row
+    states how many parameters are assumed."""
+    MISPRINT = "differs (misprint)"
+    """One printed value contradicts the thesis' own equations while every other value
+    computed the same way agrees: the printed one is a misprint; the row gives the
+    recomputed value."""
     EXPLAINED = "differs, explained"
     """Ours differs beyond the tolerance, within the band its explanation accounts for; the
     row says why, with the evidence."""
@@ -64,6 +77,36 @@ def status_of(reproduced: bool, explained: bool) -> Status:
     if reproduced:
         return Status.REPRODUCED
     return Status.EXPLAINED if explained else Status.UNEXPLAINED
+
+
+def misprint_status(within: Sequence[bool], explained: bool = False) -> Status:
+    """The one misprint rule, for every row that computes several printed values at once.
+
+    When at least three values come out of one computation on the thesis' own inputs and
+    all but one agree within the tolerance, the inputs are confirmed and the one that
+    does not is a misprint (:attr:`Status.MISPRINT`); with every value within, the row is
+    reproduced; otherwise :func:`status_of` decides.
+
+    Args:
+        within: Per printed value, whether ours is within the row's tolerance of it.
+        explained: Ours is within the band the row's explanation accounts for.
+    """
+    outside = sum(not w for w in within)
+    if outside == 0:
+        return Status.REPRODUCED
+    if outside == 1 and len(within) >= 3:
+        return Status.MISPRINT
+    return status_of(False, explained)
+
+
+def model_status(within: bool) -> Status:
+    """A row computed by a model with assumed parameters: agreement within the tolerance,
+    else unexplained (a model with free parameters explains no difference by itself).
+
+    Args:
+        within: Ours is within the row's tolerance of the thesis' value.
+    """
+    return Status.MODEL if within else Status.UNEXPLAINED
 
 
 @dataclass(frozen=True)

@@ -15,11 +15,14 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 
 from biped.report.reproduce import Coverage, Erratum, Row, Status, status_counts
+from biped.report.reproduce_run import RunIdentity
 
 __all__ = ["ReproduceReport", "as_json", "html_page", "markdown_page", "summary_markdown"]
 
 _STATUS_CLASS = {
     Status.REPRODUCED: "ok",
+    Status.MODEL: "model",
+    Status.MISPRINT: "misprint",
     Status.EXPLAINED: "explained",
     Status.UNEXPLAINED: "unexplained",
     Status.MISSING: "missing",
@@ -43,6 +46,9 @@ class ReproduceReport:
             it or why none does.
         cached_rows: Rows read from the output folder's cache, computed by an earlier run
             of the same package with the same options.
+        cold_s: The rows' computing times in [s], summed, each measured when the row was
+            computed (kept in the cache with it): what the report costs from cold.
+        run: Which run made it (commit, sources, versions, date, CPU); None when unknown.
     """
 
     title: str
@@ -54,14 +60,25 @@ class ReproduceReport:
     wall_s: float
     coverage: tuple[Coverage, ...] = ()
     cached_rows: int = 0
+    cold_s: float = 0.0
+    run: RunIdentity | None = None
 
 
 def _cached(report: ReproduceReport) -> str:
+    cold = f"; computed from cold in {report.cold_s:.0f} s (the rows' times, summed)"
     if not report.cached_rows:
-        return ""
+        return cold
     return (
         f" ({report.cached_rows} of {len(report.rows)} rows read from the folder's cache, "
-        "computed by an earlier run of this same code and data)"
+        f"computed by an earlier run of this same code and data){cold}"
+    )
+
+
+def _made_by(report: ReproduceReport) -> str:
+    run = f" Run: {report.run.line()}." if report.run is not None else ""
+    return (
+        f"Made by `{report.command}` (biped {report.version}) in {report.wall_s:.0f} s"
+        f"{_cached(report)}.{run}"
     )
 
 
@@ -99,8 +116,7 @@ def markdown_page(report: ReproduceReport, figure_folder: str = "figures") -> st
     out = [
         f"# {report.title}",
         "",
-        f"Made by `{report.command}` (biped {report.version}) in {report.wall_s:.0f} s"
-        f"{_cached(report)}. Every value of the column *ours* is computed by the library when "
+        f"{_made_by(report)} Every value of the column *ours* is computed by the library when "
         "the report runs; the thesis' values come from `src/biped/robots/data/theses.toml`.",
         "",
         summary_markdown(report),
@@ -189,6 +205,7 @@ th, td { border: 1px solid #bbb; padding: 0.25em 0.5em; vertical-align: top; tex
 th { background: #eee; }
 .ok { background: #dff3df; } .explained { background: #fff3cd; } .missing { background: #f3dede; }
 .ours { background: #dde8f6; } .unexplained { background: #f3b8b8; }
+.model { background: #e6f0d0; } .misprint { background: #efe0f5; }
 figure { display: inline-block; margin: 0.5em; max-width: 46em; }
 figure img { max-width: 100%; border: 1px solid #ddd; }
 code { background: #f4f4f4; padding: 0 0.2em; }
@@ -207,8 +224,7 @@ def html_page(report: ReproduceReport) -> str:
         '<html lang="en"><head><meta charset="utf-8">',
         f"<title>{_e(report.title)}</title><style>{_STYLE}</style></head><body>",
         f"<h1>{_e(report.title)}</h1>",
-        f"<p>Made by <code>{_e(report.command)}</code> (biped {_e(report.version)}) in "
-        f"{report.wall_s:.0f} s{_e(_cached(report))}. Every value in the column <em>ours</em> "
+        f"<p>{_e(_made_by(report))} Every value in the column <em>ours</em> "
         "is computed by the "
         "library when the report runs; the thesis' values come from "
         "<code>src/biped/robots/data/theses.toml</code>.</p>",
@@ -286,6 +302,8 @@ def as_json(report: ReproduceReport) -> dict[str, object]:
         "version": report.version,
         "wall_s": report.wall_s,
         "cached_rows": report.cached_rows,
+        "cold_s": report.cold_s,
+        "run": None if report.run is None else report.run.as_dict(),
         "summary": {s.value: n for s, n in status_counts(report.rows).items()},
         "rows": [
             {

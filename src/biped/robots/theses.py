@@ -3,11 +3,13 @@
 Each section is one table or section of a thesis (``s001_sec_3_5_2``); each entry has its
 value, unit and where it is printed. :func:`printed` gives the number as the thesis prints
 it (in the unit written: degrees stay degrees), :func:`words` the words of a table that
-prints no numbers (seed 001, Table 3.3).
+prints no numbers (seed 001, Table 3.3), :func:`printed_text` the digits as printed
+(``20.40``, not ``20.4``).
 """
 
 from __future__ import annotations
 
+import re
 import tomllib
 from functools import cache
 from importlib import resources
@@ -15,7 +17,15 @@ from importlib import resources
 from biped.params import Quantity, Section, load_data_file
 from biped.report.reproduce import Coverage
 
-__all__ = ["THESES_FILE", "inventory", "printed", "quantity", "section", "words"]
+__all__ = [
+    "THESES_FILE",
+    "inventory",
+    "printed",
+    "printed_text",
+    "quantity",
+    "section",
+    "words",
+]
 
 THESES_FILE = "theses.toml"
 """The data file of the theses' printed results."""
@@ -46,10 +56,47 @@ def printed(name: str, key: str) -> float:
     return quantity(name, key).value_as_written
 
 
+def _text() -> str:
+    return resources.files("biped.robots").joinpath("data", THESES_FILE).read_text("utf-8")
+
+
+_SECTION = re.compile(r"^\[([A-Za-z0-9_]+)\]\s*$")
+_ENTRY = re.compile(r"^([A-Za-z0-9_]+) = \{ value = ([^,\s]+),")
+
+
+@cache
+def _literals() -> dict[tuple[str, str], str]:
+    # The value's literal as written in the file, which keeps the thesis' digits (a TOML
+    # float forgets the trailing 0 of 20.40).
+    found: dict[tuple[str, str], str] = {}
+    name = ""
+    for line in _text().splitlines():
+        if header := _SECTION.match(line):
+            name = header.group(1)
+        elif entry := _ENTRY.match(line):
+            found[(name, entry.group(1))] = entry.group(2)
+    return found
+
+
+def printed_text(name: str, key: str) -> str:
+    """The number with the digits the thesis prints (``"5.825"``, ``"20.40"``, ``"125690"``).
+
+    Args:
+        name: Section (``"s000_table_6_1"``).
+        key: Entry.
+
+    Raises:
+        KeyError: No such entry in ``theses.toml``.
+    """
+    literal = _literals()[(name, key)]
+    if float(literal) != printed(name, key):
+        raise ValueError(f"theses.toml: {name}.{key} = {literal} is not read as written")
+    return literal
+
+
 @cache
 def _meta() -> dict[str, object]:
-    text = resources.files("biped.robots").joinpath("data", THESES_FILE).read_text("utf-8")
-    meta = tomllib.loads(text)["meta"]
+    meta = tomllib.loads(_text())["meta"]
     assert isinstance(meta, dict)
     return meta
 

@@ -3,8 +3,11 @@
 Tables 6.1-6.2 are the hung robot's largest steady-state errors under the thesis' four gain
 sets (:func:`biped.robots.planar6.hung.run_hung`, ``biped walk --robot planar6 --hung``);
 the thesis measured a real robot, ours is a model whose link masses, friction and contact are
-assumed (``planar6.toml``), so the rows compare orders and rankings, not digits. The errata
-are in :mod:`biped.robots.planar6.errata`.
+assumed (``planar6.toml``: :func:`assumed_parameters` counts them), so a row within the
+tolerance is agreement by a model, not reproduction (status *agrees, by a model with assumed
+parameters*), and a row outside it is *differs, unexplained*: no cause of the difference has
+been measured, and a model with that many free parameters explains none by itself. The
+errata are in :mod:`biped.robots.planar6.errata`.
 """
 
 from __future__ import annotations
@@ -13,9 +16,9 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status
-from biped.robots.planar6.params import JOINTS
-from biped.robots.theses import printed
+from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status, model_status
+from biped.robots.planar6.params import JOINTS, shipped_parameters
+from biped.robots.theses import printed, printed_text
 
 if TYPE_CHECKING:
     from biped.robots.planar6.gait import Planar6Walk
@@ -24,7 +27,16 @@ if TYPE_CHECKING:
 # The rows import the planner, MuJoCo and matplotlib when they compute (a second report
 # run reads every row from its cache and needs none of them).
 
-__all__ = ["ROWS", "THESIS", "hung_errors_deg", "hung_run", "tolerance_deg"]
+__all__ = [
+    "HUNG_SECTIONS",
+    "ROWS",
+    "THESIS",
+    "assumed_parameters",
+    "hung_errors_deg",
+    "hung_run",
+    "printed_deg",
+    "tolerance_deg",
+]
 
 THESIS = "seed 000"
 _SIDES = ("right", "left")
@@ -38,6 +50,47 @@ _COLUMNS = (
     ("ankle", "left"),
 )
 _TABLE = {"pd_I": "6_1", "pd_II": "6_1", "pid_I": "6_2", "pid_II": "6_2"}
+
+HUNG_SECTIONS = (
+    "geometry",
+    "gait",
+    "simulation",
+    "contact",
+    "body",
+    "links",
+    "track",
+    "hip_motor",
+    "knee_ankle_motor",
+    "h_bridge",
+    "encoder",
+    "experiment",
+)
+"""The sections of ``planar6.toml`` a hung run under the thesis' gains reads (the model,
+the motors, the bridges, the encoders and the experiment's timing; the gains are the
+thesis')."""
+
+
+def assumed_parameters() -> int:
+    """How many values a hung run reads that seed 000 does not print (their source in
+    ``planar6.toml`` starts with ``assumed``): link masses, contact, motor constants ..."""
+    params = shipped_parameters()
+    return sum(
+        q.source.startswith("assumed")
+        for name in HUNG_SECTIONS
+        for q in params.section(name).values()
+    )
+
+
+def printed_deg(controller: str, joint: str, side: str) -> tuple[float, str]:
+    """One value of Tables 6.1-6.2 in [deg], and its digits as printed (``"5.825"``).
+
+    Args:
+        controller: ``"pd_I"`` … ``"pid_II"``.
+        joint: ``"ankle"``, ``"knee"`` or ``"hip"``.
+        side: ``"right"`` or ``"left"``.
+    """
+    section, key = f"s000_table_{_TABLE[controller]}", f"{controller}_{joint}_{side}"
+    return printed(section, key), printed_text(section, key)
 
 
 def hung_run(context: ReproduceContext, controller: str) -> HungResult:
@@ -97,35 +150,48 @@ def _table_row(controller: str) -> RowSpec:
         thesis = _thesis_deg(controller)
         diff = ours - thesis
         tolerance = tolerance_deg()
-        ok = bool(np.all(np.abs(diff) <= tolerance))
-        within = [f"{j}" for j, d in zip(_labels(), diff, strict=True) if abs(d) <= tolerance]
+        within = [j for j, d in zip(_labels(), diff, strict=True) if abs(d) <= tolerance]
         worst = {c: float(hung_run(context, c).max_steady_error_deg.max()) for c in _TABLE}
         best = min(worst, key=worst.__getitem__)
+        assumed = assumed_parameters()
+        knee_ratio = float(np.mean(ours[[1, 4]]) / np.mean(thesis[[1, 4]]))
+        ankle_ratio = float(np.mean(ours[[0, 5]]) / np.mean(thesis[[0, 5]]))
+        status = model_status(len(within) == len(_COLUMNS))
         return Row(
             id=f"s000.table_{_TABLE[controller]}.{controller}",
             thesis=THESIS,
             ref=f"Table {table}, §6.3",
             title=f"hung walk, {title} (control parameters {controller.split('_')[1]}): largest "
             "steady-state error, ankle, knee, hip; right / left [deg]",
-            thesis_value=_pairs(thesis),
+            thesis_value=_printed_pairs(controller),
             ours=_pairs(ours),
             difference=f"{diff.min():+.1f} … {diff.max():+.1f}°",
-            status=Status.REPRODUCED if ok else Status.EXPLAINED,
+            status=status,
             tolerance=f"±{tolerance:.3g}° on every joint: the thesis' own spread between its "
-            "two legs under the same gains (the largest |right - left| of Tables 6.1-6.2)",
+            "two legs under the same gains (the largest |right - left| of Tables 6.1-6.2); "
+            f"ours by a model with {assumed} assumed parameters",
             explanation=(
-                "The thesis measured its robot; ours is the MuJoCo model with assumed link "
-                "masses, friction, backlash-free gears and contact (planar6.toml), driven by "
-                "the thesis' gains through the 100 Hz serial delay, from standing (the thesis' "
-                "first-step gains are not printed). Our knees err "
-                f"{float(np.mean(ours[[1, 4]]) / np.mean(thesis[[1, 4]])):.2f} times the "
-                "thesis' (mean of both legs). What holds: the set with the smallest worst "
-                "error is "
-                f"{best} in ours, pid_II in the thesis (§6.3). Within the tolerance: "
-                f"{', '.join(within) or 'no joint'}."
+                f"Ours is the MuJoCo model of the hung robot with {assumed} values seed 000 "
+                "does not print (link masses, contact, motor constants, the serial delay: "
+                f"planar6.toml [{'], ['.join(HUNG_SECTIONS)}], 'assumed'), driven by the "
+                "thesis' gains from standing; the thesis measured its robot. "
+                + (
+                    "Every joint is within the tolerance: agreement by a model, not a "
+                    "reproduction. "
+                    if status is Status.MODEL
+                    else f"Within the tolerance: {', '.join(within) or 'no joint'}; the "
+                    "others differ and no cause has been measured (the model's values are "
+                    "not identified on the robot). "
+                )
+                + f"Measured: our knees err {knee_ratio:.2f} times the thesis' and our ankles "
+                f"{ankle_ratio:.2f} times (means of both legs); the set with the smallest worst "
+                f"error is {best} in ours ({worst[best]:.2f}°), pid_II in the thesis (§6.3)."
             ),
             evidence=f"biped walk --robot planar6 --hung --controller {controller} --json",
-            values={f"{j}_deg": float(e) for j, e in zip(JOINTS, ours, strict=True)},
+            values={
+                **{f"{j}_deg": float(e) for j, e in zip(JOINTS, ours, strict=True)},
+                "assumed_parameters": float(assumed),
+            },
         )
 
     return RowSpec(f"s000.table_{_TABLE[controller]}.{controller}", f"Table {table}", compute, 2.0)
@@ -133,6 +199,14 @@ def _table_row(controller: str) -> RowSpec:
 
 def _labels() -> list[str]:
     return [f"{side} {joint}" for joint, side in _COLUMNS]
+
+
+def _printed_pairs(controller: str) -> str:
+    text = {(j, side): printed_deg(controller, j, side)[1] for j, side in _COLUMNS}
+    return ", ".join(
+        f"{joint} {text[(joint, 'right')]} / {text[(joint, 'left')]}"
+        for joint in ("ankle", "knee", "hip")
+    )
 
 
 def _pairs(values: np.ndarray) -> str:

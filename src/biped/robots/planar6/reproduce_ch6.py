@@ -9,8 +9,10 @@ Figures, p. viii).
 
 The figures' traces are images the text does not carry, so the one number each error figure
 gives is the one Tables 6.1-6.2 print: its largest steady-state error. Each error row sets
-ours beside it, within the tolerance of :func:`tolerance_deg`; each performance row draws
-ours and says what is missing. The runs are the table rows' (:func:`hung_run`).
+ours beside it: within the tolerance of :func:`tolerance_deg` it agrees by a model with
+assumed parameters (:func:`assumed_parameters`), outside it it differs, unexplained; each
+performance row draws ours and says what is missing. The runs are the table rows'
+(:func:`hung_run`).
 """
 
 from __future__ import annotations
@@ -19,10 +21,15 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status
+from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status, model_status
 from biped.robots.planar6.params import JOINTS
-from biped.robots.planar6.reproduce import THESIS, hung_run, tolerance_deg
-from biped.robots.theses import printed
+from biped.robots.planar6.reproduce import (
+    THESIS,
+    assumed_parameters,
+    hung_run,
+    printed_deg,
+    tolerance_deg,
+)
 
 if TYPE_CHECKING:
     from biped.robots.planar6.hung import HungResult
@@ -93,35 +100,48 @@ def _error_row(
     column = _column(name, side)
     table = _TABLE[family]
     controller = result.controller
-    thesis = printed(f"s000_table_{table}", f"{controller}_{name}_{side}")
+    thesis, digits = printed_deg(controller, name, side)
     ours = float(result.max_steady_error_deg[column])
     tolerance = tolerance_deg()
-    ok = abs(ours - thesis) <= tolerance
+    status = model_status(abs(ours - thesis) <= tolerance)
+    assumed = assumed_parameters()
+    other = "left" if side == "right" else "right"
+    other_thesis, other_digits = printed_deg(controller, name, other)
+    other_ours = float(result.max_steady_error_deg[_column(name, other)])
     performance = number - 12
+    measured = (
+        f"Measured: ours {ours:.2f}° against the printed {digits}° (×{ours / thesis:.2f}, "
+        f"{ours - thesis:+.2f}° against ±{tolerance:.3g}°); the same joint of the {other} leg "
+        f"{other_ours:.2f}° against the printed {other_digits}° (×{other_ours / other_thesis:.2f})."
+    )
+    if status is Status.MODEL:
+        explanation = (
+            f"Within the tolerance by {tolerance - abs(ours - thesis):.2f}°, computed by the "
+            f"MuJoCo model of the hung robot with {assumed} assumed parameters (planar6.toml): "
+            f"agreement by a model, not a reproduction of the measurement. {measured}"
+        )
+    else:
+        explanation = (
+            f"Outside the tolerance, and no cause has been measured: ours is the MuJoCo model "
+            f"of the hung robot with {assumed} assumed parameters (planar6.toml), which are "
+            f"not identified on the robot. {measured}"
+        )
     return Row(
         id=row_id,
         thesis=THESIS,
         ref=f"Fig. 6.{number}, §6.{1 if family == 'pd' else 2}; Table {table.replace('_', '.')}",
         title=f"tracking error, {label}: largest steady-state error [deg]",
-        thesis_value=f"{thesis:g}° (Table {table.replace('_', '.')}, read off this figure)",
+        thesis_value=f"{digits}° (Table {table.replace('_', '.')}, read off this figure)",
         ours=f"{ours:.2f}° in the steady window; {result.max_error_deg[column]:.2f}° over the "
         "whole walk",
         difference=f"{ours - thesis:+.2f}°",
-        status=Status.REPRODUCED if ok else Status.EXPLAINED,
+        status=status,
         tolerance=f"±{tolerance:.3g}°: the thesis' own spread between its two legs under the "
-        "same gains (the largest |right - left| of Tables 6.1-6.2)",
-        explanation=(
-            ""
-            if ok
-            else "The thesis measured its robot; ours is the MuJoCo model with assumed link "
-            "masses, friction and contact and backlash-free gears (planar6.toml), started "
-            "from standing with the set's own gains (the first-step gains of the thesis are "
-            f"not printed). The traces are in Fig. 6.{number}'s image only; the causes are "
-            "the ones of the table's row (the knees of the model err about half the "
-            f"thesis'). The desired and real angles are row s000.fig_6_{performance}."
-        ),
+        "same gains (the largest |right - left| of Tables 6.1-6.2); ours by a model with "
+        f"{assumed} assumed parameters",
+        explanation=f"{explanation} The desired and real angles are row s000.fig_6_{performance}.",
         evidence=f"biped walk --robot planar6 --hung --controller {controller} --json",
-        values={"steady_error_deg": ours},
+        values={"steady_error_deg": ours, "assumed_parameters": float(assumed)},
         figures=figures,
     )
 

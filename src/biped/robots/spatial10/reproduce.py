@@ -22,10 +22,18 @@ from numpy.typing import NDArray
 
 from biped.gait.lipm import ZmpModel
 from biped.params import load_data_file
-from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status, status_of
+from biped.report.reproduce import (
+    Figure,
+    ReproduceContext,
+    Row,
+    RowSpec,
+    Status,
+    misprint_status,
+    status_of,
+)
 from biped.robots.spatial10.ik import inverse_kinematics
 from biped.robots.spatial10.params import Spatial10Params, shipped_parameters
-from biped.robots.theses import printed, words
+from biped.robots.theses import printed, printed_text, words
 
 if TYPE_CHECKING:
     from biped.control.preview import PreviewServo
@@ -110,10 +118,6 @@ def _fig_3_4(context: ReproduceContext) -> Row:
     thesis = {k: printed("s001_fig_3_4", k) for k in ("step_period", "step_length")}
     thesis["segments"] = printed("s001_fig_3_4", "single_support_segments")
     thesis["across"] = printed("s001_fig_3_4", "feet_distance")
-    ours = {"step_period": period, "step_length": step, "segments": len(single), "across": across}
-    ok = ours["segments"] == thesis["segments"] and step_spread <= 1e-9
-    lengths = ("step_period", "step_length", "across")
-    ok = ok and all(abs(ours[k] - thesis[k]) <= 1e-9 for k in lengths)
     figures: tuple[Figure, ...] = ()
     if context.figures:
         from biped.robots.spatial10.thesis_figures import reference_figure
@@ -128,16 +132,20 @@ def _fig_3_4(context: ReproduceContext) -> Row:
         f"segments (t2 … t10), steps of {thesis['step_length']:g} m, feet "
         f"{thesis['across']:g} m apart",
         ours=f"T_w = {period:g} s, {len(single)} single-support segments, {forward.size} steps "
-        f"of {step:.4g} m, footprint centres {across:.4g} m apart in y",
-        difference="none" if ok else "differs",
-        status=Status.REPRODUCED if ok else Status.EXPLAINED,
-        tolerance="the segment count exactly; T_w, step and width to 1e-9",
+        f"of {step:.4g} m (spread {step_spread:.1e} m), footprint centres {across:.4g} m apart "
+        "in y",
+        difference="—",
+        status=Status.MISSING,
+        tolerance="—",
         explanation=(
-            "What Fig. 3.4 shows is an input, not a result: the reference every servo of §3.5 "
-            "tracks. Its time axis is not legible in the text, so how T_w splits into single "
-            f"and double support is assumed ({study.double_support_share:g} of T_w, as §4.3 "
-            f"does) and the standing time before and after ({study.hold_s:g} s) too "
-            "(zmp_study.toml); what the text prints is reproduced."
+            "Fig. 3.4 is an input, not a result: the reference every servo of §3.5 tracks, "
+            "built from the very values it would be compared with (T_w, the step, the width "
+            "of Table 3.1, and the number of steps, zmp_study.toml, read off this figure), so "
+            "a comparison could not fail. What the figure adds, its segment times, is not "
+            "legible in the text: the split of T_w into single and double support "
+            f"({study.double_support_share:g} of T_w, as §4.3 does) and the standing time "
+            f"before and after ({study.hold_s:g} s) are assumed. Ours is drawn in its layout "
+            "for comparison by eye."
         ),
         evidence="biped.gait.zmp_study.load_study_parameters().reference()",
         values={"step_period_s": period, "segments": float(len(single))},
@@ -156,27 +164,41 @@ def _table_3_2_row(q_ec: float, exponent: int) -> RowSpec:
         names = ("k1_1", "k1_2", "k1_3", "k2", "k3")
         thesis = np.array([printed("s001_table_3_2", f"{key}_{n}") for n in names])
         rel = np.abs(ours - thesis) / np.abs(thesis)
-        ok = bool(np.all(rel <= 5e-4))
-        explanation = ""
-        if not ok:
-            worst = int(np.argmax(rel))
+        within = [bool(r <= 5e-4) for r in rel]
+        status = misprint_status(within)
+        digits = [printed_text("s001_table_3_2", f"{key}_{n}") for n in names]
+        if status is Status.REPRODUCED:
             explanation = (
-                f"{names[worst]} is printed {thesis[worst]:g}, computed {ours[worst]:.5g}; "
-                "every other gain of the table agrees to 5 significant digits, so the printed "
-                "value is a misprint (see the errata)."
+                "Reproduced with z_c / g = 0.05 (z_c = 0.5 m, g = 10), not Table 3.1's 0.6 m; "
+                f"largest relative difference {rel.max():.1e}."
+            )
+        else:
+            off = [i for i, w in enumerate(within) if not w]
+            explanation = "; ".join(
+                f"{names[i]} is printed {digits[i]}, computed {ours[i]:.5g} (relative {rel[i]:.1e})"
+                for i in off
+            ) + (
+                f"; the other {len(names) - len(off)} gains of the row agree within 5e-4 "
+                "(largest "
+                f"{max((r for r, w in zip(rel, within, strict=True) if w), default=0.0):.1e})"
+                + (
+                    ", so the printed value is a misprint (see the errata)."
+                    if status is Status.MISPRINT
+                    else ": more than one gain differs, so the design itself does not match."
+                )
             )
         return Row(
             id=f"s001.table_3_2.q_ec_1e{exponent}",
             thesis=THESIS,
             ref="Table 3.2, §3.5.1, p. 53",
             title=f"continuous LQ servo gains -K1c, K2c, K3c, Q_ec = 1e{exponent}, R_c = 1",
-            thesis_value=_fmt(thesis),
+            thesis_value="[" + ", ".join(digits) + "]",
             ours=_fmt(ours),
             difference=f"largest relative {rel.max():.1e}",
-            status=Status.REPRODUCED if ok else Status.EXPLAINED,
-            tolerance="relative 5e-4 on every gain (the table prints 5 digits)",
-            explanation=explanation
-            or "Reproduced with z_c / g = 0.05 (z_c = 0.5 m, g = 10), not Table 3.1's 0.6 m.",
+            status=status,
+            tolerance="relative 5e-4 on every gain (the table prints 5 digits); one gain alone "
+            "outside it, the others within, is a misprint",
+            explanation=explanation,
             evidence="biped.control.servo.continuous_lq_servo(*ZmpModel(0.5, 10).continuous(), "
             f"q_e={q_ec:g}, r=1)",
             values={"-k1_1": float(ours[0]), "k2": float(ours[3]), "k3": float(ours[4])},
@@ -188,27 +210,41 @@ def _table_3_2_row(q_ec: float, exponent: int) -> RowSpec:
 def _preview_gains_printed(context: ReproduceContext) -> Row:
     thesis = _thesis_gains()
     ours = _gains(printed_plant_servo())
-    # The printed 144.6 drops a digit of 144.06 (erratum); the others agree to 4-5 digits.
     rel = np.abs(ours - thesis) / np.abs(thesis)
-    read = thesis.copy()
-    read[1] = 144.06
-    rel_read = np.abs(ours - read) / np.abs(read)
-    ok = bool(np.all(rel_read <= 5e-4))
+    within = [bool(r <= 5e-4) for r in rel]
+    status = misprint_status(within)
+    names = ("K1e", "-K1x(1)", "-K1x(2)", "-K1x(3)")
+    keys = ("k1e", "minus_k1x_1", "minus_k1x_2", "minus_k1x_3")
+    digits = [printed_text(_SEC, k) for k in keys]
+    off = [i for i, w in enumerate(within) if not w]
     return Row(
         id="s001.sec_3_5_2.gains",
         thesis=THESIS,
         ref="§3.5.2, eqs. (3.48)-(3.49), p. 72",
         title="preview servo gains K1e, -K1x with Q = 0.12, R = 1 on the plant as printed",
-        thesis_value=f"K1e, -K1x = {_fmt(thesis)}",
+        thesis_value="K1e, -K1x = [" + ", ".join(digits) + "]",
         ours=f"{_fmt(ours)}",
         difference=f"relative {_fmt(rel, 2)}",
-        status=Status.REPRODUCED if ok else Status.EXPLAINED,
-        tolerance="relative 5e-4 on each gain, the printed 144.6 read as 144.06 (erratum)",
+        status=status,
+        tolerance="relative 5e-4 on each gain (4-5 digits printed); one gain alone outside "
+        "it, the others within, is a misprint",
         explanation=(
-            "All four printed gains come out of the design on the B_d the thesis prints "
-            "([1.667e-8, 5e-7, 1]: its third element is 1, not T = 0.001) with the printed "
-            "Q = 0.12, R = 1; -K1x(1) comes out 144.06, printed 144.6 (a dropped 0). On the "
-            "exact plant no such gains arise (row s001.sec_3_5_2.gains_exact_plant)."
+            "The design on the B_d the thesis prints ([1.667e-8, 5e-7, 1]: its third element "
+            "is 1, not T = 0.001) with the printed Q = 0.12, R = 1 gives "
+            + "; ".join(
+                f"{names[i]} = {ours[i]:.5g} where {digits[i]} is printed (relative {rel[i]:.1e})"
+                for i in off
+            )
+            + (
+                f"{'; ' if off else ''}the other {len(within) - len(off)} gains within "
+                f"{max((r for r, w in zip(rel, within, strict=True) if w), default=0.0):.1e}"
+            )
+            + (
+                ": the printed -K1x(1) drops the 0 of 144.06, a misprint (see the errata). "
+                if status is Status.MISPRINT
+                else ". "
+            )
+            + "On the exact plant no such gains arise (row s001.sec_3_5_2.gains_exact_plant)."
         ),
         evidence="biped.robots.spatial10.reproduce.printed_plant_servo()",
         values={f"gain_{i}": float(v) for i, v in enumerate(ours)},
@@ -289,34 +325,56 @@ def _preview_errors(context: ReproduceContext) -> Row:
         thesis_value=f"x {thesis[0]:g} mm, y {thesis[1]:g} mm",
         ours=f"x {ours[0]:.2f} mm, y {ours[1]:.2f} mm (Q_e = 0.1, exact plant); "
         f"x {on_printed[0] * 1e3:.3f} mm, y {on_printed[1] * 1e3:.3f} mm (the printed plant)",
-        difference=f"x ×{ours[0] / thesis[0]:.1f}, y ×{ours[1] / thesis[1]:.1f}",
+        difference=f"the thesis' servo: x ×{on_printed[0] * 1e3 / thesis[0]:.2f}, "
+        f"y ×{on_printed[1] * 1e3 / thesis[1]:.2f}; ours: x ×{ours[0] / thesis[0]:.1f}, "
+        f"y ×{ours[1] / thesis[1]:.1f}",
         status=Status.MISSING,
         tolerance="±50 % ('about')",
         explanation=(
             "Fig. 3.4's segment times are not legible in the text (zmp_study.toml assumes half "
             "of T_w in double support and 4 s standing), and the servo the thesis simulated is "
             "the one of the misprinted plant; on that plant our errors are "
-            f"{on_printed[0] * 1e3:.3f} / {on_printed[1] * 1e3:.3f} mm, on the exact one "
-            f"{ours[0]:.2f} / {ours[1]:.2f} mm. The thesis' y error is the smaller although "
-            "the y move (0.3 m) is larger than the x one (0.2 m); ours scale with the move."
+            f"{on_printed[0] * 1e3:.3f} / {on_printed[1] * 1e3:.3f} mm (×"
+            f"{on_printed[0] * 1e3 / thesis[0]:.2f} / ×{on_printed[1] * 1e3 / thesis[1]:.2f} "
+            f"the printed), on the exact one {ours[0]:.2f} / {ours[1]:.2f} mm (×"
+            f"{ours[0] / thesis[0]:.1f} / ×{ours[1] / thesis[1]:.1f}). The thesis' y error is "
+            "the smaller although the y move (0.3 m) is larger than the x one (0.2 m); ours "
+            "scale with the move."
         ),
         evidence="biped zmp compare; biped.gait.zmp_study.run_zmp_study()",
-        values={"x_mm": ours[0], "y_mm": ours[1]},
+        values={
+            "x_mm": ours[0],
+            "y_mm": ours[1],
+            "printed_plant_x_mm": on_printed[0] * 1e3,
+            "printed_plant_y_mm": on_printed[1] * 1e3,
+        },
         figures=figures,
     )
 
 
+def _settled_n(servo: PreviewServo, share: float) -> int:
+    """The first N from which |K2(N)| stays under ``share`` of its peak [1]."""
+    k2 = np.abs(servo.k_preview)
+    above = np.flatnonzero(k2 >= share * k2.max())
+    return int(above[-1]) + 2 if above.size else 1
+
+
 def _k2_converges(context: ReproduceContext) -> Row:
     thesis_n = printed(_SEC, "k2_settles_n")
-    found: dict[str, int] = {}
-    for name, servo in (
-        ("exact plant, Q_e = 0.1", project_servo(n_preview=3000)),
-        ("printed plant, Q = 0.12", printed_plant_servo(n_preview=3000)),
-    ):
-        k2 = np.abs(servo.k_preview)
-        found[name] = int(np.argmax(k2 < 1e-3 * k2.max())) + 1
-    ours = found["exact plant, Q_e = 0.1"]
-    ok = abs(ours - thesis_n) <= 0.25 * thesis_n
+    servos = {
+        "the thesis' servo (printed plant, Q = 0.12)": printed_plant_servo(n_preview=3000),
+        "ours (exact plant, Q_e = 0.1)": project_servo(n_preview=3000),
+    }
+    shares = (1e-3, 1e-2)
+    found = {name: [_settled_n(servo, p) for p in shares] for name, servo in servos.items()}
+    theirs, ours = found.values()
+    tolerance = 0.25 * thesis_n
+    # Judged on the thesis' own servo at 0.1 % of the peak; the explanation holds while the
+    # same servo settles within the tolerance at 1 %, the smallest share a plot the size of
+    # Fig. 3.32 shows apart from zero.
+    status = status_of(
+        abs(theirs[0] - thesis_n) <= tolerance, abs(theirs[1] - thesis_n) <= tolerance
+    )
     figures: tuple[Figure, ...] = ()
     if context.figures:
         from biped.robots.spatial10.thesis_figures import k2_figure
@@ -326,15 +384,31 @@ def _k2_converges(context: ReproduceContext) -> Row:
         id="s001.fig_3_32",
         thesis=THESIS,
         ref="Fig. 3.32, §3.5.2, p. 72",
-        title="the preview gain K2(N) decays to zero; N from which |K2| < 0.1 % of its peak",
+        title="the preview gain K2(N) decays to zero; N from which |K2| stays under 0.1 % "
+        "(and 1 %) of its peak",
         thesis_value=f"K2 ≈ 0 for N > {thesis_n:g}",
-        ours=", ".join(f"{name}: N = {n}" for name, n in found.items()),
-        difference=f"{ours - thesis_n:+.0f} samples (exact plant)",
-        status=Status.REPRODUCED if ok else Status.EXPLAINED,
-        tolerance="±25 % of N (the thesis reads it off its figure)",
-        explanation="",
+        ours="; ".join(f"{name}: N = {n[0]} (0.1 %), {n[1]} (1 %)" for name, n in found.items()),
+        difference=f"the thesis' servo {theirs[0] - thesis_n:+.0f} samples at 0.1 %, "
+        f"{theirs[1] - thesis_n:+.0f} at 1 %; ours {ours[0] - thesis_n:+.0f} at 0.1 %",
+        status=status,
+        tolerance="±25 % of N on the thesis' servo at 0.1 % of the peak (the thesis reads N "
+        "off its figure); explained while the same servo is within ±25 % at 1 %",
+        explanation=(
+            f"On the thesis' own servo K2 stays under 0.1 % of its peak from N = {theirs[0]} "
+            f"({theirs[0] / thesis_n - 1:+.0%}), under 1 % from N = {theirs[1]} "
+            f"({theirs[1] / thesis_n - 1:+.0%}): the thesis' 'K2 ≈ 0 for N > 1000' is read "
+            "off a plot, on which a gain under about 1 % of its peak cannot be told from zero; "
+            "the share it read at is not printed. Ours (the exact plant the walk uses) "
+            f"settles at N = {ours[0]} / {ours[1]}."
+            if status is not Status.REPRODUCED
+            else f"The thesis' servo settles at N = {theirs[0]}; ours at N = {ours[0]}."
+        ),
         evidence="biped.control.preview.design_preview_servo(..., n_preview=3000).k_preview",
-        values={"n_settled": float(ours)},
+        values={
+            "n_settled_printed_plant": float(theirs[0]),
+            "n_settled_printed_plant_1pct": float(theirs[1]),
+            "n_settled": float(ours[0]),
+        },
         figures=figures,
     )
 
@@ -446,19 +520,34 @@ def _table_4_1(context: ReproduceContext) -> Row:
     )
 
 
+_SWEPT_Q = (0.01, 0.12, 10.0)
+"""Weights Q on e² tried on the printed plant for §4.3's walk (0.12 is §3.5.2's)."""
+
+
 def _walk_errors(context: ReproduceContext) -> Row:
-    from biped.control.preview import run_preview
+    from biped.control.preview import design_preview_servo, run_preview
+    from biped.gait.zmp_study import load_study_parameters
 
     walk = _walk_plan(context)
     error = np.abs(walk.com.zmp_error)
     ours = error.max(axis=0) * 1e3
     reference = walk.com.zmp_reference
-    servo = printed_plant_servo(n_preview=walk.gait.n_preview)
     x0 = np.zeros((2, 3))
     x0[:, 0] = reference[0]
-    on_printed = np.abs(reference - run_preview(servo, reference, x0=x0).y).max(axis=0) * 1e3
-    thesis = (printed("s001_sec_4_3", "max_error_x"), printed("s001_sec_4_3", "max_error_y"))
-    ok = bool(np.all(np.abs(on_printed - thesis) <= 0.5 * np.array(thesis)))
+    a_d, _, c_d = _gain_model().discrete(load_study_parameters().dt_s)
+    b_printed = np.array([printed(_SEC, f"b_d_{i}") for i in (1, 2, 3)])
+    swept: dict[float, Array] = {}
+    for q in _SWEPT_Q:
+        servo = design_preview_servo(
+            a_d, b_printed, c_d, q_e=q, r=printed(_SEC, "r"), n_preview=walk.gait.n_preview
+        )
+        swept[q] = np.abs(reference - run_preview(servo, reference, x0=x0).y).max(axis=0) * 1e3
+    on_printed = swept[printed(_SEC, "q")]
+    thesis = np.array(
+        (printed("s001_sec_4_3", "max_error_x"), printed("s001_sec_4_3", "max_error_y"))
+    )
+    ok = bool(np.all(np.abs(on_printed - thesis) <= 0.5 * thesis))
+    ratio = {q: float(e[0] / e[1]) for q, e in swept.items()}
     figures: tuple[Figure, ...] = ()
     if context.figures:
         from biped.robots.spatial10.thesis_figures import walk_figures
@@ -470,22 +559,34 @@ def _walk_errors(context: ReproduceContext) -> Row:
         ref="§4.3, Figs. 4.10-4.15, pp. 116-119",
         title="largest ZMP error of the Table 4.1 walk (10 s steps, N = 1200)",
         thesis_value=f"x {thesis[0]:g} mm, y {thesis[1]:g} mm",
-        ours=f"the thesis' servo (printed plant): x {on_printed[0]:.3f} mm, y "
-        f"{on_printed[1]:.3f} mm; the walk's (Q_e = 0.1): x {ours[0]:.2f} mm, y {ours[1]:.2f} mm",
-        difference=f"printed plant: x {on_printed[0] - thesis[0]:+.3f} mm, "
-        f"y {on_printed[1] - thesis[1]:+.3f} mm",
-        status=Status.REPRODUCED if ok else Status.EXPLAINED,
-        tolerance="±50 % ('about')",
+        ours=f"the thesis' servo (printed plant, Q = 0.12): x {on_printed[0]:.3f} mm, y "
+        f"{on_printed[1]:.3f} mm; the walk's (Q_e = 0.1, exact plant): x {ours[0]:.2f} mm, "
+        f"y {ours[1]:.2f} mm",
+        difference=f"printed plant: x {on_printed[0] - thesis[0]:+.3f} mm "
+        f"({on_printed[0] / thesis[0] - 1:+.0%}), y {on_printed[1] - thesis[1]:+.3f} mm "
+        f"({on_printed[1] / thesis[1] - 1:+.0%})",
+        status=Status.REPRODUCED if ok else Status.UNEXPLAINED,
+        tolerance="±50 % ('about') on each axis, on the thesis' servo",
         explanation=(
-            "§4.3 does not restate the servo's weights. With §3.5.2's design (Q = 0.12 on the "
-            f"printed B_d) on this walk's reference the errors are {on_printed[0]:.3f} / "
-            f"{on_printed[1]:.3f} mm against the printed 0.06 / 0.1 mm (y within the "
-            "tolerance, x not; the thesis' footprint timing at the corners is not printed). "
-            f"The walk itself plans with Q_e = 0.1 on the exact plant: {ours.max():.2f} mm "
-            "at the corners, under 2 µm in the middle of each phase."
+            "§4.3 prints the walk's timing (10 s steps, 5 s single and 5 s double support) and "
+            "its 20 cm steps, which this walk follows; what it does not restate are the "
+            "servo's weights. With §3.5.2's (Q = 0.12 on the printed B_d) the errors are "
+            f"{on_printed[0]:.3f} / {on_printed[1]:.3f} mm against the printed "
+            f"{thesis[0]:g} / {thesis[1]:g} mm. No weight explains the difference: the thesis' "
+            f"x error is {thesis[0] / thesis[1]:.2f} of its y error, ours x / y = "
+            + ", ".join(f"{r:.2f} at Q = {q:g}" for q, r in ratio.items())
+            + f" (x from {min(e[0] for e in swept.values()):.3f} to "
+            f"{max(e[0] for e in swept.values()):.3f} mm). The walk itself plans with Q_e = 0.1 "
+            f"on the exact plant: {ours.max():.2f} mm at the corners."
+            if not ok
+            else "The thesis' servo (§3.5.2's weights on the printed B_d) on this walk's reference."
         ),
         evidence="biped gait spatial10 (summary: max_zmp_error_m)",
-        values={"walk_x_mm": float(ours[0]), "printed_x_mm": float(on_printed[0])},
+        values={
+            "walk_x_mm": float(ours[0]),
+            "printed_x_mm": float(on_printed[0]),
+            "printed_y_mm": float(on_printed[1]),
+        },
         figures=figures,
     )
 

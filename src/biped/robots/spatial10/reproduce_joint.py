@@ -16,6 +16,7 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import NDArray
 
 from biped.params import ParameterSet
 from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status
@@ -43,13 +44,52 @@ def _study(context: ReproduceContext) -> StudyResult:
     return result
 
 
+def _sample_time_for_l1(l1: float) -> tuple[float, NDArray[np.float64]] | None:
+    """The sampling time T [s] at which the observer of §5.1.5's poles has L1 = ``l1``
+    (Table 5.1's motor, phase-variable state of (5.6)), and L there; None if no T in
+    [5 ms, 20 ms] gives it (L1 falls with T: 0.72 at 1 ms, -0.17 at 10 ms)."""
+    from scipy.optimize import brentq
+
+    from biped.actuation.motor import discretize, gear_motor_from_section
+    from biped.actuation.observer import design_observer
+    from biped.actuation.study import STUDY_FILE, StudyConfig
+
+    params = ParameterSet.shipped(STUDY_FILE)
+    a_m, b_m, c_m = gear_motor_from_section(params.section("motor"), "m").thesis_state_space()
+    poles = np.array(StudyConfig.load(params).observer_poles)
+
+    def gain(t_s: float) -> NDArray[np.float64]:
+        return design_observer(*discretize(a_m, b_m, t_s), c_m, poles).gain
+
+    low, high = 5e-3, 2e-2
+    if (gain(low)[0] - l1) * (gain(high)[0] - l1) > 0.0:
+        return None
+    t_s = float(brentq(lambda t: float(gain(t)[0]) - l1, low, high, xtol=1e-9))
+    return t_s, gain(t_s)
+
+
 def _observer(context: ReproduceContext) -> Row:
+    from biped.actuation.study import STUDY_FILE, StudyConfig, run_study
+
     study = _study(context)
     gain = study.design.observer.gain
     thesis = [printed(_SEC, f"observer_l_{i}") for i in (1, 2, 3)]
     converges = study.observer_convergence_s
     thesis_t = printed(_SEC, "observer_converges")
-    ok = converges is not None and abs(converges - thesis_t) <= 0.5 * thesis_t
+    found = _sample_time_for_l1(thesis[0])
+    at_l1: float | None = None
+    if found is not None:
+        params = ParameterSet.shipped(STUDY_FILE)
+        at_l1 = run_study(
+            StudyConfig.load(params, sample_time_s=found[0]), params=params
+        ).observer_convergence_s
+    # The thesis fixes the observer by its poles and its printed L; T is lost. A T that
+    # gives the printed L1 is the only one that can be the thesis'; the row is judged there.
+    ok = at_l1 is not None and abs(at_l1 - thesis_t) <= 0.5 * thesis_t
+    l_there = "" if found is None else ", ".join(f"{v:.4g}" for v in found[1])
+    l_rest = "" if found is None else ", ".join(f"{v:.4g}" for v in found[1][1:])
+    at_text = "—" if at_l1 is None else f"{at_l1:.3f} s"
+    converges_text = "never" if converges is None else f"{converges:.3f} s"
     figures: tuple[Figure, ...] = ()
     if context.figures:
         from biped.robots.spatial10.thesis_figures import observer_figure
@@ -59,20 +99,38 @@ def _observer(context: ReproduceContext) -> Row:
         id="s001.sec_5_1_5.observer",
         thesis=THESIS,
         ref="§5.1.5, Figs. 5.4-5.7, pp. 135-137",
-        title="full-order observer, poles 0.5, 0.375 ± j0.32: convergence time",
-        thesis_value=f"about {thesis_t:g} s",
-        ours=f"{converges} s (T = {study.config.sample_time_s * 1e3:g} ms, assumed)",
-        difference="" if converges is None else f"{converges - thesis_t:+.3f} s",
-        status=Status.REPRODUCED if ok else Status.EXPLAINED,
-        tolerance="±50 % ('about')",
+        title="full-order observer, poles 0.5, 0.375 ± j0.32: gain L and convergence time",
+        thesis_value=f"L = {thesis}; converges after about {thesis_t:g} s",
+        ours=(
+            "no T gives the printed L1"
+            if found is None
+            else f"L1 = {thesis[0]:g} at T = {found[0] * 1e3:.2f} ms, where L = [{l_there}] and "
+            f"it converges in {at_text}"
+        )
+        + f"; at the assumed T = {study.config.sample_time_s * 1e3:g} ms L = "
+        f"[{', '.join(f'{v:.4g}' for v in gain)}], converges in {converges_text}",
+        difference="—" if at_l1 is None else f"{at_l1 - thesis_t:+.3f} s at the T of L1",
+        status=Status.REPRODUCED if ok else Status.UNEXPLAINED,
+        tolerance="±50 % ('about') on the convergence time, at the sampling time T that "
+        "gives the printed L1 (the text lost T)",
         explanation=(
-            "Under the assumed T = 1 ms (the sentence that gave T is cut from the text). The "
-            f"printed gain L = {thesis} is not reproduced: ours is "
-            f"[{', '.join(f'{v:.4g}' for v in gain)}] on the phase-variable state; L depends "
-            "on T, which the thesis does not print (spatial10.toml [study])."
+            "The poles and Table 5.1's motor fix L once T is known, and the printed L is "
+            "the thesis' only trace of T. No T gives the printed L on (5.6)'s phase-variable "
+            "state: L1 = -0.153 needs T = "
+            + ("—" if found is None else f"{found[0] * 1e3:.2f} ms")
+            + f", where L2, L3 = {l_rest or '—'} against the printed {thesis[1]:g}, "
+            f"{thesis[2]:g}, and the observer converges in {at_text}, not about "
+            f"{thesis_t:g} s. Under the T = {study.config.sample_time_s * 1e3:g} ms the "
+            f"project assumes (spatial10.toml [study]) it converges in {converges_text}; that "
+            "agreement rests on the assumption alone. Which state or T the thesis used is "
+            "not found."
         ),
         evidence="biped motor compare --json (observer_convergence_s, observer_gain)",
-        values={"convergence_s": float(converges or np.nan)},
+        values={
+            "convergence_s": float(converges or np.nan),
+            **({} if found is None else {"sample_time_for_l1_s": found[0]}),
+            **({} if at_l1 is None else {"convergence_at_l1_s": at_l1}),
+        },
         figures=figures,
     )
 
