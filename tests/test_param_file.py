@@ -39,7 +39,8 @@ def write(tmp_path: Path, text: str | bytes, name: str = "p.toml") -> Path:
 
 def test_the_shipped_files_load_as_tomllib_reads_them() -> None:
     shipped = sorted((Path(__file__).parents[1] / "src/biped/robots/data").glob("*.toml"))
-    assert len(shipped) == 7  # budget, model_file, planar6, reproduce, spatial10, theses, zmp_study
+    # budget, model_file, planar6, reproduce, reproduce_bands, spatial10, theses, zmp_study
+    assert len(shipped) == 8
     for path in shipped:
         assert load_toml(path) == tomllib.loads(path.read_text(encoding="utf-8")), path.name
     planar6 = next(path for path in shipped if path.name == "planar6.toml")
