@@ -18,6 +18,7 @@ import numpy as np
 
 from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status, model_status
 from biped.robots.planar6.params import JOINTS, shipped_parameters
+from biped.robots.planar6.reproduce_ch4 import CH4_ROWS
 from biped.robots.theses import printed, printed_text
 
 if TYPE_CHECKING:
@@ -332,8 +333,10 @@ def _pattern_figure(walk: Planar6Walk) -> Figure:
 
 ROWS: tuple[RowSpec, ...] = (
     RowSpec("s000.figs_4_3_4_18", "Figs. 4.3-4.18", _pattern, 2.0),
+    *CH4_ROWS,
     *(_table_row(c) for c in _TABLE),
     RowSpec("s000.sec_6_3.computed_torque", "§6.3", _better_control, 3.0),
 )
-"""seed 000's rows of chapter 4 and Tables 6.1-6.2 (Figs. 6.2-6.49 are
+"""seed 000's rows of chapter 4 (those computed from the text alone are
+:mod:`biped.robots.planar6.reproduce_ch4`'s) and Tables 6.1-6.2 (Figs. 6.2-6.49 are
 :mod:`biped.robots.planar6.reproduce_ch6`'s)."""

@@ -2,8 +2,9 @@
 
 §5.1.5: one joint of Table 5.1's motor under the LQ servo with observer and under the PID
 (:func:`biped.actuation.study.run_study`, ``biped motor compare``). The thesis' sampling
-times and LQ weights are lost from the text, so most of its figures cannot be reproduced;
-the rows say which assumption each of ours rests on.
+times and LQ weights are lost from the text: the observer's row is judged at the T its
+printed L1 fixes, the PID rows at the T its printed voltage range fixes
+(:mod:`biped.robots.spatial10.reproduce_pid`), the LQ servo's cannot be reproduced.
 
 The walk in MuJoCo (:func:`biped.robots.spatial10.free_walk.run_free_walk`) is not in the
 thesis, which simulates the pattern kinematically in Matlab; its row is the project's own
@@ -21,6 +22,7 @@ from numpy.typing import NDArray
 from biped.params import ParameterSet
 from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status
 from biped.robots.spatial10.params import shipped_parameters
+from biped.robots.spatial10.reproduce_pid import PID_ROWS
 from biped.robots.theses import printed
 
 if TYPE_CHECKING:
@@ -29,13 +31,18 @@ if TYPE_CHECKING:
 # The study and MuJoCo are imported where a row computes (a second report run reads every
 # row from its cache and needs neither).
 
-__all__ = ["ROWS", "free_walk_figures"]
+__all__ = ["ROWS", "free_walk_figures", "motor_study"]
 
 THESIS = "seed 001"
 _SEC = "s001_sec_5_1_5"
 
 
-def _study(context: ReproduceContext) -> StudyResult:
+def motor_study(context: ReproduceContext) -> StudyResult:
+    """The single-joint study at the project's settings, shared by the rows of a report run.
+
+    Args:
+        context: The report run (its shared results).
+    """
     from biped.actuation.study import StudyResult, run_study
 
     result = context.shared("s001.motor_study", run_study)
@@ -71,7 +78,7 @@ def _sample_time_for_l1(l1: float) -> tuple[float, NDArray[np.float64]] | None:
 def _observer(context: ReproduceContext) -> Row:
     from biped.actuation.study import STUDY_FILE, StudyConfig, run_study
 
-    study = _study(context)
+    study = motor_study(context)
     gain = study.design.observer.gain
     thesis = [printed(_SEC, f"observer_l_{i}") for i in (1, 2, 3)]
     converges = study.observer_convergence_s
@@ -136,32 +143,18 @@ def _observer(context: ReproduceContext) -> Row:
 
 
 def _controller_row(name: str) -> RowSpec:
+    # The PID rows, judged at the T the printed voltage range fixes, are reproduce_pid's.
     label = {
         "lq_observer": ("LQ servo with observer", "Figs. 5.8-5.10", "lq_overshoot", "lq_settles"),
-        "pid_unbounded": ("PID, unbounded", "Figs. 5.11-5.13", "pid_overshoot", "pid_settles"),
-        "pid_bounded": (
-            "PID bounded to ±24 V",
-            "Figs. 5.14-5.16",
-            "bounded_overshoot",
-            "bounded_settles",
-        ),
     }[name]
 
     def compute(context: ReproduceContext) -> Row:
-        study = _study(context)
+        study = motor_study(context)
         m = study.metrics[name]
         over_t, settle_t = printed(_SEC, label[2]), printed(_SEC, label[3])
         thesis = f"overshoot {over_t:g} %, settles in {settle_t:g} s"
-        if name == "pid_unbounded":
-            thesis += f", V from {printed(_SEC, 'pid_v_min'):g} to {printed(_SEC, 'pid_v_max'):g} V"
         ours = f"overshoot {m.overshoot_pct:.1f} %, settles in {m.settling_s:.3g} s"
-        if name == "pid_unbounded":
-            ours += f", V from {m.min_voltage_v:.0f} to {m.max_voltage_v:.0f} V"
-        missing = (
-            "the LQ weights and the sampling time (the sentence that gave them is cut)"
-            if name == "lq_observer"
-            else "the PID's sampling time T of (5.14) and the step's amplitude"
-        )
+        missing = "the LQ weights and the sampling time (the sentence that gave them is cut)"
         figures: tuple[Figure, ...] = ()
         if context.figures:
             from biped.robots.spatial10.thesis_figures import step_figure
@@ -254,7 +247,8 @@ def _physics(context: ReproduceContext) -> Row:
 
 ROWS: tuple[RowSpec, ...] = (
     RowSpec("s001.sec_5_1_5.observer", "Figs. 5.4-5.7", _observer, 3.0),
-    *(_controller_row(n) for n in ("lq_observer", "pid_unbounded", "pid_bounded")),
+    _controller_row("lq_observer"),
+    *PID_ROWS,
     RowSpec("s001.sec_4_3.physics", "§4.3", _physics, 60.0, separate=True),
 )
 """seed 001's rows of §5.1.5 and the physics walks."""
