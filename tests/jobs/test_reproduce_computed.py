@@ -85,3 +85,44 @@ def test_the_pid_is_judged_at_the_t_its_printed_voltage_range_fixes(
         _printed_but({("s001_sec_5_1_5", "bounded_overshoot"): 20.0}),
     )
     assert _row("s001.sec_5_1_5.pid_bounded").status is Status.UNEXPLAINED
+
+
+def test_the_zigzag_reference_of_section_4_3() -> None:
+    from biped.robots.spatial10.reproduce_zigzag import zigzag_from_text
+
+    t = np.array([-1.0, 0.0, 2.5, 5.0, 7.5, 10.0, 12.5, 15.0, 17.5, 30.0])
+    z = zigzag_from_text(t, 0.0, 3, 10.0, 5.0, 0.2, 0.2)
+    assert np.isnan(z[0]).all() and np.isnan(z[-1]).all()  # outside the steps
+    # Step 1: from between the feet to the right foot (0, -0.1); step 2: on to the left
+    # foot (0.2, 0.1), halfway at 12.5 s.
+    np.testing.assert_allclose(
+        z[1:-1],
+        [
+            [0.0, 0.0],
+            [0.0, -0.05],
+            [0.0, -0.1],
+            [0.0, -0.1],
+            [0.0, -0.1],
+            [0.1, 0.0],
+            [0.2, 0.1],
+            [0.2, 0.1],
+        ],
+        atol=1e-15,
+    )
+
+
+def test_the_planners_zigzag_is_the_texts(monkeypatch: pytest.MonkeyPatch) -> None:
+    from biped.robots.spatial10 import reproduce_zigzag
+
+    row = _row("s001.fig_4_9")
+    assert row.status is Status.REPRODUCED and row.values["max_y_error_m"] < 1e-12
+    # A reference with its footprints 1 cm further apart across y is not the planner's.
+    original = reproduce_zigzag.zigzag_from_text
+
+    def wider(*args: float) -> np.ndarray:
+        return original(*args[:-1], args[-1] + 0.01)  # type: ignore[arg-type]
+
+    monkeypatch.setattr(reproduce_zigzag, "zigzag_from_text", wider)
+    moved = _row("s001.fig_4_9")
+    assert moved.status is Status.UNEXPLAINED
+    assert moved.values["max_y_error_m"] == pytest.approx(0.005, abs=1e-12)

@@ -33,6 +33,7 @@ from biped.report.reproduce import (
 )
 from biped.robots.spatial10.ik import inverse_kinematics
 from biped.robots.spatial10.params import Spatial10Params, shipped_parameters
+from biped.robots.spatial10.reproduce_zigzag import ZIGZAG_ROWS
 from biped.robots.theses import printed, printed_text, words
 
 if TYPE_CHECKING:
@@ -43,7 +44,7 @@ if TYPE_CHECKING:
 # The servos, the study and the planner (scipy, numba) are imported where a row computes: a
 # second report run reads every row from its cache and needs none of them.
 
-__all__ = ["ROWS", "printed_plant_servo", "project_servo"]
+__all__ = ["ROWS", "printed_plant_servo", "project_servo", "walk_plan"]
 
 Array = NDArray[np.float64]
 THESIS = "seed 001"
@@ -478,7 +479,12 @@ def _figs_3_8(context: ReproduceContext) -> Row:
     )
 
 
-def _walk_plan(context: ReproduceContext) -> Spatial10Walk:
+def walk_plan(context: ReproduceContext) -> Spatial10Walk:
+    """§4.3's walk (Table 4.1's robot) planned once for the rows of a report run.
+
+    Args:
+        context: The report run (its shared results).
+    """
     from biped.robots.spatial10.gait import Spatial10Walk, plan_walk
     from biped.robots.spatial10.gaits import table_4_1_gait
 
@@ -528,7 +534,7 @@ def _walk_errors(context: ReproduceContext) -> Row:
     from biped.control.preview import design_preview_servo, run_preview
     from biped.gait.zmp_study import load_study_parameters
 
-    walk = _walk_plan(context)
+    walk = walk_plan(context)
     error = np.abs(walk.com.zmp_error)
     ours = error.max(axis=0) * 1e3
     reference = walk.com.zmp_reference
@@ -601,6 +607,7 @@ ROWS: tuple[RowSpec, ...] = (
     RowSpec("s001.sec_3_5_2.errors", "Figs. 3.33-3.62", _preview_errors, 2.0),
     RowSpec("s001.table_3_3", "Table 3.3", _table_3_3),
     RowSpec("s001.table_4_1", "Table 4.1", _table_4_1),
+    *ZIGZAG_ROWS,
     RowSpec("s001.sec_4_3.zmp_errors", "Figs. 4.10-4.25", _walk_errors, 4.0),
 )
 """seed 001's rows of chapters 3 and 4, in the thesis' order."""
