@@ -74,7 +74,8 @@ def reproduce_command(
         return
     counts = {s: sum(r.status is s for r in report.rows) for s in Status}
     print(
-        f"{len(report.rows)} rows in {report.wall_s:.0f} s ({report.cached_rows} from the cache): "
+        f"{len(report.rows)} rows in {report.wall_s:.0f} s ({report.cached_rows} from the cache; "
+        f"{report.cold_s:.0f} s from cold): "
         + ", ".join(f"{n} {s.value}" for s, n in counts.items())
     )
     print(f"wrote {out / REPORT_FILES[0]} and {out / REPORT_FILES[1]}")

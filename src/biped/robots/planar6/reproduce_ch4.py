@@ -147,8 +147,9 @@ def _hip_figure(walk: Planar6Walk, spline: CubicSpline, v: float, t_c: float) ->
     for k in range(2, walk.pattern.gait.steps):
         tau = np.linspace(0.0, t_c, 101)
         label = "(4.25)-(4.26)" if k == 2 else None
-        axes[0].plot((k - 1) * t_c + tau, (k - 2) * d_s + spline(tau) + v * tau, ":", label=label)
-        axes[1].plot((k - 1) * t_c + tau, spline(tau, 1) + v, ":", label=label)
+        t_k = (k - 1) * t_c + tau
+        axes[0].plot(t_k, (k - 2) * d_s + spline(tau) + v * tau, ":", color="C1", label=label)
+        axes[1].plot(t_k, spline(tau, 1) + v, ":", color="C1", label=label)
     for ax, label in zip(
         axes, ("hip x [m] (Fig. 4.9)", "hip speed [m/s] (Fig. 4.10)"), strict=True
     ):
