@@ -136,10 +136,12 @@ _FIXED = (
         "§5.1.5, p. 134",
         "the LQ weights and the sampling time (the sentence before the observer poles is cut); "
         "the PID's T; the step's amplitude; L = [-0.153 0.00009 0.00000012]",
-        "missing; L needs T (near 10 ms for L1 = -0.153, where the poles would converge in "
-        "0.07 s, not the printed 0.01 s)",
-        "rows s001.sec_5_1_5.*",
-        "T = 1 ms, Bryson weights, PID at 0.1 ms, 1 rad step (spatial10.toml [study])",
+        "missing; L needs T (L1 = -0.153 at T = 9.4 ms, where L2, L3 are far from the printed "
+        "ones and the observer converges in 0.056 s, not about 0.01 s); the PID's voltage range "
+        "-2000 … 4100 V fixes its T (0.25 ms) and step (1.45 rad)",
+        "rows s001.sec_5_1_5.* (judged at those T and steps)",
+        "the walk and the project's study keep T = 1 ms, Bryson weights, PID at 0.1 ms, 1 rad "
+        "step (spatial10.toml [study])",
     ),
     Erratum(
         THESIS,
