@@ -241,7 +241,11 @@ def _preview_gains_printed(context: ReproduceContext) -> Row:
                 f"{max((r for r, w in zip(rel, within, strict=True) if w), default=0.0):.1e}"
             )
             + (
-                ": the printed -K1x(1) drops the 0 of 144.06, a misprint (see the errata). "
+                (
+                    ": the printed -K1x(1) drops the 0 of 144.06, a misprint (see the errata). "
+                    if off == [1]
+                    else f": the printed {names[off[0]]} is a misprint. "
+                )
                 if status is Status.MISPRINT
                 else ". "
             )
