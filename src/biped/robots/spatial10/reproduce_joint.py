@@ -2,8 +2,9 @@
 
 §5.1.5: one joint of Table 5.1's motor under the LQ servo with observer and under the PID
 (:func:`biped.actuation.study.run_study`, ``biped motor compare``). The thesis' sampling
-times and LQ weights are lost from the text, so most of its figures cannot be reproduced;
-the rows say which assumption each of ours rests on.
+times and LQ weights are lost from the text: the observer's row is judged at the T its
+printed L1 fixes, the PID rows at the T its printed voltage range fixes
+(:mod:`biped.robots.spatial10.reproduce_pid`), the LQ servo's cannot be reproduced.
 
 The walk in MuJoCo (:func:`biped.robots.spatial10.free_walk.run_free_walk`) is not in the
 thesis, which simulates the pattern kinematically in Matlab; its row is the project's own
@@ -16,10 +17,12 @@ from __future__ import annotations
 from typing import TYPE_CHECKING
 
 import numpy as np
+from numpy.typing import NDArray
 
 from biped.params import ParameterSet
 from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status
 from biped.robots.spatial10.params import shipped_parameters
+from biped.robots.spatial10.reproduce_pid import PID_ROWS
 from biped.robots.theses import printed
 
 if TYPE_CHECKING:
@@ -28,13 +31,18 @@ if TYPE_CHECKING:
 # The study and MuJoCo are imported where a row computes (a second report run reads every
 # row from its cache and needs neither).
 
-__all__ = ["ROWS", "free_walk_figures"]
+__all__ = ["ROWS", "free_walk_figures", "motor_study"]
 
 THESIS = "seed 001"
 _SEC = "s001_sec_5_1_5"
 
 
-def _study(context: ReproduceContext) -> StudyResult:
+def motor_study(context: ReproduceContext) -> StudyResult:
+    """The single-joint study at the project's settings, shared by the rows of a report run.
+
+    Args:
+        context: The report run (its shared results).
+    """
     from biped.actuation.study import StudyResult, run_study
 
     result = context.shared("s001.motor_study", run_study)
@@ -43,13 +51,52 @@ def _study(context: ReproduceContext) -> StudyResult:
     return result
 
 
+def _sample_time_for_l1(l1: float) -> tuple[float, NDArray[np.float64]] | None:
+    """The sampling time T [s] at which the observer of §5.1.5's poles has L1 = ``l1``
+    (Table 5.1's motor, phase-variable state of (5.6)), and L there; None if no T in
+    [5 ms, 20 ms] gives it (L1 falls with T: 0.72 at 1 ms, -0.17 at 10 ms)."""
+    from scipy.optimize import brentq
+
+    from biped.actuation.motor import discretize, gear_motor_from_section
+    from biped.actuation.observer import design_observer
+    from biped.actuation.study import STUDY_FILE, StudyConfig
+
+    params = ParameterSet.shipped(STUDY_FILE)
+    a_m, b_m, c_m = gear_motor_from_section(params.section("motor"), "m").thesis_state_space()
+    poles = np.array(StudyConfig.load(params).observer_poles)
+
+    def gain(t_s: float) -> NDArray[np.float64]:
+        return design_observer(*discretize(a_m, b_m, t_s), c_m, poles).gain
+
+    low, high = 5e-3, 2e-2
+    if (gain(low)[0] - l1) * (gain(high)[0] - l1) > 0.0:
+        return None
+    t_s = float(brentq(lambda t: float(gain(t)[0]) - l1, low, high, xtol=1e-9))
+    return t_s, gain(t_s)
+
+
 def _observer(context: ReproduceContext) -> Row:
-    study = _study(context)
+    from biped.actuation.study import STUDY_FILE, StudyConfig, run_study
+
+    study = motor_study(context)
     gain = study.design.observer.gain
     thesis = [printed(_SEC, f"observer_l_{i}") for i in (1, 2, 3)]
     converges = study.observer_convergence_s
     thesis_t = printed(_SEC, "observer_converges")
-    ok = converges is not None and abs(converges - thesis_t) <= 0.5 * thesis_t
+    found = _sample_time_for_l1(thesis[0])
+    at_l1: float | None = None
+    if found is not None:
+        params = ParameterSet.shipped(STUDY_FILE)
+        at_l1 = run_study(
+            StudyConfig.load(params, sample_time_s=found[0]), params=params
+        ).observer_convergence_s
+    # The thesis fixes the observer by its poles and its printed L; T is lost. A T that
+    # gives the printed L1 is the only one that can be the thesis'; the row is judged there.
+    ok = at_l1 is not None and abs(at_l1 - thesis_t) <= 0.5 * thesis_t
+    l_there = "" if found is None else ", ".join(f"{v:.4g}" for v in found[1])
+    l_rest = "" if found is None else ", ".join(f"{v:.4g}" for v in found[1][1:])
+    at_text = "—" if at_l1 is None else f"{at_l1:.3f} s"
+    converges_text = "never" if converges is None else f"{converges:.3f} s"
     figures: tuple[Figure, ...] = ()
     if context.figures:
         from biped.robots.spatial10.thesis_figures import observer_figure
@@ -59,51 +106,55 @@ def _observer(context: ReproduceContext) -> Row:
         id="s001.sec_5_1_5.observer",
         thesis=THESIS,
         ref="§5.1.5, Figs. 5.4-5.7, pp. 135-137",
-        title="full-order observer, poles 0.5, 0.375 ± j0.32: convergence time",
-        thesis_value=f"about {thesis_t:g} s",
-        ours=f"{converges} s (T = {study.config.sample_time_s * 1e3:g} ms, assumed)",
-        difference="" if converges is None else f"{converges - thesis_t:+.3f} s",
-        status=Status.REPRODUCED if ok else Status.EXPLAINED,
-        tolerance="±50 % ('about')",
+        title="full-order observer, poles 0.5, 0.375 ± j0.32: gain L and convergence time",
+        thesis_value=f"L = {thesis}; converges after about {thesis_t:g} s",
+        ours=(
+            "no T gives the printed L1"
+            if found is None
+            else f"L1 = {thesis[0]:g} at T = {found[0] * 1e3:.2f} ms, where L = [{l_there}] and "
+            f"it converges in {at_text}"
+        )
+        + f"; at the assumed T = {study.config.sample_time_s * 1e3:g} ms L = "
+        f"[{', '.join(f'{v:.4g}' for v in gain)}], converges in {converges_text}",
+        difference="—" if at_l1 is None else f"{at_l1 - thesis_t:+.3f} s at the T of L1",
+        status=Status.REPRODUCED if ok else Status.UNEXPLAINED,
+        tolerance="±50 % ('about') on the convergence time, at the sampling time T that "
+        "gives the printed L1 (the text lost T)",
         explanation=(
-            "Under the assumed T = 1 ms (the sentence that gave T is cut from the text). The "
-            f"printed gain L = {thesis} is not reproduced: ours is "
-            f"[{', '.join(f'{v:.4g}' for v in gain)}] on the phase-variable state; L depends "
-            "on T, which the thesis does not print (spatial10.toml [study])."
+            "The poles and Table 5.1's motor fix L once T is known, and the printed L is "
+            "the thesis' only trace of T. No T gives the printed L on (5.6)'s phase-variable "
+            "state: L1 = -0.153 needs T = "
+            + ("—" if found is None else f"{found[0] * 1e3:.2f} ms")
+            + f", where L2, L3 = {l_rest or '—'} against the printed {thesis[1]:g}, "
+            f"{thesis[2]:g}, and the observer converges in {at_text}, not about "
+            f"{thesis_t:g} s. Under the T = {study.config.sample_time_s * 1e3:g} ms the "
+            f"project assumes (spatial10.toml [study]) it converges in {converges_text}; that "
+            "agreement rests on the assumption alone. Which state or T the thesis used is "
+            "not found."
         ),
         evidence="biped motor compare --json (observer_convergence_s, observer_gain)",
-        values={"convergence_s": float(converges or np.nan)},
+        values={
+            "convergence_s": float(converges or np.nan),
+            **({} if found is None else {"sample_time_for_l1_s": found[0]}),
+            **({} if at_l1 is None else {"convergence_at_l1_s": at_l1}),
+        },
         figures=figures,
     )
 
 
 def _controller_row(name: str) -> RowSpec:
+    # The PID rows, judged at the T the printed voltage range fixes, are reproduce_pid's.
     label = {
         "lq_observer": ("LQ servo with observer", "Figs. 5.8-5.10", "lq_overshoot", "lq_settles"),
-        "pid_unbounded": ("PID, unbounded", "Figs. 5.11-5.13", "pid_overshoot", "pid_settles"),
-        "pid_bounded": (
-            "PID bounded to ±24 V",
-            "Figs. 5.14-5.16",
-            "bounded_overshoot",
-            "bounded_settles",
-        ),
     }[name]
 
     def compute(context: ReproduceContext) -> Row:
-        study = _study(context)
+        study = motor_study(context)
         m = study.metrics[name]
         over_t, settle_t = printed(_SEC, label[2]), printed(_SEC, label[3])
         thesis = f"overshoot {over_t:g} %, settles in {settle_t:g} s"
-        if name == "pid_unbounded":
-            thesis += f", V from {printed(_SEC, 'pid_v_min'):g} to {printed(_SEC, 'pid_v_max'):g} V"
         ours = f"overshoot {m.overshoot_pct:.1f} %, settles in {m.settling_s:.3g} s"
-        if name == "pid_unbounded":
-            ours += f", V from {m.min_voltage_v:.0f} to {m.max_voltage_v:.0f} V"
-        missing = (
-            "the LQ weights and the sampling time (the sentence that gave them is cut)"
-            if name == "lq_observer"
-            else "the PID's sampling time T of (5.14) and the step's amplitude"
-        )
+        missing = "the LQ weights and the sampling time (the sentence that gave them is cut)"
         figures: tuple[Figure, ...] = ()
         if context.figures:
             from biped.robots.spatial10.thesis_figures import step_figure
@@ -196,7 +247,8 @@ def _physics(context: ReproduceContext) -> Row:
 
 ROWS: tuple[RowSpec, ...] = (
     RowSpec("s001.sec_5_1_5.observer", "Figs. 5.4-5.7", _observer, 3.0),
-    *(_controller_row(n) for n in ("lq_observer", "pid_unbounded", "pid_bounded")),
+    _controller_row("lq_observer"),
+    *PID_ROWS,
     RowSpec("s001.sec_4_3.physics", "§4.3", _physics, 60.0, separate=True),
 )
 """seed 001's rows of §5.1.5 and the physics walks."""
