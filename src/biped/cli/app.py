@@ -94,6 +94,7 @@ def _register() -> None:
     from biped.cli.motor import motor_app
     from biped.cli.reproduce import reproduce_command
     from biped.cli.robot_commands import robot_commands
+    from biped.cli.robot_file import robot_app
     from biped.cli.robots import model_command, robots_command
     from biped.cli.view import view_command
     from biped.cli.walk import walk_command
@@ -108,7 +109,7 @@ def _register() -> None:
         "reproduce": reproduce_command,
     }
     groups = {"gait": gait_app, "motor": motor_app, "zmp": zmp_app}
-    taken = {(name,) for name in (*first, *then, *groups)}
+    taken = {(name,) for name in (*first, *then, *groups, "robot")}
     own = robot_commands(("gait",), taken)
     for name, command in first.items():
         app.command(name)(command)
@@ -119,6 +120,7 @@ def _register() -> None:
         app.command(name)(command)
     app.add_typer(motor_app, name="motor")
     app.add_typer(zmp_app, name="zmp")
+    app.add_typer(robot_app, name="robot")
     for path, command in own.items():
         if len(path) == 2:
             groups[path[0]].command(path[1])(command)
