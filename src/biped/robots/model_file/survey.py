@@ -7,10 +7,12 @@ trunk to the feet (the bodies of the two lowest collision geoms on separate bran
 leg joint's role from its axis and place, and each foot's footprint: the bounds of its
 collision geometry seen from above (mesh bounds included), in the foot body's frame.
 
-Roles: an axis within :data:`AXIS_TOLERANCE_RAD` of the trunk's x is a roll, of y a pitch, of z
-a yaw. Of a leg's pitch hinges the highest is the hip's, the lowest the ankle's, the one between
-the knee; a roll or yaw hinge above the knee is the hip's, below it the ankle's. A joint whose
-role cannot be decided is a :class:`SurveyError` naming it and the line to write by hand.
+Roles: an axis nearest the trunk's x is a roll, y a pitch, z a yaw, if it is within
+:data:`AXIS_TOLERANCE_RAD` of it (a hip pitch tilted 30 deg, as some humanoids have, is a
+pitch). Of a leg's pitch hinges the highest is the hip's, the lowest the ankle's, the one
+between the knee; a roll or yaw hinge above the knee is the hip's, below it the ankle's. A
+joint whose role cannot be decided is a :class:`SurveyError` naming it and the line to write
+by hand.
 """
 
 from __future__ import annotations
@@ -38,7 +40,7 @@ __all__ = [
 
 Array = NDArray[np.float64]
 
-AXIS_TOLERANCE_RAD = math.radians(15.0)
+AXIS_TOLERANCE_RAD = math.radians(35.0)
 """Largest angle between a hinge's axis and the trunk's x, y or z for a roll, pitch or yaw."""
 
 ROLES = ("hip_roll", "hip_yaw", "hip_pitch", "knee", "ankle_pitch", "ankle_roll")
@@ -255,7 +257,7 @@ def _footprint(model: mujoco.MjModel, data: mujoco.MjData, body: int, ankle: int
     anchor = (data.xanchor[ankle] - data.xpos[body]) @ rotation_body
     return Footprint(
         body=model.body(body).name,
-        geoms=tuple(model.geom(g).name for g in geoms),
+        geoms=tuple(model.geom(g).name or f"geom {g}" for g in geoms),
         lower_m=(float(low[0]), float(low[1]), float(low[2])),
         upper_m=(float(high[0]), float(high[1]), float(low[2])),
         level=level,
@@ -386,14 +388,25 @@ def survey_model(path: str | Path) -> ModelSurvey:
             "the legs", "no collision geometry hangs below the trunk on hinges", "[legs] and [feet]"
         )
     first = found[0]
-    second = next((f for f in found if not set(f[2]) & set(first[2])), None)
+    # The other foot: the lowest geom on another branch (its chain is not a part of the
+    # first's, nor the first's of its). Joints the two chains share (a waist between the
+    # pelvis and the hips) are not a leg's: they are held, as arms are.
+    second = next(
+        (f for f in found if f[2][-1] not in first[2] and first[2][-1] not in f[2]),
+        None,
+    )
     if second is None:
         raise SurveyError(
             "the second leg",
-            "every collision geom below the trunk shares a hinge with "
+            "every collision geom below the trunk hangs on the same chain as "
             f"{model.body(first[1]).name}'s",
             "[legs] right = [...] and left = [...]",
         )
+    shared = 0
+    while shared < min(len(first[2]), len(second[2])) and first[2][shared] == second[2][shared]:
+        shared += 1
+    first = (first[0], first[1], first[2][shared:])
+    second = (second[0], second[1], second[2][shared:])
     legs = [first, second]
     sides = _sides(model, data, legs)
     surveyed: list[LegSurvey] = []
