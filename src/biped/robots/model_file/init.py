@@ -59,6 +59,7 @@ __all__ = [
     "GOOD_MARGIN_M",
     "SATURATION_ERROR_RAD",
     "Draft",
+    "NoWalkFitsError",
     "draft_robot_file",
     "pd_spectral_radius",
     "robot_name",
@@ -549,6 +550,7 @@ def draft_robot_file(
         "*": (100.0, 1.0, "", "")
     }
     tried: list[str] = []
+    tried_checks: list[tuple[_Walk, CheckResult]] = []
     best: tuple[float, _Walk, dict[str, str], CheckResult] | None = None
     with tempfile.TemporaryDirectory(prefix="biped-init-") as folder:
         trial = Path(folder) / "trial.toml"
@@ -577,6 +579,7 @@ def draft_robot_file(
                 )
             line = _describe(walk, survey.planar, result)
             tried.append(line)
+            tried_checks.append((walk, result))
             if progress is not None:
                 progress(line)
             score = _score(result)
@@ -585,10 +588,7 @@ def draft_robot_file(
             if best is not None and best[0] >= 1.0:
                 break
         if best is None:
-            raise BipedError(
-                f"no walk of {called} plans within its torque limits and joint ranges; "
-                f"tried: {'; '.join(tried)}"
-            )
+            raise _no_walk(called, survey.planar, tried_checks)
         _, walk, reasons, result = best
         reasons = _walk_reasons(reasons, survey.planar)
         reasons["com_height"] += (
@@ -603,6 +603,66 @@ def draft_robot_file(
         drives = _gains(_inertia(robot), robot.joints, worst, common)
     text = write(walk, reasons, drives, model_entry(path, out))
     return Draft(text, called, result, tuple(tried))
+
+
+class NoWalkFitsError(BipedError):
+    """No candidate walk of ``biped robot init`` fits the robot.
+
+    Attributes:
+        robot: The robot's name.
+        joint: The joint that decided it in the least demanding plan (None: nothing planned).
+        peak_nm: Its planned feed-forward torque [N·m] (NaN: nothing planned).
+        limit_nm: Its torque limit [N·m] (NaN: nothing planned).
+    """
+
+    def __init__(
+        self,
+        robot: str,
+        message: str,
+        joint: str | None = None,
+        peak_nm: float = math.nan,
+        limit_nm: float = math.nan,
+    ) -> None:
+        self.robot = robot
+        self.joint = joint
+        self.peak_nm = peak_nm
+        self.limit_nm = limit_nm
+        super().__init__(message)
+
+
+def _no_walk(robot: str, planar: bool, tried: list[tuple[_Walk, CheckResult]]) -> NoWalkFitsError:
+    """The error that names why no candidate fits: the least demanding plan's worst joint."""
+    planned = [(walk, check) for walk, check in tried if not check.error and check.joints]
+    if not planned:
+        walk, check = tried[0]
+        return NoWalkFitsError(
+            robot,
+            f"no walk of {robot} could be planned ({len(tried)} tried); the first "
+            f"({_describe(walk, planar, check).split(': ', 1)[0]}): {check.error}",
+        )
+    walk, check = min(planned, key=lambda p: max(n.torque_ratio for n in p[1].joints))
+    worst = check.worst
+    assert worst is not None
+    if worst.torque_ratio > TORQUE_SHARE:
+        return NoWalkFitsError(
+            robot,
+            f"no walk of {robot} fits its motors: of {len(planned)} walks planned, the least "
+            f"demanding ({_describe(walk, planar, check).split(': ', 1)[0]}, step "
+            f"{walk.step_length_m:g} m in {walk.step_period_s:g} s) needs "
+            f"{worst.peak_torque_nm:.1f} N*m of {worst.joint}, "
+            f"{100 * worst.torque_ratio:.0f} % of its {worst.limit_nm:.1f} N*m limit (a plan "
+            f"may take {100 * TORQUE_SHARE:.0f} %); raise [drive.{worst.joint}] torque_limit "
+            "in a robot file written by hand, or a shorter [walk] step_length",
+            worst.joint,
+            worst.peak_torque_nm,
+            worst.limit_nm,
+        )
+    short = "; ".join(check.shortfalls)
+    return NoWalkFitsError(
+        robot,
+        f"no walk of {robot} fits: the best of {len(planned)} planned "
+        f"({_describe(walk, planar, check).split(': ', 1)[0]}) is short: {short}",
+    )
 
 
 def _walk_reasons(reasons: dict[str, str], planar: bool) -> dict[str, str]:
