@@ -38,6 +38,7 @@ import math
 import re
 import sys
 import tempfile
+import textwrap
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -300,7 +301,7 @@ def _text(
     ]
     for leg in survey.legs:
         roles = ", ".join(f"{j.name} {j.role.replace('_', ' ')}" for j in leg.joints)
-        lines.append(f"#   {leg.side}: {roles}")
+        lines += _comment(f"{leg.side}: {roles}", "#   ")
     for leg in survey.legs:
         names = ", ".join(json.dumps(n) for n in leg.names)
         lines.append(f"{leg.side} = [{names}]")
@@ -308,7 +309,7 @@ def _text(
         lines += [
             "",
             f"[feet.{leg.side}]",
-            f"# {reason}.",
+            *_comment(f"{reason[0].upper()}{reason[1:]}."),
             f"box = {{ body = {json.dumps(leg.foot.body)}, size = {size}, pos = {pos} }}",
         ]
     lines += ["", "[drive]"]
@@ -370,6 +371,11 @@ def _text(
             + _q(ankles, "count", f"init: each leg ends in {ankles} ankle joints"),
         ]
     return "\n".join(lines) + "\n"
+
+
+def _comment(text: str, prefix: str = "# ") -> list[str]:
+    """A comment wrapped at 95 columns."""
+    return textwrap.wrap(text, 95, initial_indent=prefix, subsequent_indent=prefix)
 
 
 def _posture(survey: ModelSurvey) -> dict[str, tuple[float, str]]:
