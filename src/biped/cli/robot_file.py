@@ -67,7 +67,8 @@ def init_command(
     worst = draft.check.worst
     chosen = draft.check
     print(
-        f"wrote {target}: {draft.name}, {len(draft.tried)} walks planned, the chosen one "
+        f"wrote {target}: {draft.name}, {len(draft.tried)} "
+        f"walk{'s' if len(draft.tried) != 1 else ''} planned, the chosen one "
         f"{1e3 * chosen.min_margin_m:.1f} mm of ZMP margin"
         + (
             f", {worst.joint} at {100 * worst.torque_ratio:.0f} % of its torque limit"
