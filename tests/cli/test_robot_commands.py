@@ -8,7 +8,7 @@ from pathlib import Path
 
 import pytest
 
-from biped.cli.app import app, gait_app
+from biped.cli.app import app, gait_app, robot_app
 from biped.cli.robot_commands import robot_commands
 from biped.robots import registry
 
@@ -70,6 +70,7 @@ def test_every_registered_robot_has_its_gait_command() -> None:
     # Then robot files' own: biped gait file ROBOT_FILE.
     assert registered == ["planar6", "spatial10", "file"]
     assert "latency" in [command.name for command in app.registered_commands]
+    assert [command.name for command in robot_app.registered_commands] == ["init", "check"]
 
 
 def test_a_plugins_commands_are_found_and_a_broken_one_is_left_out(
@@ -78,7 +79,7 @@ def test_a_plugins_commands_are_found_and_a_broken_one_is_left_out(
     group = registry.ENTRY_POINT_GROUP
     for name in ("WITH_GAIT", "MISSING", "OTHER_GROUP", "BARE", "TAKEN"):
         plugins.append(EntryPoint(name.lower(), f"my_commands_plugin_robots:{name}", group))
-    found = robot_commands(("gait",), {("run",)})
+    found = robot_commands(("gait", "robot"), {("run",)})
     assert list(found) == [
         ("gait", "planar6"),
         ("latency",),
@@ -86,13 +87,15 @@ def test_a_plugins_commands_are_found_and_a_broken_one_is_left_out(
         ("gait", "with_gait"),
         ("hop",),
         ("gait", "file"),
+        ("robot", "init"),
+        ("robot", "check"),
     ]
     assert found[("gait", "with_gait")].__module__ == "my_commands_plugin"
     warnings = capsys.readouterr().err.splitlines()
     assert len(warnings) == 3
     assert "no_such_commands_module (commands of robot missing_commands)" in warnings[0]
     assert "ModuleNotFoundError" in warnings[0]
-    assert "no group 'dance'; one of gait" in warnings[1]
+    assert "no group 'dance'; one of gait, robot" in warnings[1]
     assert "(commands of robot taken)" in warnings[2]
     assert "the command biped gait planar6 is taken" in warnings[2]
 

@@ -53,6 +53,12 @@ gait_app = typer.Typer(
     no_args_is_help=True,
 )
 app.add_typer(gait_app, name="gait")
+robot_app = typer.Typer(
+    rich_markup_mode=None,
+    help="Write a robot file from a model file (biped robot init), and check one.",
+    context_settings=GROUP_SETTINGS,
+    no_args_is_help=True,
+)
 
 
 def _version(value: bool) -> None:
@@ -94,7 +100,6 @@ def _register() -> None:
     from biped.cli.motor import motor_app
     from biped.cli.reproduce import reproduce_command
     from biped.cli.robot_commands import robot_commands
-    from biped.cli.robot_file import robot_app
     from biped.cli.robots import model_command, robots_command
     from biped.cli.view import view_command
     from biped.cli.walk import walk_command
@@ -108,9 +113,9 @@ def _register() -> None:
         "view": view_command,
         "reproduce": reproduce_command,
     }
-    groups = {"gait": gait_app, "motor": motor_app, "zmp": zmp_app}
-    taken = {(name,) for name in (*first, *then, *groups, "robot")}
-    own = robot_commands(("gait",), taken)
+    groups = {"gait": gait_app, "motor": motor_app, "zmp": zmp_app, "robot": robot_app}
+    taken = {(name,) for name in (*first, *then, *groups)}
+    own = robot_commands(("gait", "robot"), taken)
     for name, command in first.items():
         app.command(name)(command)
     for path, command in own.items():
