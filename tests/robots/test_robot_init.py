@@ -263,3 +263,45 @@ def test_a_robot_whose_motors_cannot_carry_it_is_refused_naming_the_joint(
     assert "no walk of gr1t1 fits its motors" in err
     assert "hip_roll_joint" in err and "of its 48.0 N*m limit" in err
     assert not out.exists()
+
+
+# --- messages that say what to change -----------------------------------------------------
+
+
+def test_a_planar_step_the_legs_cannot_follow_names_what_would_and_by_how_much(
+    walker2d_draft: tuple[Path, str], tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    _, text = walker2d_draft
+    long_step = tmp_path / "long.toml"
+    text = text.replace('name = "walker2d_init"', 'name = "walker2d_long"')
+    long_step.write_text(
+        text.replace("step_length = { value = 0.15", "step_length = { value = 0.45")
+    )
+    assert main(["gait", "file", str(long_step), "--steps", "4"]) == 2
+    err = capsys.readouterr().err
+    assert "none with step length 0.45 m, hip height 0.97 m" in err
+    assert "one with step length 0.36 m (now 0.45 m)" in err
+    upright = tmp_path / "upright.toml"
+    text = text.replace('name = "walker2d_long"', 'name = "walker2d_upright"')
+    upright.write_text(text.replace("trunk_pitch = { value = -35", "trunk_pitch = { value = 0"))
+    assert main(["gait", "file", str(upright), "--steps", "4"]) == 2
+    err = capsys.readouterr().err
+    assert "no shorter step, lower hip, lower apex or other period alone makes one" in err
+    assert "a trunk lean" in err
+
+
+def test_an_ik_failure_names_the_joint_at_its_limit_and_the_entry_to_change(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # GR1T2's file with the ZMP under the ankles: its hips roll only 0.09 rad inwards.
+    fourier("gr1t2")
+    text = (Path(__file__).parents[2] / "examples" / "robots" / "gr1t2.toml").read_text()
+    text = text.replace('name = "gr1t2"', 'name = "gr1t2_no_inset"')
+    text = text.replace("zmp_inset = { value = 0.03", "zmp_inset = { value = 0.0")
+    path = tmp_path / "no_inset.toml"
+    path.write_text(text)
+    assert main(["gait", "file", str(path), "--steps", "4"]) == 2
+    err = capsys.readouterr().err
+    assert "inverse kinematics did not converge" in err
+    assert "hip_roll_joint at its" in err and "limit (" in err and "5.2 deg)" in err
+    assert "[walk] zmp_inset" in err

@@ -182,6 +182,49 @@ class HipChoice:
         )
 
 
+def _what_would_reach(
+    gait: PlanarGait,
+    margin_at: Callable[[PlanarGait, float, float], float],
+    grid_sd: Array,
+    grid_ed: Array,
+) -> str:
+    """What a gait the legs cannot follow at any x_sd, x_ed would need instead, and how much.
+
+    Each of the step length, the hip height, the swing apex and the period is changed alone
+    (shorter, lower, lower, slower or faster) over a coarse part of the grid; the first change
+    of each that gives a gait the legs follow is named, or that none helps.
+    """
+    sd, ed = grid_sd[::2], grid_ed[::2]
+
+    def follows(changed: PlanarGait) -> bool:
+        return any(math.isfinite(margin_at(changed, float(a), float(b))) for a in sd for b in ed)
+
+    changes = (
+        ("step length", "step_length_m", gait.step_length_m, (0.8, 0.6, 0.4, 0.2), "m"),
+        ("hip height", "hip_height_m", gait.hip_height_m, (0.98, 0.96, 0.92, 0.85), "m"),
+        ("swing apex (ankle)", "apex_height_m", gait.apex_height_m, (0.8,), "m"),
+        ("step period", "period_s", gait.period_s, (1.25, 0.8), "s"),
+    )
+    fixes = []
+    for what, option, now, factors, unit in changes:
+        for factor in factors:
+            value = now * factor
+            if follows(gait.with_options(**{option: value})):
+                fixes.append(f"{what} {value:.3g} {unit} (now {now:.3g} {unit})")
+                break
+    asked = (
+        f"step length {gait.step_length_m:.3g} m, hip height {gait.hip_height_m:.3g} m, ankle at "
+        f"the swing apex {gait.apex_height_m:.3g} m, period {gait.period_s:.3g} s"
+    )
+    if not fixes:
+        return (
+            f"a gait the legs reach: none with {asked}, and no shorter step, lower hip, lower "
+            "apex or other period alone makes one (the joints' ranges decide: a trunk lean, or "
+            "the legs' limits)"
+        )
+    return f"a gait the legs reach: none with {asked}; one with {' or '.join(fixes)}"
+
+
 def search_hip_ratios(
     gait: PlanarGait,
     min_margin: Callable[[Any], float],
@@ -227,10 +270,13 @@ def search_hip_ratios(
     grid_sd, grid_ed = (np.round(np.arange(low, 1.0 - 1e-9, grid_step), 6) for low in lows)
     margins = np.full((grid_sd.size, grid_ed.size), np.nan)
 
-    def evaluate(x_sd: float, x_ed: float) -> float:
+    def margin_at(planned: PlanarGait, x_sd: float, x_ed: float) -> float:
         if x_sd + x_ed < 0.0:  # the hip would move backward over the stance foot
             return math.nan
-        return min_margin(coarse.with_options(x_sd_ratio=x_sd, x_ed_ratio=x_ed))
+        return min_margin(planned.with_options(x_sd_ratio=x_sd, x_ed_ratio=x_ed))
+
+    def evaluate(x_sd: float, x_ed: float) -> float:
+        return margin_at(coarse, x_sd, x_ed)
 
     for i, x_sd in enumerate(grid_sd):
         for j, x_ed in enumerate(grid_ed):
@@ -241,7 +287,7 @@ def search_hip_ratios(
     )
     if np.all(np.isnan(margins)):
         raise ValidationError(
-            "gait", "every x_sd, x_ed", "a gait the legs reach: shorten the step or lower the hip"
+            "gait", "every x_sd, x_ed", _what_would_reach(coarse, margin_at, grid_sd, grid_ed)
         )
     i, j = (int(v) for v in np.unravel_index(int(np.nanargmax(margins)), margins.shape))
     best = (float(margins[i, j]), float(grid_sd[i]), float(grid_ed[j]))

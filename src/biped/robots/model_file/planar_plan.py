@@ -459,6 +459,22 @@ def _lowest_ratio(reach_m: float, step_m: float) -> float:
     return -steps * GRID_STEP if steps else 0.0
 
 
+def _feet_key(gait: PlanarGait) -> tuple[float, ...]:
+    """What the feet's pattern of a gait depends on (not the hip's ratios or height)."""
+    return (
+        gait.step_length_m,
+        gait.period_s,
+        gait.double_support_ratio,
+        gait.apex_time_ratio,
+        gait.apex_forward_ratio,
+        gait.apex_height_m,
+        gait.toe_off_angle_rad,
+        gait.heel_strike_angle_rad,
+        gait.rate_hz,
+        float(gait.steps),
+    )
+
+
 def plan_planar(
     model: mujoco.MjModel, legs: PlanarLegs, gait: PlanarGait, choose_hip: bool = True
 ) -> PlanarFilePlan:
@@ -484,10 +500,20 @@ def plan_planar(
     if choose_hip:
         search = gait.with_options(steps=min(gait.steps, SEARCH_STEPS))
         feet = plan_pattern(legs.feet, search.with_options(rate_hz=SEARCH_RATE_HZ))
+        feet_of = {_feet_key(search): feet}
+
+        def margin(g: PlanarGait) -> float:
+            # The search changes x_sd, x_ed only; a refused search probes other steps, lifts
+            # and periods (what would reach), whose feet are planned anew.
+            key = _feet_key(g)
+            if key not in feet_of:
+                feet_of[key] = plan_pattern(legs.feet, g)
+            return _min_margin(free, legs, frame, feet_of[key], g)
+
         try:
             hip = search_hip_ratios(
                 search,
-                lambda g: _min_margin(free, legs, frame, feet, g),
+                margin,
                 grid_step=GRID_STEP,
                 refine_step=REFINE_STEP,
                 search_rate_hz=SEARCH_RATE_HZ,

@@ -19,6 +19,7 @@ not get there raises :class:`IKFailedError` with the sample, its time and its re
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import mujoco
@@ -54,6 +55,10 @@ _MIN_ITERATIONS = 1  # a sample within tolerance of the last answer still takes 
 # stopping there would leave the answers piecewise constant, jumping by the tolerance, and
 # their second differences (the ZMP, the feed-forward) spiking where they jump.
 _DAMPING = 1e-9
+
+LIMIT_TOLERANCE_RAD = 1e-3
+"""A joint this close to a range limit in a pose the IK could not reach is named as held there
+[rad]."""
 
 
 class IKFailedError(BipedError):
@@ -139,6 +144,19 @@ class WholeBodyIK:
             if model.jnt_limited[j]
             and model.jnt_type[j] in (mujoco.mjtJoint.mjJNT_HINGE, mujoco.mjtJoint.mjJNT_SLIDE)
         ]
+        # The joints a failed pose may hold at a limit, named in the error. (The list above
+        # compares numpy ints with MuJoCo's enum, which is never true; kept as it is, as the
+        # plans that clip by it are recorded.)
+        ranged = [
+            j
+            for j in range(model.njnt)
+            if model.jnt_limited[j]
+            and int(model.jnt_type[j])
+            in (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
+        ]
+        self._ranged_names = tuple(str(model.joint(j).name) for j in ranged)
+        self._ranged_qpos = np.array([model.jnt_qposadr[j] for j in ranged], dtype=np.intp)
+        self._ranged_range = np.array(model.jnt_range[ranged], dtype=float).reshape(-1, 2)
         self._limited_qpos = np.array([model.jnt_qposadr[j] for j in limited], dtype=np.intp)
         self._limited_range = np.array(model.jnt_range[limited], dtype=float).reshape(-1, 2)
         self._tasks = [*self.sole_tasks, self.com_task, self.trunk_task, self.posture_task]
@@ -220,7 +238,9 @@ class WholeBodyIK:
                     if within:
                         break
                     if step == _ITERATIONS:
-                        raise IKFailedError(k, float(t_s[k]), worst[0], worst[1], worst[2], hint)
+                        raise IKFailedError(
+                            k, float(t_s[k]), worst[0], worst[1], worst[2], self._at_limit() + hint
+                        )
                 velocity = mink.solve_ik(
                     configuration, self._tasks, 1.0, "daqp", damping=_DAMPING, limits=self.limits
                 )
@@ -230,6 +250,30 @@ class WholeBodyIK:
             position[k], orientation[k] = worst[1], worst[2]
             out[k] = configuration.q
         return IKSolution(out, position, orientation, iterations)
+
+    def _at_limit(self) -> str:
+        """The joints the failed pose holds at a range limit, as the start of the hint ("" for
+        none): the pose asks them past it, and their range is what to change first."""
+        q = self.configuration.q[self._ranged_qpos]
+        low, high = self._ranged_range[:, 0], self._ranged_range[:, 1]
+        near = LIMIT_TOLERANCE_RAD
+        named = [
+            f"{name} at its {'lower' if q_j - lo < near else 'upper'} limit "
+            f"({math.degrees(lo if q_j - lo < near else hi):.1f} deg)"
+            for name, q_j, lo, hi in zip(self._ranged_names, q, low, high, strict=True)
+            if q_j - lo < near or hi - q_j < near
+        ]
+        if not named:
+            return ""
+        said = (
+            f"{', '.join(named)}: the pose asks past {'its' if len(named) == 1 else 'their'} range"
+        )
+        if any("roll" in text for text in named):
+            said += (
+                " (a hip roll at its inward limit: the COM sways too far sideways for it; move "
+                "the ZMP inwards, [walk] zmp_inset, or shorten the step period)"
+            )
+        return said + "; else "
 
     def _residual(self) -> tuple[str, float, float]:
         """The task furthest off, and the largest position and orientation residuals."""
