@@ -84,8 +84,9 @@ class JointNeed:
             out.append(
                 f"{self.joint}: the plan needs {self.peak_torque_nm:.1f} N*m, "
                 f"{100 * self.torque_ratio:.0f} % of its {self.limit_nm:.1f} N*m limit (over "
-                f"{100 * TORQUE_SHARE:.0f} % leaves the PD nothing): raise [drive.{self.joint}] "
-                "torque_limit, or lower [walk] step_length, com_height or lengthen step_period"
+                f"{100 * TORQUE_SHARE:.0f} % leaves the PD and the stabilizer too little): raise "
+                f"[drive.{self.joint}] torque_limit, or plan less: a shorter [walk] step_length, "
+                "a longer step_period (a knee: a com_height nearer the straight legs')"
             )
         if self.range_clearance_rad < RANGE_MARGIN_RAD:
             out.append(
