@@ -53,6 +53,12 @@ gait_app = typer.Typer(
     no_args_is_help=True,
 )
 app.add_typer(gait_app, name="gait")
+robot_app = typer.Typer(
+    rich_markup_mode=None,
+    help="Write a robot file from a model file (biped robot init), and check one.",
+    context_settings=GROUP_SETTINGS,
+    no_args_is_help=True,
+)
 
 
 def _version(value: bool) -> None:
@@ -107,9 +113,9 @@ def _register() -> None:
         "view": view_command,
         "reproduce": reproduce_command,
     }
-    groups = {"gait": gait_app, "motor": motor_app, "zmp": zmp_app}
+    groups = {"gait": gait_app, "motor": motor_app, "zmp": zmp_app, "robot": robot_app}
     taken = {(name,) for name in (*first, *then, *groups)}
-    own = robot_commands(("gait",), taken)
+    own = robot_commands(("gait", "robot"), taken)
     for name, command in first.items():
         app.command(name)(command)
     for path, command in own.items():
@@ -119,6 +125,7 @@ def _register() -> None:
         app.command(name)(command)
     app.add_typer(motor_app, name="motor")
     app.add_typer(zmp_app, name="zmp")
+    app.add_typer(robot_app, name="robot")
     for path, command in own.items():
         if len(path) == 2:
             groups[path[0]].command(path[1])(command)
