@@ -14,8 +14,10 @@ the CLI reach every robot through the registry and import no robot's package.
 
 from __future__ import annotations
 
+import importlib.util
 import re
 from pathlib import Path
+from types import ModuleType
 
 import biped
 
@@ -27,6 +29,8 @@ ROOT = Path(biped.__file__).parent
 _ROBOT_CLI = re.compile(r"robots/\w+/cli\.py")
 # Generic modules that import a robot's package: the dispatch the registry is to replace.
 DEBTS: dict[str, set[str]] = {}
+# Import circles still to break (the one-walk-engine refactor): the count may only go down.
+CIRCLES_LEFT = 4
 
 
 def _imports() -> list[tuple[str, str, str | None]]:
@@ -118,3 +122,33 @@ def test_jobs_and_cli_import_no_robot_package() -> None:
         and sub not in DEBTS.get(name, set())
     ]
     assert not named, "\n".join(named)
+
+
+def _measures() -> ModuleType:
+    """``tools/engine_measures.py``, which draws the import graph and finds its circles."""
+    path = Path(__file__).resolve().parent.parent / "tools" / "engine_measures.py"
+    spec = importlib.util.spec_from_file_location("engine_measures", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_circle_finder_finds_a_circle_and_nothing_else() -> None:
+    measures = _measures()
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}, "e": {"e"}, "f": set()}
+    assert measures.circles(graph) == [["a", "b", "c"]]
+    assert measures.circles({"a": {"b"}, "b": {"a"}, "c": {"d"}, "d": {"c"}}) == [
+        ["a", "b"],
+        ["c", "d"],
+    ]
+
+
+def test_no_new_import_circle() -> None:
+    # Every import counts, late ones inside functions too: a circle through one is still a
+    # circle of the design.
+    measures = _measures()
+    graph = measures.import_graph(ROOT)
+    assert len(graph) > 150 and "biped.robots.registry" in graph["biped.jobs.walk"]
+    found = measures.circles(graph)
+    assert len(found) <= CIRCLES_LEFT, "\n".join(" -> ".join(c) for c in found)
