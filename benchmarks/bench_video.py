@@ -20,9 +20,9 @@ from pathlib import Path
 
 os.environ.setdefault("MUJOCO_GL", "egl")
 
+from biped.report.free_walk_report import walk_footage
 from biped.report.video import write_walk_video
 from biped.robots.spatial10.free_walk import brisk_gait, run_free_walk
-from biped.robots.spatial10.report import walk_footage
 
 
 def _peak_mib() -> float:

@@ -144,7 +144,15 @@ def test_a_fall_prints_its_summary_json(tmp_path: Path) -> None:
     assert data["fall_time_s"] > 0.0 and data["steps_completed"] < 6
     verdict = (out / "summary.md").read_text(encoding="utf-8").splitlines()[2]
     assert verdict.startswith(f"**Verdict: fell** — it fell at t = {data['fall_time_s']:.2f} s (")
-    assert verdict.endswith(f"after {data['steps_completed']} of 6 steps.")
+    # Every robot's result names the step under way at the fall and the foot it moves.
+    assert data["fall_step"] == data["steps_completed"] + 1 and data["fall_foot"] in (
+        "right",
+        "left",
+    )
+    assert verdict.endswith(
+        f"after {data['steps_completed']} of 6 steps, in step {data['fall_step']}, which moves "
+        f"the {data['fall_foot']} foot."
+    )
 
 
 # Sets on <body>, once the page has loaded, how many images it has and which did not load.

@@ -21,6 +21,7 @@ from biped.robots.model_file.planar_legs import PlanarLegs
 from biped.robots.model_file.planar_plan import leg_angles, plan_planar
 from biped.robots.model_file.planar_walk import run_planar_walk
 from biped.robots.model_file.walk_model import WalkModel
+from biped.sim.walk_result import SUMMARY_KEYS
 
 mujoco = pytest.importorskip("mujoco")
 
@@ -236,6 +237,10 @@ def test_walker2d_walks_ten_steps_with_a_verdict_and_a_report(tmp_path: Path) ->
     assert summary["planned_min_margin_m_thesis"] < summary["min_planned_margin_m"]
     for key in ("real_time_factor", "min_support_margin_m", "plan_time_share", "foot_slip_m"):
         assert math.isfinite(float(summary[key]))  # type: ignore[arg-type]
+    # Every walk's one summary schema; the planned margin is the plan's over every sample,
+    # the figure `biped gait file` gives too.
+    assert list(summary)[: len(SUMMARY_KEYS)] == list(SUMMARY_KEYS)
+    assert summary["min_planned_margin_m"] == float(outcome.result.plan.zmp.margin_m.min())
     names = {path.name for path in outcome.report}
     assert {"summary.json", "summary.md", "index.html", "log.csv", "tracking.png"} <= names
     assert {"tracking_error.png", "zmp.png", "margin.png", "support.png", "trunk.png"} <= names

@@ -15,12 +15,13 @@ from biped.robots.model_file.feedforward3d import DriveTooWeakError, check_stand
 from biped.robots.model_file.file_robot import FileRobot
 from biped.robots.model_file.walk3d import FileWalkResult, run_walk3d, stabilizer_gains
 from biped.robots.model_file.walk3d_experiment import FileWalk, FileWalkOptions
-from biped.robots.model_file.walk3d_plan import plan_walk3d, standing_pose
+from biped.robots.model_file.walk3d_plan import Walk3dPlan, plan_walk3d, standing_pose
 from biped.robots.model_file.whole_body_ik import (
     ORIENTATION_TOLERANCE_RAD,
     POSITION_TOLERANCE_M,
     IKFailedError,
 )
+from biped.sim.walk_result import SUMMARY_KEYS, WalkResult
 
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "robots"
 
@@ -41,8 +42,9 @@ def robot() -> FileRobot:
 def walk(robot: FileRobot) -> FileWalkResult:
     """One 10-step walk, shared by the assertions below."""
     outcome = run_walk(WalkOptions(robot="gr1t2", steps=10), video=False)
-    assert isinstance(outcome.result, FileWalkResult)
-    return outcome.result
+    result = outcome.result
+    assert isinstance(result, WalkResult) and isinstance(result.plan, Walk3dPlan)
+    return result
 
 
 @pytest.mark.slow
@@ -61,7 +63,7 @@ def test_the_stabilizer_keeps_the_centre_of_pressure_on_the_planned_zmp(
 ) -> None:
     # Without the stabilizer this walk's CoP strayed 49.2 mm RMS from the planned ZMP
     # (verdict off_plan); with it, 16.3 mm, the COM within 4.3 mm of its pattern.
-    assert walk.stabilized
+    assert walk.details["stabilizer"]
     assert walk.zmp_rms_error_m < 0.02
     assert float(np.nanmax(walk.com_error_m)) < 0.01
     assert walk.min_support_margin_m > 0.005  # the verdict's support_margin
@@ -77,7 +79,7 @@ def test_without_the_stabilizer_the_centre_of_pressure_strays(robot: FileRobot) 
     gait = FileWalkOptions(steps=4).gait(params)
     result = run_walk3d(robot.description, experiment.walk_model(off), gait, off)
     # Measured: 50.5 mm over 4 steps without it, 12.0 mm with it.
-    assert not result.stabilized and not result.fell
+    assert not result.details["stabilizer"] and not result.fell
     assert result.zmp_rms_error_m > 0.04
 
 
@@ -99,10 +101,20 @@ def test_the_planned_zmp_stays_inside_its_support_polygon(walk: FileWalkResult) 
 
 
 @pytest.mark.slow
+def test_the_summary_is_every_walks_schema_with_the_plans_own_margin(
+    walk: FileWalkResult,
+) -> None:
+    summary = walk.summary()
+    assert list(summary)[: len(SUMMARY_KEYS)] == list(SUMMARY_KEYS)
+    assert summary["min_planned_margin_m"] == float(walk.plan.stability_margin_m.min())
+    assert summary["stabilizer"] is True and summary["ik_samples"] == walk.plan.ik_index.shape[0]
+
+
+@pytest.mark.slow
 def test_the_planning_time_is_reported(walk: FileWalkResult) -> None:
     # How long planning takes against the walk is a figure of the summary, not a timed test
     # (a loaded or cold machine would fail it): a share of wall over simulated time.
-    assert math.isfinite(walk.plan_time_share) and walk.plan_time_share > 0.0
+    assert 0.0 < float(walk.details["plan_time_share"]) < math.inf
 
 
 def test_a_step_the_legs_cannot_reach_names_the_sample_and_residual(robot: FileRobot) -> None:

@@ -22,7 +22,7 @@ def test_table_4_1_walk_of_ten_steps_completes() -> None:
     assert s["com_max_error_m"] < 0.03
     assert s["foot_slip_m"] < 0.005
     assert s["sinking_m"] < 0.001
-    assert result.com_m[-1, 0] == pytest.approx(result.walk.com.com[-1, 0], abs=0.03)
+    assert result.com_m[-1, 0] == pytest.approx(result.plan.com.com[-1, 0], abs=0.03)
 
 
 @pytest.mark.slow

@@ -94,7 +94,7 @@ def test_the_chosen_hip_walks_free() -> None:
     result = run_planar6_free(gait)
     assert not result.fell
     assert result.steps_completed == result.steps_planned == 4
-    assert result.distance_m == pytest.approx(result.walk.summary.distance_m, abs=0.05)
+    assert result.distance_m == pytest.approx(result.plan.walk.summary.distance_m, abs=0.05)
     assert result.max_tracking_error_deg < 5.0
     assert result.zmp_rms_error_m < 0.06
     assert np.degrees(np.abs(result.trunk[:, 2])).max() < 5.0
@@ -105,16 +105,17 @@ def test_the_chosen_hip_walks_free() -> None:
 
 
 def _assert_fall_matches_the_log(result: object) -> None:
-    from biped.robots.planar6.free_walk import Planar6FreeResult
+    from biped.robots.planar6.free_walk import Planar6FreePlan
+    from biped.sim.walk_result import WalkResult
 
-    assert isinstance(result, Planar6FreeResult)
+    assert isinstance(result, WalkResult) and isinstance(result.plan, Planar6FreePlan)
     assert result.fell and result.fall_time_s is not None
     tilt = math.radians(30.0)
     pitch = np.abs(result.trunk[:, 2])
     assert pitch[-1] > tilt  # the last logged sample is the one that tripped the detector
     assert np.all(pitch[:-1] <= tilt)
     assert result.t[-1] == pytest.approx(result.fall_time_s)
-    flat = [float(k.t_s[-1]) for k in result.walk.pattern.foot_knots]
+    flat = [float(k.t_s[-1]) for k in result.plan.walk.pattern.foot_knots]
     assert result.steps_completed == sum(t <= result.fall_time_s for t in flat)
 
 

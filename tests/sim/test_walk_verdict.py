@@ -3,8 +3,6 @@
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import ClassVar
 
 import numpy as np
 import pytest
@@ -12,7 +10,7 @@ from numpy.typing import NDArray
 
 from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.sim.free_support import sole_contacts, support_margin_m
-from biped.sim.free_walk_metrics import LOG_PERIOD_S, SETTLE_S, FreeWalkMetrics
+from biped.sim.walk_result import LOG_PERIOD_S, SETTLE_S, WalkResult
 from biped.sim.walk_verdict import (
     Check,
     VerdictLimits,
@@ -97,45 +95,34 @@ def test_a_box_rolled_onto_its_edge_has_none() -> None:
     assert margin == pytest.approx(0.0, abs=1e-9)
 
 
-@dataclass(frozen=True)
-class _Log(FreeWalkMetrics):
-    """A free walk's log made up for the test."""
-
-    joint_names: ClassVar[tuple[str, ...]] = ("a", "b")
-    t: Array
-    q_ref: Array
-    q: Array
-    margin_m: Array
-    support_margin_m: Array
-    slip_m: float
-    fell: bool
-    fall_time_s: float | None
-    fall_reason: str
-    steps_planned: int
-    steps_completed: int
-    sim_time_s: float
-    wall_s: float
-    saturated_pct: Array
-    zmp_offset_m: float = 0.0
-
-    @property
-    def zmp_error_m(self) -> Array:
-        return np.full(self.t.shape, self.zmp_offset_m)
-
-
-def _log(support: Array, slip_m: float = 0.0, error_deg: float = 1.0, zmp_m: float = 0.0) -> _Log:
+def _log(
+    support: Array, slip_m: float = 0.0, error_deg: float = 1.0, zmp_m: float = 0.0
+) -> WalkResult[None]:
+    """A free walk's log made up for the test: its measured ZMP ``zmp_m`` off the plan's."""
     n = support.shape[0]
     t = np.arange(n) * LOG_PERIOD_S
     q_ref = np.zeros((n, 2))
     q = q_ref.copy()
     q[n // 2, 1] = math.radians(error_deg)
-    return _Log(
+    return WalkResult(
+        robot="test",
+        controller="pd",
+        joints=("a", "b"),
+        plan=None,
         t=t,
         q_ref=q_ref,
         q=q,
+        trunk=np.zeros((n, 3)),
+        zmp_m=np.full(n, zmp_m),
+        zmp_plan_m=np.zeros(n),
         margin_m=support,
+        margin_plan_m=support,
         support_margin_m=support,
-        slip_m=slip_m,
+        min_planned_margin_m=float(np.nanmin(support)),
+        planned_distance_m=0.0,
+        bodies_m=np.zeros((n, 1, 3)),
+        commands=np.zeros((n, 2)),
+        command_unit="v",
         fell=False,
         fall_time_s=None,
         fall_reason="",
@@ -143,8 +130,9 @@ def _log(support: Array, slip_m: float = 0.0, error_deg: float = 1.0, zmp_m: flo
         steps_completed=2,
         sim_time_s=float(t[-1]),
         wall_s=1.0,
+        slip_m=slip_m,
+        sinking_m=0.0,
         saturated_pct=np.zeros(2),
-        zmp_offset_m=zmp_m,
     )
 
 

@@ -9,10 +9,11 @@ from __future__ import annotations
 
 import math
 from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
-from biped.sim.free_walk_metrics import FreeWalkMetrics
+from biped.sim.walk_result import WalkResult
 from biped.sim.walk_verdict import Check, WalkVerdict
 
 __all__ = [
@@ -172,7 +173,7 @@ def verdict_sentence(verdict: WalkVerdict | None, fall: str = "", missing: str =
     return f"**Verdict: {status}** — " + ", ".join(parts) + "."
 
 
-def fall_words(result: FreeWalkMetrics) -> str:
+def fall_words(result: WalkResult[Any]) -> str:
     """When and why a free walk fell, for the verdict's sentence; "" when it did not.
 
     Args:
@@ -189,7 +190,7 @@ def fall_words(result: FreeWalkMetrics) -> str:
     )
 
 
-def free_walk_rows(result: FreeWalkMetrics, joints: Sequence[str]) -> list[tuple[str, str]]:
+def free_walk_rows(result: WalkResult[Any], joints: Sequence[str]) -> list[tuple[str, str]]:
     """The figures every free walk reports, in words and units.
 
     Args:

@@ -18,10 +18,11 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 from biped.errors import BipedError, ValidationError
 from biped.params import ParameterSet
-from biped.sim.free_walk_metrics import FreeWalkMetrics
-from biped.sim.walk_verdict import WalkVerdict
+from biped.sim.walk_result import WalkResult
+from biped.sim.walk_verdict import VerdictLimits, WalkVerdict, free_walk_verdict
 
 if TYPE_CHECKING:
+    from biped.report.free_walk_report import WalkView
     from biped.report.walk_page import ReportPage
 
 __all__ = [
@@ -33,6 +34,7 @@ __all__ = [
     "WalkVerdictError",
     "check_gait_overrides",
     "fall_error",
+    "free_walk_outcome",
 ]
 
 
@@ -203,7 +205,7 @@ class WalkSize:
 
 
 def fall_error(
-    robot: str, result: FreeWalkMetrics, outcome: WalkOutcome | None = None
+    robot: str, result: WalkResult[Any], outcome: WalkOutcome | None = None
 ) -> WalkFailedError:
     """The :class:`WalkFailedError` of a free walk that fell.
 
@@ -223,6 +225,51 @@ def fall_error(
         outcome,
         *(result.step_at_fall() or (None, None)),
     )
+
+
+def free_walk_outcome(
+    options: Any,
+    result: WalkResult[Any],
+    params: ParameterSet,
+    headline: str,
+    view: Callable[[WalkResult[Any]], WalkView],
+    out: Path | None,
+    video: str | bool,
+    extra: Mapping[str, object] | None = None,
+) -> WalkOutcome:
+    """Judge a free walk, write its report and say what happened: the same for every robot.
+
+    The verdict is :func:`biped.sim.walk_verdict.free_walk_verdict` against the robot's
+    ``[verdict]``; the summary the result's one schema, then ``extra``, then the verdict; the
+    report :func:`biped.report.free_walk_report.write_free_walk_report`.
+
+    Args:
+        options: The experiment's options record.
+        result: The walk.
+        params: The robot's parameters (its ``[verdict]``).
+        headline: One line saying what happened.
+        view: What the walk's method adds to its report, from the result.
+        out: Report folder; nothing is written when None.
+        video: The report's video (``mp4``, ``gif``, ``none``).
+        extra: The experiment's own summary entries.
+
+    Raises:
+        WalkFailedError: The robot fell (after the report is written).
+    """
+    from biped.report.free_walk_report import write_free_walk_report
+
+    verdict = free_walk_verdict(result, VerdictLimits.from_section(params.section("verdict")))
+    summary = {**result.summary(), **(extra or {}), "verdict": verdict.summary()}
+    page = (
+        write_free_walk_report(result, out, view(result), verdict, video)
+        if out is not None
+        else None
+    )
+    files = list(page.files) if page is not None else []
+    outcome = WalkOutcome(result.robot, options, summary, result, headline, files, verdict, page)
+    if result.fell:
+        raise fall_error(result.robot, result, outcome)
+    return outcome
 
 
 class WalkExperiment(ABC):

@@ -8,11 +8,13 @@
 
 Saturation rule
 ---------------
-A joint is saturated in a control period when the armature voltage its command asks for
-(before the bridge's current limit) is at the drive's voltage bound, or when its armature
-current at the end of the period is at the bridge's current limit, each to within
-:data:`SATURATION_TOLERANCE` of the bound. Its share is counted over the periods the plant
-applied: all of them, or those before a monitor stopped the episode (a fall).
+A joint is saturated in a control period when its drive is at a bound, to within
+:data:`SATURATION_TOLERANCE` of it: for a motor drive, the armature voltage its command asks
+for (before the bridge's current limit) at the drive's voltage bound, or its armature current
+at the end of the period at the bridge's current limit; for a torque drive (a model file's
+joint motors), the torque commanded at the joint's torque limit. Its share is counted over
+the periods the plant applied: all of them, or those before a monitor stopped the episode (a
+fall). Every walk counts it by this one rule (:class:`SaturationRule`).
 """
 
 from __future__ import annotations
@@ -28,6 +30,7 @@ from biped.gait.footsteps import signed_distance_to_polygon
 from biped.sim.episode import EpisodeLog
 from biped.sim.free_support import foot_slip_m
 from biped.sim.mujoco_plant import MujocoPlant
+from biped.sim.torque_plant import TorquePlant
 
 __all__ = [
     "SATURATION_TOLERANCE",
@@ -49,13 +52,30 @@ class SaturationRule:
     """The saturation rule (module notes) for one drive.
 
     Attributes:
-        bound_v: The drive's voltage bound ± in [V] (the controller's output bound or the
-            bridge's supply).
+        bound_v: A motor drive's voltage bound ± in [V] (the controller's output bound or
+            the bridge's supply); None for a torque drive.
         current_limit_a: The bridge's current limit in [A]; None where nothing limits it.
+        torque_limit_nm: A torque drive's limit per joint in [N·m]; None for a motor drive.
     """
 
-    bound_v: float
+    bound_v: float | None = None
     current_limit_a: float | None = None
+    torque_limit_nm: tuple[float, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if (self.bound_v is None) == (self.torque_limit_nm is None):
+            raise ValidationError(
+                "bound_v", self.bound_v, "a voltage bound or torque limits (one of the two)"
+            )
+
+    @classmethod
+    def of_torque_plant(cls, plant: TorquePlant) -> SaturationRule:
+        """The rule for a plant of torque motors: each joint's torque limit in force.
+
+        Args:
+            plant: The plant.
+        """
+        return cls(torque_limit_nm=tuple(float(x) for x in plant.torque_limit_nm))
 
     @classmethod
     def of_plant(cls, plant: MujocoPlant, bound_v: float | None = None) -> SaturationRule:
@@ -83,16 +103,21 @@ class SaturationRule:
         """Whether each joint is saturated in each period, shape (n, k).
 
         Args:
-            asked_v: Armature voltage the commands ask for in [V], shape (n, k).
-            current_a: Armature current at the end of each period in [A], shape (n, k).
+            asked_v: Armature voltage the commands ask for in [V], shape (n, k); for a
+                torque drive, the torques commanded in [N·m].
+            current_a: Armature current at the end of each period in [A], shape (n, k)
+                (not read for a torque drive).
         """
         keep = 1.0 - SATURATION_TOLERANCE
-        out: NDArray[np.bool_] = np.abs(asked_v) >= keep * self.bound_v
+        if self.torque_limit_nm is not None:  # a torque drive: the commands are torques
+            at_limit: NDArray[np.bool_] = np.abs(asked_v) >= keep * np.array(self.torque_limit_nm)
+            return at_limit
+        out: NDArray[np.bool_] = np.abs(asked_v) >= keep * float(self.bound_v or 0.0)
         if self.current_limit_a is not None:
             out |= np.abs(current_a) >= keep * self.current_limit_a
         return out
 
-    def percent(self, plant: MujocoPlant, log: EpisodeLog) -> Array:
+    def percent(self, plant: MujocoPlant | TorquePlant, log: EpisodeLog) -> Array:
         """Share of the applied periods each joint was saturated in [%], shape (k,).
 
         Args:
@@ -100,7 +125,8 @@ class SaturationRule:
             log: The episode's log.
         """
         ran = log.periods_applied
-        asked = asked_voltage(plant, log.commands[:ran])
+        commands = log.commands[:ran]
+        asked = commands if isinstance(plant, TorquePlant) else asked_voltage(plant, commands)
         share: Array = 100.0 * self.saturated(asked, log.current_a[:ran]).sum(axis=0)
         return share / max(ran, 1)
 

@@ -256,6 +256,8 @@ class FallDetector:
         contacts: The episode's contact log, read before this monitor at each sample.
         pitch_qpos: ``qpos`` address of the trunk's pitch joint, for a trunk that only
             pitches; None to take the tilt of its z axis.
+        planned_pitch_rad: The pitch joint's planned position in [rad]: a trunk planned at
+            a lean has tilted when it pitches ``max_tilt_rad`` away from it.
     """
 
     def __init__(
@@ -267,8 +269,10 @@ class FallDetector:
         max_tilt_rad: float,
         contacts: SoleContactLog,
         pitch_qpos: int | None = None,
+        planned_pitch_rad: float = 0.0,
     ) -> None:
         self.trunk_name = trunk
+        self.planned_pitch_rad = float(planned_pitch_rad)
         self.trunk = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, trunk)
         self.planned_height_m = np.asarray(planned_height_m, dtype=float)
         self.drop_m = float(drop_m)
@@ -290,9 +294,13 @@ class FallDetector:
         if height < planned - self.drop_m:
             return f"{self.trunk_name} {planned - height:.3f} m below its planned height"
         if self.pitch_qpos is not None:
-            pitch = abs(float(data.qpos[self.pitch_qpos]))
-            if pitch > self.max_tilt_rad:
-                return f"{self.trunk_name} tilted {math.degrees(pitch):.1f} deg"
+            off = float(data.qpos[self.pitch_qpos]) - self.planned_pitch_rad
+            if abs(off) > self.max_tilt_rad:
+                if self.planned_pitch_rad == 0.0:
+                    return f"{self.trunk_name} tilted {math.degrees(abs(off)):.1f} deg"
+                return (
+                    f"{self.trunk_name} pitched {math.degrees(off):+.1f} deg from its planned pitch"
+                )
             upright = 1.0
         else:
             upright = float(data.xmat[self.trunk, 8])

@@ -25,10 +25,11 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import Any
 
 from biped.errors import ValidationError
 from biped.params import Section
-from biped.sim.free_walk_metrics import FreeWalkMetrics
+from biped.sim.walk_result import WalkResult
 
 __all__ = ["Check", "VerdictLimits", "WalkVerdict", "free_walk_verdict", "hung_verdict"]
 
@@ -170,10 +171,10 @@ class WalkVerdict:
         }
 
 
-def free_walk_verdict(result: FreeWalkMetrics, limits: VerdictLimits) -> WalkVerdict:
-    """The verdict of a free walk (spatial10, planar6) from its log.
+def free_walk_verdict(result: WalkResult[Any], limits: VerdictLimits) -> WalkVerdict:
+    """The verdict of a free walk (any robot: the one result record) from its log.
 
-    The figures skip the first :data:`biped.sim.free_walk_metrics.SETTLE_S` as the summary
+    The figures skip the first :data:`biped.sim.walk_result.SETTLE_S` as the summary
     does, and end at a fall.
 
     Args:

@@ -23,15 +23,15 @@ from biped.robots.experiment import (
     WalkOutcome,
     WalkSize,
     check_gait_overrides,
-    fall_error,
+    free_walk_outcome,
 )
 from biped.robots.model_file.planar_legs import PlanarLegs, planar_legs
 from biped.robots.model_file.planar_plan import PlanarFileGait, planar_gait
 from biped.robots.model_file.planar_walk import CONTROLLERS, PlanarFileWalkResult, run_planar_walk
 from biped.robots.model_file.walk_model import WalkModel, build_walk_model
-from biped.sim.walk_verdict import VerdictLimits, free_walk_verdict
 
 if TYPE_CHECKING:
+    from biped.report.free_walk_report import WalkView
     from biped.robots.model_file.file_robot import FileRobot
 
 __all__ = ["HIPS", "PlanarFileWalk", "PlanarFileWalkOptions"]
@@ -171,9 +171,8 @@ class PlanarFileWalk(WalkExperiment):
         video: str | bool,
         progress: Callable[[float], None] | None,
     ) -> WalkOutcome:
-        from biped.robots.model_file.planar_report import write_planar_report
+        from biped.robots.model_file.planar_report import planar_view
 
-        limits = VerdictLimits.from_section(params.section("verdict"))
         walk, legs = self.walk_model(params)
         result = run_planar_walk(
             self.file_robot.description,
@@ -186,22 +185,16 @@ class PlanarFileWalk(WalkExperiment):
             min_planned_margin_m=None if options.force else 0.0,
             choose_hip=options.hip == "zmp",
         )
-        verdict = free_walk_verdict(result, limits)
-        summary = {
-            **result.summary(),
+        extra = {
             "hip": options.hip,
             "added": list(self.file_robot.built(params.timestep_s).added),
-            "verdict": verdict.summary(),
         }
         feet = self.file_robot.description.feet
         width_m = feet[0].size_m[1] if feet[0].size_m is not None else 0.0
-        page = (
-            write_planar_report(result, out, verdict, width_m, video) if out is not None else None
+
+        def view(walked: PlanarFileWalkResult) -> WalkView:
+            return planar_view(walked, width_m)
+
+        return free_walk_outcome(
+            options, result, params, _headline(result), view, out, video, extra
         )
-        files = list(page.files) if page is not None else []
-        outcome = WalkOutcome(
-            self.robot, options, summary, result, _headline(result), files, verdict, page
-        )
-        if result.fell:
-            raise fall_error(self.robot, result, outcome)
-        return outcome

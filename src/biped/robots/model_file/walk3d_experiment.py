@@ -19,12 +19,11 @@ from biped.robots.experiment import (
     WalkOutcome,
     WalkSize,
     check_gait_overrides,
-    fall_error,
+    free_walk_outcome,
 )
 from biped.robots.model_file.walk3d import CONTROLLERS, FileWalkResult, run_walk3d
 from biped.robots.model_file.walk3d_plan import Walk3dGait
 from biped.robots.model_file.walk_model import WalkModel, build_walk_model
-from biped.sim.walk_verdict import VerdictLimits, free_walk_verdict
 
 if TYPE_CHECKING:
     from biped.robots.model_file.file_robot import FileRobot
@@ -147,9 +146,8 @@ class FileWalk(WalkExperiment):
         video: str | bool,
         progress: Callable[[float], None] | None,
     ) -> WalkOutcome:
-        from biped.robots.model_file.walk3d_report import write_walk3d_report
+        from biped.robots.model_file.walk3d_report import walk3d_view
 
-        limits = VerdictLimits.from_section(params.section("verdict"))
         result = run_walk3d(
             self.file_robot.description,
             self.walk_model(params),
@@ -159,17 +157,7 @@ class FileWalk(WalkExperiment):
             progress,
             min_planned_margin_m=None if options.force else 0.0,
         )
-        verdict = free_walk_verdict(result, limits)
-        summary = {
-            **result.summary(),
-            "added": list(self.file_robot.built(params.timestep_s).added),
-            "verdict": verdict.summary(),
-        }
-        page = write_walk3d_report(result, out, verdict, video) if out is not None else None
-        files = list(page.files) if page is not None else []
-        outcome = WalkOutcome(
-            self.robot, options, summary, result, _headline(result), files, verdict, page
+        extra = {"added": list(self.file_robot.built(params.timestep_s).added)}
+        return free_walk_outcome(
+            options, result, params, _headline(result), walk3d_view, out, video, extra
         )
-        if result.fell:
-            raise fall_error(self.robot, result, outcome)
-        return outcome

@@ -13,6 +13,7 @@ import math
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 import numpy as np
 
@@ -24,7 +25,7 @@ from biped.robots.experiment import (
     WalkFailedError,
     WalkOutcome,
     WalkSize,
-    fall_error,
+    free_walk_outcome,
 )
 from biped.robots.planar6 import free_walk, hung
 from biped.robots.planar6.free_walk import Planar6FreeResult
@@ -34,7 +35,10 @@ from biped.robots.planar6.hung import HungResult
 from biped.robots.planar6.params import JOINTS, Planar6Params
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.robots.steps import FEWEST_STEPS, FEWEST_STEPS_MEASURED, check_steps
-from biped.sim.walk_verdict import VerdictLimits, free_walk_verdict, hung_verdict
+from biped.sim.walk_verdict import VerdictLimits, hung_verdict
+
+if TYPE_CHECKING:
+    from biped.report.free_walk_report import WalkView
 
 __all__ = [
     "HIPS",
@@ -197,10 +201,11 @@ def _step_length_error(
     )
 
 
-def _free_headline(p: Planar6FreeResult, summary: Mapping[str, object]) -> str:
+def _free_headline(p: Planar6FreeResult) -> str:
+    gait = p.plan.walk.pattern.gait
     return (
-        f"planar6 free (x_sd/D_s {summary['x_sd_ratio']:.2f}, x_ed/D_s "
-        f"{summary['x_ed_ratio']:.2f}): walked {p.steps_completed} of {p.steps_planned} "
+        f"planar6 free (x_sd/D_s {gait.x_sd_ratio:.2f}, x_ed/D_s "
+        f"{gait.x_ed_ratio:.2f}): walked {p.steps_completed} of {p.steps_planned} "
         f"steps, {p.distance_m:.2f} m, in {p.sim_time_s:.1f} s "
         f"({speed_words(p.real_time_factor, 'x')}); joints within "
         f"{p.max_tracking_error_deg:.2f} deg, ZMP RMS {1000 * p.zmp_rms_error_m:.1f} mm, "
@@ -240,9 +245,8 @@ class Planar6FreeWalk(WalkExperiment):
         video: str | bool,
         progress: Callable[[float], None] | None,
     ) -> WalkOutcome:
-        from biped.robots.planar6.free_report import write_planar6_free_report
+        from biped.robots.planar6.free_report import free_walk_view
 
-        limits = VerdictLimits.from_section(params.section("verdict"))
         gait = options.gait_params(params)
         extra: dict[str, object] = {"hip": options.hip, "thesis_x_sd_x_ed_ratio": THESIS_RATIOS}
         if options.hip == "zmp":
@@ -267,21 +271,13 @@ class Planar6FreeWalk(WalkExperiment):
             min_planned_margin_m=None if options.force else 0.0,
             params=params,
         )
-        verdict = free_walk_verdict(result, limits)
-        extra["verdict"] = verdict.summary()
-        summary = {**result.summary(), **extra}
         width_m = params.value("body", "foot_width")
-        page = (
-            write_planar6_free_report(result, out, video, extra, verdict, width_m)
-            if out is not None
-            else None
-        )
-        files = list(page.files) if page is not None else []
-        headline = _free_headline(result, summary)
-        outcome = WalkOutcome(self.robot, options, summary, result, headline, files, verdict, page)
-        if result.fell:
-            raise fall_error(self.robot, result, outcome)
-        return outcome
+
+        def view(walked: Planar6FreeResult) -> WalkView:
+            return free_walk_view(walked, extra, width_m)
+
+        headline = _free_headline(result)
+        return free_walk_outcome(options, result, params, headline, view, out, video, extra)
 
 
 def _hung_summary(results: tuple[HungResult, ...]) -> dict[str, object]:

@@ -31,39 +31,64 @@ ends the run with its time and reason.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import mujoco
-import numpy as np
 
 from biped.actuation.drive import HBridge
 from biped.actuation.motor import GearMotor
-from biped.errors import InfeasiblePlanError, ValidationError
+from biped.errors import ValidationError
 from biped.params import ParameterSet
 from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.free_feedforward import feedforward_torques, flat_feet
-from biped.robots.planar6.free_result import CONTROLLER, LOG_PERIOD_S, Planar6FreeResult
-from biped.robots.planar6.gait import plan_walk
-from biped.robots.planar6.hip_choice import planned_zmp
+from biped.robots.planar6.gait import Planar6Walk, plan_walk
+from biped.robots.planar6.hip_choice import Planar6Zmp, planned_zmp
 from biped.robots.planar6.model import planar6_mjcf, planar6_motors, planar6_names
 from biped.robots.planar6.params import shipped_parameters
 from biped.robots.planar6.pattern import Planar6GaitParams
-from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import FeedForward, VoltageTracker
-from biped.sim.measures import SaturationRule, foot_slip_m, margin_in_planned_interval
+from biped.sim.measures import SaturationRule
 from biped.sim.mjcf import FLOOR_GEOM
-from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog
 from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
+from biped.sim.walk_result import LOG_PERIOD_S, WalkResult
+from biped.sim.walk_runner import (
+    FreeMounting,
+    IntervalSupport,
+    PlannedWalk,
+    check_planned_margin,
+    walk_free,
+)
 
 __all__ = [
     "CONTROLLER",
     "DRIVES",
     "LOG_PERIOD_S",
+    "Planar6FreePlan",
     "Planar6FreeResult",
     "free_motors",
     "run_planar6_free",
 ]
+
+CONTROLLER = "computed_torque"
+"""The free planar6's controller: computed-torque feed-forward plus a voltage PD."""
+
+
+@dataclass(frozen=True)
+class Planar6FreePlan:
+    """A free planar6 walk's plan: the pattern and joints, and its ZMP and support.
+
+    Attributes:
+        walk: The planned walk (pattern, joints).
+        planned: ZMP and support interval of the plan at every sample of the walk.
+    """
+
+    walk: Planar6Walk
+    planned: Planar6Zmp
+
+
+Planar6FreeResult = WalkResult[Planar6FreePlan]
+"""A free planar6 walk's result: the one result record, its plan planar6's."""
 
 DRIVES: tuple[str, ...] = ("geared", "thesis")
 """Drives of the free planar6; the first is the default."""
@@ -141,70 +166,60 @@ def run_planar6_free(
         bridge = replace(bridge, current_limit_a=current_limit_a)
     plant = MujocoPlant(model, JOINTS, motors, dt_s, "voltage", bridge)
     planned = planned_zmp(walk, model)
-    if min_planned_margin_m is not None and planned.min_margin_m < min_planned_margin_m:
-        worst = int(np.argmin(planned.margin_m))
-        raise InfeasiblePlanError("planar6", planned.min_margin_m, float(planned.t[worst]))
     joints = walk.joints
+    landed = tuple(float(knots.t_s[-1]) for knots in walk.pattern.foot_knots)
+    plan = PlannedWalk(
+        t=joints.t,
+        q=joints.q,
+        trunk_height_m=walk.pattern.pose.hip_xz[:, 1],
+        zmp_m=planned.zmp_x_m,
+        margin_m=planned.margin_m,
+        support=IntervalSupport(planned.support_m),
+        feet_down=flat_feet(walk),
+        step_ends_s=landed,
+        step_feet=tuple(knots.foot for knots in walk.pattern.foot_knots),
+        step_starts_s=tuple(float(knots.t_s[0]) for knots in walk.pattern.foot_knots),
+        distance_m=walk.summary.distance_m,
+    )
+    check_planned_margin("planar6", plan, min_planned_margin_m)
     torques = feedforward_torques(walk, model, planned, plant.dof_index)
     v_ff = feedforward_voltage(motors, torques, joints.dq)
     gains = physics.section("free_control")
     bound = bridge.supply_voltage_v
     pid = VoltagePID(gains["kp"].value, gains["kd"].value, 0.0, dt_s, bound, len(JOINTS))
-    hip_plan_z = walk.pattern.pose.hip_xz[:, 1]
-    n = joints.t.shape[0]
-    every = max(1, round(LOG_PERIOD_S / dt_s))
-    m = (n - 1) // every + 1
     fall = physics.section("fall")
     names = planar6_names(free=True)
-    contacts = SoleContactLog(model, names.soles, FLOOR_GEOM, m, along_x=True)
-    base = [model.jnt_qposadr[model.joint(j).id] for j in names.base_joints]
-    logged_qpos = (base[0], base[2], *range(model.nq))  # the trunk's x and pitch, then all
-    bodies = BodyLog(model, m, (*names.feet, names.trunk), qpos=logged_qpos)
-    detector = FallDetector(
-        model,
-        names.trunk,
-        hip_plan_z,
-        fall["pelvis_drop"].value,
-        fall["trunk_tilt"].value,
-        contacts,
-        pitch_qpos=base[2],
+    base = [int(model.jnt_qposadr[model.joint(j).id]) for j in names.base_joints]
+    mounting = FreeMounting(
+        trunk=names.trunk,
+        feet=names.feet,
+        soles=names.soles,
+        floor=FLOOR_GEOM,
+        drop_m=fall["pelvis_drop"].value,
+        tilt_rad=fall["trunk_tilt"].value,
+        base_qpos=(base[0], base[2]),
     )
     tracker = FeedForward(VoltageTracker(pid, joints.q, joints.dq), v_ff)
-    episode = Episode(plant, tracker, n, every, (contacts, bodies, detector))
-    log = run_episode(episode, joints.q[0], progress)
-    fell, row = log.stopped_at is not None, log.rows
-    k = n - 1 if log.stopped_at is None else log.stopped_at
-    fall_time = float(joints.t[k]) if fell else None
-    idx = np.arange(row) * every
-    landed = [float(knots.t_s[-1]) for knots in walk.pattern.foot_knots]
-    done = sum(1 for t_flat in landed if fall_time is None or t_flat <= fall_time)
-    zmp = contacts.cop_m[:row, 0]
-    trunk = np.column_stack(
-        [bodies.qpos[:row, 0], bodies.chosen_m[:row, 2, 2], bodies.qpos[:row, 1]]
-    )
-    return Planar6FreeResult(
-        drive=drive,
-        walk=walk,
-        planned=planned,
-        t=joints.t[idx],
-        q_ref=joints.q[idx],
-        q=log.measured[idx],
-        trunk=trunk,
-        zmp_m=zmp,
-        zmp_plan_m=planned.zmp_x_m[idx],
-        margin_m=margin_in_planned_interval(zmp, planned.support_m[idx]),
-        margin_plan_m=planned.margin_m[idx],
-        support_margin_m=contacts.support_margin_m[:row],
-        bodies_m=bodies.all_m[:row],
-        fell=fell,
-        fall_time_s=fall_time,
-        fall_reason=log.reason,
-        steps_planned=len(landed),
-        steps_completed=done,
-        sim_time_s=float(joints.t[k]) if fell else float(joints.t[-1]),
-        wall_s=log.wall_s,
-        slip_m=foot_slip_m(bodies.chosen_m[:row, :2], flat_feet(walk)[idx]),
-        saturated_pct=SaturationRule.of_plant(plant, bound).percent(plant, log),
-        qpos=bodies.qpos[:row, 2:],
-        mjcf=xml,
+    gait_used = walk.pattern.gait
+    details = {
+        "hung": False,
+        "drive": drive,
+        "x_sd_ratio": gait_used.x_sd_ratio,
+        "x_ed_ratio": gait_used.x_ed_ratio,
+        "x_sd_m": gait_used.x_sd_ratio * gait_used.step_length_m,
+        "x_ed_m": gait_used.x_ed_ratio * gait_used.step_length_m,
+    }
+    return walk_free(
+        "planar6",
+        CONTROLLER,
+        JOINTS,
+        Planar6FreePlan(walk, planned),
+        plan,
+        plant,
+        tracker,
+        mounting,
+        SaturationRule.of_plant(plant, bound),
+        xml,
+        progress,
+        details,
     )

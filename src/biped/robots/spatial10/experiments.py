@@ -18,13 +18,12 @@ from biped.robots.experiment import (
     WalkOutcome,
     WalkSize,
     check_gait_overrides,
-    fall_error,
+    free_walk_outcome,
 )
 from biped.robots.spatial10 import free_walk
-from biped.robots.spatial10.free_result import FreeWalkResult
+from biped.robots.spatial10.free_walk import FreeWalkResult
 from biped.robots.spatial10.gait import Spatial10GaitParams
 from biped.robots.steps import check_steps
-from biped.sim.walk_verdict import VerdictLimits, free_walk_verdict
 
 __all__ = ["GAITS", "Spatial10Walk", "Spatial10WalkOptions"]
 
@@ -97,12 +96,14 @@ class Spatial10WalkOptions:
 
 
 def _headline(r: FreeWalkResult) -> str:
+    com = r.com_error_m
+    com_mm = 1000 * float(com.max()) if com is not None else float("nan")
     return (
         f"spatial10 ({r.controller}): walked {r.steps_completed} of {r.steps_planned} steps "
         f"in {r.sim_time_s:.1f} s ({speed_words(r.real_time_factor, 'x')}); "
         f"joints within {r.max_tracking_error_deg:.2f} deg, ZMP RMS "
         f"{1000 * r.zmp_rms_error_m:.1f} mm, COM within "
-        f"{1000 * float(r.com_error_m.max()):.1f} mm, foot slip {1000 * r.slip_m:.1f} mm, "
+        f"{com_mm:.1f} mm, foot slip {1000 * r.slip_m:.1f} mm, "
         f"CoP at least {1000 * r.min_support_margin_m:.1f} mm inside the "
         "contact polygon"
     )
@@ -145,9 +146,8 @@ class Spatial10Walk(WalkExperiment):
         video: str | bool,
         progress: Callable[[float], None] | None,
     ) -> WalkOutcome:
-        from biped.robots.spatial10.report import write_free_report
+        from biped.robots.spatial10.report import free_walk_view
 
-        limits = VerdictLimits.from_section(params.section("verdict"))
         result = free_walk.run_free_walk(
             options.gait_params(params),
             options.controller,
@@ -156,17 +156,7 @@ class Spatial10Walk(WalkExperiment):
             min_planned_margin_m=None if options.force else 0.0,
             params=params,
         )
-        verdict = free_walk_verdict(result, limits)
-        summary = {
-            **result.summary(),
-            "zmp_passes": options.zmp_passes,
-            "verdict": verdict.summary(),
-        }
-        page = write_free_report(result, out, video, verdict) if out is not None else None
-        files = list(page.files) if page is not None else []
-        outcome = WalkOutcome(
-            self.robot, options, summary, result, _headline(result), files, verdict, page
+        extra = {"zmp_passes": options.zmp_passes}
+        return free_walk_outcome(
+            options, result, params, _headline(result), free_walk_view, out, video, extra
         )
-        if result.fell:
-            raise fall_error(self.robot, result, outcome)
-        return outcome

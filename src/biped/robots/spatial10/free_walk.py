@@ -17,7 +17,8 @@ the planned stance feet, carries the pelvis (:mod:`biped.robots.spatial10.feedfo
 
 Gaits: Table 4.1's and a brisk one (:mod:`biped.robots.spatial10.gaits`).
 
-Measurements, logged every :data:`LOG_PERIOD_S`: :mod:`biped.robots.spatial10.free_result`.
+The runner (:func:`biped.sim.walk_runner.walk_free`) logs and measures the walk, every
+:data:`LOG_PERIOD_S`, into the one result record (:class:`biped.sim.walk_result.WalkResult`).
 
 A fall (:class:`biped.sim.monitors.FallDetector`: the pelvis ``[fall] pelvis_drop`` below its
 planned height, the trunk tilted beyond ``trunk_tilt``, or anything but a sole touching the
@@ -32,30 +33,35 @@ from collections.abc import Callable
 import mujoco
 import numpy as np
 
-from biped.errors import InfeasiblePlanError, ValidationError
+from biped.errors import ValidationError
 from biped.params import ParameterSet
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.robots.spatial10.feedforward import feedforward_torques, planned_stance
-from biped.robots.spatial10.free_result import FreeWalkResult
-from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
+from biped.robots.spatial10.gait import Spatial10GaitParams, Spatial10Walk, plan_walk
 from biped.robots.spatial10.gaits import brisk_gait, table_4_1_gait
 from biped.robots.spatial10.mass_model import Spatial10MassModel
 from biped.robots.spatial10.model import spatial10_mjcf, spatial10_motors, spatial10_names
 from biped.robots.spatial10.params import shipped_parameters
-from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import FeedForward, VoltageTracker
-from biped.sim.free_walk_metrics import LOG_PERIOD_S, SETTLE_S
-from biped.sim.measures import SaturationRule, foot_slip_m, margin_in_planned_polygons
+from biped.sim.measures import SaturationRule
 from biped.sim.mjcf import FLOOR_GEOM
-from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog
 from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
+from biped.sim.walk_result import LOG_PERIOD_S, SETTLE_S, WalkResult
+from biped.sim.walk_runner import (
+    FreeMounting,
+    PlannedWalk,
+    check_planned_margin,
+    walk_free,
+    zmp_steps,
+)
 
 __all__ = [
     "CONTROLLERS",
     "LOG_PERIOD_S",
     "SETTLE_S",
     "FreeWalkResult",
+    "Spatial10Walk",
     "brisk_gait",
     "run_free_walk",
     "table_4_1_gait",
@@ -63,6 +69,9 @@ __all__ = [
 
 CONTROLLERS: tuple[str, ...] = ("computed_torque", "pd_ff", "pd")
 """spatial10 joint controllers; the first is the default."""
+
+FreeWalkResult = WalkResult[Spatial10Walk]
+"""A free spatial10 walk's result: the one result record, its plan spatial10's."""
 
 
 def run_free_walk(
@@ -113,20 +122,30 @@ def run_free_walk(
         walk = plan_walk(robot, gait, masses.zmp_m, zmp_passes)
     else:
         walk = plan_walk(robot, gait)
-    margin_plan = walk.stability_margin_m
-    if min_planned_margin_m is not None and float(margin_plan.min()) < min_planned_margin_m:
-        worst = int(np.argmin(margin_plan))
-        raise InfeasiblePlanError(
-            "spatial10", float(margin_plan[worst]), float(walk.joints.t[worst])
-        )
+    joints = walk.joints
+    n = joints.t.shape[0]
+    stance = planned_stance(walk)
+    support, ends, feet, starts = zmp_steps(walk.footsteps, walk.reference)
+    planned = PlannedWalk(
+        t=joints.t,
+        q=joints.q,
+        trunk_height_m=np.full(n, robot.z_cd_m),
+        zmp_m=walk.com.zmp,
+        margin_m=walk.stability_margin_m,
+        support=support,
+        feet_down=np.asarray(stance, dtype=bool),
+        step_ends_s=ends,
+        step_feet=feet,
+        step_starts_s=starts,
+        distance_m=float(walk.pelvis_m[-1, 0] - walk.pelvis_m[0, 0]),
+        com_m=walk.com.com,
+    )
+    check_planned_margin("spatial10", planned, min_planned_margin_m)
     motors = spatial10_motors(physics)
     bound = motors[0].motor.rated_voltage_v
     base = np.array(model.qpos0)
     base[:3] = walk.pelvis_m[0]
     plant = MujocoPlant(model, JOINTS, motors, gait.dt_s, "voltage", base_qpos=base)
-    joints = walk.joints
-    n = joints.t.shape[0]
-    stance = planned_stance(walk)
     if controller == "pd":
         v_ff = np.zeros((n, len(JOINTS)))
     else:
@@ -139,63 +158,27 @@ def run_free_walk(
         gains["kp"].value, gains["kd"].value, gains["ki"].value, gait.dt_s, bound, len(JOINTS)
     )
     tracker = FeedForward(VoltageTracker(pid, joints.q, joints.dq), v_ff)
-    every = max(1, round(LOG_PERIOD_S / gait.dt_s))
-    logged = np.arange(0, n, every)
-    m = logged.shape[0]
     fall = physics.section("fall")
     names = spatial10_names(stand=False)
-    contacts = SoleContactLog(model, names.soles, FLOOR_GEOM, m)
-    bodies = BodyLog(model, m, names.feet, qpos=np.arange(model.nq), com_of=names.trunk)
-    detector = FallDetector(
-        model,
-        names.trunk,
-        np.full(n, robot.z_cd_m),
-        fall["pelvis_drop"].value,
-        fall["trunk_tilt"].value,
-        contacts,
+    mounting = FreeMounting(
+        trunk=names.trunk,
+        feet=names.feet,
+        soles=names.soles,
+        floor=FLOOR_GEOM,
+        drop_m=fall["pelvis_drop"].value,
+        tilt_rad=fall["trunk_tilt"].value,
     )
-    monitors = (contacts, bodies, detector)
-    episode = Episode(plant, tracker, n, every, monitors)
-    log = run_episode(episode, joints.q[0], progress)
-    fell, reason = log.stopped_at is not None, log.reason
-    k = n - 1 if log.stopped_at is None else log.stopped_at
-    fall_time = float(joints.t[k]) if fell else None
-    row, wall, q_ref = log.rows, log.wall_s, joints.q
-    sim_time = float(joints.t[k]) if fell else float(joints.t[-1])
-    idx = logged[:row]
-    swings = [p for p in walk.reference.phases if len(p.feet) == 1]
-    done = sum(1 for p in swings if fall_time is None or p.end_s <= fall_time)
-    zmp = contacts.cop_m[:row]
-    polygons = [walk.footsteps.support_polygon(phase.feet) for phase in walk.reference.phases]
-    margin = margin_in_planned_polygons(zmp, walk.reference.phase_index()[idx], polygons)
-    feet = bodies.chosen_m[:row]
-    return FreeWalkResult(
-        controller=controller,
-        walk=walk,
-        t=joints.t[idx],
-        q_ref=q_ref[idx],
-        q=log.measured[idx],
-        com_m=bodies.com_m[:row],
-        com_plan_m=walk.com.com[idx],
-        zmp_m=zmp,
-        zmp_plan_m=walk.com.zmp[idx],
-        margin_m=margin,
-        margin_plan_m=walk.stability_margin_m[idx],
-        support_margin_m=contacts.support_margin_m[:row],
-        feet_m=feet,
-        bodies_m=bodies.all_m[:row],
-        voltage_v=log.commands[idx],
-        fell=fell,
-        fall_time_s=fall_time,
-        fall_reason=reason,
-        steps_planned=len(swings),
-        steps_completed=done,
-        sim_time_s=sim_time,
-        wall_s=wall,
-        slip_m=foot_slip_m(feet, stance[idx]),
-        sinking_m=contacts.deepest_m,
-        saturated_pct=SaturationRule.of_plant(plant, bound).percent(plant, log),
-        model=model,
-        qpos=bodies.qpos[:row],
-        mjcf=xml,
+    rule = SaturationRule.of_plant(plant, bound)
+    return walk_free(
+        "spatial10",
+        controller,
+        JOINTS,
+        walk,
+        planned,
+        plant,
+        tracker,
+        mounting,
+        rule,
+        xml,
+        progress,
     )
