@@ -1,4 +1,4 @@
-"""The runner: one back end that walks any robot free on the floor, by any method's plan.
+"""The runner: one back end that walks any robot, free on the floor or hung from a track.
 
 A walk method (seed 000's splines, seed 001's ZMP preview, on a built-in robot or a model
 file) gives the runner what it planned as one record, :class:`PlannedWalk`; the robot's
@@ -11,6 +11,11 @@ every :data:`~biped.sim.walk_result.LOG_PERIOD_S`, stops at a fall
 :mod:`biped.sim.measures` (saturation by :class:`~biped.sim.measures.SaturationRule`,
 foot slip, the centre of pressure against the planned support) into the one result record,
 :class:`~biped.sim.walk_result.WalkResult`.
+
+A robot hung from a driven track (:class:`TrackMounting`, seed 000's chapter 6) is another
+mounting of the same runner (:func:`walk_on_track`): the trolley follows the plan's hip, the
+runner logs every period the track's position, the soles' loads and the bodies, and measures
+saturation by the same rule; it has no support to leave and no fall to detect.
 """
 
 from __future__ import annotations
@@ -34,7 +39,8 @@ from biped.sim.measures import (
     margin_in_planned_interval,
     margin_in_planned_polygons,
 )
-from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog
+from biped.sim.model_parts import ActuatorSchedule
+from biped.sim.monitors import BodyLog, FallDetector, SoleContactLog, SoleLoadLog
 from biped.sim.mujoco_plant import MujocoPlant
 from biped.sim.torque_plant import TorquePlant
 from biped.sim.walk_result import LOG_PERIOD_S, WalkResult
@@ -44,8 +50,11 @@ __all__ = [
     "IntervalSupport",
     "PlannedWalk",
     "PolygonSupport",
+    "TrackMounting",
+    "TrackWalk",
     "check_planned_margin",
     "walk_free",
+    "walk_on_track",
     "zmp_steps",
 ]
 
@@ -338,4 +347,85 @@ def walk_free(
         details=dict(details or {}),
         qpos=qpos,
         mjcf=mjcf,
+    )
+
+
+@dataclass(frozen=True)
+class TrackMounting:
+    """A trunk hung from a track whose trolley is driven along the plan.
+
+    Attributes:
+        track_qpos: ``qpos`` address of the track's slide joint.
+        actuators: The trolley's actuators (position, velocity).
+        schedule: Their inputs per control period, shape (n, len(actuators)).
+        soles: The sole geoms (their loads are logged).
+    """
+
+    track_qpos: int
+    actuators: tuple[str, ...]
+    schedule: Array
+    soles: tuple[str, ...]
+
+
+@dataclass(frozen=True)
+class TrackWalk:
+    """A walk hung from a track, logged every control period.
+
+    Attributes:
+        measured: The measured joint angles in [rad], shape (n, k).
+        voltage_v: Armature voltage applied in each period in [V], shape (n, k).
+        current_a: Armature current at the start of each period in [A] (the end of the one
+            before; 0 at the start), shape (n, k).
+        trunk_x_m: The trunk's position on the track in [m], shape (n,).
+        sole_load_n: Normal force of the floor on each sole in [N], shape (n, len(soles)).
+        bodies_m: World positions of every body in [m], shape (n, nbody, 3).
+        saturated_pct: Share of the periods each joint was saturated in [%], shape (k,).
+        wall_s: Wall-clock time of the closed loop in [s].
+    """
+
+    measured: Array
+    voltage_v: Array
+    current_a: Array
+    trunk_x_m: Array
+    sole_load_n: Array
+    bodies_m: Array
+    saturated_pct: Array
+    wall_s: float
+
+
+def walk_on_track(
+    plant: MujocoPlant,
+    control: Controller,
+    q0: Array,
+    mounting: TrackMounting,
+    saturation: SaturationRule,
+    progress: Callable[[float], None] | None = None,
+) -> TrackWalk:
+    """Walk a robot hung from a track (module notes): every period logged.
+
+    Args:
+        plant: The plant, its track placed where the plan starts.
+        control: The controller stack (delays and feed-forward inside it).
+        q0: The joint angles at the start in [rad], shape (k,).
+        mounting: The track, its trolley's schedule and the soles.
+        saturation: The drive's saturation rule.
+        progress: Called now and then with the fraction simulated.
+    """
+    model: mujoco.MjModel = plant.model
+    n = mounting.schedule.shape[0]
+    trolley = ActuatorSchedule(model, mounting.actuators, mounting.schedule)
+    bodies = BodyLog(model, n, qpos=(mounting.track_qpos,))
+    loads = SoleLoadLog(model, mounting.soles, n)
+    episode = Episode(plant, control, n, monitors=(bodies, loads), parts=(trolley,))
+    log = run_episode(episode, q0, progress, max(1, n // 50))
+    k = log.current_a.shape[1]
+    return TrackWalk(
+        measured=log.measured,
+        voltage_v=log.voltage_v,
+        current_a=np.vstack([np.zeros((1, k)), log.current_a[:-1]]),
+        trunk_x_m=bodies.qpos[:, 0],
+        sole_load_n=loads.load_n,
+        bodies_m=bodies.all_m,
+        saturated_pct=saturation.percent(plant, log),
+        wall_s=log.wall_s,
     )

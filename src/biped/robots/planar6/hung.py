@@ -44,7 +44,6 @@ from biped.robots.planar6.hung_result import HungResult, error_table, thesis_tab
 from biped.robots.planar6.model import planar6_mjcf, planar6_motors, planar6_names
 from biped.robots.planar6.params import shipped_parameters
 from biped.robots.planar6.pattern import Planar6GaitParams
-from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import (
     Controller,
     Delayed,
@@ -54,10 +53,9 @@ from biped.sim.episode_control import (
     VoltageTracker,
 )
 from biped.sim.measures import SaturationRule, tracking_error_deg
-from biped.sim.model_parts import ActuatorSchedule
-from biped.sim.monitors import BodyLog, SoleLoadLog
 from biped.sim.mujoco_control import InverseDynamics, VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
+from biped.sim.walk_runner import TrackMounting, walk_on_track
 
 __all__ = ["CONTROLLERS", "HungResult", "error_table", "run_hung", "thesis_tables_deg"]
 
@@ -154,43 +152,38 @@ def run_hung(
         inner = DutyTracker(DutyPID(load_gain_set(controller, physics), dt_s, u0), q_ref, dq_ref)
     # The trolley is set to where the plan has the hip at the period's end.
     following = np.minimum(np.arange(n) + 1, n - 1)
-    trolley = ActuatorSchedule(
-        model, ("track_position", "track_velocity"), np.column_stack([hip_x, hip_v])[following]
+    mounting = TrackMounting(
+        track,
+        ("track_position", "track_velocity"),
+        np.column_stack([hip_x, hip_v])[following],
+        planar6_names(free=False).soles,
     )
-    bodies = BodyLog(model, n, qpos=(track,))
-    loads = SoleLoadLog(model, planar6_names(free=False).soles, n)
-    episode = Episode(
-        plant,
-        Delayed(inner, delay, np.full(len(JOINTS), u0)),
-        n,
-        monitors=(bodies, loads),
-        parts=(trolley,),
+    control = Delayed(inner, delay, np.full(len(JOINTS), u0))
+    run = walk_on_track(
+        plant, control, q_ref[0], mounting, SaturationRule.of_plant(plant), progress
     )
-    log = run_episode(episode, q_ref[0], progress, max(1, n // 50))
     t = walk.joints.t
     period = walk.pattern.gait.period_s
     transient = experiment["transient_steps"].value
     window = (transient * period, (steps - 1) * period)
     inside = (t >= window[0] - 1e-9) & (t <= window[1] + 1e-9)
-    error = tracking_error_deg(q_ref, log.measured)
-    # The current at the start of each period: the end of the one before (0 at the start).
-    current = np.vstack([np.zeros((1, len(JOINTS))), log.current_a[:-1]])
+    error = tracking_error_deg(q_ref, run.measured)
     return HungResult(
         controller=controller,
         t=t,
         q_ref=q_ref,
-        q=log.measured,
-        voltage_v=log.voltage_v,
-        current_a=current,
-        trunk_x_m=bodies.qpos[:, 0],
-        sole_load_n=loads.load_n,
-        bodies_m=bodies.all_m,
+        q=run.measured,
+        voltage_v=run.voltage_v,
+        current_a=run.current_a,
+        trunk_x_m=run.trunk_x_m,
+        sole_load_n=run.sole_load_n,
+        bodies_m=run.bodies_m,
         steady_window_s=window,
         max_steady_error_deg=error[inside].max(axis=0),
         max_error_deg=error.max(axis=0),
-        saturated_pct=SaturationRule.of_plant(plant).percent(plant, log),
+        saturated_pct=run.saturated_pct,
         mjcf=xml,
         step_starts_s=tuple(float(knots.t_s[0]) for knots in walk.pattern.foot_knots),
-        wall_s=log.wall_s,
+        wall_s=run.wall_s,
         model=model,
     )
