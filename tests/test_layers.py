@@ -7,6 +7,9 @@ top-level modules (errors, units, param_file, params, resources) serve every lay
 A robot's ``cli`` module (``robots/<name>/cli.py``, its own ``biped`` commands) belongs to
 the cli layer; nothing else in a robot's package imports ``biped.cli``.
 
+No two modules import each other, directly or around a circle (late imports inside functions
+and imports for type checking count too).
+
 A generic module that still imports a robot's package is a debt of the plug-in refactor:
 each is listed in :data:`DEBTS` and may only go away; a new one fails the test. The jobs and
 the CLI reach every robot through the registry and import no robot's package.
@@ -29,8 +32,6 @@ ROOT = Path(biped.__file__).parent
 _ROBOT_CLI = re.compile(r"robots/\w+/cli\.py")
 # Generic modules that import a robot's package: the dispatch the registry is to replace.
 DEBTS: dict[str, set[str]] = {}
-# Import circles still to break (the one-walk-engine refactor): the count may only go down.
-CIRCLES_LEFT = 4
 
 
 def _imports() -> list[tuple[str, str, str | None]]:
@@ -144,11 +145,11 @@ def test_the_circle_finder_finds_a_circle_and_nothing_else() -> None:
     ]
 
 
-def test_no_new_import_circle() -> None:
-    # Every import counts, late ones inside functions too: a circle through one is still a
-    # circle of the design.
+def test_no_import_circle() -> None:
+    # Every import counts, late ones inside functions and those for type checking too: a
+    # circle through one is still a circle of the design.
     measures = _measures()
     graph = measures.import_graph(ROOT)
     assert len(graph) > 150 and "biped.robots.registry" in graph["biped.jobs.walk"]
     found = measures.circles(graph)
-    assert len(found) <= CIRCLES_LEFT, "\n".join(" -> ".join(c) for c in found)
+    assert not found, "modules that import each other:\n" + "\n".join(", ".join(c) for c in found)

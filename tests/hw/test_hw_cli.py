@@ -48,7 +48,7 @@ def test_bad_input_is_one_line(capsys: pytest.CaptureFixture[str]) -> None:
 
 
 def test_mujoco_plant_is_there_or_a_clear_error(capsys: pytest.CaptureFixture[str]) -> None:
-    from biped.robots.hardware import make_plant
+    from biped.robots.registry import make_plant
 
     try:
         plant = make_plant("planar6", "mujoco", 0.01)

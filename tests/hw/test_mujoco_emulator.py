@@ -12,11 +12,11 @@ from biped.actuation.pid import DutyPID, load_gain_set
 from biped.errors import ValidationError
 from biped.hw.transport import open_serial
 from biped.hw.virtual import VirtualBench
-from biped.robots.hardware import make_plant
 from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
 from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.robots.planar6.program import run_planar6
+from biped.robots.registry import make_plant
 
 pytest.importorskip("mujoco")
 

@@ -12,7 +12,7 @@ from biped.actuation.motor import gear_motor_from_section
 from biped.actuation.sensors import Potentiometer
 from biped.hw.transport import open_serial
 from biped.hw.virtual import VirtualBench
-from biped.robots.hardware import make_plant
+from biped.robots.registry import make_plant
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.robots.spatial10.emulator import Spatial10Emulator, standing_pose
 from biped.robots.spatial10.gait import Spatial10GaitParams

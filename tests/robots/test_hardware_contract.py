@@ -9,7 +9,8 @@ from biped.errors import ValidationError
 from biped.hw.emulator import PLANTS
 from biped.jobs.budget import costs, gait_estimate
 from biped.robots import registry
-from biped.robots.hardware import HardwareStack, make_plant
+from biped.robots.hardware import HardwareStack
+from biped.robots.registry import make_plant
 
 STACKS = {
     name: stack for name in registry.names() if (stack := registry.get(name).hardware()) is not None

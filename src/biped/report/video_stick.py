@@ -8,15 +8,12 @@ image file.
 from __future__ import annotations
 
 from collections.abc import Iterator
-from typing import TYPE_CHECKING
 
 import numpy as np
 from numpy.typing import NDArray
 
+from biped.report.footage import Footage
 from biped.report.video_mujoco import COP_RGBA, ZMP_RGBA
-
-if TYPE_CHECKING:
-    from biped.report.video import Footage
 
 __all__ = ["stick_frames"]
 

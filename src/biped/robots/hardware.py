@@ -23,7 +23,7 @@ from biped.hw.transport import Transport
 from biped.robots.plan_size import PlannedGait
 from biped.sim.plant import Plant
 
-__all__ = ["FIRMWARES", "HardwareStack", "check_steps", "make_plant", "require_mujoco"]
+__all__ = ["FIRMWARES", "HardwareStack", "check_steps", "require_mujoco"]
 
 FIRMWARES: tuple[str, ...] = ("python", "c")
 """Firmware an emulator may run: its program in Python, or the boards' C core compiled."""
@@ -168,25 +168,3 @@ class HardwareStack(ABC):
         Raises:
             ValidationError: The planned walk does not fit the boards.
         """
-
-
-def make_plant(robot: str, kind: str, dt_s: float) -> Plant:
-    """The plant the emulator of the registered robot ``robot`` drives.
-
-    Args:
-        robot: A registered robot with a hardware stack.
-        kind: One of :data:`biped.hw.emulator.PLANTS`.
-        dt_s: Control period in [s].
-
-    Raises:
-        ValidationError: An unknown robot, one without boards, an unknown plant, or MuJoCo
-            cannot be loaded.
-    """
-    from biped.robots import registry
-
-    stacks = {name: registry.get(name).hardware() for name in registry.names()}
-    stack = stacks.get(robot)
-    if stack is None:
-        valid = [name for name, found in stacks.items() if found is not None]
-        raise ValidationError("robot", robot, f"one of {', '.join(valid)}")
-    return stack.plant(kind, dt_s)

@@ -22,9 +22,13 @@ from dataclasses import dataclass
 from functools import cache
 from importlib.metadata import entry_points
 from pathlib import Path
+from typing import TYPE_CHECKING
 
 from biped.errors import BipedError, ValidationError
 from biped.robots.robot import Robot
+
+if TYPE_CHECKING:
+    from biped.sim.plant import Plant
 
 __all__ = [
     "ENTRY_POINT_GROUP",
@@ -34,6 +38,7 @@ __all__ = [
     "failures",
     "get",
     "load_file",
+    "make_plant",
     "names",
     "registered",
 ]
@@ -172,3 +177,23 @@ def get(name: str) -> Robot:
     if name not in robots:
         raise ValidationError("robot", name, f"one of {', '.join(robots)}")
     return robots[name].robot
+
+
+def make_plant(robot: str, kind: str, dt_s: float) -> Plant:
+    """The plant the emulator of the registered robot ``robot`` drives.
+
+    Args:
+        robot: A registered robot with a hardware stack.
+        kind: One of :data:`biped.hw.emulator.PLANTS`.
+        dt_s: Control period in [s].
+
+    Raises:
+        ValidationError: An unknown robot, one without boards, an unknown plant, or MuJoCo
+            cannot be loaded.
+    """
+    stacks = {name: get(name).hardware() for name in names()}
+    stack = stacks.get(robot)
+    if stack is None:
+        valid = [name for name, found in stacks.items() if found is not None]
+        raise ValidationError("robot", robot, f"one of {', '.join(valid)}")
+    return stack.plant(kind, dt_s)

@@ -28,12 +28,10 @@ from biped.robots.experiment import (
 from biped.robots.model_file.planar_legs import PlanarLegs, planar_legs
 from biped.robots.model_file.planar_plan import PlanarFileGait, planar_gait
 from biped.robots.model_file.planar_walk import CONTROLLERS, PlanarFileWalkResult, run_planar_walk
-from biped.robots.model_file.walk_model import WalkModel, build_walk_model
+from biped.robots.model_file.walk_model import WalkingFile, WalkModel, build_walk_model
 
 if TYPE_CHECKING:
     from biped.report.free_walk_report import WalkView
-    from biped.robots.model_file.file_robot import FileRobot
-
 __all__ = ["HIPS", "PlanarFileWalk", "PlanarFileWalkOptions"]
 
 HIPS: tuple[str, ...] = ("zmp", "thesis")
@@ -127,7 +125,7 @@ class PlanarFileWalk(WalkExperiment):
     takes = ("step_period_s", "step_length_m", "double_support_s", "hip")
     controllers = CONTROLLERS
 
-    def __init__(self, robot: FileRobot) -> None:
+    def __init__(self, robot: WalkingFile) -> None:
         self.file_robot = robot
         self.robot = robot.name  # type: ignore[misc]
         self.label = robot.name  # type: ignore[misc]

@@ -9,7 +9,6 @@ from __future__ import annotations
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from biped.errors import ValidationError
 from biped.params import ParameterSet
@@ -23,10 +22,7 @@ from biped.robots.experiment import (
 )
 from biped.robots.model_file.walk3d import CONTROLLERS, FileWalkResult, run_walk3d
 from biped.robots.model_file.walk3d_plan import Walk3dGait
-from biped.robots.model_file.walk_model import WalkModel, build_walk_model
-
-if TYPE_CHECKING:
-    from biped.robots.model_file.file_robot import FileRobot
+from biped.robots.model_file.walk_model import WalkingFile, WalkModel, build_walk_model
 
 __all__ = ["FileWalk", "FileWalkOptions"]
 
@@ -110,7 +106,7 @@ class FileWalk(WalkExperiment):
     takes = ("step_period_s", "step_length_m", "double_support_s", "zmp_passes")
     controllers = CONTROLLERS
 
-    def __init__(self, robot: FileRobot) -> None:
+    def __init__(self, robot: WalkingFile) -> None:
         self.file_robot = robot
         self.robot = robot.name  # type: ignore[misc]
         self.label = robot.name  # type: ignore[misc]

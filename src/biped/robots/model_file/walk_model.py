@@ -17,16 +17,43 @@ geom of the robot still touches the floor, so the fall detector sees a knee or a
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol
 
 import mujoco
 import numpy as np
 
 from biped.errors import ValidationError
+from biped.params import ParameterSet
 from biped.robots.model_file.description import RobotDescription
-from biped.robots.model_file.model import compile_spec
-from biped.robots.robot import ModelNames
+from biped.robots.model_file.model import BuiltModel, compile_spec
+from biped.robots.robot import ModelNames, RobotModel
 
-__all__ = ["WalkModel", "build_walk_model"]
+__all__ = ["WalkModel", "WalkingFile", "build_walk_model"]
+
+
+class WalkingFile(Protocol):
+    """What a model file's walk experiments need of its robot
+    (:class:`biped.robots.model_file.file_robot.FileRobot` is one): they are made by it, so
+    they name it by this and do not import it.
+    """
+
+    @property
+    def name(self) -> str:
+        """The robot's name."""
+        ...
+
+    @property
+    def description(self) -> RobotDescription:
+        """The checked robot file."""
+        ...
+
+    def built(self, timestep_s: float | None = None) -> BuiltModel:
+        """The robot file's model at a physics timestep (what the loader added in it)."""
+        ...
+
+    def model(self, variant: str | None = None, params: ParameterSet | None = None) -> RobotModel:
+        """The model with these parameters."""
+        ...
 
 
 @dataclass(frozen=True)

@@ -16,14 +16,11 @@ from matplotlib.figure import Figure
 from PIL import Image
 
 from biped.report.files import write_gif
+from biped.robots.planar6.frames import FPS, MAX_FRAMES, frame_count, strides
 from biped.robots.planar6.gait import Planar6Walk, stick_points
 
 __all__ = ["FPS", "MAX_FRAMES", "frame_count", "save_walk_gif"]
 
-FPS = 20.0
-"""Frame rate of the animation in [Hz]."""
-MAX_FRAMES = 300
-"""Most frames an animation holds: a longer walk is subsampled further and plays faster."""
 _HEADROOM = 1.15
 """The view's height over the robot's."""
 _WHOLE_WIDER = 1.6
@@ -33,24 +30,6 @@ _CHUNK = 100_000  # samples whose stick figure is computed at once for the exten
 
 _RIGHT = ("right_toe", "right_heel", "right_ankle", "right_toe", "right_ankle", "right_knee", "hip")
 _LEFT = ("hip", "left_knee", "left_ankle", "left_toe", "left_heel", "left_ankle")
-
-
-def _strides(samples: int, dt_s: float, fps: float, max_frames: int) -> tuple[int, int]:
-    """(samples per frame at ``fps``, samples per frame drawn) for a walk of ``samples``."""
-    fps_stride = max(1, round(1.0 / (fps * dt_s)))
-    return fps_stride, max(fps_stride, math.ceil(samples / max(1, max_frames)))
-
-
-def frame_count(samples: int, dt_s: float, fps: float = FPS, max_frames: int = MAX_FRAMES) -> int:
-    """Number of frames :func:`save_walk_gif` draws for a walk of ``samples`` samples.
-
-    Args:
-        samples: Samples of the walk.
-        dt_s: Sample period in [s].
-        fps: Frame rate of the animation in [Hz].
-        max_frames: Most frames the animation holds.
-    """
-    return math.ceil(samples / _strides(samples, dt_s, fps, max_frames)[1])
 
 
 def save_walk_gif(
@@ -79,7 +58,7 @@ def save_walk_gif(
     """
     t = walk.joints.t
     n = t.shape[0]
-    fps_stride, stride = _strides(n, walk.joints.dt_s, fps, max_frames)
+    fps_stride, stride = strides(n, walk.joints.dt_s, fps, max_frames)
     frames_at = np.arange(0, n, stride)
     # The drawing's extent over every sample, a chunk at a time (bounded memory).
     x_low, x_high, z_high = math.inf, -math.inf, -math.inf

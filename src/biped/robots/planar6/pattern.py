@@ -24,6 +24,7 @@ from biped.gait.planar_pattern import (
 from biped.params import ParameterSet, Section, in_file_terms
 from biped.robots.plan_size import PlanSize
 from biped.robots.planar6 import JOINTS
+from biped.robots.planar6.frames import frame_count
 from biped.robots.planar6.params import shipped_parameters
 
 __all__ = [
@@ -116,8 +117,6 @@ class Planar6GaitParams(PlanarGait):
         Its plan samples at :attr:`rate_hz`; ``biped gait planar6 --out`` writes
         :data:`CSV_VALUES` a row, plots and an animation of at most 300 frames.
         """
-        from biped.robots.planar6.animation import frame_count
-
         n = self.samples
         return PlanSize(
             samples=n,

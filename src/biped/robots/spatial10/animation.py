@@ -18,12 +18,10 @@ from PIL import Image
 
 from biped.report.files import write_gif
 from biped.robots.spatial10 import forward_kinematics
-from biped.robots.spatial10.gait import Spatial10Walk
+from biped.robots.spatial10.gait import FRAMES, Spatial10Walk
 
 __all__ = ["FRAMES", "save_walk_gif"]
 
-FRAMES = 120
-"""Frames of the animation: the walk is subsampled evenly to them, however long."""
 _FRAME_MS = 80
 
 

@@ -47,6 +47,7 @@ from biped.robots.spatial10.params import shipped_parameters
 
 __all__ = [
     "CSV_VALUES",
+    "FRAMES",
     "Spatial10GaitParams",
     "Spatial10Walk",
     "Spatial10WalkSummary",
@@ -55,6 +56,10 @@ __all__ = [
 ]
 
 Array = NDArray[np.float64]
+
+FRAMES = 120
+"""Frames of the walk's animation (:mod:`biped.robots.spatial10.animation`): the walk is
+subsampled evenly to them, however long."""
 
 CSV_VALUES = 1 + 2 * len(spatial10.JOINTS) + 14 + 10
 """Values per row of the CSV files of ``biped gait spatial10 --out``: joints.csv (t, q, dq),
@@ -231,8 +236,6 @@ class Spatial10GaitParams:
         :attr:`n_preview` samples ahead (priced apart: its arrays grow with N, not with the
         walk).
         """
-        from biped.robots.spatial10.animation import FRAMES
-
         n = self.samples
         return PlanSize(
             samples=n,
