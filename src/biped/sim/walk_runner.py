@@ -31,6 +31,7 @@ from numpy.typing import NDArray
 from biped.errors import InfeasiblePlanError, ValidationError
 from biped.gait.footsteps import FootstepPlan
 from biped.gait.zmp import ZmpReference
+from biped.params import Section
 from biped.sim.episode import Episode, run_episode
 from biped.sim.episode_control import Controller
 from biped.sim.measures import (
@@ -168,6 +169,40 @@ class FreeMounting:
     tilt_rad: float
     base_qpos: tuple[int, int] | None = None
     planned_pitch_rad: float = 0.0
+
+    @classmethod
+    def on_floor(
+        cls,
+        trunk: str,
+        feet: tuple[str, str],
+        soles: tuple[str, ...],
+        floor: str,
+        fall: Section,
+        base_qpos: tuple[int, int] | None = None,
+        planned_pitch_rad: float = 0.0,
+    ) -> FreeMounting:
+        """The mounting of a robot's names and its ``[fall]`` (``pelvis_drop``,
+        ``trunk_tilt``).
+
+        Args:
+            trunk: The trunk body.
+            feet: The right and left foot bodies.
+            soles: The sole geoms.
+            floor: The floor geom.
+            fall: The robot's ``[fall]`` section.
+            base_qpos: A planar trunk's slide x and pitch ``qpos`` addresses.
+            planned_pitch_rad: A planar trunk's planned pitch in [rad].
+        """
+        return cls(
+            trunk,
+            feet,
+            soles,
+            floor,
+            float(fall["pelvis_drop"].value),
+            float(fall["trunk_tilt"].value),
+            base_qpos,
+            planned_pitch_rad,
+        )
 
 
 _OTHER = {"right": "left", "left": "right"}

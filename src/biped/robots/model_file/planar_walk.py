@@ -261,15 +261,14 @@ def run_planar_walk(
     slide_x, pitch_q = int(legs.base_qpos_index[0]), int(legs.base_qpos_index[2])
     # A trunk planned at a lean ([walk] trunk_pitch) has fallen when it pitches trunk_tilt
     # away from its plan.
-    mounting = FreeMounting(
-        trunk=names.trunk,
-        feet=names.feet,
-        soles=names.soles,
-        floor=walk.floor,
-        drop_m=fall["pelvis_drop"].value,
-        tilt_rad=float(fall["trunk_tilt"].value),
-        base_qpos=(slide_x, pitch_q),
-        planned_pitch_rad=float(rows.qpos[0, pitch_q]),
+    mounting = FreeMounting.on_floor(
+        names.trunk,
+        names.feet,
+        names.soles,
+        walk.floor,
+        fall,
+        (slide_x, pitch_q),
+        float(rows.qpos[0, pitch_q]),
     )
     standing_nm = dict(zip(joints, standing.tolist(), strict=True))
     return walk_free(

@@ -177,14 +177,8 @@ def run_walk3d(
             gait.dt_s,
             gains,
         )
-    mounting = FreeMounting(
-        trunk=walk.names.trunk,
-        feet=walk.names.feet,
-        soles=walk.names.soles,
-        floor=walk.floor,
-        drop_m=fall["pelvis_drop"].value,
-        tilt_rad=fall["trunk_tilt"].value,
-    )
+    names = walk.names
+    mounting = FreeMounting.on_floor(names.trunk, names.feet, names.soles, walk.floor, fall)
     details = {
         **plan_details(plan, gains.enabled, float(plan.t[-1])),
         "standing_torque_nm": dict(zip(joints, standing.tolist(), strict=True)),

@@ -187,17 +187,11 @@ def run_planar6_free(
     gains = physics.section("free_control")
     bound = bridge.supply_voltage_v
     pid = VoltagePID(gains["kp"].value, gains["kd"].value, 0.0, dt_s, bound, len(JOINTS))
-    fall = physics.section("fall")
     names = planar6_names(free=True)
     base = [int(model.jnt_qposadr[model.joint(j).id]) for j in names.base_joints]
-    mounting = FreeMounting(
-        trunk=names.trunk,
-        feet=names.feet,
-        soles=names.soles,
-        floor=FLOOR_GEOM,
-        drop_m=fall["pelvis_drop"].value,
-        tilt_rad=fall["trunk_tilt"].value,
-        base_qpos=(base[0], base[2]),
+    fall = physics.section("fall")
+    mounting = FreeMounting.on_floor(
+        names.trunk, names.feet, names.soles, FLOOR_GEOM, fall, (base[0], base[2])
     )
     tracker = FeedForward(VoltageTracker(pid, joints.q, joints.dq), v_ff)
     gait_used = walk.pattern.gait

@@ -158,16 +158,9 @@ def run_free_walk(
         gains["kp"].value, gains["kd"].value, gains["ki"].value, gait.dt_s, bound, len(JOINTS)
     )
     tracker = FeedForward(VoltageTracker(pid, joints.q, joints.dq), v_ff)
-    fall = physics.section("fall")
     names = spatial10_names(stand=False)
-    mounting = FreeMounting(
-        trunk=names.trunk,
-        feet=names.feet,
-        soles=names.soles,
-        floor=FLOOR_GEOM,
-        drop_m=fall["pelvis_drop"].value,
-        tilt_rad=fall["trunk_tilt"].value,
-    )
+    fall = physics.section("fall")
+    mounting = FreeMounting.on_floor(names.trunk, names.feet, names.soles, FLOOR_GEOM, fall)
     rule = SaturationRule.of_plant(plant, bound)
     return walk_free(
         "spatial10",
