@@ -48,11 +48,20 @@ class WalkingFile(Protocol):
         ...
 
     def built(self, timestep_s: float | None = None) -> BuiltModel:
-        """The robot file's model at a physics timestep (what the loader added in it)."""
+        """The robot file's model at a physics timestep (what the loader added in it).
+
+        Args:
+            timestep_s: Physics timestep in [s]; the defaults' when None.
+        """
         ...
 
     def model(self, variant: str | None = None, params: ParameterSet | None = None) -> RobotModel:
-        """The model with these parameters."""
+        """The model with these parameters.
+
+        Args:
+            variant: The model variant; the default one when None.
+            params: The robot's parameters; the shipped ones when None.
+        """
         ...
 
 

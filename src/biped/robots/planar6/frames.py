@@ -18,7 +18,14 @@ MAX_FRAMES = 300
 
 
 def strides(samples: int, dt_s: float, fps: float, max_frames: int) -> tuple[int, int]:
-    """(samples per frame at ``fps``, samples per frame drawn) for a walk of ``samples``."""
+    """(samples per frame at ``fps``, samples per frame drawn) for a walk of ``samples``.
+
+    Args:
+        samples: Samples of the walk.
+        dt_s: Sample period in [s].
+        fps: Frame rate of the animation in [Hz].
+        max_frames: Most frames the animation holds.
+    """
     fps_stride = max(1, round(1.0 / (fps * dt_s)))
     return fps_stride, max(fps_stride, math.ceil(samples / max(1, max_frames)))
 
