@@ -10,7 +10,7 @@ import pytest
 from biped.errors import ValidationError
 from biped.sim.episode import EpisodeLog
 from biped.sim.measures import SaturationRule
-from biped.sim.walk_result import LOG_PERIOD_S, SUMMARY_KEYS, WalkResult
+from biped.sim.walk_result import LOG_PERIOD_S, SUMMARY_KEYS, WalkResult, schema_summary
 from biped.sim.walk_runner import _pitch_rad
 
 
@@ -73,6 +73,15 @@ def test_every_walk_has_the_one_summary_schema_then_its_own_entries() -> None:
     assert (spatial["fall_step"], spatial["fall_foot"]) == (2, "left")
     assert (planar["fall_step"], planar["fall_foot"]) == (None, None)
     assert planar["most_saturated_joint"] == "b"
+
+
+def test_a_walk_that_measures_less_fills_the_schema_with_none() -> None:
+    summary = schema_summary({"robot": "hung", "fell": False, "steps_completed": 3})
+    assert list(summary) == list(SUMMARY_KEYS)
+    assert summary["robot"] == "hung" and summary["steps_completed"] == 3
+    assert summary["zmp_rms_error_m"] is None and summary["com_max_error_m"] is None
+    with pytest.raises(ValidationError, match="zmp_error"):
+        schema_summary({"zmp_error": 0.0})
 
 
 def _log(commands: np.ndarray, stopped_at: int | None) -> EpisodeLog:

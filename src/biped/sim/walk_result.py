@@ -28,9 +28,17 @@ from typing import Generic, TypeVar
 import numpy as np
 from numpy.typing import NDArray
 
+from biped.errors import ValidationError
 from biped.sim.measures import tracking_error_deg
 
-__all__ = ["LOG_PERIOD_S", "SETTLE_S", "SUMMARY_KEYS", "WalkResult", "step_at_fall"]
+__all__ = [
+    "LOG_PERIOD_S",
+    "SETTLE_S",
+    "SUMMARY_KEYS",
+    "WalkResult",
+    "schema_summary",
+    "step_at_fall",
+]
 
 Array = NDArray[np.float64]
 Plan = TypeVar("Plan")
@@ -72,6 +80,22 @@ SUMMARY_KEYS: tuple[str, ...] = (
 )
 """The one summary schema: the entries every free walk's summary has, whatever the robot
 (``None`` where a walk does not measure one, e.g. the COM of a planar walk)."""
+
+
+def schema_summary(measured: Mapping[str, object]) -> dict[str, object]:
+    """The one summary schema filled with what a walk measures: every entry of
+    :data:`SUMMARY_KEYS`, ``None`` where it measures none (a hung robot's ZMP, say).
+
+    Args:
+        measured: Entries of :data:`SUMMARY_KEYS` and their values.
+
+    Raises:
+        ValidationError: An entry the schema does not have.
+    """
+    unknown = sorted(set(measured) - set(SUMMARY_KEYS))
+    if unknown:
+        raise ValidationError("summary", unknown, f"entries of {list(SUMMARY_KEYS)}")
+    return {key: measured.get(key) for key in SUMMARY_KEYS}
 
 
 def step_at_fall(

@@ -35,6 +35,7 @@ from biped.robots.planar6.hung import HungResult
 from biped.robots.planar6.params import JOINTS, Planar6Params
 from biped.robots.planar6.pattern import Planar6GaitParams
 from biped.robots.steps import FEWEST_STEPS, FEWEST_STEPS_MEASURED, check_steps
+from biped.sim.walk_result import schema_summary
 from biped.sim.walk_verdict import VerdictLimits, hung_verdict
 
 if TYPE_CHECKING:
@@ -280,19 +281,31 @@ class Planar6FreeWalk(WalkExperiment):
         return free_walk_outcome(options, result, params, headline, view, out, video, extra)
 
 
-def _hung_summary(results: tuple[HungResult, ...]) -> dict[str, object]:
+def _hung_summary(results: tuple[HungResult, ...], steps: int) -> dict[str, object]:
     best = min(results, key=lambda r: float(r.max_steady_error_deg.max()))
-    return {
+    busiest = int(np.argmax(best.saturated_pct))
+    # The one schema: what a hung walk measures (no ZMP, support, COM or slip: the track
+    # holds the trunk up), the best controller's when several ran.
+    measured: dict[str, object] = {
         "robot": "planar6",
-        "hung": True,
         "controller": best.controller if len(results) == 1 else "all",
         "fell": False,
+        "fall_reason": "",
+        "steps_planned": steps,
+        "steps_completed": steps,
+        "distance_m": float(best.trunk_x_m[-1] - best.trunk_x_m[0]),
+        "sim_time_s": float(best.t[-1] - best.t[0]),
+        "wall_s": best.wall_s,
         "real_time_factor": best.real_time_factor,
         "max_tracking_error_deg": float(best.max_error_deg.max()),
-        "zmp_rms_error_m": None,
+        "most_saturated_joint": JOINTS[busiest],
+        "saturated_pct": dict(zip(JOINTS, best.saturated_pct.tolist(), strict=True)),
+    }
+    return {
+        **schema_summary(measured),
+        "hung": True,
         "max_steady_state_error_deg": best.steady_errors_deg(),
         "steady_window_s": list(best.steady_window_s),
-        "saturated_pct": dict(zip(JOINTS, best.saturated_pct.tolist(), strict=True)),
         "controllers": {
             r.controller: {
                 "max_steady_state_error_deg": r.steady_errors_deg(),
@@ -379,8 +392,7 @@ class Planar6HungWalk(WalkExperiment):
                     progress((number + fraction) / len(names))
 
             results.append(hung.run_hung(name, options.steps, part, params=params))
-        summary = _hung_summary(tuple(results))
-        summary["steps_completed"] = options.steps
+        summary = _hung_summary(tuple(results), options.steps)
         single = len(results) == 1
         verdict = (
             hung_verdict(float(results[0].max_steady_error_deg.max()), limits) if single else None
