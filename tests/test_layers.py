@@ -7,6 +7,9 @@ top-level modules (errors, units, param_file, params, resources) serve every lay
 A robot's ``cli`` module (``robots/<name>/cli.py``, its own ``biped`` commands) belongs to
 the cli layer; nothing else in a robot's package imports ``biped.cli``.
 
+No two modules import each other, directly or around a circle (late imports inside functions
+and imports for type checking count too).
+
 A generic module that still imports a robot's package is a debt of the plug-in refactor:
 each is listed in :data:`DEBTS` and may only go away; a new one fails the test. The jobs and
 the CLI reach every robot through the registry and import no robot's package.
@@ -14,8 +17,10 @@ the CLI reach every robot through the registry and import no robot's package.
 
 from __future__ import annotations
 
+import importlib.util
 import re
 from pathlib import Path
+from types import ModuleType
 
 import biped
 
@@ -118,3 +123,33 @@ def test_jobs_and_cli_import_no_robot_package() -> None:
         and sub not in DEBTS.get(name, set())
     ]
     assert not named, "\n".join(named)
+
+
+def _measures() -> ModuleType:
+    """``tools/engine_measures.py``, which draws the import graph and finds its circles."""
+    path = Path(__file__).resolve().parent.parent / "tools" / "engine_measures.py"
+    spec = importlib.util.spec_from_file_location("engine_measures", path)
+    assert spec is not None and spec.loader is not None
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    return module
+
+
+def test_the_circle_finder_finds_a_circle_and_nothing_else() -> None:
+    measures = _measures()
+    graph = {"a": {"b"}, "b": {"c"}, "c": {"a"}, "d": {"a"}, "e": {"e"}, "f": set()}
+    assert measures.circles(graph) == [["a", "b", "c"]]
+    assert measures.circles({"a": {"b"}, "b": {"a"}, "c": {"d"}, "d": {"c"}}) == [
+        ["a", "b"],
+        ["c", "d"],
+    ]
+
+
+def test_no_import_circle() -> None:
+    # Every import counts, late ones inside functions and those for type checking too: a
+    # circle through one is still a circle of the design.
+    measures = _measures()
+    graph = measures.import_graph(ROOT)
+    assert len(graph) > 150 and "biped.robots.registry" in graph["biped.jobs.walk"]
+    found = measures.circles(graph)
+    assert not found, "modules that import each other:\n" + "\n".join(", ".join(c) for c in found)
