@@ -33,13 +33,13 @@ from biped.report.reproduce import (
 )
 from biped.robots.spatial10.ik import inverse_kinematics
 from biped.robots.spatial10.params import Spatial10Params, shipped_parameters
+from biped.robots.spatial10.reproduce_shared import walk_plan
 from biped.robots.spatial10.reproduce_zigzag import ZIGZAG_ROWS
 from biped.robots.theses import printed, printed_text, words
 
 if TYPE_CHECKING:
     from biped.control.preview import PreviewServo
     from biped.gait.zmp_study import ZmpStudy
-    from biped.robots.spatial10.gait import Spatial10Walk
 
 # The servos, the study and the planner (scipy, numba) are imported where a row computes: a
 # second report run reads every row from its cache and needs none of them.
@@ -481,25 +481,6 @@ def _figs_3_8(context: ReproduceContext) -> Row:
         evidence="biped zmp compare",
         values={"overshoot_x_cm": first.x.overshoot_m * 100},
     )
-
-
-def walk_plan(context: ReproduceContext) -> Spatial10Walk:
-    """§4.3's walk (Table 4.1's robot) planned once for the rows of a report run.
-
-    Args:
-        context: The report run (its shared results).
-    """
-    from biped.robots.spatial10.gait import Spatial10Walk, plan_walk
-    from biped.robots.spatial10.gaits import table_4_1_gait
-
-    def plan() -> Spatial10Walk:
-        params = shipped_parameters()
-        return plan_walk(Spatial10Params.from_parameters(params), table_4_1_gait(params=params))
-
-    walk = context.shared("s001.walk_plan", plan)
-    if not isinstance(walk, Spatial10Walk):
-        raise TypeError("the shared plan is not a Spatial10Walk")
-    return walk
 
 
 def _table_4_1(context: ReproduceContext) -> Row:

@@ -23,10 +23,11 @@ from biped.params import ParameterSet
 from biped.report.reproduce import Figure, ReproduceContext, Row, RowSpec, Status
 from biped.robots.spatial10.params import shipped_parameters
 from biped.robots.spatial10.reproduce_pid import PID_ROWS
+from biped.robots.spatial10.reproduce_shared import motor_study
 from biped.robots.theses import printed
 
 if TYPE_CHECKING:
-    from biped.actuation.study import StudyResult
+    pass
 
 # The study and MuJoCo are imported where a row computes (a second report run reads every
 # row from its cache and needs neither).
@@ -35,20 +36,6 @@ __all__ = ["ROWS", "free_walk_figures", "motor_study"]
 
 THESIS = "seed 001"
 _SEC = "s001_sec_5_1_5"
-
-
-def motor_study(context: ReproduceContext) -> StudyResult:
-    """The single-joint study at the project's settings, shared by the rows of a report run.
-
-    Args:
-        context: The report run (its shared results).
-    """
-    from biped.actuation.study import StudyResult, run_study
-
-    result = context.shared("s001.motor_study", run_study)
-    if not isinstance(result, StudyResult):
-        raise TypeError("the shared motor study is not a StudyResult")
-    return result
 
 
 def _sample_time_for_l1(l1: float) -> tuple[float, NDArray[np.float64]] | None:

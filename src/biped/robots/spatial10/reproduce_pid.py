@@ -126,7 +126,7 @@ def _pid_row(name: str) -> RowSpec:
     keys = ("bounded_overshoot", "bounded_settles") if bounded else ("pid_overshoot", "pid_settles")
 
     def compute(context: ReproduceContext) -> Row:
-        from biped.robots.spatial10.reproduce_joint import motor_study
+        from biped.robots.spatial10.reproduce_shared import motor_study
 
         sweep = _shared(context)
         study = motor_study(context)

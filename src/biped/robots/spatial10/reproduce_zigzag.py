@@ -69,7 +69,7 @@ def zigzag_from_text(
 
 
 def _plan(context: ReproduceContext) -> Spatial10Walk:
-    from biped.robots.spatial10.reproduce import walk_plan
+    from biped.robots.spatial10.reproduce_shared import walk_plan
 
     return walk_plan(context)
 
