@@ -21,6 +21,7 @@ from biped.robots.spatial10.emulator import Spatial10Emulator
 from biped.robots.spatial10.gait import Spatial10GaitParams
 from biped.robots.spatial10.gait import plan_walk as plan_spatial10
 from biped.robots.spatial10.program import run_spatial10, upload_frames
+from biped.robots.spatial10.protocol import HELLO, MessageFrame
 
 
 @pytest.mark.slow
@@ -71,8 +72,11 @@ def test_the_masters_ik_from_the_upload_matches_the_plan() -> None:
     walk = plan_spatial10(robot, gait)
     emulator = Spatial10Emulator(baud=115200)
     try:
+        # A session first (HELLO): every upload frame's CRC carries its key.
+        emulator.master.handle(MessageFrame(HELLO, 0, bytes(4)).encode(), 0.0)
+        key = emulator.master.parser.key
         for frame in upload_frames(walk):
-            emulator.master.handle(frame.encode(), 0.0)
+            emulator.master.handle(frame.encode(key), 0.0)
         assert emulator.master.uploaded and not emulator.master.error
         # The master's own IK from the upload matches the PC's plan (COM knots every 10 ms).
         refs = emulator.master.references(np.arange(walk.joints.t.shape[0]))

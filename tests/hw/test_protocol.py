@@ -396,18 +396,19 @@ def test_spatial10_frames_types_and_lengths_are_those_of_docs_protocol_md() -> N
 
     codes = [s10.HEADER, s10.SWING, s10.COM, s10.ARC, s10.START, s10.STOP, s10.KEEPALIVE]
     assert codes == [0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x07]
-    assert [s10.ACK, s10.TELEMETRY, s10.FAULT] == [0x81, 0x82, 0x83]
+    assert [s10.ACK, s10.TELEMETRY, s10.FAULT, s10.SESSION] == [0x81, 0x82, 0x83, 0x84]
+    assert s10.HELLO == 0x08 and s10.PROTOCOL_VERSION == 2
     bits = [s10.STATUS_UPLOADED, s10.STATUS_WALKING, s10.STATUS_DONE, s10.STATUS_BRAKED]
     assert [*bits, s10.STATUS_SLAVE_ERROR, s10.STATUS_FAULT] == [1, 2, 4, 8, 16, 32]
     lengths = {s10.HEADER: 23, s10.SWING: 18, s10.START: 0, s10.STOP: 0, s10.KEEPALIVE: 2}
-    lengths |= {s10.ACK: 3, s10.TELEMETRY: 26, s10.FAULT: 64}
-    for kind in [*codes, s10.ACK, s10.TELEMETRY, s10.FAULT]:
+    lengths |= {s10.HELLO: 4, s10.ACK: 3, s10.TELEMETRY: 26, s10.FAULT: 64, s10.SESSION: 17}
+    for kind in [*codes, s10.HELLO, s10.ACK, s10.TELEMETRY, s10.FAULT, s10.SESSION]:
         legal = [n for n in range(256) if s10.payload_length_ok(kind, n)]
         if kind in (s10.COM, s10.ARC):
             assert legal == [3 + 4 * count for count in range(49)]  # count 0-48
         else:
             assert legal == [lengths[kind]]
-    assert not any(s10.payload_length_ok(0x08, n) for n in range(256))
+    assert not any(s10.payload_length_ok(0x09, n) for n in range(256))
     # A KEEPALIVE with PC tick 0x1234, sequence 9, byte by byte.
     raw = MessageFrame(s10.KEEPALIVE, 9, b"\x34\x12").encode()
     head = bytes((0xC3, 0x07, 9, 2))

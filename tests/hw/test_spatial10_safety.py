@@ -44,7 +44,9 @@ from biped.robots.spatial10.protocol import (
     COM,
     FAULT,
     HEADER,
+    HELLO,
     KEEPALIVE,
+    SESSION,
     START,
     STATUS_BRAKED,
     STATUS_DONE,
@@ -56,6 +58,7 @@ from biped.robots.spatial10.protocol import (
     TELEMETRY,
     MessageFrame,
     MessageParser,
+    Session,
     Telemetry,
     WalkHeader,
     crc16,
@@ -122,10 +125,21 @@ def _state(master: Spatial10Master) -> tuple[Any, ...]:
     )
 
 
+def _open(master: Spatial10Master, run: int = 7) -> bytes:
+    """HELLO to the master; the session's key (every later PC frame's CRC carries it)."""
+    (answer,) = master.handle(MessageFrame(HELLO, 0xFF, struct.pack("<I", run)).encode(), 0.0)
+    (frame,) = MessageParser().feed(answer)
+    assert frame.kind == SESSION
+    session = Session.decode(frame.payload)
+    assert (session.boot, session.run) == (master.eeprom.boots, run)
+    return session.key
+
+
 def _uploaded(walk: Spatial10Walk) -> Spatial10Master:
     master = Spatial10Master(ROBOT, POT)
+    key = _open(master)
     for frame in upload_frames(walk):
-        assert _codes(master.handle(frame.encode(), 0.0)) == [ACK_OK], master.refusal
+        assert _codes(master.handle(frame.encode(key), 0.0)) == [ACK_OK], master.refusal
     assert master.uploaded
     return master
 
@@ -235,7 +249,7 @@ def test_bad_knot_frames_are_refused_and_change_nothing(walk: Spatial10Walk) -> 
     # On the wire, a frame of a length its type cannot have is not even a frame: no answer,
     # counted by the parser, nothing changed.
     before = _state(master)
-    assert master.handle(_with(com, com.payload[:-1]).encode(), 0.0) == []
+    assert master.handle(_with(com, com.payload[:-1]).encode(master.parser.key), 0.0) == []
     assert master.parser.counters.bytes_skipped > 0
     assert _state(master) == before
 
@@ -263,7 +277,8 @@ def test_start_only_after_the_whole_upload(walk: Spatial10Walk) -> None:
 
 def _walking(walk: Spatial10Walk) -> Spatial10Master:
     master = _uploaded(walk)
-    assert _codes(master.handle(MessageFrame(START, 99).encode(), 0.0)) == [ACK_OK]
+    start = MessageFrame(START, 99).encode(master.parser.key)
+    assert _codes(master.handle(start, 0.0)) == [ACK_OK]
     return master
 
 
@@ -289,7 +304,8 @@ def test_the_watchdog_brakes_a_walk_the_pc_stopped_feeding(walk: Spatial10Walk) 
     now = 0.0
     for k in range(30):  # 0.3 s fed by keep-alives every 10 ms
         now = 0.01 * k
-        master.handle(MessageFrame(KEEPALIVE, k, b"\x00\x00").encode(), now)
+        seen = struct.pack("<H", max(master.sample - 1, 0))  # the newest telemetry's sample
+        master.handle(MessageFrame(KEEPALIVE, k, seen).encode(master.parser.key), now)
         volts = _burst(master, now)
     assert master.walking and np.any(volts[-1])  # the servos work against the reference
     assert _status(master) & STATUS_WALKING and not _status(master) & STATUS_BRAKED
@@ -398,7 +414,8 @@ def test_an_error_in_frame_handling_brakes_and_answers_bad(
 
     monkeypatch.setattr(WalkHeader, "decode", broken)
     master.handle(MessageFrame(STOP, 1).encode(), 0.01)  # idle, so that HEADER is looked at
-    assert _codes(master.handle(upload_frames(walk)[0].encode(), 0.01)) == [ACK_BAD]
+    header = upload_frames(walk)[0].encode(master.parser.key)
+    assert _codes(master.handle(header, 0.01)) == [ACK_BAD]
     monkeypatch.undo()
     _assert_faulted(master, "frame handling: MemoryError: EEPROM")
     # A parser that raises: no answer, a fault, a fresh parser afterwards.
@@ -414,8 +431,11 @@ def test_the_emulator_survives_a_failing_plant(
     emulator = Spatial10Emulator(baud=115200)
     try:
         emulator._start(0.0)
+        emulator._receive(0, MessageFrame(HELLO, 0, b"\x01\x02\x03\x04").encode(), 0.0)
+        emulator._sample(0.5)
+        key = emulator.master.parser.key
         for frame in [*upload_frames(walk), MessageFrame(START, 50)]:
-            emulator._receive(0, frame.encode(), 0.0)
+            emulator._receive(0, frame.encode(key), 0.5)
         emulator._sample(1.0)
         assert emulator.master.walking
         stepped: list[np.ndarray] = []

@@ -15,11 +15,12 @@ from biped.hw.virtual import VirtualBench
 from biped.robots.hardware import make_plant
 from biped.robots.spatial10 import JOINTS, Spatial10Params
 from biped.robots.spatial10.emulator import Spatial10Emulator, standing_pose
+from biped.robots.spatial10.firmware import Spatial10Master
 from biped.robots.spatial10.gait import Spatial10GaitParams
 from biped.robots.spatial10.gait import plan_walk as plan_spatial10
 from biped.robots.spatial10.model import spatial10_mjcf, spatial10_motors
 from biped.robots.spatial10.program import run_spatial10, upload_frames
-from biped.robots.spatial10.protocol import KEEPALIVE, START, STOP, MessageFrame
+from biped.robots.spatial10.protocol import HELLO, KEEPALIVE, START, STOP, MessageFrame
 from biped.robots.spatial10.servo import (
     closed_loop_poles,
     geared_link_inertias_kgm2,
@@ -158,7 +159,7 @@ def test_the_stand_holds_the_idle_robot_and_every_walk_starts_standing() -> None
     gait = Spatial10GaitParams.load(
         steps=2, step_period_s=1.0, double_support_s=0.4, hold_s=0.5, n_preview=600
     )
-    frames = [f.encode() for f in upload_frames(plan_spatial10(robot, gait))]
+    upload = upload_frames(plan_spatial10(robot, gait))
     emulator = Spatial10Emulator(plant=make_plant("spatial10", "mujoco", 1e-3))
     try:
         t = 0.0
@@ -168,21 +169,24 @@ def test_the_stand_holds_the_idle_robot_and_every_walk_starts_standing() -> None
             for k in range(count):
                 t += 0.01
                 # Keep-alives feed the master's watchdog while it walks.
-                emulator._receive(0, b"".join(data) if k == 0 else _keepalive(k), t - 0.005)
+                sent = b"".join(data) if k == 0 else _keepalive(k, emulator.master)
+                emulator._receive(0, sent, t - 0.005)
                 emulator._sample(t)
 
         emulator._start(t)
         standing = _angles(emulator)
-        bursts(30)  # idle for 0.3 s: held still
+        bursts(30, MessageFrame(HELLO, 0, bytes(4)).encode())  # idle for 0.3 s: held still
         assert np.array_equal(_angles(emulator), standing)
+        key = emulator.master.parser.key  # the session's: every frame's CRC carries it
+        frames = [f.encode(key) for f in upload]
         bursts(5, *frames)
-        bursts(60, MessageFrame(START, len(frames) % 256).encode())  # 0.6 s of walking
+        bursts(60, MessageFrame(START, len(frames) % 256).encode(key))  # 0.6 s of walking
         assert emulator.master.walking and not np.array_equal(_angles(emulator), standing)
-        bursts(5, MessageFrame(STOP, 1).encode())
+        bursts(5, MessageFrame(STOP, 1).encode(key))
         stopped = _angles(emulator)
         bursts(200)  # 2 s idle after the stop: held where it stopped
         assert emulator.master.braked and np.array_equal(_angles(emulator), stopped)
-        bursts(1, MessageFrame(START, 2).encode())  # a new walk: from standing, at rest
+        bursts(1, MessageFrame(START, 2).encode(key))  # a new walk: from standing, at rest
         assert emulator.master.walking
         # 10 ms into the new walk the joints are next to the standing pose, not where they
         # stopped (the first ten entries are the angles).
@@ -192,8 +196,10 @@ def test_the_stand_holds_the_idle_robot_and_every_walk_starts_standing() -> None
         emulator.close()
 
 
-def _keepalive(k: int) -> bytes:
-    return MessageFrame(KEEPALIVE, k % 256, struct.pack("<H", k)).encode()
+def _keepalive(k: int, master: Spatial10Master) -> bytes:
+    """A keep-alive of the master's session that answers its newest telemetry."""
+    seen = struct.pack("<H", max(master.sample - 1, 0))
+    return MessageFrame(KEEPALIVE, k % 256, seen).encode(master.parser.key)
 
 
 def _angles(emulator: Spatial10Emulator) -> np.ndarray:

@@ -35,7 +35,7 @@ from biped.hw.emulator import Emulator
 from biped.hw.transport import WireClock
 from biped.robots import spatial10
 from biped.robots.spatial10 import Spatial10Params
-from biped.robots.spatial10.firmware import FAULT_PLANT, Spatial10Master
+from biped.robots.spatial10.firmware import FAULT_PLANT, MasterEeprom, Spatial10Master
 from biped.robots.spatial10.params import shipped_parameters
 from biped.sim.plant import Measurement, Plant
 
@@ -75,6 +75,8 @@ class Spatial10Emulator(Emulator):
         servo: The slaves' servo design (:data:`biped.robots.spatial10.servo.SERVO_DESIGNS`);
             when None, ``"geared"`` if the plant's motors have a gearhead, else ``"thesis"``.
         open_ptys: Open the pty (False for the virtual-time bench, :mod:`biped.hw.virtual`).
+        eeprom: The master's EEPROM (its boot counter) from an earlier emulator: a power
+            cycle; a blank one when None (the emulator keeps it in memory only).
     """
 
     def __init__(
@@ -84,6 +86,7 @@ class Spatial10Emulator(Emulator):
         watchdog_s: float = 0.1,
         servo: str | None = None,
         open_ptys: bool = True,
+        eeprom: MasterEeprom | None = None,
     ) -> None:
         if plant is None:
             from biped.robots.spatial10.joint_model import spatial10_plant
@@ -102,6 +105,7 @@ class Spatial10Emulator(Emulator):
             self.plant.dt_s,
             watchdog_s,
             servo,
+            eeprom,
         )
         super().__init__(("master controller",), SAMPLES_PER_BURST * self.plant.dt_s, open_ptys)
         self.baud = float(baud)
@@ -110,6 +114,21 @@ class Spatial10Emulator(Emulator):
         self._arriving: list[tuple[float, bytes]] = []
         self._measurement: Measurement | None = None
         self.plant_error = ""  # why the plant is no longer stepped ("" while it runs)
+
+    def reset_master(self) -> None:
+        """Reset the master (a new power-up on the same EEPROM: the next boot number, a new
+        random value, no session, no upload, the slaves braked); the plant stays where it is.
+        Over ptys, call it between bursts (:meth:`biped.hw.emulator.Emulator.at`)."""
+        old = self.master
+        self.master = Spatial10Master(
+            old.robot,
+            old.potentiometer,
+            old.sample_s,
+            old.watchdog_s,
+            old.servo,
+            old.eeprom,
+            old.keepalive_window_s,
+        )
 
     def _codes(self) -> NDArray[np.int64]:
         raw = None if self._measurement is None else self._measurement.raw

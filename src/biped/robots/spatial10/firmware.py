@@ -14,8 +14,16 @@ plant's robot), or on the 50:1 geared motor with the links' inertia (``"geared"`
 MuJoCo model's).
 
 Watchdogs (assumed, as on planar6): the master stops the walk and brakes the slaves when
-the PC has sent nothing for 100 ms while walking; a slave brakes (0 V) when no reference
-broadcast came for 10 samples.
+no fresh keep-alive came for 100 ms while walking (one answering telemetry at most
+``keepalive_window_s`` old: recorded keep-alives go stale); a slave brakes (0 V) when no
+reference broadcast came for 10 samples.
+
+Boots and sessions (protocol version 2, :mod:`biped.robots.spatial10.protocol`): the boot
+counter lives in :class:`MasterEeprom`, which a reset or power cycle keeps; each power-up
+(a new :class:`Spatial10Master` on the same EEPROM) adds one to it before anything is sent
+and draws a random value. HELLO opens a session: the slaves are braked, the upload is
+dropped (it belonged to the last session), and every PC frame after it must carry the new
+session's key in its CRC-16; before the first HELLO the master takes only HELLO and STOP.
 
 The master checks every upload frame before it takes it (:meth:`Spatial10Master.handle_frame`:
 sizes that fit each other, a known controller, swings inside the walk that do not overlap,
@@ -32,6 +40,7 @@ from __future__ import annotations
 import contextlib
 import logging
 import math
+import secrets
 import struct
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -52,9 +61,12 @@ from biped.robots.spatial10.protocol import (
     EEPROM_BYTES,
     FAULT,
     HEADER,
+    HELLO,
     KEEPALIVE,
     MAX_KNOTS_PER_FRAME,
     POSITION_M,
+    PROTOCOL_VERSION,
+    SESSION,
     SLAVES,
     START,
     STATUS_BRAKED,
@@ -68,6 +80,7 @@ from biped.robots.spatial10.protocol import (
     TELEMETRY,
     MessageFrame,
     MessageParser,
+    Session,
     SlaveGroup,
     Telemetry,
     WalkHeader,
@@ -91,6 +104,7 @@ __all__ = [
     "FAULT_FRAMES",
     "FAULT_PLANT",
     "FAULT_TELEMETRY",
+    "MasterEeprom",
     "Spatial10Master",
     "Spatial10Slave",
     "Swing",
@@ -117,6 +131,17 @@ _ERROR_CHARS = 200  # the master keeps this much of a fault's text
 _SLAVE_WATCHDOG_SAMPLES = 10
 _BRIDGE_V = 24.0
 _NO_REFS = np.zeros(0)
+
+
+@dataclass
+class MasterEeprom:
+    """What the master keeps over resets and power cycles: its boot counter.
+
+    Attributes:
+        boots: Power-ups so far (32 bits: a boot a second would take 136 years to wrap).
+    """
+
+    boots: int = 0
 
 
 @dataclass(frozen=True)
@@ -246,6 +271,9 @@ class Spatial10Master:
         watchdog_s: Stop the walk after this long without a frame from the PC [s].
         servo: The slaves' servo design, one of
             :data:`biped.robots.spatial10.servo.SERVO_DESIGNS`.
+        eeprom: The EEPROM it powers up with (kept over resets); a blank one when None.
+        keepalive_window_s: Oldest telemetry a keep-alive may answer and still feed the
+            watchdog [s]; twice the watchdog when None.
     """
 
     def __init__(
@@ -255,6 +283,8 @@ class Spatial10Master:
         sample_s: float = 1e-3,
         watchdog_s: float = 0.1,
         servo: str = "thesis",
+        eeprom: MasterEeprom | None = None,
+        keepalive_window_s: float | None = None,
     ) -> None:
         self.robot = robot
         self.potentiometer = potentiometer
@@ -266,7 +296,20 @@ class Spatial10Master:
             Spatial10Slave(g, potentiometer, sample_s, [designs[j] for j in g.joints])
             for g in SLAVES
         ]
-        self.parser = MessageParser()
+        window_s = 2.0 * watchdog_s if keepalive_window_s is None else keepalive_window_s
+        if not (math.isfinite(window_s) and window_s > 0.0):
+            raise ValidationError("keepalive_window_s", window_s, "a time > 0 s")
+        self.keepalive_window_s = window_s
+        # Power-up: the next boot number is written before any frame goes out, so that a
+        # power loss at any point never lets a later boot reuse this one.
+        self.eeprom = MasterEeprom() if eeprom is None else eeprom
+        self.eeprom.boots = (self.eeprom.boots + 1) & 0xFFFFFFFF
+        self.boot = self.eeprom.boots
+        self.boot_random = secrets.randbits(32)
+        self.session: Session | None = None
+        self.sessions = 0
+        self.stale_keepalives = 0
+        self.parser = MessageParser(keyed=True)
         self.header: WalkHeader | None = None
         self.swings: dict[int, Swing] = {}
         self._com: Array = np.zeros((0, 2))
@@ -304,7 +347,9 @@ class Spatial10Master:
             frames = self.parser.feed(data)
         except Exception as error:  # a fault: brake, start the parser afresh
             self.record_fault(FAULT_FRAMES, error)
-            self.parser = MessageParser()
+            key = self.parser.key
+            self.parser = MessageParser(keyed=True)
+            self.parser.key = key
             return []
         answers = []
         for frame in frames:
@@ -319,20 +364,27 @@ class Spatial10Master:
         A frame that fails a check is answered with ACK code 1 (:data:`ACK_BAD`) and changes
         nothing (:attr:`refusal` says why); one that cannot be taken now (an upload frame
         before the HEADER or while walking, START before the whole walk is here or after a
-        fault) with code 2 (:data:`ACK_NOT_READY`). KEEPALIVE is not acknowledged. The
-        master's own frame types (ACK, TELEMETRY, FAULT: a looped-back line) are ignored and
-        do not feed the watchdog.
+        fault) with code 2 (:data:`ACK_NOT_READY`). HELLO is answered with SESSION, KEEPALIVE
+        not at all. Only a START taken and a keep-alive answering recent telemetry feed the
+        watchdog. The master's own frame types (ACK, TELEMETRY, FAULT, SESSION: a looped-back
+        line) are ignored.
 
         Args:
             frame: The frame (its CRCs checked).
             now_s: Time in [s].
         """
-        if frame.kind in (ACK, TELEMETRY, FAULT):
+        if frame.kind in (ACK, TELEMETRY, FAULT, SESSION):
             self.ignored += 1
             return None
-        self._last_heard_s = now_s
         try:
+            if frame.kind == HELLO and len(frame.payload) == 4:
+                return self._frame(SESSION, self._open_session(frame.payload).encode())
+            was_walking = self.walking
             code = self._apply(frame)
+            if code == ACK_OK and (
+                (frame.kind == START and not was_walking) or self._keepalive_fresh(frame)
+            ):
+                self._last_heard_s = now_s
         except Exception as error:
             self.record_fault(FAULT_FRAMES, error)
             code = ACK_BAD
@@ -341,6 +393,31 @@ class Spatial10Master:
         if frame.kind == KEEPALIVE:
             return None
         return self._frame(ACK, bytes((frame.kind, frame.seq, code)))
+
+    def _open_session(self, payload: bytes) -> Session:
+        """HELLO: brake, drop the upload, key every later PC frame to a new session."""
+        (run,) = struct.unpack("<I", payload)
+        self._brake()
+        self.header, self.swings = None, {}
+        self._com_have = np.zeros(0, dtype=bool)
+        self._arc_have = np.zeros(0, dtype=bool)
+        self.done = False
+        self.sessions += 1
+        self.session = Session(PROTOCOL_VERSION, self.boot, self.boot_random, self.sessions, run)
+        self.parser.key = self.session.key
+        return self.session
+
+    def _keepalive_fresh(self, frame: MessageFrame) -> bool:
+        """Whether a keep-alive answers telemetry at most the window old (the low 16 bits
+        of the sample it saw, at most the window behind the next sample to run)."""
+        if frame.kind != KEEPALIVE or not self.walking:
+            return False
+        (seen,) = struct.unpack("<H", frame.payload)
+        behind = (self.sample - seen) & 0xFFFF
+        if behind <= self.keepalive_window_s / self.sample_s:
+            return True
+        self.stale_keepalives += 1
+        return False
 
     def _frame(self, kind: int, payload: bytes) -> bytes:
         frame = MessageFrame(kind, self._tx_seq, payload).encode()
@@ -356,6 +433,8 @@ class Spatial10Master:
         if kind == STOP:
             self._brake()  # braking is always safe: whatever its payload
             return ACK_OK
+        if kind == HELLO:
+            return self._refuse(f"HELLO of {len(payload)} bytes, not 4")
         if kind == KEEPALIVE:
             return ACK_OK if len(payload) == 2 else self._refuse("KEEPALIVE of the wrong length")
         if kind == START:

@@ -1,13 +1,20 @@
 """The PC's side of spatial10 (seed 001, §5.2): upload the walk once, start it, watch it.
 
+0. Handshake (protocol version 2): HELLO with a random value of this run; the master
+   answers SESSION (its boot counter, the random value of its boot, the session's number,
+   the run value echoed), and every frame after it carries that session's key in its
+   CRC-16 (:func:`biped.robots.spatial10.protocol.session_key`), so that no frame of this
+   run checks on a master that has rebooted since, or in another run. HELLO also brakes
+   the master and drops any upload (it replaces version 1's opening STOP). A master that
+   answers another version is refused.
 1. Upload: the walk's COM at one knot every ``knot_samples`` samples, the swing arc once,
    the swings and the first footprints (:mod:`biped.robots.spatial10.protocol`), one frame at
    a time, each resent until the master acknowledges it (5 tries, each waiting twice the
    frame's wire time plus 100 ms).
-   A STOP goes first, so that the master is idle (it changes no walk while it walks).
 2. START, then a 100 Hz loop on absolute deadlines: the newest telemetry is compared with
-   the planned angles of its sample and logged; a keep-alive frame feeds the master's
-   watchdog. The joint control itself runs on the slaves.
+   the planned angles of its sample and logged; a keep-alive frame carrying the newest
+   telemetry's sample feeds the master's watchdog. The joint control itself runs on the
+   slaves.
 3. A clean stop (STOP: the master brakes the slaves; the port's unsent bytes are discarded
    first, so that the STOP frames do not queue behind a backlog) for one of these reasons
    (:data:`STOP_REASONS`):
@@ -31,13 +38,14 @@ from __future__ import annotations
 
 import contextlib
 import math
+import secrets
 import struct
 import time
 from pathlib import Path
 
 import numpy as np
 
-from biped.errors import ValidationError
+from biped.errors import BipedError, ValidationError
 from biped.gait.swing import swing_trajectory
 from biped.hw.clock import SYSTEM_CLOCK, Clock, DeadlineClock
 from biped.hw.datalog import RunLog
@@ -53,9 +61,12 @@ from biped.robots.spatial10.protocol import (
     COM,
     FAULT,
     HEADER,
+    HELLO,
     KEEPALIVE,
     MAX_KNOTS_PER_FRAME,
     POSITION_M,
+    PROTOCOL_VERSION,
+    SESSION,
     START,
     STATUS_BRAKED,
     STATUS_DONE,
@@ -65,12 +76,13 @@ from biped.robots.spatial10.protocol import (
     TELEMETRY,
     MessageFrame,
     MessageParser,
+    Session,
     Telemetry,
     WalkHeader,
     decode_fault,
 )
 
-__all__ = ["STOP_REASONS", "run_spatial10", "upload_frames"]
+__all__ = ["STOP_REASONS", "ProtocolVersionError", "run_spatial10", "upload_frames"]
 
 STOP_REASONS = tuple(r for r in PROGRAM_STOP_REASONS if r != "board_watchdog")
 """Every stop reason of :func:`run_spatial10` (the module notes say when each is given): the
@@ -81,6 +93,21 @@ _CHUNK = MAX_KNOTS_PER_FRAME  # knots a frame: 3 + 48 × 4 = 195 payload bytes
 _TRIES = 5
 _NAME = "master controller"
 _ACK_CODES = {1: "bad (refused)", 2: "not ready"}
+
+
+class ProtocolVersionError(BipedError):
+    """The master speaks another protocol version than this program.
+
+    Args:
+        version: The master's version.
+    """
+
+    def __init__(self, version: int) -> None:
+        self.version = version
+        super().__init__(
+            f"the {_NAME} speaks protocol version {version}, this program {PROTOCOL_VERSION}: "
+            "update the master's program or this one"
+        )
 
 
 def upload_frames(walk: Spatial10Walk, knot_samples: int = 10) -> list[MessageFrame]:
@@ -173,6 +200,8 @@ class _Link:
         # The acknowledgement after which telemetry and faults count (START's): what the
         # master sent before it took START describes the time before the walk.
         self.forget_at: tuple[int, int] | None = None
+        self.sessions: dict[int, Session] = {}  # SESSION answers, by the run value echoed
+        self.key = b""  # the session's key: every frame but HELLO carries it in its CRC
 
     def poll(self) -> None:
         counters = self.parser.counters
@@ -207,10 +236,43 @@ class _Link:
             elif frame.kind == FAULT:
                 decoded = decode_fault(frame.payload)
                 self.fault = "no reason given" if decoded is None else decoded[1]
+            elif frame.kind == SESSION:
+                with contextlib.suppress(struct.error):
+                    session = Session.decode(frame.payload)
+                    self.sessions[session.run] = session
+
+    def open_session(self, seq: int) -> Session:
+        """HELLO with a fresh random run value until the master answers it; key the link.
+
+        Raises:
+            LinkTimeoutError: No answer.
+            ProtocolVersionError: The master answered another version.
+        """
+        run = secrets.randbits(32)
+        encoded = MessageFrame(HELLO, seq, struct.pack("<I", run)).encode()
+        wait = 2.0 * wire_time_s(len(encoded), self.baud) + 0.1
+        for _ in range(_TRIES):
+            self.transport.write(encoded)
+            deadline = self.clock.monotonic() + wait
+            while self.clock.monotonic() < deadline:
+                self.poll()
+                session = self.sessions.get(run)
+                if session is not None:
+                    if session.version != PROTOCOL_VERSION:
+                        raise ProtocolVersionError(session.version)
+                    self.key = session.key
+                    return session
+                self.clock.sleep(0.001)
+        raise LinkTimeoutError(
+            _NAME,
+            _TRIES * wait,
+            f"HELLO was never answered: is the emulator running, with protocol version "
+            f"{PROTOCOL_VERSION}?",
+        )
 
     def request(self, frame: MessageFrame) -> None:
         """Send and wait for a positive acknowledgement, resending as needed."""
-        encoded = frame.encode()
+        encoded = frame.encode(self.key)
         wait = 2.0 * wire_time_s(len(encoded), self.baud) + 0.1
         key = (frame.kind, frame.seq)
         answered: int | None = None
@@ -259,7 +321,9 @@ def run_spatial10(
         done, every other stop (:data:`STOP_REASONS`) is reported in it, not raised.
 
     Raises:
-        LinkTimeoutError: The master never acknowledged a frame of the upload.
+        LinkTimeoutError: The master never answered HELLO or acknowledged a frame of the
+            upload.
+        ProtocolVersionError: The master speaks another protocol version.
         ValidationError: The walk cannot be uploaded (:func:`upload_frames`).
     """
     cfg = config or ProgramConfig()
@@ -289,7 +353,9 @@ def run_spatial10(
         try:
             try:
                 transport.read()
-                link.request(MessageFrame(STOP, 0xFF))  # an idle master, whatever it was doing
+                # A session of this boot and this run; the master is idle after it.
+                session = link.open_session(0xFF)
+                log.event(f"session:boot{session.boot}:{session.session}")
                 for frame in frames:
                     link.request(frame)
                 seq = len(frames)
@@ -369,8 +435,10 @@ def run_spatial10(
                         f"{1e3 * still:.0f} ms (stuck at sample {max(last_sample, 0)} of {n})"
                     )
                     break
+                # The newest telemetry's sample: a recorded keep-alive is soon too old to count.
+                seen = 0 if link.telemetry is None else link.telemetry.sample & 0xFFFF
                 transport.write(
-                    MessageFrame(KEEPALIVE, seq % 256, struct.pack("<H", tick & 0xFFFF)).encode()
+                    MessageFrame(KEEPALIVE, seq % 256, struct.pack("<H", seen)).encode(link.key)
                 )
                 seq += 1
                 tick_ms.append(1e3 * (clock.monotonic() - begin))
@@ -395,7 +463,7 @@ def run_spatial10(
                 transport.discard_output()
             for _ in range(cfg.stop_frames):
                 try:
-                    transport.write(MessageFrame(STOP, seq % 256).encode())
+                    transport.write(MessageFrame(STOP, seq % 256).encode(link.key))
                     seq += 1
                 except TransportError:
                     break

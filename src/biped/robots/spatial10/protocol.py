@@ -33,6 +33,19 @@ announces: up to 193 bytes measured, 201 ms at 9600 bit/s, longer than the watch
 
 Positions are int16 in 0.1 mm (±3.27 m), angles int16 in 1e-4 rad (±3.27 rad).
 
+Protocol version 2 binds the PC's frames to one boot of the master and one run of the PC
+program. At every power-up the master adds one to a boot counter kept in its EEPROM (written
+before its first frame, so no boot repeats one) and draws a random 32-bit value. A run
+opens with HELLO (the PC's random run value); the master brakes, drops any upload, counts a
+new session of this boot and answers SESSION (protocol version, boot counter, boot random
+value, session number, the run value echoed). Every other PC frame's CRC-16 is then keyed:
+it runs over the 16 bytes of :func:`session_key` before the frame's own bytes (the key is
+never sent), so a frame of another boot, another session or another run fails its CRC
+(2^-16 per frame, by chance). Only HELLO and STOP (braking is always safe) pass with the
+plain CRC-16. A KEEPALIVE carries the sample of the newest telemetry the PC has seen; the
+master lets it feed its watchdog only when that sample is at most its window behind its
+own, so recorded keep-alives go stale as the walk goes on.
+
 Master ↔ slave (I²C-like, 7-bit addresses): ``address << 1 | R/W, command, payload,
 CRC-8``. The master broadcasts all ten references at once to the general-call address 0 (one
 25-byte write: 0.56 ms at 400 kbit/s, 9 bits a byte) and reads one slave's status per
@@ -42,6 +55,7 @@ sample in turn (11 bytes, 0.25 ms): 0.81 ms of bus time per 1 ms sample.
 from __future__ import annotations
 
 import struct
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from biped.errors import ValidationError
@@ -57,9 +71,13 @@ __all__ = [
     "FAULT_TEXT_BYTES",
     "GENERAL_CALL",
     "HEADER",
+    "HELLO",
     "KEEPALIVE",
     "MAX_KNOTS_PER_FRAME",
     "MAX_PAYLOAD",
+    "OPEN_KINDS",
+    "PROTOCOL_VERSION",
+    "SESSION",
     "SLAVES",
     "START",
     "STATUS_BRAKED",
@@ -74,6 +92,7 @@ __all__ = [
     "TELEMETRY",
     "MessageFrame",
     "MessageParser",
+    "Session",
     "SlaveGroup",
     "Telemetry",
     "WalkHeader",
@@ -86,6 +105,7 @@ __all__ = [
     "encode_slave_status",
     "i2c_bus_time_s",
     "payload_length_ok",
+    "session_key",
     "upload_bytes",
 ]
 
@@ -96,8 +116,15 @@ MAX_PAYLOAD = 200
 OVERHEAD = 7
 """Bytes of a frame besides its payload: sync, type, seq, length, header CRC, CRC-16."""
 
+PROTOCOL_VERSION = 2
+"""Version of these frames, sent in SESSION (1: no HELLO, the PC's CRC-16 not keyed)."""
+
 HEADER, SWING, COM, ARC, START, STOP, KEEPALIVE = 0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x07
-ACK, TELEMETRY, FAULT = 0x81, 0x82, 0x83
+HELLO = 0x08
+ACK, TELEMETRY, FAULT, SESSION = 0x81, 0x82, 0x83, 0x84
+OPEN_KINDS = frozenset((HELLO, STOP))
+"""PC frames the master takes with the plain CRC-16 (any boot, any run): HELLO, which opens
+a session and brakes, and STOP, which brakes."""
 
 EEPROM_BYTES = 4096
 """The dsPIC30F6014's data EEPROM, where the master keeps the upload [bytes] (§5.2)."""
@@ -178,15 +205,82 @@ class MessageFrame:
         if len(self.payload) > MAX_PAYLOAD:
             raise ValidationError("payload", len(self.payload), f"at most {MAX_PAYLOAD} bytes")
 
-    def encode(self) -> bytes:
-        """The frame's bytes on the line."""
+    def encode(self, key: bytes = b"") -> bytes:
+        """The frame's bytes on the line.
+
+        Args:
+            key: The session's key (:func:`session_key`), which the CRC-16 covers before the
+                frame's bytes; empty for the plain CRC-16 (HELLO, STOP, the master's frames).
+        """
         head = bytes((SYNC, self.kind, self.seq, len(self.payload)))
         body = head + bytes((crc8(head),)) + self.payload
-        return body + struct.pack("<H", crc16(body))
+        return body + struct.pack("<H", crc16(body, _initial(key)))
+
+
+def _initial(key: bytes) -> int:
+    """The CRC-16 register after the key: where a keyed frame's CRC starts."""
+    return crc16(key) if key else 0xFFFF
+
+
+_SESSION = struct.Struct("<BIIII")
+
+
+@dataclass(frozen=True)
+class Session:
+    """What binds the PC's frames to one boot of the master and one run of the PC program.
+
+    Attributes:
+        version: The master's protocol version (:data:`PROTOCOL_VERSION`).
+        boot: The master's boot counter (EEPROM, one more at every power-up; never repeats).
+        boot_random: A random value the master drew at that power-up.
+        session: Sessions the master opened in this boot, this one included.
+        run: The PC program's random value for this run (HELLO's payload, echoed).
+    """
+
+    version: int
+    boot: int
+    boot_random: int
+    session: int
+    run: int
+
+    def encode(self) -> bytes:
+        """SESSION's payload."""
+        return _SESSION.pack(self.version, self.boot, self.boot_random, self.session, self.run)
+
+    @classmethod
+    def decode(cls, payload: bytes) -> Session:
+        """Parse SESSION's payload.
+
+        Args:
+            payload: The bytes.
+
+        Raises:
+            struct.error: Wrong length.
+        """
+        return cls(*_SESSION.unpack(payload))
+
+    @property
+    def key(self) -> bytes:
+        """The CRC-16 key of the session's PC frames (:func:`session_key`)."""
+        return session_key(self.boot, self.boot_random, self.session, self.run)
+
+
+def session_key(boot: int, boot_random: int, session: int, run: int) -> bytes:
+    """The 16 bytes a session's PC frames carry in their CRC-16, not on the line.
+
+    Args:
+        boot: The master's boot counter.
+        boot_random: Its random value of that boot.
+        session: The session's number in that boot.
+        run: The PC's random value of the run.
+    """
+    return struct.pack("<IIII", boot, boot_random, session, run)
 
 
 _FIXED_PAYLOAD = {HEADER: 23, SWING: 18, START: 0, STOP: 0, KEEPALIVE: 2, ACK: 3, TELEMETRY: 26}
 _FIXED_PAYLOAD[FAULT] = 1 + FAULT_TEXT_BYTES
+_FIXED_PAYLOAD[HELLO] = 4
+_FIXED_PAYLOAD[SESSION] = _SESSION.size
 _KNOT_FRAMES = (COM, ARC)
 # (type << 8 | length) of every legal header: one set look-up per candidate.
 _LEGAL = frozenset(
@@ -198,7 +292,8 @@ _LEGAL = frozenset(
 def payload_length_ok(kind: int, length: int) -> bool:
     """Whether a frame of type ``kind`` can have a payload of ``length`` bytes.
 
-    HEADER 23, SWING 18, START and STOP 0, KEEPALIVE 2, ACK 3, TELEMETRY 26, FAULT 64; COM
+    HEADER 23, SWING 18, START and STOP 0, KEEPALIVE 2, HELLO 4, ACK 3, TELEMETRY 26, FAULT
+    64, SESSION 17; COM
     and ARC 3 + 4 × count with a count of 0-48 (the master refuses a count of 0 itself); no
     other type exists.
 
@@ -226,15 +321,43 @@ class MessageParser:
     both passing by chance, about 1 in 2^24 per sync byte in it, and a legal type and
     length) is lost to that inner frame when the inner one completes first; the PC resends
     an upload frame that is not acknowledged.
+
+    Args:
+        keyed: The master's parser: a frame checks only with the CRC-16 keyed by
+            :attr:`key` (no frame before a key is set), or, for :data:`OPEN_KINDS`, the
+            plain CRC-16. False (the PC's parser): the plain CRC-16 for every frame.
     """
 
-    def __init__(self) -> None:
+    def __init__(self, keyed: bool = False) -> None:
+        self.keyed = keyed
+        self._key = b""
+        self._initial: int | None = None if keyed else 0xFFFF
         self._buffer = bytearray()
         self.in_sync = False
         self.counters = ParserCounters()
         # The search behind a header waiting at buffer[0] when the last feed ended: the
         # next position to look at, and the headers seen behind it that were incomplete.
         self._hunt: tuple[int, list[int]] | None = None
+
+    @property
+    def key(self) -> bytes:
+        """The session key of a keyed parser (empty: none yet, only open kinds check)."""
+        return self._key
+
+    @key.setter
+    def key(self, key: bytes) -> None:
+        if not self.keyed:
+            raise ValidationError("key", len(key), "a key on a keyed parser only")
+        self._key = bytes(key)
+        self._initial = _initial(self._key) if key else None
+
+    def _ok(self, buffer: bytearray, i: int, end: int) -> bool:
+        """Whether the complete frame at ``i`` (header checked) passes its CRC-16."""
+        crc = buffer[end - 2] | buffer[end - 1] << 8  # little-endian
+        body = memoryview(buffer)[i : end - 2]
+        if self._initial is not None and crc16(body, self._initial) == crc:
+            return True
+        return self.keyed and buffer[i + 1] in OPEN_KINDS and crc16(body) == crc
 
     def feed(self, data: bytes) -> list[MessageFrame]:
         """Add bytes; return the frames they complete, oldest first.
@@ -261,7 +384,7 @@ class MessageParser:
             if _header_ok(buffer, start):
                 end = start + OVERHEAD + buffer[start + 3]
                 if end <= len(buffer):
-                    if _frame_ok(buffer, start, end):
+                    if self._ok(buffer, start, end):
                         kind, seq = buffer[start + 1], buffer[start + 2]
                         out.append(MessageFrame(kind, seq, bytes(buffer[start + 5 : end - 2])))
                         counters.frames += 1
@@ -271,7 +394,7 @@ class MessageParser:
                 else:
                     # Incomplete: is a complete frame that checks already behind it?
                     scan, pending = (start + 1, list[int]()) if start or hunt is None else hunt
-                    later, scan, pending = _complete_frame_after(buffer, scan, pending)
+                    later, scan, pending = _complete_frame_after(buffer, scan, pending, self._ok)
                     if later is None:
                         self._hunt = (scan - start, [p - start for p in pending])
                         break  # wait for the rest
@@ -299,14 +422,11 @@ def _header_ok(buffer: bytearray, i: int) -> bool:
     return True
 
 
-def _frame_ok(buffer: bytearray, i: int, end: int) -> bool:
-    """Whether the complete frame at ``i`` (header checked) passes its CRC-16."""
-    crc = buffer[end - 2] | buffer[end - 1] << 8  # little-endian
-    return crc16(memoryview(buffer)[i : end - 2]) == crc
-
-
 def _complete_frame_after(
-    buffer: bytearray, scan: int, pending: list[int]
+    buffer: bytearray,
+    scan: int,
+    pending: list[int],
+    frame_ok: Callable[[bytearray, int, int], bool],
 ) -> tuple[int | None, int, list[int]]:
     """The first complete frame that checks, looking at ``pending`` then from ``scan`` on.
 
@@ -324,7 +444,7 @@ def _complete_frame_after(
         end = i + OVERHEAD + buffer[i + 3]
         if end > n:
             still.append(i)
-        elif _frame_ok(buffer, i, end):
+        elif frame_ok(buffer, i, end):
             return i, scan, still
     i = scan
     while True:
@@ -337,7 +457,7 @@ def _complete_frame_after(
             end = i + OVERHEAD + buffer[i + 3]
             if end > n:
                 still.append(i)
-            elif _frame_ok(buffer, i, end):
+            elif frame_ok(buffer, i, end):
                 return i, i + 1, still
         i += 1
 
