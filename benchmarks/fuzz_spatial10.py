@@ -1,6 +1,6 @@
 """Fuzz spatial10's frame parser: the working tree's and git HEAD's, on the same streams.
 
-``python benchmarks/fuzz_spatial10.py [--frames N] [--seed S] [--json]``
+``python benchmarks/fuzz_spatial10.py [--frames N] [--seed S] [--json] [--replays]``
 
 Streams of random valid frames of every type (:mod:`biped.robots.spatial10.protocol`) are cut
 into trials: two intact frames, one corruption, four intact frames, fed to a fresh
@@ -36,6 +36,14 @@ Counted, per campaign and parser:
 
 After the campaigns, the exact hold-back behind one fake header (fed one byte at a time):
 for each announced length, the bytes of valid frames delayed.
+
+Then the keyed CRC (protocol version 2): ``--frames`` / 4 PC frames of random types (HELLO
+and STOP aside, which any master takes with the plain CRC), each keyed to a random session,
+fed to a master's parser keyed to another random session: how many it takes (by chance,
+about 2^-16 each), and, as the control, how many of the same frames it takes keyed to its
+own session (all). ``--replays`` also prints the replays of
+:mod:`biped.robots.spatial10.attacks` (a recorded 2-step walk played back after a reset, a
+power cycle, to a fresh emulator and into a new session, at 115200 and 9600 bit/s).
 
 The HEAD parser is ``git show HEAD:src/biped/robots/spatial10/protocol.py`` loaded as a module
 (skipped, with a note, outside a git checkout). Its ``crc16`` is swapped for
@@ -78,7 +86,7 @@ CAMPAIGNS = (
 )
 
 # Payload lengths of each type (docs/protocol.md); COM and ARC: 3 + 4 × count, count 1-48.
-_FIXED = {0x01: 23, 0x02: 18, 0x05: 0, 0x06: 0, 0x07: 2, 0x81: 3, 0x82: 26}
+_FIXED = {0x01: 23, 0x02: 18, 0x05: 0, 0x06: 0, 0x07: 2, 0x08: 4, 0x81: 3, 0x82: 26, 0x84: 17}
 _KNOTS = (0x03, 0x04)
 
 
@@ -415,6 +423,52 @@ def fuzz(frames_wanted: int, seed: int, parsers: dict[str, Callable[[], Any]]) -
     }
 
 
+def keyed_campaign(frames_wanted: int, seed: int) -> dict[str, int]:
+    """PC frames keyed to one session, fed to a parser keyed to another, and to its own.
+
+    Args:
+        frames_wanted: Frames.
+        seed: Random seed.
+    """
+    rng = random.Random(seed)
+    kinds = [k for k in (0x01, 0x02, 0x03, 0x04, 0x05, 0x07) if k not in current.OPEN_KINDS]
+    other = current.MessageParser(keyed=True)
+    own = current.MessageParser(keyed=True)
+    taken_other = taken_own = 0
+    for i in range(frames_wanted):
+        kind = rng.choice(kinds)
+        if kind in _KNOTS:
+            count = rng.randint(1, 48)
+            payload = struct.pack("<HB", rng.randrange(1000), count) + rng.randbytes(4 * count)
+        else:
+            payload = rng.randbytes(_FIXED[kind])
+        key = rng.randbytes(16)
+        other.key = rng.randbytes(16)
+        own.key = key
+        raw = current.MessageFrame(kind, i & 0xFF, payload).encode(key)
+        taken_other += len(other.feed(raw))
+        taken_own += len(own.feed(raw))
+    return {"frames": frames_wanted, "taken_other_session": taken_other, "taken_own": taken_own}
+
+
+def replays() -> list[dict[str, Any]]:
+    """The replays of :mod:`biped.robots.spatial10.attacks`, at 115200 and 9600 bit/s."""
+    from biped.robots.spatial10 import Spatial10Params
+    from biped.robots.spatial10.attacks import REPLAYS, replay
+    from biped.robots.spatial10.gait import Spatial10GaitParams, plan_walk
+
+    gait = Spatial10GaitParams.load(
+        steps=2, step_period_s=0.6, double_support_s=0.2, hold_s=0.2, n_preview=300
+    )
+    walk = plan_walk(Spatial10Params.load(), gait)
+    rows = []
+    for baud in (115200, 9600):
+        for kind in REPLAYS:
+            result = replay(kind, walk, baud)
+            rows.append({"baud": baud, **result.__dict__})
+    return rows
+
+
 def _print(results: dict[str, Any], sweeps: dict[str, dict[str, int]], elapsed: float) -> None:
     for name, by_campaign in results.items():
         total = sum(t["frames"] for t in by_campaign.values())
@@ -452,6 +506,7 @@ def main(argv: list[str] | None = None) -> int:
     options.add_argument("--frames", type=int, default=1_000_000, help="frames in all")
     options.add_argument("--seed", type=int, default=1)
     options.add_argument("--json", action="store_true", help="print JSON")
+    options.add_argument("--replays", action="store_true", help="also replay recorded walks")
     args = options.parse_args(argv)
     parsers: dict[str, Callable[[], Any]] = {"current": current.MessageParser}
     head = load_head_protocol()
@@ -462,12 +517,26 @@ def main(argv: list[str] | None = None) -> int:
     begin = time.monotonic()
     results = fuzz(args.frames, args.seed, parsers)
     sweeps = {name: fake_header_sweep(cls) for name, cls in parsers.items()}
+    keyed = keyed_campaign(max(1, args.frames // 4), args.seed)
+    played = replays() if args.replays else []
     elapsed = time.monotonic() - begin
     if args.json:
-        print(json.dumps({"campaigns": results, "fake_header_hold_back": sweeps}, indent=2))
+        everything = {"campaigns": results, "fake_header_hold_back": sweeps, "keyed": keyed}
+        print(json.dumps(everything | ({"replays": played} if played else {}), indent=2))
     else:
         _print(results, sweeps, elapsed)
+        print(
+            f"== keyed CRC: {keyed['frames']:,} PC frames of another session, "
+            f"{keyed['taken_other_session']} taken; of their own, {keyed['taken_own']:,} taken"
+        )
+        for row in played:
+            print(
+                f"replay {row['replay']:17s} at {row['baud']:6d} bit/s: {row['commands']} "
+                f"commands applied, {row['samples']} samples walked, done {row['done']} "
+                f"(the recorded run walked {row['recorded_samples']})"
+            )
     bad = sum(t["crc_fail_accepted"] for c in results.values() for t in c.values())
+    bad += sum(row["commands"] + row["samples"] for row in played)
     return 1 if bad else 0
 
 

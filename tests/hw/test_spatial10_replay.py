@@ -252,4 +252,10 @@ def test_a_walk_replayed_over_a_pty_after_a_reset_walks_nothing(walk: Spatial10W
         emulator.close()
     assert emulator.error is None
     assert (watch.commands, watch.samples, emulator.master.walking) == (0, 0, False)
-    assert emulator.master.parser.counters.bad_crc > 100  # the keyed frames failed their CRC
+    # The recorded HELLO opened a session of the new boot; every other frame, keyed to the
+    # recorded session (its STOP frames too), failed its CRC and was skipped (the last few
+    # bytes wait in the parser: fewer than a frame).
+    parser = emulator.master.parser
+    total = sum(len(data) for _, data in recorder.writes)
+    assert parser.counters.frames == 1
+    assert parser.counters.bytes_skipped + len(parser._buffer) == total - 11
