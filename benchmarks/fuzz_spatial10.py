@@ -112,7 +112,7 @@ def load_head_protocol() -> types.ModuleType | None:
         data = probe.randbytes(probe.randrange(0, 210))
         if slow(data) != binascii.crc_hqx(data, 0xFFFF):
             return module  # keep its own CRC (never seen: crc_hqx is CRC-16/CCITT-FALSE)
-    module.__dict__["crc16"] = lambda data: binascii.crc_hqx(data, 0xFFFF)
+    module.__dict__["crc16"] = lambda data, initial=0xFFFF: binascii.crc_hqx(data, initial)
     return module
 
 

@@ -179,7 +179,7 @@ def test_a_recorded_walk_replayed_later_walks_nothing(
     assert (result.commands, result.samples, result.done) == (0, 0, False)
 
 
-@pytest.mark.parametrize(("baud", "bound"), [(115200, 25), (9600, 130)])
+@pytest.mark.parametrize(("baud", "bound"), [(115200, 20), (9600, 80)])
 def test_keepalives_of_an_ordinary_run_answer_recent_telemetry(
     walk: Spatial10Walk, baud: int, bound: int
 ) -> None:
