@@ -25,7 +25,7 @@ from biped.sim.plant import Plant
 
 __all__ = ["FIRMWARES", "HardwareStack", "check_steps", "make_plant", "require_mujoco"]
 
-FIRMWARES: tuple[str, ...] = ("python", "c")
+FIRMWARES: tuple[str, ...] = ("python", "c", "avr")
 """Firmware an emulator may run: its program in Python, or the boards' C core compiled."""
 
 

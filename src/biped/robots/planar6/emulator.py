@@ -19,6 +19,7 @@ from numpy.typing import ArrayLike, NDArray
 
 from biped.errors import ValidationError
 from biped.hw.emulator import Board, BoardsEmulator
+from biped.robots.planar6.avr_firmware import AvrLegFirmware
 from biped.robots.planar6.c_firmware import CLegFirmware
 from biped.robots.planar6.firmware import LegFirmware
 from biped.robots.planar6.protocol import LEG_LEFT, LEG_RIGHT
@@ -57,7 +58,9 @@ class Planar6Emulator(BoardsEmulator):
         boot_s: Board start-up time after a reset in [s].
         firmware: ``"python"`` (:class:`~biped.robots.planar6.firmware.LegFirmware`) or
             ``"c"`` (the C firmware's core, :class:`~biped.robots.planar6.c_firmware.
-            CLegFirmware`, built on demand).
+            CLegFirmware`, built on demand) or ``"avr"`` (the ATmega16 image on simavr,
+            :class:`~biped.robots.planar6.avr_firmware.AvrLegFirmware`, stepped with the
+            plant on the emulator's clock).
         open_ptys: Open the two ptys (False for :mod:`biped.hw.virtual`).
         eeprom_block: The frame-number block each board's EEPROM holds at the start; None
             for a random one (``biped emulate``: a process keeps no EEPROM, so a restarted
@@ -82,7 +85,7 @@ class Planar6Emulator(BoardsEmulator):
         if plant.command_kind != "duty" or len(plant.joints) != 6:
             raise ValidationError("plant", plant.joints, "six duty-driven joints")
         q0 = _default_planar6_pose() if q0_rad is None else np.asarray(q0_rad, float)
-        shells: list[LegFirmware | CLegFirmware]
+        shells: list[LegFirmware | CLegFirmware | AvrLegFirmware]
         if firmware == "python":
             shells = [
                 LegFirmware(n, baud, watchdog_s, boot_s, leg=leg) for n, _, leg in PLANAR6_BOARDS
@@ -92,8 +95,13 @@ class Planar6Emulator(BoardsEmulator):
                 CLegFirmware(n, baud, watchdog_s, boot_s, plant.dt_s, leg=leg)
                 for n, _, leg in PLANAR6_BOARDS
             ]
+        elif firmware == "avr":
+            shells = [
+                AvrLegFirmware(n, baud, watchdog_s, boot_s, plant.dt_s, leg=leg)
+                for n, _, leg in PLANAR6_BOARDS
+            ]
         else:
-            raise ValidationError("--firmware", firmware, "'python' or 'c'")
+            raise ValidationError("--firmware", firmware, "'python', 'c' or 'avr'")
         if eeprom_block is not None and not 0 <= eeprom_block < 1 << 16:
             raise ValidationError("eeprom_block", eeprom_block, "a block in [0, 65535]")
         for shell in shells:

@@ -33,7 +33,8 @@ class Planar6Hardware(HardwareStack):
     ports_note = "two (right leg, then left leg)"
     controllers_note = "a chapter-6 gain set (pid_II)"
     firmware_note = (
-        "python (emulated) or c (the ATmega16 firmware's core, compiled with the system C compiler)"
+        "python (emulated), c (the ATmega16 firmware's core, compiled with the system C "
+        "compiler) or avr (the ATmega16 image itself on simavr: avr-gcc and libsimavr)"
     )
 
     def joint_plant(self, dt_s: float) -> Plant:
