@@ -251,7 +251,8 @@ def _loaded_chip(
         now = k * PERIOD_S
         if k >= 3:
             pulses = pulses + np.array([100, -100, 100]) * (1 if k % 40 < 20 else -1)
-        levels = tuple(int(v) for v in rng.integers(0, 256, 3))
+        a, b, c = (int(v) for v in rng.integers(0, 256, 3))
+        levels = (a, b, c)
         frame = DownFrame((chip.frame_number() - 1) % (1 << 32), 0, levels, LEG_RIGHT).encode()
         chip.receive(
             bytes(frame) * copies + bytes(int(b) for b in rng.integers(0, 256, garbage)), now
@@ -357,3 +358,12 @@ def test_avr_image_walks_over_ptys_in_real_time() -> None:
     assert result.counters["frames_bad_crc"] == 0
     assert max_error_deg(result.q_ref, result.q).max() < 25.0
     assert emulator.late_samples <= 2
+
+
+def test_emulate_without_avr_gcc_is_a_one_line_error(
+    monkeypatch: pytest.MonkeyPatch, capsys: pytest.CaptureFixture[str]
+) -> None:
+    monkeypatch.setattr(avr_firmware.shutil, "which", lambda name: None)
+    assert main(["emulate", "planar6", "--firmware", "avr", "--duration", "0.1"]) == 2
+    err = capsys.readouterr().err.strip()
+    assert "avr-gcc" in err and "--firmware c" in err and err.count("\n") == 0
