@@ -1,6 +1,6 @@
 """The hardware-safety attacks on planar6, replayed on the virtual-time bench: what happened.
 
-    python benchmarks/attacks_planar6.py [--firmware python|c]
+    python benchmarks/attacks_planar6.py [--firmware python|c|avr]
 
 For each attack of the safety review (docs/protocol.md, "Faults and what happens"), the PC
 program runs the default 3-step walk at 9600 bit/s against the emulated boards
@@ -52,7 +52,7 @@ def run(firmware: str) -> list[dict[str, object]]:
     """Every attack once; return the figures.
 
     Args:
-        firmware: ``"python"`` or ``"c"``.
+        firmware: ``"python"``, ``"c"`` or ``"avr"`` (the AVR image on simavr).
     """
     walk = plan_walk(Planar6Params.load(), Planar6GaitParams(steps=3)).joints
     rows = []
@@ -104,7 +104,7 @@ def main(argv: list[str] | None = None) -> int:
         argv: Command-line arguments (``--firmware``).
     """
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--firmware", choices=("python", "c"), default="python")
+    parser.add_argument("--firmware", choices=("python", "c", "avr"), default="python")
     args = parser.parse_args(argv)
     for row in run(args.firmware):
         print(

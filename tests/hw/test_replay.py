@@ -19,6 +19,7 @@ from biped.errors import ValidationError
 from biped.hw.clock import SYSTEM_CLOCK
 from biped.hw.emulator import Board
 from biped.hw.transport import SerialTransport, open_serial
+from biped.robots.planar6 import avr_firmware
 from biped.robots.planar6.attacks import (
     REPLAYS,
     STOP_CAUSES,
@@ -41,14 +42,17 @@ from biped.robots.planar6.protocol import (
 )
 
 
-@pytest.fixture(params=["python", "c"])
+@pytest.fixture(params=["python", "c", "avr"])
 def firmware_kind(request: pytest.FixtureRequest) -> str:
-    """Each replay on both board programs (the C one where a compiler is installed)."""
+    """Each replay on every board program (C where a compiler is installed, the AVR image
+    where avr-gcc and libsimavr are)."""
     if request.param == "c":
         try:
             load_library()
         except CompilerNotFoundError as error:
             pytest.skip(f"no C compiler: {error}")
+    if request.param == "avr" and (missing := avr_firmware.missing_toolchain()) is not None:
+        pytest.skip(f"the AVR image on simavr needs {missing}")
     return str(request.param)
 
 
@@ -75,8 +79,9 @@ def test_a_reboot_starts_a_block_no_boot_used_and_the_eeprom_survives_it(
     walk = planar6_walk(2)
     emulator = Planar6Emulator(9600, q0_rad=walk.q[0], firmware=firmware_kind, open_ptys=False)
     bench = VirtualBench(emulator)
-    bench.clock.sleep(0.005)
-    assert frame_number(emulator, 0) == 1  # the info frame 0 went out at t = 0
+    # The info frame 0 went out at t = 0 (on the simulated chip at its first tick, 20 ms).
+    bench.clock.sleep(0.025 if firmware_kind == "avr" else 0.005)
+    assert frame_number(emulator, 0) == 1
     numbers = []
     for _ in range(3):
         board = emulator.boards[0]
@@ -89,6 +94,8 @@ def test_a_reboot_starts_a_block_no_boot_used_and_the_eeprom_survives_it(
     # A block's end reserves the one after the next, as the AVR build writes it.
     bench.clock.sleep((BLOCK_FRAMES - numbers[-1] % BLOCK_FRAMES) * emulator.period_s)
     assert frame_number(emulator, 0) // BLOCK_FRAMES == 7
+    if firmware_kind == "avr":  # the image writes it one byte a period, high byte first
+        bench.clock.sleep(2 * emulator.period_s)
     assert emulator.boards[0].eeprom_block == 9
     # The PC still walks the rebooted board: it takes the new numbers from the info frame.
     controller = DutyPID(load_gain_set("pid_II", planar6_parameters()))
@@ -108,8 +115,9 @@ def test_a_quiet_line_brakes_within_the_freshness_window(firmware_kind: str, cau
     assert result.quiet_after_ms == pytest.approx(30.0, abs=0.01)
     assert result.beyond_stop_deg < 32.0, result
     # Braked legs still sag (the plant's gravity through shorted motors): the joints move
-    # up to 91 deg over 2 s however soon the brakes come on.
-    assert result.excursion_deg < 95.0, result
+    # up to 91 deg over 2 s however soon the brakes come on (98.0 deg on the simulated
+    # chips, whose walk starts 20 ms later, after their boot, and stops in another pose).
+    assert result.excursion_deg < (100.0 if firmware_kind == "avr" else 95.0), result
     # The PC stops on its own: stalled when paused, else on the board's watchdog bit or
     # (the C core at this instant) on the tracking error of the braked joints first.
     expected = {"pc_paused": {"stalled"}}
