@@ -483,8 +483,8 @@ class AvrLegFirmware(BoardShell):
         self._tx_free_s = -math.inf
         self._promised = bytearray()  # bytes of the current frame the USART has still to send
         self._resets = 0
+        self._braked_until_command: int | None = None
         self._before = FirmwareCounters()
-        self._boot_stats: list[AvrStats] = []
 
     def __del__(self) -> None:
         board = getattr(self, "_board", None)
@@ -553,8 +553,10 @@ class AvrLegFirmware(BoardShell):
         return int.from_bytes(raw, "little")
 
     def brake(self) -> None:
-        """The bridges braked at 50 % (a board in reset: its pins float, the pull-ups brake)."""
+        """The bridges braked at 50 % until the chip latches its next fresh command, as the
+        other boards' PWM stop (a board in reset: its pins float, the pull-ups brake)."""
         self.pwm.stop()
+        self._braked_until_command = self.counters.commands if self._board is not None else 0
 
     def _cycle(self, t_s: float) -> int:
         return max(0, round((t_s - self._origin_s) * F_CPU_HZ))
@@ -599,6 +601,7 @@ class AvrLegFirmware(BoardShell):
         self._arriving.clear()
         self._tx_free_s = -math.inf
         self._promised = bytearray()
+        self._braked_until_command = None
 
     def _feed_bytes(self, now_s: float) -> None:
         """Bytes whose first bit is on the wire by ``now_s`` + :data:`_COMMIT_AHEAD_S` go to
@@ -677,8 +680,13 @@ class AvrLegFirmware(BoardShell):
         for j, pin in enumerate(_BRAKE_PINS):
             if not (ddra >> pin) & 1 or (porta >> pin) & 1:  # an input is pulled up: braked
                 brake |= 1 << j
-        self.pwm.levels = (out[0], out[1], out[2])
-        self.pwm.brake = brake
+        held = self._braked_until_command
+        if held is not None and self.counters.commands == held:
+            self.pwm.stop()  # braked from outside, and no fresh command since
+        else:
+            self._braked_until_command = None
+            self.pwm.levels = (out[0], out[1], out[2])
+            self.pwm.brake = brake
         self._edges_from = max(self._edges_from, int(lib.sb_cycle(board)))
         return self._sent()
 
