@@ -354,7 +354,10 @@ def test_avr_image_walks_over_ptys_in_real_time() -> None:
         for port in ports:
             port.close()
         emulator.close()
-    assert result.stop_reason == "completed" and result.ticks == walk.t.shape[0]
+    # A loaded machine may start the PC late: the braked legs have sagged, and a homing
+    # step comes first.
+    assert result.stop_reason == "completed", result.message
+    assert result.ticks == walk.t.shape[0] + result.home_ticks
     assert result.counters["frames_bad_crc"] == 0
     assert max_error_deg(result.q_ref, result.q).max() < 25.0
     assert emulator.late_samples <= 2
