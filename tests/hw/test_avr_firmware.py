@@ -13,8 +13,10 @@ missing (Debian: apt-get install gcc-avr avr-libc binutils-avr simavr libsimavr-
 from __future__ import annotations
 
 import math
+import subprocess
 import time
 from collections.abc import Iterator
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -36,12 +38,13 @@ from biped.robots.planar6.avr_firmware import (
     AvrToolchainMissingError,
     build_image,
 )
-from biped.robots.planar6.c_firmware import CLegFirmware
+from biped.robots.planar6.c_firmware import SOURCE_DIR, CLegFirmware
 from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad, link_delay_periods
 from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.robots.planar6.program import RunResult, run_planar6
 from biped.robots.planar6.protocol import (
+    LEG_LEFT,
     LEG_RIGHT,
     STATUS_BOOTED,
     STATUS_LINK_ERROR,
@@ -372,3 +375,28 @@ def test_emulate_without_avr_gcc_is_a_one_line_error(
     assert main(["emulate", "planar6", "--firmware", "avr", "--duration", "0.1"]) == 2
     err = capsys.readouterr().err.strip()
     assert "avr-gcc" in err and "--firmware c" in err and err.count("\n") == 0
+
+
+def test_the_simulated_image_is_the_one_make_avr_builds(tmp_path: Path) -> None:
+    """What simavr ran is what a user flashes: the flash bytes of ``make avr LEG=...``."""
+    tools = ("avr-gcc", "avr-objcopy", "avr-size", "avr-nm", "make")
+    if missing := [t for t in tools if not avr_firmware.shutil.which(t)]:
+        pytest.skip(f"not on PATH: {', '.join(missing)} (apt-get install gcc-avr avr-libc)")
+    for leg, name in ((LEG_RIGHT, "right"), (LEG_LEFT, "left")):
+        out = tmp_path / name
+        done = subprocess.run(
+            ["make", "-s", "-C", str(SOURCE_DIR), "avr", f"LEG={name}", f"BUILD={out}"],
+            capture_output=True,
+            text=True,
+            check=False,
+        )
+        assert done.returncode == 0, done.stdout + done.stderr
+        flash = []
+        for elf in (build_image(leg).elf, out / "leg.elf"):
+            binary = tmp_path / f"{name}-{len(flash)}.bin"
+            subprocess.run(
+                ["avr-objcopy", "-O", "binary", "-R", ".eeprom", str(elf), str(binary)],
+                check=True,
+            )
+            flash.append(binary.read_bytes())
+        assert flash[0] == flash[1] and len(flash[0]) > 2000
