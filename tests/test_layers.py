@@ -1,6 +1,6 @@
 """Imports point one way only, and the generic layers do not reach into a robot's package.
 
-Order (docs/architecture.md): control, gait, actuation, sim, hw, report are generic; above
+Order (docs/architecture.md): control, gait, actuation, sim, walk, hw, report are generic; above
 them ``robots`` (each robot's package uses every generic layer), then jobs and cli. The
 top-level modules (errors, units, param_file, params, resources) serve every layer.
 
@@ -24,7 +24,7 @@ from types import ModuleType
 
 import biped
 
-LAYERS = ("control", "gait", "actuation", "sim", "hw", "report", "robots", "jobs", "cli")
+LAYERS = ("control", "gait", "actuation", "sim", "walk", "hw", "report", "robots", "jobs", "cli")
 _IMPORT = re.compile(
     r"^\s*(?:from|import)\s+biped\.(\w+)(?:\.(\w+))?(?:\s+import\s+\(?([\w, ]+))?", re.MULTILINE
 )

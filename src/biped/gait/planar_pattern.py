@@ -48,6 +48,7 @@ __all__ = [
     "longest_step_m",
     "plan_pattern",
     "sole_points",
+    "step_too_long",
     "with_hip_ratios",
 ]
 
@@ -554,3 +555,32 @@ def longest_step_m(
         else:
             low = middle
     return low
+
+
+def step_too_long(
+    feet: FootGeometry,
+    gait: PlanarGait,
+    reach: Callable[[PlanarPattern], object],
+    error: UnreachableError,
+) -> Exception:
+    """The error of a step the legs cannot reach: the longest step that fits, named.
+
+    Args:
+        feet: The robot's feet.
+        gait: The gait whose step is too long.
+        reach: The legs' IK of a pattern; raises :class:`UnreachableError` out of reach.
+        error: The IK's error on ``gait``.
+
+    Returns:
+        A :class:`ValidationError` on ``step_length``, or ``error`` itself where even the
+        shortest step is out of reach (the hip is too high).
+    """
+    longest = longest_step_m(feet, gait, reach)
+    if longest <= 1e-6:
+        return error
+    return ValidationError(
+        "step_length",
+        gait.step_length_m,
+        f"at most {math.floor(longest * 1e4) / 1e4:.4f} m for these legs at hip height "
+        f"{gait.hip_height_m:g} m ({error})",
+    )

@@ -18,7 +18,6 @@ The trunk keeps the gait's constant pitch (``[walk] trunk_pitch``, 0 upright by 
 
 from __future__ import annotations
 
-import copy
 import math
 import time
 from dataclasses import dataclass, fields, replace
@@ -27,7 +26,7 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from biped.errors import JointLimitError, UnreachableError, ValidationError
+from biped.errors import UnreachableError, ValidationError
 from biped.gait import planar_ik
 from biped.gait.planar_hip import (
     HipChoice,
@@ -39,14 +38,15 @@ from biped.gait.planar_hip import (
 from biped.gait.planar_pattern import (
     PlanarGait,
     PlanarPattern,
-    longest_step_m,
     plan_pattern,
+    step_too_long,
     with_hip_ratios,
 )
 from biped.gait.planar_pose import PlanarPose
 from biped.params import ParameterSet
 from biped.robots.model_file.planar_legs import PlanarLegs
 from biped.robots.plan_size import PlanSize
+from biped.walk.planar import contact_free, margin_or_nan
 
 __all__ = [
     "GRID_STEP",
@@ -337,17 +337,6 @@ def model_rows(
     return PlanarRows(q_model, dq_model, ddq_model, qpos, qvel, qacc)
 
 
-def contact_free(model: mujoco.MjModel) -> mujoco.MjModel:
-    """A copy of the model with contacts switched off (for its inverse dynamics).
-
-    Args:
-        model: The walk model (not changed).
-    """
-    free = copy.copy(model)
-    free.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-    return free
-
-
 def planned_zmp(
     free: mujoco.MjModel,
     legs: PlanarLegs,
@@ -384,18 +373,7 @@ def planned_zmp(
 
 
 def _reach_error(legs: PlanarLegs, gait: PlanarGait, error: UnreachableError) -> Exception:
-    def reach(pattern: PlanarPattern) -> object:
-        return leg_angles(legs, pattern)
-
-    longest = longest_step_m(legs.feet, gait, reach)
-    if longest <= 1e-6:
-        return error
-    return ValidationError(
-        "step_length",
-        gait.step_length_m,
-        f"at most {math.floor(longest * 1e4) / 1e4:.4f} m for these legs at hip height "
-        f"{gait.hip_height_m:g} m ({error})",
-    )
+    return step_too_long(legs.feet, gait, lambda pattern: leg_angles(legs, pattern), error)
 
 
 def _check_reach(legs: PlanarLegs, gait: PlanarGait) -> None:
@@ -443,13 +421,13 @@ def _min_margin(
     ``feet`` is a pattern of the same gait but for x_sd, x_ed: its feet are kept.
     """
     pattern = with_hip_ratios(feet, gait.x_sd_ratio, gait.x_ed_ratio)
-    try:
-        angles = leg_angles(legs, pattern)
-        rows = model_rows(model, legs, frame, pattern, angles)
+
+    def zmp() -> PlanarZmp:
+        rows = model_rows(model, legs, frame, pattern, leg_angles(legs, pattern))
         legs.check_limits(rows.q, pattern.t)
-    except (UnreachableError, JointLimitError):
-        return math.nan
-    return planned_zmp(model, legs, frame, pattern, rows).min_margin_m
+        return planned_zmp(model, legs, frame, pattern, rows)
+
+    return margin_or_nan(zmp)
 
 
 def _lowest_ratio(reach_m: float, step_m: float) -> float:

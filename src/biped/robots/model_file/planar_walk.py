@@ -11,7 +11,7 @@ trunk goes where the legs and the contacts take it.
 Controllers (:data:`CONTROLLERS`), the PD plus a feed-forward torque:
 
 - ``computed_torque`` (default): the model's inverse dynamics of the planned motion, the
-  trunk carried by the planned stance feet (:func:`biped.sim.planar_stance.stance_torques`),
+  trunk carried by the planned stance feet (:func:`biped.walk.planar.stance_feedforward`),
   every :data:`FF_PERIOD` samples and linear between;
 - ``pd``: no feed-forward.
 
@@ -42,7 +42,6 @@ from biped.robots.model_file.planar_legs import PlanarLegs
 from biped.robots.model_file.planar_plan import (
     PlanarFilePlan,
     PlanarRows,
-    contact_free,
     plan_planar,
     standing_rows,
 )
@@ -53,13 +52,8 @@ from biped.sim.planar_stance import stance_torques
 from biped.sim.torque_pd import TorquePD
 from biped.sim.torque_plant import TorquePlant
 from biped.sim.walk_result import WalkResult
-from biped.sim.walk_runner import (
-    FreeMounting,
-    IntervalSupport,
-    PlannedWalk,
-    check_planned_margin,
-    walk_free,
-)
+from biped.sim.walk_runner import FreeMounting, check_planned_margin, walk_free
+from biped.walk.planar import contact_free, planned_walk, stance_feedforward
 
 __all__ = ["CONTROLLERS", "FF_PERIOD", "PlanarFileWalkResult", "run_planar_walk"]
 
@@ -157,20 +151,6 @@ def check_standing(
     return torque
 
 
-def _flat_feet(plan: PlanarFilePlan) -> NDArray[np.bool_]:
-    """Whether the plan has the right, left foot flat on the floor, shape (n, 2)."""
-    pose, l_an = plan.pattern.pose, plan.legs.feet.l_an
-    return np.column_stack(
-        [
-            (np.abs(pitch) < 1e-9) & (np.abs(ankle[:, 1] - l_an) < 1e-9)
-            for ankle, pitch in (
-                (pose.right_ankle_xz, pose.right_foot_pitch),
-                (pose.left_ankle_xz, pose.left_foot_pitch),
-            )
-        ]
-    )
-
-
 def run_planar_walk(
     desc: RobotDescription,
     walk: WalkModel,
@@ -216,21 +196,14 @@ def run_planar_walk(
     standing = check_standing(free, walk, stand, plant.dof_index, plant.torque_limit_nm)
     plan = plan_planar(model, legs, gait, choose_hip)
     rows = plan.rows
-    knots = plan.pattern.foot_knots
-    planned = PlannedWalk(
-        t=plan.t,
-        q=rows.q,
-        trunk_height_m=plan.trunk_height_m,
-        zmp_m=plan.zmp.zmp_x_m,
-        margin_m=plan.zmp.margin_m,
-        support=IntervalSupport(plan.zmp.support_m),
-        feet_down=_flat_feet(plan),
-        step_ends_s=tuple(float(k.t_s[-1]) for k in knots),
-        step_feet=tuple(k.foot for k in knots),
-        step_starts_s=tuple(float(k.t_s[0]) for k in knots),
-        distance_m=float(
-            rows.qpos[-1, int(legs.base_qpos_index[0])] - rows.qpos[0, int(legs.base_qpos_index[0])]
-        ),
+    slide_x = int(legs.base_qpos_index[0])
+    planned = planned_walk(
+        plan.pattern,
+        plan.zmp,
+        rows.q,
+        plan.trunk_height_m,
+        float(rows.qpos[-1, slide_x] - rows.qpos[0, slide_x]),
+        legs.feet.l_an,
     )
     check_planned_margin(desc.name, planned, min_planned_margin_m)
     n = plan.t.shape[0]
@@ -238,19 +211,11 @@ def run_planar_walk(
     if controller == "pd":
         tau = np.zeros((n, len(joints)))
     else:
-        pose = plan.pattern.pose
-        # Every FF_PERIOD-th sample and the last; linear between.
-        k = np.unique(np.append(np.arange(0, n, FF_PERIOD), n - 1))
-        sparse = stance_torques(
-            free,
-            (rows.qpos[k], rows.qvel[k], rows.qacc[k]),
-            _feet_bodies(free, walk),
-            plan.zmp.feet_down[k],
-            plan.zmp.zmp_x_m[k],
-            (pose.right_ankle_xz[k, 0], pose.left_ankle_xz[k, 0]),
-            plant.dof_index,
+        rows_model = (rows.qpos, rows.qvel, rows.qacc)
+        feet = _feet_bodies(free, walk)
+        tau = stance_feedforward(
+            free, rows_model, feet, plan.pattern, plan.zmp, plant.dof_index, FF_PERIOD
         )
-        tau = np.column_stack([np.interp(np.arange(n), k, column) for column in sparse.T])
     feedforward_wall_s = time.perf_counter() - start
     plant.base_qpos = np.array(rows.qpos[0])
     kp = np.array([desc.drives[j].kp_nm_rad for j in joints])
@@ -258,7 +223,7 @@ def run_planar_walk(
     pd = TorquePD(kp, kd, plant.torque_limit_nm, dt_s, rows.q, rows.dq)
     fall = params.section("fall")
     names = walk.names
-    slide_x, pitch_q = int(legs.base_qpos_index[0]), int(legs.base_qpos_index[2])
+    pitch_q = int(legs.base_qpos_index[2])
     # A trunk planned at a lean ([walk] trunk_pitch) has fallen when it pitches trunk_tilt
     # away from its plan.
     mounting = FreeMounting.on_floor(

@@ -3,15 +3,13 @@
 The free model's inverse dynamics (contacts and the Coulomb constraint off: the voltage's
 explicit friction term, :func:`biped.sim.mujoco_control.feedforward_voltage`, takes it) on the
 planned motion gives the generalised force it needs; its three trunk components are carried
-by the planned stance feet (:func:`biped.sim.planar_stance.stance_torques`, any planar
+by the planned stance feet (:func:`biped.walk.planar.stance_feedforward`, any planar
 biped's), in double support split by where the planned ZMP lies between the ankles, and the
-joints supply the rest. :func:`flat_feet` says where the plan has each foot flat and at
-rest (for the slip).
+joints supply the rest. planar6 adds only its model's coordinates of the plan
+(:func:`biped.robots.planar6.hip_choice.free_coordinates`) and its feet's names.
 """
 
 from __future__ import annotations
-
-import copy
 
 import mujoco
 import numpy as np
@@ -20,9 +18,9 @@ from numpy.typing import NDArray
 from biped.robots.planar6.gait import Planar6Walk
 from biped.robots.planar6.hip_choice import Planar6Zmp, free_coordinates
 from biped.robots.planar6.model import planar6_names
-from biped.sim.planar_stance import stance_torques
+from biped.walk.planar import contact_free, stance_feedforward
 
-__all__ = ["feedforward_torques", "flat_feet"]
+__all__ = ["feedforward_torques"]
 
 Array = NDArray[np.float64]
 
@@ -41,29 +39,7 @@ def feedforward_torques(
     Returns:
         Joint torques in [N·m], shape (n, 6).
     """
-    model = copy.copy(model)
-    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-    model.dof_frictionloss[:] = 0.0  # the explicit Coulomb term of feedforward_voltage
-    feet = [mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_BODY, f) for f in planar6_names(True).feet]
-    ankles = (walk.pattern.pose.right_ankle_xz[:, 0], walk.pattern.pose.left_ankle_xz[:, 0])
-    return stance_torques(
-        model, free_coordinates(walk, model), feet, planned.feet_down, planned.zmp_x_m, ankles, dofs
-    )
-
-
-def flat_feet(walk: Planar6Walk) -> NDArray[np.bool_]:
-    """Whether the plan has the right, left foot flat on the floor at rest, shape (n, 2).
-
-    Args:
-        walk: The planned walk.
-    """
-    pose, l_an = walk.pattern.pose, walk.robot.l_an
-    return np.column_stack(
-        [
-            (np.abs(pitch) < 1e-9) & (np.abs(ankle[:, 1] - l_an) < 1e-9)
-            for ankle, pitch in (
-                (pose.right_ankle_xz, pose.right_foot_pitch),
-                (pose.left_ankle_xz, pose.left_foot_pitch),
-            )
-        ]
-    )
+    free = contact_free(model, frictionless=True)
+    feet = [mujoco.mj_name2id(free, mujoco.mjtObj.mjOBJ_BODY, f) for f in planar6_names(True).feet]
+    rows = free_coordinates(walk, free)
+    return stance_feedforward(free, rows, feet, walk.pattern, planned, dofs)

@@ -40,7 +40,7 @@ from biped.actuation.motor import GearMotor
 from biped.errors import ValidationError
 from biped.params import ParameterSet
 from biped.robots.planar6 import JOINTS, Planar6Params
-from biped.robots.planar6.free_feedforward import feedforward_torques, flat_feet
+from biped.robots.planar6.free_feedforward import feedforward_torques
 from biped.robots.planar6.gait import Planar6Walk, plan_walk
 from biped.robots.planar6.hip_choice import Planar6Zmp, planned_zmp
 from biped.robots.planar6.model import planar6_mjcf, planar6_motors, planar6_names
@@ -52,13 +52,8 @@ from biped.sim.mjcf import FLOOR_GEOM
 from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
 from biped.sim.walk_result import LOG_PERIOD_S, WalkResult
-from biped.sim.walk_runner import (
-    FreeMounting,
-    IntervalSupport,
-    PlannedWalk,
-    check_planned_margin,
-    walk_free,
-)
+from biped.sim.walk_runner import FreeMounting, check_planned_margin, walk_free
+from biped.walk.planar import planned_walk
 
 __all__ = [
     "CONTROLLER",
@@ -167,19 +162,13 @@ def run_planar6_free(
     plant = MujocoPlant(model, JOINTS, motors, dt_s, "voltage", bridge)
     planned = planned_zmp(walk, model)
     joints = walk.joints
-    landed = tuple(float(knots.t_s[-1]) for knots in walk.pattern.foot_knots)
-    plan = PlannedWalk(
-        t=joints.t,
-        q=joints.q,
-        trunk_height_m=walk.pattern.pose.hip_xz[:, 1],
-        zmp_m=planned.zmp_x_m,
-        margin_m=planned.margin_m,
-        support=IntervalSupport(planned.support_m),
-        feet_down=flat_feet(walk),
-        step_ends_s=landed,
-        step_feet=tuple(knots.foot for knots in walk.pattern.foot_knots),
-        step_starts_s=tuple(float(knots.t_s[0]) for knots in walk.pattern.foot_knots),
-        distance_m=walk.summary.distance_m,
+    plan = planned_walk(
+        walk.pattern,
+        planned,
+        joints.q,
+        walk.pattern.pose.hip_xz[:, 1],
+        walk.summary.distance_m,
+        robot.l_an,
     )
     check_planned_margin("planar6", plan, min_planned_margin_m)
     torques = feedforward_torques(walk, model, planned, plant.dof_index)

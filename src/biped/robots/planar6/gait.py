@@ -6,15 +6,15 @@ the leg Jacobians — checks reach and joint ranges, and summarises the result.
 
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 from numpy.typing import NDArray
 
-from biped.errors import UnreachableError, ValidationError
+from biped.errors import UnreachableError
 from biped.gait import planar_pattern
 from biped.gait.joint_extremes import joint_entries, joint_extremes, per_joint
+from biped.gait.planar_pattern import step_too_long
 from biped.gait.trajectory import JointTrajectory
 from biped.robots.planar6 import (
     JOINTS,
@@ -151,13 +151,6 @@ def _joint_trajectory(robot: Planar6Params, pattern: Planar6Pattern) -> JointTra
     return JointTrajectory(pattern.t, q, dq, ddq, JOINTS)
 
 
-def _longest_step_m(robot: Planar6Params, gait: Planar6GaitParams) -> float:
-    """Longest reachable step length for otherwise equal parameters, by bisection, in [m]."""
-    return planar_pattern.longest_step_m(
-        robot, gait, lambda pattern: inverse_kinematics(robot, pattern.pose, pattern.t)
-    )
-
-
 def plan_walk(
     robot: Planar6Params, gait: Planar6GaitParams, explain_reach: bool = True
 ) -> Planar6Walk:
@@ -186,15 +179,12 @@ def plan_walk(
     except UnreachableError as error:
         if not explain_reach:
             raise
-        longest = _longest_step_m(robot, gait)
-        if longest <= 1e-6:
+        refusal = step_too_long(
+            robot, gait, lambda p: inverse_kinematics(robot, p.pose, p.t), error
+        )
+        if refusal is error:
             raise
-        raise ValidationError(
-            "step_length",
-            gait.step_length_m,
-            f"at most {math.floor(longest * 1e4) / 1e4:.4f} m for these legs at hip height "
-            f"{gait.hip_height_m:g} m ({error})",
-        ) from error
+        raise refusal from error
     check_joint_limits(robot, joints.q, joints.t)
     return Planar6Walk(robot, pattern, joints, summarize(robot, pattern, joints))
 

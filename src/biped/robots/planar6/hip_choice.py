@@ -24,14 +24,10 @@ over the whole walk, skipping gaits the legs cannot reach or whose joints leave 
 
 from __future__ import annotations
 
-import copy
-import math
-
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from biped.errors import JointLimitError, UnreachableError
 from biped.gait.planar_hip import (
     CONTACT_TOLERANCE_M,
     THESIS_RATIOS,
@@ -46,6 +42,7 @@ from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.gait import Planar6Walk, plan_walk
 from biped.robots.planar6.model import PLANAR6_FREE_BASE, planar6_mjcf
 from biped.robots.planar6.pattern import Planar6GaitParams, Planar6Pattern
+from biped.walk.planar import contact_free, margin_or_nan
 
 __all__ = [
     "CONTACT_TOLERANCE_M",
@@ -135,8 +132,7 @@ def planned_zmp(walk: Planar6Walk, model: mujoco.MjModel) -> Planar6Zmp:
     Returns:
         ZMP and support interval at every sample of the walk.
     """
-    model = copy.copy(model)
-    model.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    model = contact_free(model)
     data = mujoco.MjData(model)
     qpos, qvel, qacc = free_coordinates(walk, model)
     dofs = [
@@ -156,11 +152,7 @@ def planned_zmp(walk: Planar6Walk, model: mujoco.MjModel) -> Planar6Zmp:
 
 def _min_margin(robot: Planar6Params, gait: Planar6GaitParams, model: mujoco.MjModel) -> float:
     """Smallest planned margin in [m], NaN for a gait the legs cannot follow."""
-    try:
-        walk = plan_walk(robot, gait, explain_reach=False)
-    except (UnreachableError, JointLimitError):
-        return math.nan
-    return planned_zmp(walk, model).min_margin_m
+    return margin_or_nan(lambda: planned_zmp(plan_walk(robot, gait, explain_reach=False), model))
 
 
 def choose_hip_ratios(

@@ -1,0 +1,182 @@
+"""Seed 000's planar spline method, the part every planar robot walks by alike.
+
+The pattern (:mod:`biped.gait.planar_pattern`: foot and hip splines), the legs' analytic IK
+(:mod:`biped.gait.planar_ik`) and the hip's x_sd, x_ed search for ZMP margin
+(:mod:`biped.gait.planar_hip`) are planned on what a planar robot provides: its feet
+(``l_an``, ``l_af``, ``l_ab``), its legs' lengths, its joints' signs and zeros and its trunk
+pitch. This module turns such a plan into what the runner and the controllers need, one way
+for every planar robot (planar6, a planar model file):
+
+- :func:`planned_walk`, the runner's :class:`~biped.sim.walk_runner.PlannedWalk` of a
+  pattern, its joint references and its ZMP;
+- :func:`flat_feet`, where the plan has each foot flat on the floor and at rest (the slip);
+- :func:`contact_free` and :func:`stance_feedforward`, the joint torques of the planned
+  motion with the trunk carried by the planned stance feet (:mod:`biped.sim.planar_stance`);
+- :func:`margin_or_nan`, a gait's smallest planned margin for the hip search, NaN for one
+  the legs cannot follow.
+
+A step the legs cannot reach is refused by :func:`biped.gait.planar_pattern.step_too_long`
+(pure planning, no model).
+"""
+
+from __future__ import annotations
+
+import copy
+import math
+from collections.abc import Callable
+
+import mujoco
+import numpy as np
+from numpy.typing import NDArray
+
+from biped.errors import JointLimitError, UnreachableError, ValidationError
+from biped.gait.planar_hip import PlanarZmp
+from biped.gait.planar_pattern import PlanarPattern
+from biped.sim.planar_stance import stance_torques
+from biped.sim.walk_runner import IntervalSupport, PlannedWalk
+
+__all__ = [
+    "FLAT_TOLERANCE",
+    "contact_free",
+    "flat_feet",
+    "margin_or_nan",
+    "planned_walk",
+    "stance_feedforward",
+]
+
+Array = NDArray[np.float64]
+
+FLAT_TOLERANCE = 1e-9
+"""A planned foot is flat and down when its pitch [rad] and its ankle's height above
+``l_an`` [m] are both below this."""
+
+
+def flat_feet(pattern: PlanarPattern, l_an_m: float) -> NDArray[np.bool_]:
+    """Whether the plan has the right, left foot flat on the floor at rest, shape (n, 2).
+
+    Args:
+        pattern: The planned pattern.
+        l_an_m: The feet's ankle height above the sole in [m].
+    """
+    pose = pattern.pose
+    return np.column_stack(
+        [
+            (np.abs(pitch) < FLAT_TOLERANCE) & (np.abs(ankle[:, 1] - l_an_m) < FLAT_TOLERANCE)
+            for ankle, pitch in (
+                (pose.right_ankle_xz, pose.right_foot_pitch),
+                (pose.left_ankle_xz, pose.left_foot_pitch),
+            )
+        ]
+    )
+
+
+def planned_walk(
+    pattern: PlanarPattern,
+    zmp: PlanarZmp,
+    q_rad: Array,
+    trunk_height_m: Array,
+    distance_m: float,
+    l_an_m: float,
+) -> PlannedWalk:
+    """The runner's record of a planar plan.
+
+    Args:
+        pattern: The planned pattern (its steps: start, end and foot of each).
+        zmp: The plan's own ZMP and its support interval.
+        q_rad: Joint references in the robot's joint order in [rad], shape (n, k).
+        trunk_height_m: Planned height of the trunk's reference point in [m], shape (n,).
+        distance_m: Distance the plan walks in [m].
+        l_an_m: The feet's ankle height above the sole in [m] (for :func:`flat_feet`).
+    """
+    knots = pattern.foot_knots
+    return PlannedWalk(
+        t=pattern.t,
+        q=q_rad,
+        trunk_height_m=trunk_height_m,
+        zmp_m=zmp.zmp_x_m,
+        margin_m=zmp.margin_m,
+        support=IntervalSupport(zmp.support_m),
+        feet_down=flat_feet(pattern, l_an_m),
+        step_ends_s=tuple(float(k.t_s[-1]) for k in knots),
+        step_feet=tuple(k.foot for k in knots),
+        step_starts_s=tuple(float(k.t_s[0]) for k in knots),
+        distance_m=distance_m,
+    )
+
+
+def contact_free(model: mujoco.MjModel, frictionless: bool = False) -> mujoco.MjModel:
+    """A copy of a model with contacts switched off, for its inverse dynamics.
+
+    Args:
+        model: The walk model (not changed).
+        frictionless: Also zero the joints' Coulomb friction (for a feed-forward whose
+            voltage adds its own friction term,
+            :func:`biped.sim.mujoco_control.feedforward_voltage`).
+    """
+    free = copy.copy(model)
+    free.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    if frictionless:
+        free.dof_frictionloss[:] = 0.0
+    return free
+
+
+def stance_feedforward(
+    free: mujoco.MjModel,
+    rows: tuple[Array, Array, Array],
+    feet: list[int],
+    pattern: PlanarPattern,
+    zmp: PlanarZmp,
+    dofs: NDArray[np.intp],
+    every: int = 1,
+) -> Array:
+    """Joint torques of the planned motion with the trunk carried by the stance feet.
+
+    The inverse dynamics runs at every ``every``-th sample and the last, linear between
+    (every sample when 1).
+
+    Args:
+        free: The walk model with contacts off (:func:`contact_free`).
+        rows: The model's ``qpos``, ``qvel``, ``qacc`` of the planned motion, each (n, ·).
+        feet: Body ids of the right and left foot.
+        pattern: The planned pattern (its ankles, for the double-support split).
+        zmp: The plan's ZMP and the feet it has down.
+        dofs: ``qvel`` address of each driven joint, shape (k,).
+        every: Samples between two inverse dynamics, >= 1.
+
+    Returns:
+        Joint torques in [N·m], shape (n, k).
+
+    Raises:
+        ValidationError: ``every`` below 1.
+    """
+    if every < 1:
+        raise ValidationError("every", every, "at least 1 sample")
+    pose = pattern.pose
+    ankles = (pose.right_ankle_xz[:, 0], pose.left_ankle_xz[:, 0])
+    if every == 1:
+        return stance_torques(free, rows, feet, zmp.feet_down, zmp.zmp_x_m, ankles, dofs)
+    n = rows[0].shape[0]
+    k = np.unique(np.append(np.arange(0, n, every), n - 1))
+    sparse = stance_torques(
+        free,
+        (rows[0][k], rows[1][k], rows[2][k]),
+        feet,
+        zmp.feet_down[k],
+        zmp.zmp_x_m[k],
+        (ankles[0][k], ankles[1][k]),
+        dofs,
+    )
+    return np.column_stack([np.interp(np.arange(n), k, column) for column in sparse.T])
+
+
+def margin_or_nan(zmp_of: Callable[[], PlanarZmp]) -> float:
+    """A gait's smallest planned ZMP margin in [m]; NaN for one the legs cannot follow.
+
+    Args:
+        zmp_of: Plans the gait and returns its ZMP; raises :class:`UnreachableError` or
+            :class:`JointLimitError` where the legs cannot follow it.
+    """
+    try:
+        return zmp_of().min_margin_m
+    except (UnreachableError, JointLimitError):
+        return math.nan
