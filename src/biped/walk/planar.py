@@ -7,8 +7,9 @@ The pattern (:mod:`biped.gait.planar_pattern`: foot and hip splines), the legs' 
 pitch. This module turns such a plan into what the runner and the controllers need, one way
 for every planar robot (planar6, a planar model file):
 
-- :func:`planned_walk`, the runner's :class:`~biped.sim.walk_runner.PlannedWalk` of a
-  pattern, its joint references and its ZMP;
+- :class:`PlanarPlan`, the one plan record (pattern, joint references, the plan's ZMP, the
+  hip search), and its :meth:`~PlanarPlan.planned_walk`, the runner's
+  :class:`~biped.sim.walk_runner.PlannedWalk`;
 - :func:`flat_feet`, where the plan has each foot flat on the floor and at rest (the slip);
 - :func:`contact_free` and :func:`stance_feedforward`, the joint torques of the planned
   motion with the trunk carried by the planned stance feet (:mod:`biped.sim.planar_stance`);
@@ -24,23 +25,24 @@ from __future__ import annotations
 import copy
 import math
 from collections.abc import Callable
+from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
 from biped.errors import JointLimitError, UnreachableError, ValidationError
-from biped.gait.planar_hip import PlanarZmp
-from biped.gait.planar_pattern import PlanarPattern
+from biped.gait.planar_hip import HipChoice, PlanarZmp
+from biped.gait.planar_pattern import FootGeometry, PlanarGait, PlanarPattern
 from biped.sim.planar_stance import stance_torques
 from biped.sim.walk_runner import IntervalSupport, PlannedWalk
 
 __all__ = [
     "FLAT_TOLERANCE",
+    "PlanarPlan",
     "contact_free",
     "flat_feet",
     "margin_or_nan",
-    "planned_walk",
     "stance_feedforward",
 ]
 
@@ -70,38 +72,60 @@ def flat_feet(pattern: PlanarPattern, l_an_m: float) -> NDArray[np.bool_]:
     )
 
 
-def planned_walk(
-    pattern: PlanarPattern,
-    zmp: PlanarZmp,
-    q_rad: Array,
-    trunk_height_m: Array,
-    distance_m: float,
-    l_an_m: float,
-) -> PlannedWalk:
-    """The runner's record of a planar plan.
+@dataclass(frozen=True)
+class PlanarPlan:
+    """A planar walk planned by seed 000's method: the one plan record of every planar robot.
 
-    Args:
-        pattern: The planned pattern (its steps: start, end and foot of each).
+    A robot's own plan may add what only it keeps (a subclass: planar6's joint trajectory
+    and summary, a model file's legs and model rows); the runner, the feed-forward and the
+    report read these fields.
+
+    Attributes:
+        gait: The gait planned (its x_sd, x_ed the ones used).
+        feet: The robot's feet (``l_an``, ``l_af``, ``l_ab`` in [m]).
+        pattern: Feet and hip in task space.
+        q: Joint references in the robot's joint order in [rad], shape (n, k).
+        dq: Their rates in [rad/s], shape (n, k).
         zmp: The plan's own ZMP and its support interval.
-        q_rad: Joint references in the robot's joint order in [rad], shape (n, k).
+        hip: The hip search this plan made (None where the gait's x_sd, x_ed were kept or
+            were chosen before).
         trunk_height_m: Planned height of the trunk's reference point in [m], shape (n,).
         distance_m: Distance the plan walks in [m].
-        l_an_m: The feet's ankle height above the sole in [m] (for :func:`flat_feet`).
+        plan_wall_s: Wall-clock time of the planning in [s].
     """
-    knots = pattern.foot_knots
-    return PlannedWalk(
-        t=pattern.t,
-        q=q_rad,
-        trunk_height_m=trunk_height_m,
-        zmp_m=zmp.zmp_x_m,
-        margin_m=zmp.margin_m,
-        support=IntervalSupport(zmp.support_m),
-        feet_down=flat_feet(pattern, l_an_m),
-        step_ends_s=tuple(float(k.t_s[-1]) for k in knots),
-        step_feet=tuple(k.foot for k in knots),
-        step_starts_s=tuple(float(k.t_s[0]) for k in knots),
-        distance_m=distance_m,
-    )
+
+    gait: PlanarGait
+    feet: FootGeometry
+    pattern: PlanarPattern
+    q: Array
+    dq: Array
+    zmp: PlanarZmp
+    hip: HipChoice | None
+    trunk_height_m: Array
+    distance_m: float
+    plan_wall_s: float
+
+    @property
+    def t(self) -> Array:
+        """Sample times in [s], shape (n,)."""
+        return self.pattern.t
+
+    def planned_walk(self) -> PlannedWalk:
+        """The runner's record of this plan (its steps: start, end and foot of each)."""
+        knots = self.pattern.foot_knots
+        return PlannedWalk(
+            t=self.pattern.t,
+            q=self.q,
+            trunk_height_m=self.trunk_height_m,
+            zmp_m=self.zmp.zmp_x_m,
+            margin_m=self.zmp.margin_m,
+            support=IntervalSupport(self.zmp.support_m),
+            feet_down=flat_feet(self.pattern, self.feet.l_an),
+            step_ends_s=tuple(float(k.t_s[-1]) for k in knots),
+            step_feet=tuple(k.foot for k in knots),
+            step_starts_s=tuple(float(k.t_s[0]) for k in knots),
+            distance_m=self.distance_m,
+        )
 
 
 def contact_free(model: mujoco.MjModel, frictionless: bool = False) -> mujoco.MjModel:

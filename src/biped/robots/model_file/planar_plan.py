@@ -46,7 +46,7 @@ from biped.gait.planar_pose import PlanarPose
 from biped.params import ParameterSet
 from biped.robots.model_file.planar_legs import PlanarLegs
 from biped.robots.plan_size import PlanSize
-from biped.walk.planar import contact_free, margin_or_nan
+from biped.walk.planar import PlanarPlan, contact_free, margin_or_nan
 
 __all__ = [
     "GRID_STEP",
@@ -129,33 +129,18 @@ class PlanarRows:
 
 
 @dataclass(frozen=True)
-class PlanarFilePlan:
-    """A planned walk of a planar model-file robot.
+class PlanarFilePlan(PlanarPlan):
+    """A planned walk of a planar model-file robot: the planar method's one plan record
+    (:class:`~biped.walk.planar.PlanarPlan`; its ``q``, ``dq`` in the model's joints) with
+    the legs and the model rows it was planned on.
 
     Attributes:
-        gait: The gait planned (its x_sd, x_ed the chosen ones).
         legs: The legs it was planned for.
-        pattern: Feet and hip in task space.
         rows: The motion in the model's coordinates.
-        zmp: The plan's own ZMP and its support interval.
-        hip: The hip search (None when the gait's own x_sd, x_ed were kept).
-        trunk_height_m: Planned height of the trunk body's origin in [m], shape (n,).
-        plan_wall_s: Wall-clock time of the planning in [s].
     """
 
-    gait: PlanarGait
     legs: PlanarLegs
-    pattern: PlanarPattern
     rows: PlanarRows
-    zmp: PlanarZmp
-    hip: HipChoice | None
-    trunk_height_m: Array
-    plan_wall_s: float
-
-    @property
-    def t(self) -> Array:
-        """Sample times in [s], shape (n,)."""
-        return self.pattern.t
 
 
 def planar_gait(
@@ -516,4 +501,18 @@ def plan_planar(
     hinge = int(np.flatnonzero(model.jnt_qposadr == legs.base_qpos_index[2])[0])
     trunk = model.jnt_bodyid[hinge]
     height = np.full(pattern.t.shape[0], float(data.xpos[trunk, 2]))
-    return PlanarFilePlan(gait, legs, pattern, rows, zmp, hip, height, time.perf_counter() - start)
+    slide_x = int(legs.base_qpos_index[0])
+    return PlanarFilePlan(
+        gait=gait,
+        feet=legs.feet,
+        pattern=pattern,
+        q=rows.q,
+        dq=rows.dq,
+        zmp=zmp,
+        hip=hip,
+        trunk_height_m=height,
+        distance_m=float(rows.qpos[-1, slide_x] - rows.qpos[0, slide_x]),
+        plan_wall_s=time.perf_counter() - start,
+        legs=legs,
+        rows=rows,
+    )

@@ -53,7 +53,7 @@ from biped.sim.torque_pd import TorquePD
 from biped.sim.torque_plant import TorquePlant
 from biped.sim.walk_result import WalkResult
 from biped.sim.walk_runner import FreeMounting, check_planned_margin, walk_free
-from biped.walk.planar import contact_free, planned_walk, stance_feedforward
+from biped.walk.planar import contact_free, stance_feedforward
 
 __all__ = ["CONTROLLERS", "FF_PERIOD", "PlanarFileWalkResult", "run_planar_walk"]
 
@@ -196,15 +196,7 @@ def run_planar_walk(
     standing = check_standing(free, walk, stand, plant.dof_index, plant.torque_limit_nm)
     plan = plan_planar(model, legs, gait, choose_hip)
     rows = plan.rows
-    slide_x = int(legs.base_qpos_index[0])
-    planned = planned_walk(
-        plan.pattern,
-        plan.zmp,
-        rows.q,
-        plan.trunk_height_m,
-        float(rows.qpos[-1, slide_x] - rows.qpos[0, slide_x]),
-        legs.feet.l_an,
-    )
+    planned = plan.planned_walk()
     check_planned_margin(desc.name, planned, min_planned_margin_m)
     n = plan.t.shape[0]
     start = time.perf_counter()
@@ -223,7 +215,7 @@ def run_planar_walk(
     pd = TorquePD(kp, kd, plant.torque_limit_nm, dt_s, rows.q, rows.dq)
     fall = params.section("fall")
     names = walk.names
-    pitch_q = int(legs.base_qpos_index[2])
+    slide_x, pitch_q = int(legs.base_qpos_index[0]), int(legs.base_qpos_index[2])
     # A trunk planned at a lean ([walk] trunk_pitch) has fallen when it pitches trunk_tilt
     # away from its plan.
     mounting = FreeMounting.on_floor(

@@ -36,7 +36,7 @@ def footprints_m(result: Planar6FreeResult, foot_width_m: float) -> tuple[list[A
     ankles = np.column_stack([pose.right_ankle_xz[:, 0], pose.left_ankle_xz[:, 0]])
     half = walk.robot.l3 / 2.0
     return sagittal_footprints_m(
-        result.plan.planned.feet_down,
+        result.plan.zmp.feet_down,
         ankles,
         walk.robot.l_ab,
         walk.robot.l_af,
@@ -78,5 +78,5 @@ def free_walk_view(
             ),
         ),
         rows_after=after,
-        support_m=result.plan.planned.support_m[idx],
+        support_m=result.plan.zmp.support_m[idx],
     )

@@ -30,6 +30,7 @@ ends the run with its time and reason.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
@@ -42,7 +43,7 @@ from biped.params import ParameterSet
 from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.free_feedforward import feedforward_torques
 from biped.robots.planar6.gait import Planar6Walk, plan_walk
-from biped.robots.planar6.hip_choice import Planar6Zmp, planned_zmp
+from biped.robots.planar6.hip_choice import planned_zmp
 from biped.robots.planar6.model import planar6_mjcf, planar6_motors, planar6_names
 from biped.robots.planar6.params import shipped_parameters
 from biped.robots.planar6.pattern import Planar6GaitParams
@@ -53,7 +54,7 @@ from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
 from biped.sim.walk_result import LOG_PERIOD_S, WalkResult
 from biped.sim.walk_runner import FreeMounting, check_planned_margin, walk_free
-from biped.walk.planar import planned_walk
+from biped.walk.planar import PlanarPlan
 
 __all__ = [
     "CONTROLLER",
@@ -70,16 +71,17 @@ CONTROLLER = "computed_torque"
 
 
 @dataclass(frozen=True)
-class Planar6FreePlan:
-    """A free planar6 walk's plan: the pattern and joints, and its ZMP and support.
+class Planar6FreePlan(PlanarPlan):
+    """A free planar6 walk's plan: the planar method's one plan record
+    (:class:`~biped.walk.planar.PlanarPlan`: pattern, joints, ZMP and support at every
+    sample) with planar6's whole planned walk.
 
     Attributes:
-        walk: The planned walk (pattern, joints).
-        planned: ZMP and support interval of the plan at every sample of the walk.
+        walk: The planned walk (pattern, joint trajectories with their accelerations, the
+            summary of ``biped gait planar6``).
     """
 
     walk: Planar6Walk
-    planned: Planar6Zmp
 
 
 Planar6FreeResult = WalkResult[Planar6FreePlan]
@@ -146,6 +148,7 @@ def run_planar6_free(
     robot = Planar6Params.from_parameters(physics)
     motors = free_motors(drive, physics)
     dt_s = physics.timestep_s
+    start = time.perf_counter()
     walk = plan_walk(robot, gait.with_options(rate_hz=1.0 / dt_s))
     xml = planar6_mjcf(physics, free=True, motors=motors)
     model = mujoco.MjModel.from_xml_string(xml)
@@ -162,14 +165,20 @@ def run_planar6_free(
     plant = MujocoPlant(model, JOINTS, motors, dt_s, "voltage", bridge)
     planned = planned_zmp(walk, model)
     joints = walk.joints
-    plan = planned_walk(
-        walk.pattern,
-        planned,
-        joints.q,
-        walk.pattern.pose.hip_xz[:, 1],
-        walk.summary.distance_m,
-        robot.l_an,
+    record = Planar6FreePlan(
+        gait=walk.pattern.gait,
+        feet=robot,
+        pattern=walk.pattern,
+        q=joints.q,
+        dq=joints.dq,
+        zmp=planned,
+        hip=None,
+        trunk_height_m=walk.pattern.pose.hip_xz[:, 1],
+        distance_m=walk.summary.distance_m,
+        plan_wall_s=time.perf_counter() - start,
+        walk=walk,
     )
+    plan = record.planned_walk()
     check_planned_margin("planar6", plan, min_planned_margin_m)
     torques = feedforward_torques(walk, model, planned, plant.dof_index)
     v_ff = feedforward_voltage(motors, torques, joints.dq)
@@ -196,7 +205,7 @@ def run_planar6_free(
         "planar6",
         CONTROLLER,
         JOINTS,
-        Planar6FreePlan(walk, planned),
+        record,
         plan,
         plant,
         tracker,
