@@ -13,6 +13,9 @@ for every planar robot (planar6, a planar model file):
 - :func:`flat_feet`, where the plan has each foot flat on the floor and at rest (the slip);
 - :func:`contact_free` and :func:`stance_feedforward`, the joint torques of the planned
   motion with the trunk carried by the planned stance feet (:mod:`biped.sim.planar_stance`);
+- :func:`base_forces` and :func:`plan_zmp`, the plan's own ZMP: the force and moment the
+  base needs for the planned motion (the model's inverse dynamics), which the floor must
+  supply, and the support interval of the planned feet;
 - :func:`margin_or_nan`, a gait's smallest planned margin for the hip search, NaN for one
   the legs cannot follow.
 
@@ -32,7 +35,7 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped.errors import JointLimitError, UnreachableError, ValidationError
-from biped.gait.planar_hip import HipChoice, PlanarZmp
+from biped.gait.planar_hip import HipChoice, PlanarZmp, support_interval, zmp_from_base_force
 from biped.gait.planar_pattern import FootGeometry, PlanarGait, PlanarPattern
 from biped.sim.planar_stance import stance_torques
 from biped.sim.walk_runner import IntervalSupport, PlannedWalk
@@ -40,9 +43,11 @@ from biped.sim.walk_runner import IntervalSupport, PlannedWalk
 __all__ = [
     "FLAT_TOLERANCE",
     "PlanarPlan",
+    "base_forces",
     "contact_free",
     "flat_feet",
     "margin_or_nan",
+    "plan_zmp",
     "stance_feedforward",
 ]
 
@@ -191,6 +196,58 @@ def stance_feedforward(
         dofs,
     )
     return np.column_stack([np.interp(np.arange(n), k, column) for column in sparse.T])
+
+
+def base_forces(
+    free: mujoco.MjModel,
+    rows: tuple[Array, Array, Array],
+    base_dofs: NDArray[np.intp] | list[int],
+    data: mujoco.MjData | None = None,
+) -> Array:
+    """The generalised force the planned motion needs at the base's three dofs.
+
+    What the floor must supply for the motion: ``mj_inverse`` on the model with contacts off,
+    read at the base's slide x, slide z and pitch hinge.
+
+    Args:
+        free: The walk model with contacts off (:func:`contact_free`).
+        rows: The model's ``qpos``, ``qvel``, ``qacc`` of the planned motion, each (n, ·).
+        base_dofs: ``qvel`` addresses of the slide x, the slide z and the hinge, (3,).
+        data: A scratch ``MjData`` of ``free`` (a new one when None).
+
+    Returns:
+        Force x, force z in [N] and the hinge's moment in [N·m], shape (n, 3).
+    """
+    data = mujoco.MjData(free) if data is None else data
+    qpos, qvel, qacc = rows
+    needed = np.empty((qpos.shape[0], 3))
+    for k in range(qpos.shape[0]):
+        data.qpos[:], data.qvel[:], data.qacc[:] = qpos[k], qvel[k], qacc[k]
+        mujoco.mj_inverse(free, data)
+        needed[k] = data.qfrc_inverse[base_dofs]
+    return needed
+
+
+def plan_zmp(
+    feet: FootGeometry,
+    pattern: PlanarPattern,
+    force_x_n: Array,
+    force_z_n: Array,
+    moment_y_nm: Array,
+) -> PlanarZmp:
+    """The plan's ZMP from the force and moment about the hip the floor must supply, and
+    the support interval of its feet (:mod:`biped.gait.planar_hip`).
+
+    Args:
+        feet: The robot's feet.
+        pattern: The planned pattern (its hip and feet).
+        force_x_n: Horizontal force in [N], shape (n,).
+        force_z_n: Vertical force in [N], shape (n,), > 0.
+        moment_y_nm: Moment about +y through the hip in [N·m], shape (n,).
+    """
+    zmp = zmp_from_base_force(force_x_n, force_z_n, moment_y_nm, pattern.pose.hip_xz)
+    support, down = support_interval(feet, pattern)
+    return PlanarZmp(pattern.t, zmp, support, down)
 
 
 def margin_or_nan(zmp_of: Callable[[], PlanarZmp]) -> float:

@@ -32,8 +32,6 @@ from biped.gait.planar_hip import (
     HipChoice,
     PlanarZmp,
     search_hip_ratios,
-    support_interval,
-    zmp_from_base_force,
 )
 from biped.gait.planar_pattern import (
     PlanarGait,
@@ -46,7 +44,7 @@ from biped.gait.planar_pose import PlanarPose
 from biped.params import ParameterSet
 from biped.robots.model_file.planar_legs import PlanarLegs
 from biped.robots.plan_size import PlanSize
-from biped.walk.planar import PlanarPlan, contact_free, margin_or_nan
+from biped.walk.planar import PlanarPlan, base_forces, contact_free, margin_or_nan, plan_zmp
 
 __all__ = [
     "GRID_STEP",
@@ -338,23 +336,15 @@ def planned_zmp(
         pattern: The pattern.
         rows: The motion in the model's coordinates.
     """
-    data, axes = frame.data, frame.axes
-    n = rows.qpos.shape[0]
-    needed = np.empty((n, 3))
-    qpos, qvel, qacc, qfrc = data.qpos, data.qvel, data.qacc, data.qfrc_inverse
-    for k in range(n):
-        qpos[:], qvel[:], qacc[:] = rows.qpos[k], rows.qvel[k], rows.qacc[k]
-        mujoco.mj_inverse(free, data)
-        needed[k] = qfrc[:3]  # the base's three dofs come first (planar_legs checks it)
-    needed = needed[:, legs.base_qpos_index]  # slide x, slide z, hinge
+    rows_model = (rows.qpos, rows.qvel, rows.qacc)
+    # The base's three dofs come first (planar_legs checks it): qpos and qvel addresses agree.
+    needed = base_forces(free, rows_model, legs.base_qpos_index, frame.data)
     # The slides' forces are axesᵀ·F; the hinge's moment is about its anchor, a fixed point of
     # the trunk at its constant pitch: moved to the hip, M_hip = M_a + (r_z F_x - r_x F_z).
-    force = np.asarray(np.linalg.solve(axes.T, needed[:, :2].T).T, dtype=float)
+    force = np.asarray(np.linalg.solve(frame.axes.T, needed[:, :2].T).T, dtype=float)
     r = frame.anchor_from_hip_xz
     moment = legs.pitch_sign * needed[:, 2] + r[1] * force[:, 0] - r[0] * force[:, 1]
-    zmp = zmp_from_base_force(force[:, 0], force[:, 1], moment, pattern.pose.hip_xz)
-    support, down = support_interval(legs.feet, pattern)
-    return PlanarZmp(pattern.t, zmp, support, down)
+    return plan_zmp(legs.feet, pattern, force[:, 0], force[:, 1], moment)
 
 
 def _reach_error(legs: PlanarLegs, gait: PlanarGait, error: UnreachableError) -> Exception:

@@ -34,15 +34,15 @@ from biped.gait.planar_hip import (
     HipChoice,
     PlanarZmp,
     search_hip_ratios,
+    support_interval,
+    zmp_from_base_force,
 )
-from biped.gait.planar_hip import support_interval as _support_interval
-from biped.gait.planar_hip import zmp_from_base_force as _zmp_from_base_force
 from biped.params import ParameterSet
 from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.gait import Planar6Walk, plan_walk
 from biped.robots.planar6.model import PLANAR6_FREE_BASE, planar6_mjcf
-from biped.robots.planar6.pattern import Planar6GaitParams, Planar6Pattern
-from biped.walk.planar import contact_free, margin_or_nan
+from biped.robots.planar6.pattern import Planar6GaitParams
+from biped.walk.planar import base_forces, contact_free, margin_or_nan, plan_zmp
 
 __all__ = [
     "CONTACT_TOLERANCE_M",
@@ -61,23 +61,6 @@ Array = NDArray[np.float64]
 Planar6Zmp = PlanarZmp
 """ZMP of a planned planar6 walk and its support interval (a
 :class:`biped.gait.planar_hip.PlanarZmp`)."""
-
-
-def support_interval(
-    robot: Planar6Params, pattern: Planar6Pattern, tolerance_m: float = CONTACT_TOLERANCE_M
-) -> tuple[Array, NDArray[np.bool_]]:
-    """Support interval in x and the feet on the floor at every sample.
-
-    Args:
-        robot: Robot geometry (feet).
-        pattern: The planned pattern.
-        tolerance_m: Height in [m] up to which a toe or heel of a foot that is not swinging
-            counts as on the floor.
-
-    Returns:
-        (support (n, 2) rear and front end in [m], feet_down (n, 2) right and left).
-    """
-    return _support_interval(robot, pattern, tolerance_m)
 
 
 def free_coordinates(walk: Planar6Walk, model: mujoco.MjModel) -> tuple[Array, Array, Array]:
@@ -107,20 +90,6 @@ def free_coordinates(walk: Planar6Walk, model: mujoco.MjModel) -> tuple[Array, A
     return rows[0], rows[1], rows[2]
 
 
-def zmp_from_base_force(
-    force_x_n: Array, force_z_n: Array, moment_y_nm: Array, hip_xz: Array
-) -> Array:
-    """ZMP x from the trunk's needed force and moment about the hip, in [m] (module notes).
-
-    Args:
-        force_x_n: Horizontal force the floor must supply in [N], shape (n,).
-        force_z_n: Vertical force in [N], shape (n,), > 0.
-        moment_y_nm: Moment about +y through the hip in [N·m], shape (n,).
-        hip_xz: Hip position in [m], shape (n, 2).
-    """
-    return _zmp_from_base_force(force_x_n, force_z_n, moment_y_nm, hip_xz)
-
-
 def planned_zmp(walk: Planar6Walk, model: mujoco.MjModel) -> Planar6Zmp:
     """ZMP of a planned walk from the free model's inverse dynamics (module notes).
 
@@ -133,21 +102,12 @@ def planned_zmp(walk: Planar6Walk, model: mujoco.MjModel) -> Planar6Zmp:
         ZMP and support interval at every sample of the walk.
     """
     model = contact_free(model)
-    data = mujoco.MjData(model)
-    qpos, qvel, qacc = free_coordinates(walk, model)
     dofs = [
         model.jnt_dofadr[mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_JOINT, j)]
         for j in PLANAR6_FREE_BASE
     ]
-    needed = np.empty((qpos.shape[0], 3))
-    for k in range(qpos.shape[0]):
-        data.qpos[:], data.qvel[:], data.qacc[:] = qpos[k], qvel[k], qacc[k]
-        mujoco.mj_inverse(model, data)
-        needed[k] = data.qfrc_inverse[dofs]
-    hip = walk.pattern.pose.hip_xz
-    zmp = zmp_from_base_force(needed[:, 0], needed[:, 1], needed[:, 2], hip)
-    support, down = support_interval(walk.robot, walk.pattern)
-    return Planar6Zmp(walk.joints.t, zmp, support, down)
+    needed = base_forces(model, free_coordinates(walk, model), dofs)
+    return plan_zmp(walk.robot, walk.pattern, needed[:, 0], needed[:, 1], needed[:, 2])
 
 
 def _min_margin(robot: Planar6Params, gait: Planar6GaitParams, model: mujoco.MjModel) -> float:
