@@ -30,7 +30,7 @@ from biped.robots.experiment import (
 from biped.robots.planar6 import free_walk, hung
 from biped.robots.planar6.free_walk import Planar6FreeResult
 from biped.robots.planar6.gait import plan_walk
-from biped.robots.planar6.hip_choice import THESIS_RATIOS, choose_hip_ratios
+from biped.robots.planar6.hip_choice import THESIS_RATIOS, HipChoice, choose_hip_ratios
 from biped.robots.planar6.hung import HungResult
 from biped.robots.planar6.params import JOINTS, Planar6Params
 from biped.robots.planar6.pattern import Planar6GaitParams
@@ -250,6 +250,7 @@ class Planar6FreeWalk(WalkExperiment):
 
         gait = options.gait_params(params)
         extra: dict[str, object] = {"hip": options.hip, "thesis_x_sd_x_ed_ratio": THESIS_RATIOS}
+        choice: HipChoice | None = None
         if options.hip == "zmp":
             robot = Planar6Params.from_parameters(params)
             try:
@@ -271,11 +272,12 @@ class Planar6FreeWalk(WalkExperiment):
             progress=progress,
             min_planned_margin_m=None if options.force else 0.0,
             params=params,
+            hip=choice,
         )
         width_m = params.value("body", "foot_width")
 
         def view(walked: Planar6FreeResult) -> WalkView:
-            return free_walk_view(walked, extra, width_m)
+            return free_walk_view(walked, width_m)
 
         headline = _free_headline(result)
         return free_walk_outcome(options, result, params, headline, view, out, video, extra)

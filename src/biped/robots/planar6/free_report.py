@@ -7,8 +7,6 @@ planar6 walks in the sagittal plane: the view from above draws each sole at its 
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-
 from biped.report.free_walk_report import WalkView
 from biped.report.planar_view import planar_walk_view
 from biped.robots.planar6.free_walk import Planar6FreeResult
@@ -16,19 +14,17 @@ from biped.robots.planar6.free_walk import Planar6FreeResult
 __all__ = ["free_walk_view"]
 
 
-def free_walk_view(
-    result: Planar6FreeResult, extra: Mapping[str, object], foot_width_m: float
-) -> WalkView:
-    """The page's title, the footprints, the drive and the hip placement.
+def free_walk_view(result: Planar6FreeResult, foot_width_m: float) -> WalkView:
+    """The page's title, the footprints, the drive and the hip placement (the thesis'
+    placement's margin when the plan's hip was chosen).
 
     Args:
         result: The walk.
-        extra: The hip choice's figures (``planned_min_margin_m_thesis``, when chosen).
         foot_width_m: Width of a sole in [m] for the view from above (``[body]
             foot_width``); the footprints are drawn as lines when 0.
     """
     half = result.plan.walk.robot.l3 / 2.0
-    thesis = extra.get("planned_min_margin_m_thesis")
+    hip = result.plan.hip
     return planar_walk_view(
         result,
         "planar6 walking free in the sagittal plane",
@@ -38,5 +34,5 @@ def free_walk_view(
             ("controller", "computed-torque feed-forward and a voltage PD"),
             ("drive", str(result.details["drive"])),
         ),
-        thesis if isinstance(thesis, float) else None,
+        hip.thesis_min_margin_m if hip is not None else None,
     )

@@ -39,6 +39,7 @@ import mujoco
 from biped.actuation.drive import HBridge
 from biped.actuation.motor import GearMotor
 from biped.errors import ValidationError
+from biped.gait.planar_hip import HipChoice
 from biped.params import ParameterSet
 from biped.robots.planar6 import JOINTS, Planar6Params
 from biped.robots.planar6.free_feedforward import feedforward_torques
@@ -122,6 +123,7 @@ def run_planar6_free(
     progress: Callable[[float], None] | None = None,
     min_planned_margin_m: float | None = None,
     params: ParameterSet | None = None,
+    hip: HipChoice | None = None,
 ) -> Planar6FreeResult:
     """Walk planar6 free in the sagittal plane in MuJoCo.
 
@@ -135,6 +137,9 @@ def run_planar6_free(
             this to the end of its planned support in [m] (no check when None).
         params: planar6's parameters (geometry, motors, drive, gains, physics, fall); the
             shipped ones when None.
+        hip: The hip search that chose the gait's x_sd, x_ed, kept in the plan record
+            (:func:`biped.robots.planar6.hip_choice.choose_hip_ratios`; None when the gait
+            came with its own).
 
     Returns:
         The log and figures of merit; a fall is reported in it, never raised.
@@ -172,7 +177,7 @@ def run_planar6_free(
         q=joints.q,
         dq=joints.dq,
         zmp=planned,
-        hip=None,
+        hip=hip,
         trunk_height_m=walk.pattern.pose.hip_xz[:, 1],
         distance_m=walk.summary.distance_m,
         plan_wall_s=time.perf_counter() - start,
