@@ -203,6 +203,24 @@ class WalkSize:
     physics_steps: Callable[[Any], int]
     runs: int = 1
 
+    @classmethod
+    def of_gait(cls, gait: Any, min_steps: int, zmp_passes: int = 0) -> WalkSize:
+        """A free walk that plans ``gait`` (its ``steps`` changed by the check) and simulates
+        one physics step a sample of the plan.
+
+        Args:
+            gait: The gait (its ``steps``, ``with_options(steps=...)`` and ``samples``).
+            min_steps: Fewest steps the experiment walks.
+            zmp_passes: Second-stage preview passes of the plan (0: none).
+        """
+        return cls(
+            steps=gait.steps,
+            min_steps=min_steps,
+            plan=lambda steps: gait.with_options(steps=steps),
+            zmp_passes=zmp_passes,
+            physics_steps=lambda plan: int(plan.samples),
+        )
+
 
 def fall_error(
     robot: str, result: WalkResult[Any], outcome: WalkOutcome | None = None

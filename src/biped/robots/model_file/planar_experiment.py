@@ -152,14 +152,7 @@ class PlanarFileWalk(WalkExperiment):
 
     def size(self, options: PlanarFileWalkOptions, params: ParameterSet) -> WalkSize:
         _, legs = self.walk_model(params)
-        gait = options.gait(params, legs)
-        return WalkSize(
-            steps=gait.steps,
-            min_steps=2,
-            plan=lambda steps: gait.with_options(steps=steps),
-            zmp_passes=0,
-            physics_steps=lambda plan: int(plan.samples),
-        )
+        return WalkSize.of_gait(options.gait(params, legs), 2)
 
     def run(
         self,

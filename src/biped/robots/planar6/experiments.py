@@ -230,13 +230,7 @@ class Planar6FreeWalk(WalkExperiment):
     def size(self, options: Planar6FreeOptions, params: ParameterSet) -> WalkSize:
         dt_s = params.timestep_s
         free = options.gait_params(params).with_options(rate_hz=1.0 / dt_s)
-        return WalkSize(
-            steps=free.steps,
-            min_steps=FEWEST_STEPS,
-            plan=lambda steps: free.with_options(steps=steps),
-            zmp_passes=0,
-            physics_steps=lambda plan: int(plan.samples),
-        )
+        return WalkSize.of_gait(free, FEWEST_STEPS)
 
     def run(
         self,
