@@ -29,7 +29,7 @@ from pathlib import Path
 
 SRC = Path(__file__).resolve().parent.parent / "src"
 ROOT = SRC / "biped"
-LAYERS = ("control", "gait", "actuation", "sim", "hw", "report", "robots", "jobs", "cli")
+LAYERS = ("control", "gait", "actuation", "sim", "walk", "hw", "report", "robots", "jobs", "cli")
 # A robot's hardware stack and reproduction: counted apart from the robot's data and walk.
 HARDWARE = re.compile(
     r"(hardware|protocol|firmware\w*|c_firmware|emulator|board_link|program|latency|"
