@@ -18,7 +18,6 @@ The trunk keeps the gait's constant pitch (``[walk] trunk_pitch``, 0 upright by 
 
 from __future__ import annotations
 
-import copy
 import math
 import time
 from dataclasses import dataclass, fields, replace
@@ -27,26 +26,25 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from biped.errors import JointLimitError, UnreachableError, ValidationError
+from biped.errors import UnreachableError, ValidationError
 from biped.gait import planar_ik
 from biped.gait.planar_hip import (
     HipChoice,
     PlanarZmp,
     search_hip_ratios,
-    support_interval,
-    zmp_from_base_force,
 )
 from biped.gait.planar_pattern import (
     PlanarGait,
     PlanarPattern,
-    longest_step_m,
     plan_pattern,
+    step_too_long,
     with_hip_ratios,
 )
 from biped.gait.planar_pose import PlanarPose
 from biped.params import ParameterSet
 from biped.robots.model_file.planar_legs import PlanarLegs
 from biped.robots.plan_size import PlanSize
+from biped.walk.planar import PlanarPlan, base_forces, contact_free, margin_or_nan, plan_zmp
 
 __all__ = [
     "GRID_STEP",
@@ -129,33 +127,18 @@ class PlanarRows:
 
 
 @dataclass(frozen=True)
-class PlanarFilePlan:
-    """A planned walk of a planar model-file robot.
+class PlanarFilePlan(PlanarPlan):
+    """A planned walk of a planar model-file robot: the planar method's one plan record
+    (:class:`~biped.walk.planar.PlanarPlan`; its ``q``, ``dq`` in the model's joints) with
+    the legs and the model rows it was planned on.
 
     Attributes:
-        gait: The gait planned (its x_sd, x_ed the chosen ones).
         legs: The legs it was planned for.
-        pattern: Feet and hip in task space.
         rows: The motion in the model's coordinates.
-        zmp: The plan's own ZMP and its support interval.
-        hip: The hip search (None when the gait's own x_sd, x_ed were kept).
-        trunk_height_m: Planned height of the trunk body's origin in [m], shape (n,).
-        plan_wall_s: Wall-clock time of the planning in [s].
     """
 
-    gait: PlanarGait
     legs: PlanarLegs
-    pattern: PlanarPattern
     rows: PlanarRows
-    zmp: PlanarZmp
-    hip: HipChoice | None
-    trunk_height_m: Array
-    plan_wall_s: float
-
-    @property
-    def t(self) -> Array:
-        """Sample times in [s], shape (n,)."""
-        return self.pattern.t
 
 
 def planar_gait(
@@ -337,17 +320,6 @@ def model_rows(
     return PlanarRows(q_model, dq_model, ddq_model, qpos, qvel, qacc)
 
 
-def contact_free(model: mujoco.MjModel) -> mujoco.MjModel:
-    """A copy of the model with contacts switched off (for its inverse dynamics).
-
-    Args:
-        model: The walk model (not changed).
-    """
-    free = copy.copy(model)
-    free.opt.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
-    return free
-
-
 def planned_zmp(
     free: mujoco.MjModel,
     legs: PlanarLegs,
@@ -364,38 +336,19 @@ def planned_zmp(
         pattern: The pattern.
         rows: The motion in the model's coordinates.
     """
-    data, axes = frame.data, frame.axes
-    n = rows.qpos.shape[0]
-    needed = np.empty((n, 3))
-    qpos, qvel, qacc, qfrc = data.qpos, data.qvel, data.qacc, data.qfrc_inverse
-    for k in range(n):
-        qpos[:], qvel[:], qacc[:] = rows.qpos[k], rows.qvel[k], rows.qacc[k]
-        mujoco.mj_inverse(free, data)
-        needed[k] = qfrc[:3]  # the base's three dofs come first (planar_legs checks it)
-    needed = needed[:, legs.base_qpos_index]  # slide x, slide z, hinge
+    rows_model = (rows.qpos, rows.qvel, rows.qacc)
+    # The base's three dofs come first (planar_legs checks it): qpos and qvel addresses agree.
+    needed = base_forces(free, rows_model, legs.base_qpos_index, frame.data)
     # The slides' forces are axesᵀ·F; the hinge's moment is about its anchor, a fixed point of
     # the trunk at its constant pitch: moved to the hip, M_hip = M_a + (r_z F_x - r_x F_z).
-    force = np.asarray(np.linalg.solve(axes.T, needed[:, :2].T).T, dtype=float)
+    force = np.asarray(np.linalg.solve(frame.axes.T, needed[:, :2].T).T, dtype=float)
     r = frame.anchor_from_hip_xz
     moment = legs.pitch_sign * needed[:, 2] + r[1] * force[:, 0] - r[0] * force[:, 1]
-    zmp = zmp_from_base_force(force[:, 0], force[:, 1], moment, pattern.pose.hip_xz)
-    support, down = support_interval(legs.feet, pattern)
-    return PlanarZmp(pattern.t, zmp, support, down)
+    return plan_zmp(legs.feet, pattern, force[:, 0], force[:, 1], moment)
 
 
 def _reach_error(legs: PlanarLegs, gait: PlanarGait, error: UnreachableError) -> Exception:
-    def reach(pattern: PlanarPattern) -> object:
-        return leg_angles(legs, pattern)
-
-    longest = longest_step_m(legs.feet, gait, reach)
-    if longest <= 1e-6:
-        return error
-    return ValidationError(
-        "step_length",
-        gait.step_length_m,
-        f"at most {math.floor(longest * 1e4) / 1e4:.4f} m for these legs at hip height "
-        f"{gait.hip_height_m:g} m ({error})",
-    )
+    return step_too_long(legs.feet, gait, lambda pattern: leg_angles(legs, pattern), error)
 
 
 def _check_reach(legs: PlanarLegs, gait: PlanarGait) -> None:
@@ -443,13 +396,13 @@ def _min_margin(
     ``feet`` is a pattern of the same gait but for x_sd, x_ed: its feet are kept.
     """
     pattern = with_hip_ratios(feet, gait.x_sd_ratio, gait.x_ed_ratio)
-    try:
-        angles = leg_angles(legs, pattern)
-        rows = model_rows(model, legs, frame, pattern, angles)
+
+    def zmp() -> PlanarZmp:
+        rows = model_rows(model, legs, frame, pattern, leg_angles(legs, pattern))
         legs.check_limits(rows.q, pattern.t)
-    except (UnreachableError, JointLimitError):
-        return math.nan
-    return planned_zmp(model, legs, frame, pattern, rows).min_margin_m
+        return planned_zmp(model, legs, frame, pattern, rows)
+
+    return margin_or_nan(zmp)
 
 
 def _lowest_ratio(reach_m: float, step_m: float) -> float:
@@ -538,4 +491,18 @@ def plan_planar(
     hinge = int(np.flatnonzero(model.jnt_qposadr == legs.base_qpos_index[2])[0])
     trunk = model.jnt_bodyid[hinge]
     height = np.full(pattern.t.shape[0], float(data.xpos[trunk, 2]))
-    return PlanarFilePlan(gait, legs, pattern, rows, zmp, hip, height, time.perf_counter() - start)
+    slide_x = int(legs.base_qpos_index[0])
+    return PlanarFilePlan(
+        gait=gait,
+        feet=legs.feet,
+        pattern=pattern,
+        q=rows.q,
+        dq=rows.dq,
+        zmp=zmp,
+        hip=hip,
+        trunk_height_m=height,
+        distance_m=float(rows.qpos[-1, slide_x] - rows.qpos[0, slide_x]),
+        plan_wall_s=time.perf_counter() - start,
+        legs=legs,
+        rows=rows,
+    )

@@ -30,6 +30,7 @@ ends the run with its time and reason.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
 
@@ -38,11 +39,12 @@ import mujoco
 from biped.actuation.drive import HBridge
 from biped.actuation.motor import GearMotor
 from biped.errors import ValidationError
+from biped.gait.planar_hip import HipChoice
 from biped.params import ParameterSet
 from biped.robots.planar6 import JOINTS, Planar6Params
-from biped.robots.planar6.free_feedforward import feedforward_torques, flat_feet
+from biped.robots.planar6.free_feedforward import feedforward_torques
 from biped.robots.planar6.gait import Planar6Walk, plan_walk
-from biped.robots.planar6.hip_choice import Planar6Zmp, planned_zmp
+from biped.robots.planar6.hip_choice import planned_zmp
 from biped.robots.planar6.model import planar6_mjcf, planar6_motors, planar6_names
 from biped.robots.planar6.params import shipped_parameters
 from biped.robots.planar6.pattern import Planar6GaitParams
@@ -52,13 +54,8 @@ from biped.sim.mjcf import FLOOR_GEOM
 from biped.sim.mujoco_control import VoltagePID, feedforward_voltage
 from biped.sim.mujoco_plant import MujocoPlant
 from biped.sim.walk_result import LOG_PERIOD_S, WalkResult
-from biped.sim.walk_runner import (
-    FreeMounting,
-    IntervalSupport,
-    PlannedWalk,
-    check_planned_margin,
-    walk_free,
-)
+from biped.sim.walk_runner import FreeMounting, check_planned_margin, walk_free
+from biped.walk.planar import PlanarPlan
 
 __all__ = [
     "CONTROLLER",
@@ -75,16 +72,17 @@ CONTROLLER = "computed_torque"
 
 
 @dataclass(frozen=True)
-class Planar6FreePlan:
-    """A free planar6 walk's plan: the pattern and joints, and its ZMP and support.
+class Planar6FreePlan(PlanarPlan):
+    """A free planar6 walk's plan: the planar method's one plan record
+    (:class:`~biped.walk.planar.PlanarPlan`: pattern, joints, ZMP and support at every
+    sample) with planar6's whole planned walk.
 
     Attributes:
-        walk: The planned walk (pattern, joints).
-        planned: ZMP and support interval of the plan at every sample of the walk.
+        walk: The planned walk (pattern, joint trajectories with their accelerations, the
+            summary of ``biped gait planar6``).
     """
 
     walk: Planar6Walk
-    planned: Planar6Zmp
 
 
 Planar6FreeResult = WalkResult[Planar6FreePlan]
@@ -125,6 +123,7 @@ def run_planar6_free(
     progress: Callable[[float], None] | None = None,
     min_planned_margin_m: float | None = None,
     params: ParameterSet | None = None,
+    hip: HipChoice | None = None,
 ) -> Planar6FreeResult:
     """Walk planar6 free in the sagittal plane in MuJoCo.
 
@@ -138,6 +137,9 @@ def run_planar6_free(
             this to the end of its planned support in [m] (no check when None).
         params: planar6's parameters (geometry, motors, drive, gains, physics, fall); the
             shipped ones when None.
+        hip: The hip search that chose the gait's x_sd, x_ed, kept in the plan record
+            (:func:`biped.robots.planar6.hip_choice.choose_hip_ratios`; None when the gait
+            came with its own).
 
     Returns:
         The log and figures of merit; a fall is reported in it, never raised.
@@ -151,6 +153,7 @@ def run_planar6_free(
     robot = Planar6Params.from_parameters(physics)
     motors = free_motors(drive, physics)
     dt_s = physics.timestep_s
+    start = time.perf_counter()
     walk = plan_walk(robot, gait.with_options(rate_hz=1.0 / dt_s))
     xml = planar6_mjcf(physics, free=True, motors=motors)
     model = mujoco.MjModel.from_xml_string(xml)
@@ -167,20 +170,20 @@ def run_planar6_free(
     plant = MujocoPlant(model, JOINTS, motors, dt_s, "voltage", bridge)
     planned = planned_zmp(walk, model)
     joints = walk.joints
-    landed = tuple(float(knots.t_s[-1]) for knots in walk.pattern.foot_knots)
-    plan = PlannedWalk(
-        t=joints.t,
+    record = Planar6FreePlan(
+        gait=walk.pattern.gait,
+        feet=robot,
+        pattern=walk.pattern,
         q=joints.q,
+        dq=joints.dq,
+        zmp=planned,
+        hip=hip,
         trunk_height_m=walk.pattern.pose.hip_xz[:, 1],
-        zmp_m=planned.zmp_x_m,
-        margin_m=planned.margin_m,
-        support=IntervalSupport(planned.support_m),
-        feet_down=flat_feet(walk),
-        step_ends_s=landed,
-        step_feet=tuple(knots.foot for knots in walk.pattern.foot_knots),
-        step_starts_s=tuple(float(knots.t_s[0]) for knots in walk.pattern.foot_knots),
         distance_m=walk.summary.distance_m,
+        plan_wall_s=time.perf_counter() - start,
+        walk=walk,
     )
+    plan = record.planned_walk()
     check_planned_margin("planar6", plan, min_planned_margin_m)
     torques = feedforward_torques(walk, model, planned, plant.dof_index)
     v_ff = feedforward_voltage(motors, torques, joints.dq)
@@ -207,7 +210,7 @@ def run_planar6_free(
         "planar6",
         CONTROLLER,
         JOINTS,
-        Planar6FreePlan(walk, planned),
+        record,
         plan,
         plant,
         tracker,
