@@ -38,6 +38,7 @@ from biped.robots.spatial10.c_slave import (
     CSlave,
     build_library,
     crc8,
+    designs_c_source,
     load_library,
     pwm_duty,
 )
@@ -325,3 +326,91 @@ def test_core_equals_the_python_slaves_over_a_walk() -> None:
         assert tee.calls["hear"] >= walk.summary.samples and tee.calls["brake"] >= 1
         assert tee.calls["status"] * 3 >= tee.calls["control"] - 3
     print(f"C slave vs Python over the walk: {[t.worst_v for t in tees]} V, {tees[0].calls}")
+
+
+# --- the design tables the chip's build takes --------------------------------------------------
+
+_DRIVER = r"""
+#include <stdio.h>
+#include <string.h>
+#include "slave_core.h"
+void slave_load_designs(struct slave *s);
+int main(void) {
+    static const uint8_t refs[4] = {REF0, REF0 + 1, REF0 + 2, REF0 + 3};
+    struct slave sl; char kind; unsigned n, i, v; uint8_t message[64];
+    uint16_t codes[4]; double volts[4]; uint16_t duty[4];
+    if (slave_init(&sl, ADDRESS, JOINTS, refs, 10, 5.235987755982988, 0.0, 24.0, 2000))
+        return 1;
+    slave_load_designs(&sl);
+    while (scanf(" %c %u", &kind, &n) == 2) {
+        if (kind == 'H') {
+            for (i = 0; i < n; ++i) { if (scanf("%u", &v) != 1) return 2; message[i] = (uint8_t)v; }
+            slave_hear(&sl, message, (uint16_t)n);
+        } else {
+            for (i = 0; i < n; ++i) { if (scanf("%u", &v) != 1) return 2; codes[i] = (uint16_t)v; }
+            slave_control(&sl, codes, volts, duty);
+            for (i = 0; i < n; ++i) printf("%.17g %u ", volts[i], duty[i]);
+            printf("\n");
+        }
+    }
+    return 0;
+}
+"""
+
+
+@pytest.mark.usefixtures("c_core")
+@pytest.mark.parametrize(("servo", "slave"), [("thesis", 0), ("geared", 1), ("geared", 2)])
+def test_generated_design_tables_drive_the_core_as_the_python_slave(
+    servo: str, slave: int, tmp_path: Path
+) -> None:
+    group = SLAVES[slave]
+    (tmp_path / "designs.c").write_text(designs_c_source(servo, group.address))
+    (tmp_path / "driver.c").write_text(_DRIVER)
+    binary = tmp_path / "driver"
+    command = [
+        find_compiler(),
+        "-std=c99",
+        "-Wall",
+        "-Wextra",
+        "-Werror",
+        f"-I{SOURCE_DIR}",
+        f"-DADDRESS={group.address}",
+        f"-DJOINTS={len(group.joints)}",
+        f"-DREF0={group.joints[0]}",
+        "-o",
+        str(binary),
+        str(tmp_path / "driver.c"),
+        str(tmp_path / "designs.c"),
+        str(SOURCE_DIR / "slave_core.c"),
+        "-lm",
+    ]
+    subprocess.run(command, check=True)
+    pot = _potentiometer()
+    python = Spatial10Slave(
+        group, pot, 1e-3, [spatial10_servo_designs(servo, 1e-3)[j] for j in group.joints]
+    )
+    rng = np.random.default_rng(slave)
+    lines, expected = [], []
+    codes = pot.code(np.zeros(len(group.joints)))
+    for t in range(600):
+        if t % 2 == 0 and not 200 <= t < 230:  # a stall past the watchdog at 200
+            message = encode_slave_refs(t, list(rng.uniform(-0.05, 0.05, 10)))
+            python.hear(message)
+            lines.append(f"H {len(message)} " + " ".join(map(str, message)))
+        codes = np.clip(codes + rng.integers(-1, 2, len(codes)), 0, pot.codes)
+        lines.append(f"C {len(codes)} " + " ".join(map(str, codes)))
+        expected.append(python.control(codes))
+    out = subprocess.run(
+        [str(binary)], input="\n".join(lines), capture_output=True, text=True, check=True
+    ).stdout.split("\n")
+    worst = 0.0
+    for row, volts in zip(out, expected, strict=False):
+        fields = row.split()
+        got = np.array([float(v) for v in fields[0::2]])
+        assert [int(d) for d in fields[1::2]] == [pwm_duty(float(v)) for v in volts]
+        worst = max(worst, float(np.abs(got - volts).max()))
+    assert len([r for r in out if r]) == len(expected)
+    assert worst <= DOUBLE_TOLERANCE_V
+    assert sum(bool(np.any(v != 0)) for v in expected) > 500  # driven, not only braked
+    with pytest.raises(ValueError, match="address"):
+        designs_c_source(servo, 0x13)

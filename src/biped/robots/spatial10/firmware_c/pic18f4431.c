@@ -42,8 +42,9 @@ static uint8_t tx[3 + 2 * SLAVE_MAX_JOINTS];
 static volatile uint8_t tx_len, tx_at;
 static uint16_t codes[SLAVE_MAX_JOINTS];
 
-/* The design tables (Phi, Gamma, L, C, K1x, K1e of each joint), generated from
- * biped.robots.spatial10.servo for the board's joints: not part of this layer. */
+/* The design tables (Phi, Gamma, L, C, K1x, K1e of each joint of this board), generated
+ * by biped.robots.spatial10.c_slave.designs_c_source (the Makefile's DESIGNS file); the
+ * host tests compile that file with the core and compare it with the Python slave. */
 extern void slave_load_designs(struct slave *s);
 
 static void pwm_write(uint8_t joint, uint16_t duty)
