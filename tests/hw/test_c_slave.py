@@ -107,6 +107,14 @@ def test_library_is_cached_by_hash_and_written_atomically(tmp_path: Path) -> Non
     assert list((tmp_path / "failing").iterdir()) == []
 
 
+def test_no_compiler_is_a_clear_error(monkeypatch: pytest.MonkeyPatch, tmp_path: Path) -> None:
+    monkeypatch.setenv("PATH", str(tmp_path))
+    monkeypatch.delenv("CC", raising=False)
+    with pytest.raises(CompilerNotFoundError, match="apt-get install gcc"):
+        build_library("double", cache_dir=tmp_path / "cache")
+    assert not (tmp_path / "cache").exists()
+
+
 def test_unknown_arithmetic_is_refused() -> None:
     with pytest.raises(ValueError, match="real"):
         build_library("half")
