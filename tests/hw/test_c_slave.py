@@ -23,13 +23,9 @@ import numpy as np
 import pytest
 
 from biped.actuation.sensors import Potentiometer
+from biped.hw.c_build import CFirmwareBuildError, CompilerNotFoundError, find_compiler
 from biped.hw.crc import crc8 as python_crc8
 from biped.hw.virtual import VirtualBench
-from biped.robots.planar6.c_firmware import (
-    CFirmwareBuildError,
-    CompilerNotFoundError,
-    find_compiler,
-)
 from biped.robots.spatial10 import Spatial10Params
 from biped.robots.spatial10.c_slave import (
     BRIDGE_V,

@@ -30,7 +30,6 @@ import functools
 import hashlib
 import math
 import os
-import shutil
 import subprocess
 import tempfile
 from pathlib import Path
@@ -38,7 +37,8 @@ from pathlib import Path
 import numpy as np
 from numpy.typing import NDArray
 
-from biped.errors import BipedError, ValidationError
+from biped.errors import ValidationError
+from biped.hw.c_build import CFirmwareBuildError, CompilerNotFoundError, find_compiler
 from biped.robots.planar6.firmware import BoardShell, FirmwareCounters, PWMModule
 from biped.robots.planar6.protocol import LEG_IDS, UP_FRAME_BYTES
 
@@ -61,39 +61,8 @@ SOURCE_DIR = Path(__file__).parent / "firmware_c"
 
 _SOURCES = ("leg_core.c", "leg_core.h")
 _FLAGS = ("-std=c99", "-O2", "-Wall", "-Wextra", "-pedantic", "-fPIC", "-shared")
-_COMPILERS = ("cc", "gcc", "clang")
 _LIBRARY = "libleg_core"
 _SEQ_MODULO = 16
-
-
-class CompilerNotFoundError(BipedError):
-    """No C compiler to build the firmware core with.
-
-    Attributes:
-        tried: The compiler names looked for on ``PATH``.
-    """
-
-    def __init__(self, tried: tuple[str, ...]) -> None:
-        self.tried = tried
-        super().__init__(
-            f"no C compiler found (looked for {', '.join(tried)} on PATH): install one "
-            "(Debian/Ubuntu: apt-get install gcc), set CC, or use --firmware python"
-        )
-
-
-class CFirmwareBuildError(BipedError):
-    """The compiler failed on the firmware core.
-
-    Attributes:
-        command: The compiler's command line.
-        output: What it printed.
-    """
-
-    def __init__(self, command: list[str], output: str) -> None:
-        self.command = command
-        self.output = output
-        last = output.strip().splitlines()[-1] if output.strip() else "no output"
-        super().__init__(f"building the C firmware failed ({' '.join(command)}): {last}")
 
 
 class _Diag(ctypes.Structure):
@@ -110,20 +79,6 @@ class _Diag(ctypes.Structure):
         ("stops", ctypes.c_uint32),
         ("requests", ctypes.c_uint32),
     ]
-
-
-def find_compiler() -> str:
-    """Path of the C compiler: ``$CC`` if set, else the first of cc, gcc, clang on PATH.
-
-    Raises:
-        CompilerNotFoundError: None is installed.
-    """
-    names = tuple(n for n in (os.environ.get("CC", ""),) if n) + _COMPILERS
-    for name in names:
-        path = shutil.which(name)
-        if path:
-            return path
-    raise CompilerNotFoundError(names)
 
 
 def _cache_dir() -> Path:

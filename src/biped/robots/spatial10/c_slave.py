@@ -34,7 +34,7 @@ from numpy.typing import NDArray
 from biped.actuation.lq_servo import LQServoDesign
 from biped.actuation.sensors import Potentiometer
 from biped.errors import ValidationError
-from biped.robots.planar6.c_firmware import CFirmwareBuildError, find_compiler
+from biped.hw.c_build import CFirmwareBuildError, find_compiler
 from biped.robots.spatial10.protocol import SlaveGroup
 from biped.robots.spatial10.servo import spatial10_servo_designs
 
@@ -86,7 +86,7 @@ def build_library(
         real: The core's arithmetic, one of :data:`REALS`.
         cache_dir: Where the library goes; ``$XDG_CACHE_HOME/biped`` (else
             ``~/.cache/biped``) when None.
-        compiler: The C compiler; :func:`biped.robots.planar6.c_firmware.find_compiler`'s
+        compiler: The C compiler; :func:`biped.hw.c_build.find_compiler`'s
             when None.
 
     Returns:
