@@ -123,7 +123,10 @@ def walk_command(
         "(default 1; 0 = the thesis' plan, massless legs).",
     ),
     force: bool = typer.Option(
-        False, "--force", help="Simulate a plan whose own ZMP leaves its support polygon."
+        False,
+        "--force",
+        help="Simulate a plan whose own ZMP leaves its support polygon, or (robot files) "
+        "whose feed-forward torque exceeds a joint's limit.",
     ),
     out: Path | None = typer.Option(
         None,

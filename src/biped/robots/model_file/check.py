@@ -3,9 +3,8 @@
 :func:`check_robot_file` plans the walk ``biped walk --robot-file`` would simulate (the
 planners of ``biped gait file``, unchanged), then computes the plan's feed-forward joint
 torques as the walk computes them (inverse dynamics of the planned motion with the trunk
-carried by the planned stance soles:
-:func:`biped.robots.model_file.feedforward3d.feedforward_torques` for a 3D robot,
-:func:`biped.sim.planar_stance.stance_torques` for a planar one) and compares
+carried by the planned stance soles: :func:`biped.robots.model_file.plan_torques.
+plan_torques_nm`, which the plan of ``biped gait file`` carries) and compares
 each joint's peak with its torque limit, its planned angles with its range and its planned
 speed with nothing but itself (a model file gives no speed limit that MuJoCo keeps).
 
@@ -28,9 +27,9 @@ from numpy.typing import NDArray
 from biped.errors import BipedError
 from biped.params import ParameterSet
 from biped.robots.model_file.file_robot import FileRobot
-from biped.robots.model_file.gait_plan import FileGaitPlan, plan_file_gait
+from biped.robots.model_file.gait_plan import plan_file_gait
 
-__all__ = ["TORQUE_SHARE", "CheckResult", "JointNeed", "check_robot", "plan_torques_nm"]
+__all__ = ["TORQUE_SHARE", "CheckResult", "JointNeed", "check_robot"]
 
 Array = NDArray[np.float64]
 
@@ -174,61 +173,12 @@ def _limits_nm(model: mujoco.MjModel, joints: tuple[str, ...]) -> Array:
     return np.array([float(model.jnt_actfrcrange[model.joint(j).id, 1]) for j in joints])
 
 
-def plan_torques_nm(robot: FileRobot, params: ParameterSet, planned: FileGaitPlan) -> Array:
-    """The feed-forward joint torques of a planned walk, as the walk computes them.
-
-    Args:
-        robot: The robot.
-        params: Its parameters.
-        planned: The plan (:func:`biped.robots.model_file.gait_plan.plan_file_gait`).
-
-    Returns:
-        Torques in [N·m], shape (n, k), the leg joints right then left.
-    """
-    from biped.robots.model_file.feedforward3d import FF_PERIOD, feedforward_torques
-    from biped.robots.model_file.planar_experiment import PlanarFileWalk
-    from biped.robots.model_file.planar_plan import PlanarFilePlan, contact_free
-    from biped.robots.model_file.walk3d_experiment import FileWalk
-    from biped.robots.model_file.walk3d_plan import Walk3dPlan
-    from biped.sim.planar_stance import stance_torques
-
-    experiment = robot.walk_experiments()["free"]
-    plan = planned.plan
-    if isinstance(experiment, FileWalk) and isinstance(plan, Walk3dPlan):
-        walk = experiment.walk_model(params)
-        dofs = _dofs(walk.model, robot.joints)
-        torques: Array = feedforward_torques(plan, walk, dofs)
-        return torques
-    if not isinstance(experiment, PlanarFileWalk) or not isinstance(plan, PlanarFilePlan):
-        raise TypeError(type(plan).__name__)  # pragma: no cover - one of two kinds
-    walk_planar, _ = experiment.walk_model(params)
-    free = contact_free(walk_planar.model)
-    dofs = _dofs(free, robot.joints)
-    n = plan.t.shape[0]
-    rows = np.unique(np.append(np.arange(0, n, FF_PERIOD), n - 1))
-    pose = plan.pattern.pose
-    sparse = stance_torques(
-        free,
-        (plan.rows.qpos[rows], plan.rows.qvel[rows], plan.rows.qacc[rows]),
-        [int(free.body(f).id) for f in walk_planar.names.feet],
-        plan.zmp.feet_down[rows],
-        plan.zmp.zmp_x_m[rows],
-        (pose.right_ankle_xz[rows, 0], pose.left_ankle_xz[rows, 0]),
-        dofs,
-    )
-    return np.column_stack([np.interp(np.arange(n), rows, column) for column in sparse.T])
-
-
 def _ankle_pitch(model: mujoco.MjModel, leg: tuple[str, ...]) -> str | None:
     """The lowest joint of a leg whose axis is the trunk's y at the reference pose."""
     data = mujoco.MjData(model)
     mujoco.mj_kinematics(model, data)
     pitches = [j for j in leg if abs(data.xaxis[model.joint(j).id][1]) > math.cos(0.26)]
     return pitches[-1] if pitches else None
-
-
-def _dofs(model: mujoco.MjModel, joints: tuple[str, ...]) -> NDArray[np.intp]:
-    return np.array([model.jnt_dofadr[model.joint(j).id] for j in joints], dtype=np.intp)
 
 
 def check_robot(
@@ -258,7 +208,6 @@ def check_robot(
         )
     try:
         planned = plan_file_gait(robot, params, dict(given or {}))
-        torques = plan_torques_nm(robot, params, planned)
     except BipedError as error:
         return CheckResult(
             robot.name,
@@ -270,12 +219,12 @@ def check_robot(
             str(error),
             tuple(notes),
         )
-    joints = planned.joints
+    joints, torques = planned.joints, planned.torques_nm
     needs = tuple(
         JointNeed(
             joint=name,
-            peak_torque_nm=float(np.abs(torques[:, j]).max()),
-            limit_nm=float(limits[j]),
+            peak_torque_nm=planned.torques[j].peak_nm,
+            limit_nm=planned.torques[j].limit_nm,
             standing_torque_nm=float(torques[0, j]),
             q_min_rad=float(joints.q[:, j].min()),
             q_max_rad=float(joints.q[:, j].max()),

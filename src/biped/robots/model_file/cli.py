@@ -58,17 +58,26 @@ def gait_file_command(
     ),
     overwrite: bool = typer.Option(False, "--overwrite", help="Replace a non-empty --out whole."),
     as_json: bool = typer.Option(False, "--json", help="Print the summary as JSON."),
+    force: bool = typer.Option(
+        False,
+        "--force",
+        help="Keep a plan whose feed-forward torque exceeds a joint's limit (refused without "
+        "it, as biped walk refuses it).",
+    ),
 ) -> None:
     """Plan the walk of a robot file (biped walk's plan, not simulated) and summarise it.
 
     3D robots by seed 001's method (ZMP preview COM, whole-body IK), planar ones by seed 000's
-    (splines for feet and hip, hip chosen for ZMP margin).
+    (splines for feet and hip, hip chosen for ZMP margin). Each leg joint's peak feed-forward
+    torque is set against its limit; a plan over a limit is refused (exit status 2) unless
+    --force.
     """
     # Imported here, not above, so that ``biped --help`` does not load MuJoCo and the planners.
     from biped.report.files import run_folder
     from biped.robots import registry
     from biped.robots.model_file.file_robot import FileRobot
     from biped.robots.model_file.gait_plan import plan_file_gait
+    from biped.robots.model_file.torque_budget import refuse_over_limit
     from biped.robots.steps import check_steps
 
     if steps is not None:
@@ -93,6 +102,8 @@ def gait_file_command(
     check_plan_size(size.plan(size.steps), out is not None, True, False, 1, "fewer --steps")
     with run_folder(out, overwrite, note_kept) as run:
         planned = plan_file_gait(loaded, parameters, given)
+        if not force:  # before anything is written: the refused plan leaves no folder
+            refuse_over_limit(loaded.name, planned.torques, loaded.planar)
         written = run.final(write_gait(planned, run.path)) if run else []
     show_summary(planned.summary(), written, as_json, lambda: _describe(planned))
 
@@ -136,14 +147,30 @@ def _describe(gait: FileGaitPlan) -> tuple[TextTable, str]:
     summary = gait.summary()
     joints: dict[str, dict[str, float]] = summary["joints"]
     rows = tuple(
-        (name, row["min_deg"], row["max_deg"], row["max_speed_deg_s"])
+        (
+            name,
+            row["min_deg"],
+            row["max_deg"],
+            row["max_speed_deg_s"],
+            row["peak_torque_nm"],
+            row["torque_limit_nm"],
+            100 * row["torque_ratio"],
+        )
         for name, row in joints.items()
     )
     table = TextTable(
         f"{gait.robot} walk plan: {summary['samples']} samples, {summary['duration_s']:.2f} s",
-        ("joint", "min [deg]", "max [deg]", "max speed [deg/s]"),
+        (
+            "joint",
+            "min [deg]",
+            "max [deg]",
+            "max speed [deg/s]",
+            "peak torque [N*m]",
+            "limit [N*m]",
+            "peak/limit [%]",
+        ),
         rows,
-        ("", ".2f", ".2f", ".1f"),
+        ("", ".2f", ".2f", ".1f", ".1f", ".1f", ".0f"),
     )
     ik = (
         f", IK {summary['ik_ms_per_sample']:.2f} ms per sample"

@@ -8,7 +8,11 @@ hip's x_sd, x_ed chosen for ZMP margin as ``biped walk`` chooses them). Besides 
 arrays this gives, from the model's kinematics on every sample, the whole-body centre of mass
 and the legs' reach: each leg's largest hip-to-ankle distance (first to last leg joint's
 anchor) over that distance at the model's reference pose (its legs straight in both example
-robot files), so 1 is a leg stretched as far as at the reference.
+robot files), so 1 is a leg stretched as far as at the reference. And each leg joint's
+feed-forward torques, as the walk computes them
+(:func:`biped.robots.model_file.plan_torques.plan_torques_nm`), their peak against the
+joint's limit in force (the robot file's ``[drive]`` ``torque_limit``, else the model's
+effort).
 """
 
 from __future__ import annotations
@@ -25,8 +29,10 @@ from numpy.typing import NDArray
 from biped.gait.trajectory import JointTrajectory
 from biped.params import ParameterSet
 from biped.robots.model_file.file_robot import FileRobot
+from biped.robots.model_file.plan_torques import plan_torques_nm
 from biped.robots.model_file.planar_experiment import PlanarFileWalk
 from biped.robots.model_file.planar_plan import PlanarFilePlan, plan_planar
+from biped.robots.model_file.torque_budget import JointTorque, joint_torques
 from biped.robots.model_file.walk3d_experiment import FileWalk
 from biped.robots.model_file.walk3d_plan import Walk3dPlan, plan_walk3d
 from biped.robots.model_file.walk_model import WalkModel
@@ -50,6 +56,9 @@ class FileGaitPlan:
         margin_m: Signed distance of the plan's ZMP to its support in [m], shape (n,).
         reach_ratio: Each leg's largest hip-to-ankle distance over its reference one
             (module notes), right then left.
+        torques_nm: The plan's feed-forward joint torques in [N·m], shape (n, k), the
+            joints of ``joints``.
+        torques: Each joint's peak torque against its limit in force.
     """
 
     robot: str
@@ -59,6 +68,8 @@ class FileGaitPlan:
     zmp_m: Array
     margin_m: Array
     reach_ratio: tuple[float, float]
+    torques_nm: Array
+    torques: tuple[JointTorque, ...]
 
     @property
     def t(self) -> Array:
@@ -120,8 +131,12 @@ class FileGaitPlan:
                 "min_deg": math.degrees(float(joints.q[:, j].min())),
                 "max_deg": math.degrees(float(joints.q[:, j].max())),
                 "max_speed_deg_s": math.degrees(float(np.abs(joints.dq[:, j]).max())),
+                "peak_torque_nm": need.peak_nm,
+                # No limit in force (a model without effort, a file without torque_limit).
+                "torque_limit_nm": need.limit_nm if math.isfinite(need.limit_nm) else None,
+                "torque_ratio": need.ratio,
             }
-            for j, name in enumerate(joints.joints)
+            for j, (name, need) in enumerate(zip(joints.joints, self.torques, strict=True))
         }
         return {**common, **own, "joints": per_joint}
 
@@ -179,13 +194,33 @@ def plan_file_gait(
         )
         com, reach = _kinematics(walk, planar.rows.qpos)
         zmp = np.column_stack([planar.zmp.zmp_x_m, com[:, 1]])
-        return FileGaitPlan(robot.name, planar, joints, com, zmp, planar.zmp.margin_m, reach)
+        torques, limits = plan_torques_nm(robot, params, planar)
+        return FileGaitPlan(
+            robot.name,
+            planar,
+            joints,
+            com,
+            zmp,
+            planar.zmp.margin_m,
+            reach,
+            torques,
+            joint_torques(joints.joints, torques, limits),
+        )
     if not isinstance(experiment, FileWalk):  # pragma: no cover - a FileRobot has one of two
         raise TypeError(f"no plan for {type(experiment).__name__}")
     options3d = experiment.options(given)
     walk = experiment.walk_model(params)
     spatial = plan_walk3d(walk, options3d.gait(params))
     com, reach = _kinematics(walk, spatial.qpos)
+    torques3d, limits3d = plan_torques_nm(robot, params, spatial)
     return FileGaitPlan(
-        robot.name, spatial, spatial.joints, com, spatial.com.zmp, spatial.stability_margin_m, reach
+        robot.name,
+        spatial,
+        spatial.joints,
+        com,
+        spatial.com.zmp,
+        spatial.stability_margin_m,
+        reach,
+        torques3d,
+        joint_torques(spatial.joints.joints, torques3d, limits3d),
     )

@@ -49,7 +49,8 @@ class PlanarFileWalkOptions:
         step_length_m: Override of the step length in [m].
         double_support_s: Override of the double-support time in [s].
         hip: One of :data:`HIPS`.
-        force: Simulate a plan whose own ZMP leaves its support (refused without it).
+        force: Simulate a plan whose own ZMP leaves its support, or whose feed-forward
+            torque exceeds a joint's limit (refused without it).
     """
 
     controller: str = CONTROLLERS[0]
@@ -174,6 +175,7 @@ class PlanarFileWalk(WalkExperiment):
             options.controller,
             progress,
             min_planned_margin_m=None if options.force else 0.0,
+            refuse_torque=not options.force,
             choose_hip=options.hip == "zmp",
         )
         extra = {

@@ -45,6 +45,7 @@ from biped.robots.model_file.planar_plan import (
     plan_planar,
     standing_rows,
 )
+from biped.robots.model_file.torque_budget import joint_torques, refuse_over_limit
 from biped.robots.model_file.walk_model import WalkModel
 from biped.sim.episode_control import FeedForward
 from biped.sim.measures import SaturationRule
@@ -161,6 +162,7 @@ def run_planar_walk(
     progress: Callable[[float], None] | None = None,
     min_planned_margin_m: float | None = 0.0,
     choose_hip: bool = True,
+    refuse_torque: bool = True,
 ) -> PlanarFileWalkResult:
     """Plan and simulate one walk (module notes).
 
@@ -175,6 +177,8 @@ def run_planar_walk(
         min_planned_margin_m: Refuse a plan whose ZMP comes closer than this to the end of
             its support interval in [m] (no check when None).
         choose_hip: Choose x_sd, x_ed for ZMP margin (else keep the gait's).
+        refuse_torque: Refuse a plan whose feed-forward torque (computed torque's, whatever
+            the controller) exceeds a joint's limit in force.
 
     Raises:
         ValidationError: An unknown controller, a gait rate that is not the physics rate, or
@@ -182,6 +186,8 @@ def run_planar_walk(
         JointLimitError: The plan leaves a joint's range.
         DriveTooWeakError: A leg drive cannot hold the robot standing.
         InfeasiblePlanError: The plan's ZMP leaves its support (``min_planned_margin_m``).
+        TorqueLimitError: The plan needs more torque of a joint than its limit
+            (``refuse_torque``).
     """
     if controller not in CONTROLLERS:
         raise ValidationError("controller", controller, f"one of {list(CONTROLLERS)}")
@@ -200,15 +206,23 @@ def run_planar_walk(
     check_planned_margin(desc.name, planned, min_planned_margin_m)
     n = plan.t.shape[0]
     start = time.perf_counter()
-    if controller == "pd":
-        tau = np.zeros((n, len(joints)))
-    else:
-        rows_model = (rows.qpos, rows.qvel, rows.qacc)
-        feet = _feet_bodies(free, walk)
-        tau = stance_feedforward(
-            free, rows_model, feet, plan.pattern, plan.zmp, plant.dof_index, FF_PERIOD
-        )
+    # The plan's torques are computed torque's feed-forward: what the motors must give for
+    # the planned motion, whichever controller then tracks it.
+    rows_model = (rows.qpos, rows.qvel, rows.qacc)
+    needed = stance_feedforward(
+        free,
+        rows_model,
+        _feet_bodies(free, walk),
+        plan.pattern,
+        plan.zmp,
+        plant.dof_index,
+        FF_PERIOD,
+    )
     feedforward_wall_s = time.perf_counter() - start
+    if refuse_torque:
+        needs = joint_torques(joints, needed, plant.torque_limit_nm)
+        refuse_over_limit(desc.name, needs, planar=True)
+    tau = np.zeros((n, len(joints))) if controller == "pd" else needed
     plant.base_qpos = np.array(rows.qpos[0])
     kp = np.array([desc.drives[j].kp_nm_rad for j in joints])
     kd = np.array([desc.drives[j].kd_nms_rad for j in joints])

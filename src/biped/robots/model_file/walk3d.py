@@ -40,6 +40,7 @@ from biped.robots.model_file.feedforward3d import (
     feedforward_torques,
     support_share,
 )
+from biped.robots.model_file.torque_budget import joint_torques, refuse_over_limit
 from biped.robots.model_file.walk3d_plan import Walk3dGait, Walk3dPlan, plan_walk3d
 from biped.robots.model_file.walk_model import WalkModel
 from biped.sim.episode_control import Controller, FeedForward
@@ -99,6 +100,7 @@ def run_walk3d(
     controller: str = CONTROLLERS[0],
     progress: Callable[[float], None] | None = None,
     min_planned_margin_m: float | None = 0.0,
+    refuse_torque: bool = True,
 ) -> FileWalkResult:
     """Plan and simulate one walk (module notes).
 
@@ -111,12 +113,16 @@ def run_walk3d(
         progress: Called now and then with the fraction simulated.
         min_planned_margin_m: Refuse a plan whose ZMP comes closer than this to the edge of
             its support polygon in [m] (no check when None).
+        refuse_torque: Refuse a plan whose feed-forward torque (computed torque's, whatever
+            the controller) exceeds a joint's limit in force.
 
     Raises:
         ValidationError: An unknown controller, or a gait period that is not the timestep.
         IKFailedError: A planned sample the legs cannot reach (sample, time, residual).
         DriveTooWeakError: A leg drive cannot hold the robot standing.
         InfeasiblePlanError: The plan's ZMP leaves its support (``min_planned_margin_m``).
+        TorqueLimitError: The plan needs more torque of a joint than its limit
+            (``refuse_torque``).
     """
     if controller not in CONTROLLERS:
         raise ValidationError("controller", controller, f"one of {list(CONTROLLERS)}")
@@ -146,13 +152,18 @@ def run_walk3d(
     )
     check_planned_margin(desc.name, planned, min_planned_margin_m)
     n = plan.t.shape[0]
+    # The plan's torques are computed torque's feed-forward: what the motors must give for
+    # the planned motion, whichever controller then tracks it.
+    needed = feedforward_torques(plan, walk, plant.dof_index)
+    if refuse_torque:
+        refuse_over_limit(desc.name, joint_torques(joints, needed, plant.torque_limit_nm))
     if controller == "pd":
         tau = np.zeros((n, len(joints)))
     elif controller == "pd_ff":
         static = _static_plan(plan)
         tau = feedforward_torques(static, walk, plant.dof_index)
     else:
-        tau = feedforward_torques(plan, walk, plant.dof_index)
+        tau = needed
     plant.base_qpos = np.array(plan.qpos[0])
     kp = np.array([desc.drives[j].kp_nm_rad for j in joints])
     kd = np.array([desc.drives[j].kd_nms_rad for j in joints])

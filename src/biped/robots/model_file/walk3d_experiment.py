@@ -38,7 +38,8 @@ class FileWalkOptions:
         step_length_m: Override of the step length in [m].
         double_support_s: Override of the double-support time in [s].
         zmp_passes: Second-stage preview passes against the model's own ZMP (0: none).
-        force: Simulate a plan whose own ZMP leaves its support (refused without it).
+        force: Simulate a plan whose own ZMP leaves its support, or whose feed-forward
+            torque exceeds a joint's limit (refused without it).
     """
 
     controller: str = CONTROLLERS[0]
@@ -152,6 +153,7 @@ class FileWalk(WalkExperiment):
             options.controller,
             progress,
             min_planned_margin_m=None if options.force else 0.0,
+            refuse_torque=not options.force,
         )
         extra = {"added": list(self.file_robot.built(params.timestep_s).added)}
         return free_walk_outcome(
