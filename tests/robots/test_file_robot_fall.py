@@ -4,7 +4,8 @@ saturated joint, and a finished report folder.
 
 Each robot walks 2 steps with its drive's torque limit cut to 10 N*m (walker2d, planar) or
 40 N*m (GR1T2, 3D): enough to stand, too little to walk, so a joint saturates and the robot
-falls within its first step.
+falls within its first step. The plan's feed-forward torque is then over a limit, which the
+walk refuses before simulating (checked here too); ``--force`` simulates it.
 """
 
 from __future__ import annotations
@@ -12,6 +13,7 @@ from __future__ import annotations
 import csv
 import importlib.util
 import json
+from collections.abc import Iterator
 from pathlib import Path
 
 import numpy as np
@@ -20,6 +22,18 @@ import pytest
 EXAMPLES = Path(__file__).resolve().parents[2] / "examples" / "robots"
 
 pytestmark = pytest.mark.slow
+
+
+@pytest.fixture(autouse=True)
+def _registry_as_it_was() -> Iterator[None]:
+    """The robot files a test loads leave the registry (they join it for the process)."""
+    from biped.robots import registry
+
+    robots = registry._load()[0]
+    before = dict(robots)
+    yield
+    robots.clear()
+    robots.update(before)
 
 
 def _weak(tmp_path: Path, example: str, limit_nm: float) -> Path:
@@ -41,7 +55,9 @@ def _fall(
 
     out = tmp_path / "out"
     args = ["walk", "--robot-file", str(_weak(tmp_path, example, limit_nm)), "--robot", robot]
-    status = main([*args, "--steps", "2", "--video", "none", "--json", "--out", str(out)])
+    status = main(
+        [*args, "--steps", "2", "--video", "none", "--json", "--out", str(out), "--force"]
+    )
     printed = capsys.readouterr()
     assert status == 4, printed.err
     return json.loads(printed.out), printed.err.strip(), out
@@ -112,3 +128,69 @@ def test_a_3d_robot_file_that_falls_says_when_in_which_step_and_why(
     # plan's footprint 1): the left foot is moving.
     assert (summary["fall_step"], summary["fall_foot"]) == (1, "left")
     assert summary["fall_time_s"] < 1.8  # type: ignore[operator]
+
+
+@pytest.mark.parametrize(
+    ("example", "robot", "limit_nm", "joint", "peak_nm", "inset"),
+    [
+        pytest.param(
+            "walker2d.toml",
+            "walker2d",
+            25.0,
+            "foot_joint",
+            30.4,
+            "",
+            marks=pytest.mark.skipif(
+                importlib.util.find_spec("gymnasium") is None,
+                reason="the walker2d model comes with the 'models' extra (gymnasium)",
+            ),
+        ),
+        pytest.param(
+            "gr1t2.toml",
+            "gr1t2",
+            40.0,
+            "right_knee_pitch_joint",
+            68.8,
+            ", for an ankle a larger [walk] zmp_inset",
+            marks=pytest.mark.skipif(
+                importlib.util.find_spec("fourier_robot_descriptions") is None,
+                reason="the GR1T2 model comes with the 'models' extra (fourier-robot-descriptions)",
+            ),
+        ),
+    ],
+)
+def test_a_plan_over_a_torque_limit_is_refused_before_simulating(
+    tmp_path: Path,
+    capsys: pytest.CaptureFixture[str],
+    monkeypatch: pytest.MonkeyPatch,
+    example: str,
+    robot: str,
+    limit_nm: float,
+    joint: str,
+    peak_nm: float,
+    inset: str,
+) -> None:
+    from biped.cli.app import main
+    from biped.sim import walk_runner
+
+    def simulated(*args: object, **kwargs: object) -> None:
+        raise AssertionError("the refused walk was simulated")
+
+    # Nothing may be simulated: the refusal comes after the plan, before the episode.
+    monkeypatch.setattr(walk_runner, "run_episode", simulated)
+    out = tmp_path / "out"
+    args = ["walk", "--robot-file", str(_weak(tmp_path, example, limit_nm)), "--robot", robot]
+    status = main([*args, "--steps", "2", "--video", "none", "--out", str(out)])
+    err = capsys.readouterr().err.strip()
+    assert status == 2
+    # The joint most over its limit, its peak in the 2-step plan (GR1T2's knees need more
+    # than its hip rolls: biped gait file), the limit and what to change, on one line.
+    ratio = round(100 * peak_nm / limit_nm)
+    assert err == (
+        f"biped: error: {robot}'s plan needs {peak_nm:.1f} N*m of {joint}, over its "
+        f"{limit_nm:.1f} N*m torque limit ({ratio} %): plan less (a longer --step-period, a "
+        f"shorter --step-length, another [walk] com_height{inset}), or raise "
+        f"[drive.{joint}] torque_limit if the motor can; --force goes on with it anyway"
+    )
+    # No report folder, finished or not: nothing beside the robot file.
+    assert sorted(p.name for p in tmp_path.iterdir()) == [example]

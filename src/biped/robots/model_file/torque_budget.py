@@ -96,7 +96,7 @@ class TorqueLimitError(BipedError):
             f"{robot}'s plan needs {peak_nm:.1f} N*m of {joint}, over its {limit_nm:.1f} N*m "
             f"torque limit ({100 * peak_nm / limit_nm:.0f} %): plan less (a longer "
             f"--step-period, a shorter --step-length, another [walk] com_height{inset}), or "
-            f"raise [drive.{joint}] torque_limit if the motor can; --force simulates it anyway"
+            f"raise [drive.{joint}] torque_limit if the motor can; --force goes on with it anyway"
         )
 
 
