@@ -200,3 +200,139 @@ def test_a_step_gr1t2_cannot_reach_names_the_sample(
     err = _refused([*args, "--step-length", "0.9"], tmp_path / "out", capsys)
     assert "inverse kinematics did not converge at sample" in err
     assert "shorten the step (step_length 0.9 m)" in err
+
+
+def _independent_torques(planned: Any) -> np.ndarray:
+    """walker2d's plan torques from the mass matrix, the bias and the feet's Jacobians.
+
+    Not the walk's path (``mj_inverse`` on a contact-free copy): here the generalised force
+    is M(q)·q̈ + c(q, q̇) − passive (``mj_fullM``, ``mj_rne``, ``qfrc_passive`` of the walk
+    model; no constraint force enters them), every 10th sample and the last, as the walk
+    computes it. The feet down carry the base's three components (x, z, pitch) with wrenches
+    (F_x, F_z, M_y at each foot body's origin) of least Σ |F|² / w, w a foot's share: 1 in
+    single support, in double support the front foot's the planned ZMP's place between the
+    ankles (clipped to 2..98 %; half each side by side); the joints give the rest,
+    f − Σ Jᵀ·F.
+    """
+    import mujoco
+
+    robot = registry.get("walker2d")
+    experiment = robot.walk_experiments()["free"]  # type: ignore[attr-defined]
+    walk, _ = experiment.walk_model(robot.parameters())  # type: ignore[attr-defined]
+    model = walk.model
+    data = mujoco.MjData(model)
+    # The planar base: slide x, slide z, pitch hinge, dofs 0..2.
+    assert [int(model.jnt_type[j]) for j in range(3)] == [2, 2, 3]
+    plan = planned.plan
+    rows, pose, zmp = plan.rows, plan.pattern.pose, plan.zmp
+    ankles = (pose.right_ankle_xz[:, 0], pose.left_ankle_xz[:, 0])
+    dofs = [int(model.jnt_dofadr[model.joint(j).id]) for j in planned.joints.joints]
+    feet = [int(model.body(f).id) for f in walk.names.feet]
+    n = rows.qpos.shape[0]
+    samples = sorted({*range(0, n, 10), n - 1})
+    mass, bias = np.zeros((model.nv, model.nv)), np.zeros(model.nv)
+    jacp, jacr = np.zeros((3, model.nv)), np.zeros((3, model.nv))
+    out = np.empty((len(samples), len(dofs)))
+    for row, k in enumerate(samples):
+        data.qpos[:], data.qvel[:] = rows.qpos[k], rows.qvel[k]
+        mujoco.mj_forward(model, data)
+        mujoco.mj_fullM(model, data, mass)
+        mujoco.mj_rne(model, data, 0, bias)
+        force = mass @ rows.qacc[k] + bias - data.qfrc_passive
+        down = zmp.feet_down[k]
+        share = np.where(down, 1.0, 0.0)
+        if down.all():
+            rear, front = sorted((0, 1), key=lambda f: ankles[f][k])
+            span = ankles[front][k] - ankles[rear][k]
+            # Feet side by side (standing): half each.
+            along = (zmp.zmp_x_m[k] - ankles[rear][k]) / span if span > 1e-6 else 0.5
+            share[front] = np.clip(along, 0.02, 0.98)
+            share[rear] = 1.0 - share[front]
+        # The feet's wrenches of least Σ |F|² / w that carry the base: with G = F / √w,
+        # the least-norm G of Σ √w·J_baseᵀ·G = f_base (the pseudo-inverse's).
+        jacs = []
+        for body in feet:
+            mujoco.mj_jacBody(model, data, jacp, jacr, body)
+            jacs.append(np.vstack([jacp[[0, 2]], jacr[[1]]]))
+        on = [f for f in (0, 1) if share[f] > 0.0]
+        scaled = np.hstack([np.sqrt(share[f]) * jacs[f][:, :3].T for f in on])
+        g = np.linalg.pinv(scaled) @ force[:3]
+        carried = force.copy()
+        for i, f in enumerate(on):
+            carried -= jacs[f].T @ (np.sqrt(share[f]) * g[3 * i : 3 * i + 3])
+        np.testing.assert_allclose(carried[:3], 0.0, atol=1e-6)  # the base is carried
+        out[row] = carried[dofs]
+    return out
+
+
+@NEEDS_WALKER2D
+@pytest.mark.slow
+def test_walker2d_peak_torques_are_an_independent_inverse_dynamics(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str], monkeypatch: pytest.MonkeyPatch
+) -> None:
+    plans = _planned(monkeypatch)
+    out = tmp_path / "walker2d"
+    args = ["gait", "file", str(EXAMPLES / "walker2d.toml"), "--steps", "2"]
+    assert main([*args, "--out", str(out), "--json"]) == 0
+    (planned,) = plans
+    printed = json.loads(capsys.readouterr().out)
+    summary = json.loads((out / "summary.json").read_text())
+    independent = _independent_torques(planned)
+    # Linear between the samples: the peak of every sample is the peak of these.
+    peaks = np.abs(independent).max(axis=0)
+    for j, name in enumerate(planned.joints.joints):
+        row = summary["joints"][name]
+        assert row == printed["joints"][name]
+        assert row["peak_torque_nm"] == pytest.approx(peaks[j], rel=1e-9, abs=1e-9)
+        assert row["torque_limit_nm"] == 100.0  # walker2d.toml [drive] torque_limit
+        assert row["torque_ratio"] == row["peak_torque_nm"] / 100.0
+    # A real load: the stance ankle holds the 24.7 kg body tens of N*m off its ZMP.
+    assert 20.0 < peaks.max() < 40.0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(
+    ("example", "worst", "ratio"),
+    [
+        pytest.param("walker2d.toml", "foot_joint", 0.3138, marks=NEEDS_WALKER2D),
+        pytest.param("gr1t2.toml", "right_knee_pitch_joint", 0.5246, marks=NEEDS_GR1T2),
+    ],
+)
+def test_the_examples_plan_within_their_torque_limits(
+    capsys: pytest.CaptureFixture[str], example: str, worst: str, ratio: float
+) -> None:
+    # Their 10-step walks, as biped walk plans them: every joint below its limit.
+    assert main(["gait", "file", str(EXAMPLES / example), "--json"]) == 0
+    joints = json.loads(capsys.readouterr().out)["joints"]
+    ratios = {name: row["torque_ratio"] for name, row in joints.items()}
+    assert max(ratios.values()) < 1.0
+    assert ratios[worst] == pytest.approx(ratio, abs=5e-4)
+
+
+@NEEDS_WALKER2D
+@pytest.mark.slow
+def test_a_plan_over_a_torque_limit_is_refused_unless_forced(
+    tmp_path: Path, capsys: pytest.CaptureFixture[str]
+) -> None:
+    # walker2d with 25 N*m motors: its 2-step plan's ankle needs 30.4 N*m.
+    text = (EXAMPLES / "walker2d.toml").read_text(encoding="utf-8")
+    limit = 'torque_limit = { value = 100, unit = "N*m", source'
+    assert limit in text
+    weak = tmp_path / "weak.toml"
+    weak.write_text(text.replace(limit, limit.replace("100", "25")), encoding="utf-8")
+    args = ["gait", "file", str(weak), "--steps", "2"]
+    err = _refused(args, tmp_path / "out", capsys)
+    assert err == (
+        "biped: error: walker2d's plan needs 30.4 N*m of foot_joint, over its 25.0 N*m torque "
+        "limit (122 %): plan less (a longer --step-period, a shorter --step-length, another "
+        "[walk] com_height), or raise [drive.foot_joint] torque_limit if the motor can; "
+        "--force goes on with it anyway"
+    )
+    out = tmp_path / "forced"
+    assert main([*args, "--force", "--out", str(out), "--json"]) == 0
+    summary = json.loads((out / "summary.json").read_text())
+    row = summary["joints"]["foot_joint"]
+    assert row["torque_limit_nm"] == 25.0
+    assert row["torque_ratio"] == row["peak_torque_nm"] / 25.0
+    assert round(row["peak_torque_nm"], 1) == 30.4
+    assert max(r["torque_ratio"] for r in summary["joints"].values()) == row["torque_ratio"]
