@@ -194,7 +194,7 @@ def plan_file_gait(
         )
         com, reach = _kinematics(walk, planar.rows.qpos)
         zmp = np.column_stack([planar.zmp.zmp_x_m, com[:, 1]])
-        torques, limits = plan_torques_nm(robot, params, planar)
+        torques, limits = plan_torques_nm(walk, legs.joints, planar)
         return FileGaitPlan(
             robot.name,
             planar,
@@ -212,7 +212,7 @@ def plan_file_gait(
     walk = experiment.walk_model(params)
     spatial = plan_walk3d(walk, options3d.gait(params))
     com, reach = _kinematics(walk, spatial.qpos)
-    torques3d, limits3d = plan_torques_nm(robot, params, spatial)
+    torques3d, limits3d = plan_torques_nm(walk, spatial.joints.joints, spatial)
     return FileGaitPlan(
         robot.name,
         spatial,

@@ -15,13 +15,9 @@ import mujoco
 import numpy as np
 from numpy.typing import NDArray
 
-from biped.params import ParameterSet
 from biped.robots.model_file.feedforward3d import feedforward_torques
-from biped.robots.model_file.file_robot import FileRobot
-from biped.robots.model_file.planar_experiment import PlanarFileWalk
 from biped.robots.model_file.planar_plan import PlanarFilePlan
 from biped.robots.model_file.planar_walk import FF_PERIOD
-from biped.robots.model_file.walk3d_experiment import FileWalk
 from biped.robots.model_file.walk3d_plan import Walk3dPlan
 from biped.robots.model_file.walk_model import WalkModel
 from biped.sim.torque_plant import TorquePlant
@@ -55,37 +51,32 @@ def _dofs(model: mujoco.MjModel, joints: tuple[str, ...]) -> NDArray[np.intp]:
 
 
 def plan_torques_nm(
-    robot: FileRobot, params: ParameterSet, plan: Walk3dPlan | PlanarFilePlan
+    walk: WalkModel, joints: tuple[str, ...], plan: Walk3dPlan | PlanarFilePlan
 ) -> tuple[Array, Array]:
     """The feed-forward joint torques of a planned walk, as the walk computes them.
 
     Args:
-        robot: The robot.
-        params: Its parameters.
+        walk: The walk model the plan was made on.
+        joints: The leg joints, right then left.
         plan: The planner's result (:func:`biped.robots.model_file.walk3d_plan.plan_walk3d`
             or :func:`biped.robots.model_file.planar_plan.plan_planar`).
 
     Returns:
-        Torques in [N·m], shape (n, k), the leg joints right then left, and each one's limit
-        in force in [N·m], shape (k,) (:func:`limits_nm`).
+        Torques in [N·m], shape (n, k), a column per joint, and each one's limit in force in
+        [N·m], shape (k,) (:func:`limits_nm`).
     """
-    experiment = robot.walk_experiments()["free"]
-    if isinstance(experiment, FileWalk) and isinstance(plan, Walk3dPlan):
-        walk = experiment.walk_model(params)
-        torques: Array = feedforward_torques(plan, walk, _dofs(walk.model, robot.joints))
-        return torques, limits_nm(walk, robot.joints)
-    if not isinstance(experiment, PlanarFileWalk) or not isinstance(plan, PlanarFilePlan):
-        raise TypeError(type(plan).__name__)  # pragma: no cover - one of two kinds
-    walk_planar, _ = experiment.walk_model(params)
-    free = contact_free(walk_planar.model)
+    if isinstance(plan, Walk3dPlan):
+        torques: Array = feedforward_torques(plan, walk, _dofs(walk.model, joints))
+        return torques, limits_nm(walk, joints)
+    free = contact_free(walk.model)
     rows = plan.rows
     planar: Array = stance_feedforward(
         free,
         (rows.qpos, rows.qvel, rows.qacc),
-        [int(free.body(f).id) for f in walk_planar.names.feet],
+        [int(free.body(f).id) for f in walk.names.feet],
         plan.pattern,
         plan.zmp,
-        _dofs(free, robot.joints),
+        _dofs(free, joints),
         FF_PERIOD,
     )
-    return planar, limits_nm(walk_planar, robot.joints)
+    return planar, limits_nm(walk, joints)
