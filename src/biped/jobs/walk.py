@@ -101,7 +101,8 @@ class WalkOptions:
         drive: Free planar6's drive (``"geared"``, ``"thesis"``).
         zmp_passes: Second-stage preview passes that correct the COM pattern for the model's
             leg masses (0: the thesis' plan, legs massless).
-        force: Simulate a plan whose own ZMP leaves its support (refused without it).
+        force: Simulate a plan whose own ZMP leaves its support, or a robot file's plan whose
+            feed-forward torque exceeds a joint's limit (refused without it).
         params: Every number of the robot (its file with overrides:
             :meth:`biped.robots.robot.Robot.parameters`, or
             :meth:`~biped.params.ParameterSet.with_overrides`); its shipped file when None.
@@ -292,6 +293,8 @@ def run_walk(
         ValidationError: Bad options, or a ``video`` not among ``mp4``, ``gif``, ``none``.
         InfeasiblePlanError: The plan's own ZMP leaves its support (unless ``force``),
             before anything is simulated.
+        TorqueLimitError: A robot file's plan needs more torque of a joint than its limit
+            (unless ``force``), before anything is simulated.
         WalkFailedError: The robot fell or lost its gait (after the report is written; its
             ``outcome`` holds the summary written).
 
