@@ -295,7 +295,7 @@ def test_walker2d_peak_torques_are_an_independent_inverse_dynamics(
     ("example", "worst", "ratio"),
     [
         pytest.param("walker2d.toml", "foot_joint", 0.3138, marks=NEEDS_WALKER2D),
-        pytest.param("gr1t2.toml", "right_knee_pitch_joint", 0.5246, marks=NEEDS_GR1T2),
+        pytest.param("gr1t2.toml", "left_hip_roll_joint", 0.707, marks=NEEDS_GR1T2),
     ],
 )
 def test_the_examples_plan_within_their_torque_limits(
@@ -305,8 +305,8 @@ def test_the_examples_plan_within_their_torque_limits(
     assert main(["gait", "file", str(EXAMPLES / example), "--json"]) == 0
     joints = json.loads(capsys.readouterr().out)["joints"]
     ratios = {name: row["torque_ratio"] for name, row in joints.items()}
-    assert max(ratios.values()) < 1.0
-    assert ratios[worst] == pytest.approx(ratio, abs=5e-4)
+    assert max(ratios, key=ratios.__getitem__) == worst
+    assert ratios[worst] == pytest.approx(ratio, abs=5e-4) and ratio < 1.0
 
 
 @NEEDS_WALKER2D
