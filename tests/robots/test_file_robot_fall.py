@@ -183,8 +183,8 @@ def test_a_plan_over_a_torque_limit_is_refused_before_simulating(
     status = main([*args, "--steps", "2", "--video", "none", "--out", str(out)])
     err = capsys.readouterr().err.strip()
     assert status == 2
-    # The joint most over its limit, its peak in the 2-step plan (GR1T2's knees need more
-    # than its hip rolls: biped gait file), the limit and what to change, on one line.
+    # The joint most over its limit (with one limit for all, the one of largest peak: GR1T2's
+    # knee, not its hip roll), its 2-step plan's peak, the limit, what to change; one line.
     ratio = round(100 * peak_nm / limit_nm)
     assert err == (
         f"biped: error: {robot}'s plan needs {peak_nm:.1f} N*m of {joint}, over its "
