@@ -44,7 +44,6 @@ from __future__ import annotations
 import ctypes
 import ctypes.util
 import functools
-import hashlib
 import math
 import os
 import re
@@ -58,12 +57,15 @@ import numpy as np
 from numpy.typing import NDArray
 
 from biped.errors import BipedError, ValidationError
-from biped.robots.planar6.c_firmware import (
-    SOURCE_DIR,
+from biped.hw.c_build import (
     CFirmwareBuildError,
-    _cache_dir,
+    build_shared_library,
     find_compiler,
+    set_prototypes,
+    source_digest,
 )
+from biped.hw.c_build import cache_dir as biped_cache
+from biped.robots.planar6.c_firmware import SOURCE_DIR
 from biped.robots.planar6.firmware import BoardShell, FirmwareCounters, PWMModule
 from biped.robots.planar6.protocol import LEG_IDS, LEG_LEFT, LEG_RIGHT, UP_FRAME_BYTES
 
@@ -160,15 +162,6 @@ def _run(command: list[str]) -> str:
     return done.stdout
 
 
-def _digest(parts: tuple[str, ...], sources: tuple[str, ...]) -> str:
-    digest = hashlib.sha256()
-    for part in parts:
-        digest.update(part.encode() + b"\0")
-    for name in sources:
-        digest.update((SOURCE_DIR / name).read_bytes())
-    return digest.hexdigest()[:16]
-
-
 def build_harness(cache_dir: Path | None = None) -> Path:
     """Compile simavr_board.c against libsimavr, unless this version is built already.
 
@@ -185,20 +178,16 @@ def build_harness(cache_dir: Path | None = None) -> Path:
     missing = missing_toolchain()
     if missing is not None:
         raise AvrToolchainMissingError(missing)
-    cc = find_compiler()
     include = os.environ.get("SIMAVR_INCLUDE", "")
     flags = (*_HARNESS_FLAGS, *((f"-I{include}",) if include else ()))
-    directory = cache_dir or _cache_dir()
-    target = directory / f"libsimavr_board-{_digest((cc, *flags), _HARNESS_SOURCES)}.so"
-    if target.exists():
-        return target
-    directory.mkdir(parents=True, exist_ok=True)
-    with tempfile.TemporaryDirectory(dir=directory, prefix=".simavr_board-") as scratch:
-        built = Path(scratch) / "lib.so"
-        _run([cc, *flags, "-o", str(built), str(SOURCE_DIR / "simavr_board.c"), "-lsimavr"])
-        os.chmod(built, 0o755)
-        os.replace(built, target)
-    return target
+    return build_shared_library(
+        "libsimavr_board",
+        SOURCE_DIR / "simavr_board.c",
+        _HARNESS_SOURCES,
+        flags,
+        ("-lsimavr",),
+        cache=cache_dir,
+    )
 
 
 @dataclass(frozen=True)
@@ -286,7 +275,9 @@ def build_image(
         f"-DLEG_ID={leg}",
         f"-DWATCHDOG_TICKS={int(watchdog_ticks)}u",
     )
-    directory = (cache_dir or _cache_dir()) / f"avr-{_digest(flags, _IMAGE_SOURCES)}"
+    directory = (
+        cache_dir or biped_cache()
+    ) / f"avr-{source_digest(flags, SOURCE_DIR, _IMAGE_SOURCES)}"
     elf = directory / "leg.elf"
     if not elf.exists():
         directory.parent.mkdir(parents=True, exist_ok=True)
@@ -410,10 +401,7 @@ def _load_harness() -> ctypes.PyDLL:
         "sb_stats_size": (ctypes.c_size_t, []),
         "sb_set_byte_cycles": (None, [handle, u64]),
     }
-    for name, (restype, argtypes) in prototypes.items():
-        function = getattr(lib, name)
-        function.restype = restype
-        function.argtypes = argtypes
+    set_prototypes(lib, prototypes)
     if lib.sb_stats_size() != ctypes.sizeof(AvrStats):
         raise CFirmwareBuildError(["sb_stats_size"], "struct sb_stats does not match AvrStats")
     return lib

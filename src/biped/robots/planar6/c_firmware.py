@@ -27,18 +27,20 @@ from __future__ import annotations
 
 import ctypes
 import functools
-import hashlib
 import math
-import os
-import subprocess
-import tempfile
 from pathlib import Path
 
 import numpy as np
 from numpy.typing import NDArray
 
 from biped.errors import ValidationError
-from biped.hw.c_build import CFirmwareBuildError, CompilerNotFoundError, find_compiler
+from biped.hw.c_build import (
+    CFirmwareBuildError,
+    CompilerNotFoundError,
+    build_shared_library,
+    find_compiler,
+    set_prototypes,
+)
 from biped.robots.planar6.firmware import BoardShell, FirmwareCounters, PWMModule
 from biped.robots.planar6.protocol import LEG_IDS, UP_FRAME_BYTES
 
@@ -81,11 +83,6 @@ class _Diag(ctypes.Structure):
     ]
 
 
-def _cache_dir() -> Path:
-    root = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(root) / "biped"
-
-
 def build_library(cache_dir: Path | None = None, compiler: str | None = None) -> Path:
     """Compile leg_core.c into a shared library, unless this version is built already.
 
@@ -101,39 +98,9 @@ def build_library(cache_dir: Path | None = None, compiler: str | None = None) ->
         CompilerNotFoundError: No compiler is installed.
         CFirmwareBuildError: The compiler failed, or the cache directory is not writable.
     """
-    cc = compiler or find_compiler()
-    digest = hashlib.sha256()
-    for part in (cc, *_FLAGS):
-        digest.update(part.encode() + b"\0")
-    for name in _SOURCES:
-        digest.update((SOURCE_DIR / name).read_bytes())
-    directory = cache_dir or _cache_dir()
-    target = directory / f"{_LIBRARY}-{digest.hexdigest()[:16]}.so"
-    if target.exists():
-        return target
-    command = [cc, *_FLAGS, "-o", "", str(SOURCE_DIR / "leg_core.c")]
-    try:
-        directory.mkdir(parents=True, exist_ok=True)
-        fd, temporary = tempfile.mkstemp(prefix=f".{_LIBRARY}-", suffix=".so", dir=directory)
-    except OSError as error:
-        raise CFirmwareBuildError(
-            command, f"cache directory {directory} is not writable ({error}): set XDG_CACHE_HOME"
-        ) from error
-    os.close(fd)
-    command[command.index("")] = temporary
-    try:
-        try:
-            done = subprocess.run(command, capture_output=True, text=True, check=False)
-        except OSError as error:
-            raise CFirmwareBuildError(command, f"cannot run {cc}: {error}") from error
-        if done.returncode != 0:
-            raise CFirmwareBuildError(command, done.stdout + done.stderr)
-        os.chmod(temporary, 0o755)  # mkstemp made it private
-        os.replace(temporary, target)
-    finally:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-    return target
+    return build_shared_library(
+        _LIBRARY, SOURCE_DIR / "leg_core.c", _SOURCES, _FLAGS, cache=cache_dir, compiler=compiler
+    )
 
 
 @functools.cache
@@ -162,10 +129,7 @@ def load_library() -> ctypes.PyDLL:
         "leg_state_size": (ctypes.c_size_t, []),
         "leg_diag_size": (ctypes.c_size_t, []),
     }
-    for name, (restype, argtypes) in prototypes.items():
-        function = getattr(lib, name)
-        function.restype = restype
-        function.argtypes = argtypes
+    set_prototypes(lib, prototypes)
     if lib.leg_diag_size() != ctypes.sizeof(_Diag):
         raise CFirmwareBuildError(["leg_diag_size"], "struct leg_diag does not match _Diag")
     return lib

@@ -20,11 +20,7 @@ from __future__ import annotations
 
 import ctypes
 import functools
-import hashlib
 import math
-import os
-import subprocess
-import tempfile
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -34,7 +30,7 @@ from numpy.typing import NDArray
 from biped.actuation.lq_servo import LQServoDesign
 from biped.actuation.sensors import Potentiometer
 from biped.errors import ValidationError
-from biped.hw.c_build import CFirmwareBuildError, find_compiler
+from biped.hw.c_build import CFirmwareBuildError, build_shared_library, set_prototypes
 from biped.robots.spatial10.protocol import SlaveGroup
 from biped.robots.spatial10.servo import spatial10_servo_designs
 
@@ -72,11 +68,6 @@ _LIBRARY = "libslave_core"
 _MAX_JOINTS = 4
 
 
-def _cache_dir() -> Path:
-    root = os.environ.get("XDG_CACHE_HOME") or str(Path.home() / ".cache")
-    return Path(root) / "biped"
-
-
 def build_library(
     real: str = "double", cache_dir: Path | None = None, compiler: str | None = None
 ) -> Path:
@@ -99,40 +90,15 @@ def build_library(
     """
     if real not in REALS:
         raise ValidationError("real", real, f"one of {list(REALS)}")
-    cc = compiler or find_compiler()
-    flags = (*_FLAGS, f"-DSLAVE_REAL={real}")
-    digest = hashlib.sha256()
-    for part in (cc, *flags):
-        digest.update(part.encode() + b"\0")
-    for name in _SOURCES:
-        digest.update((SOURCE_DIR / name).read_bytes())
-    directory = cache_dir or _cache_dir()
-    target = directory / f"{_LIBRARY}-{real}-{digest.hexdigest()[:16]}.so"
-    if target.exists():
-        return target
-    command = [cc, *flags, "-o", "", str(SOURCE_DIR / "slave_core.c"), "-lm"]
-    try:
-        directory.mkdir(parents=True, exist_ok=True)
-        fd, temporary = tempfile.mkstemp(prefix=f".{_LIBRARY}-", suffix=".so", dir=directory)
-    except OSError as error:
-        raise CFirmwareBuildError(
-            command, f"cache directory {directory} is not writable ({error}): set XDG_CACHE_HOME"
-        ) from error
-    os.close(fd)
-    command[command.index("")] = temporary
-    try:
-        try:
-            done = subprocess.run(command, capture_output=True, text=True, check=False)
-        except OSError as error:
-            raise CFirmwareBuildError(command, f"cannot run {cc}: {error}") from error
-        if done.returncode != 0:
-            raise CFirmwareBuildError(command, done.stdout + done.stderr)
-        os.chmod(temporary, 0o755)  # mkstemp made it private
-        os.replace(temporary, target)
-    finally:
-        if os.path.exists(temporary):
-            os.unlink(temporary)
-    return target
+    return build_shared_library(
+        f"{_LIBRARY}-{real}",
+        SOURCE_DIR / "slave_core.c",
+        _SOURCES,
+        (*_FLAGS, f"-DSLAVE_REAL={real}"),
+        ("-lm",),
+        cache=cache_dir,
+        compiler=compiler,
+    )
 
 
 @functools.cache
@@ -161,10 +127,7 @@ def load_library(real: str = "double") -> ctypes.CDLL:
         "slave_state_size": (ctypes.c_size_t, []),
         "slave_real_size": (ctypes.c_size_t, []),
     }
-    for name, (restype, argtypes) in prototypes.items():
-        function = getattr(lib, name)
-        function.restype = restype
-        function.argtypes = argtypes
+    set_prototypes(lib, prototypes)
     expected = 8 if real == "double" else 4
     if lib.slave_real_size() != expected:
         raise CFirmwareBuildError(["slave_real_size"], f"SLAVE_REAL is not {real}")
