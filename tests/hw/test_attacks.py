@@ -21,30 +21,13 @@ from biped.actuation.pid import DutyPID, load_gain_set
 from biped.hw import datalog
 from biped.hw.transport import TransportError, open_serial
 from biped.hw.virtual import VirtualBench
-from biped.robots.planar6 import avr_firmware, firmware
+from biped.robots.planar6 import firmware
 from biped.robots.planar6.board_link import BoardIdentityError, StartPoseError
-from biped.robots.planar6.c_firmware import CompilerNotFoundError, load_library
 from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
 from biped.robots.planar6.params import shipped_parameters as planar6_parameters
 from biped.robots.planar6.program import ProgramConfig, RunResult, run_planar6
 from biped.robots.planar6.protocol import STATUS_BOOTED, InfoFrame, UpFrame
-
-FIRMWARES = ["python", "c", "avr"]
-
-
-@pytest.fixture(params=FIRMWARES)
-def firmware_kind(request: pytest.FixtureRequest) -> str:
-    """Each attack on every board program (C where a compiler is installed, the AVR image
-    where avr-gcc and libsimavr are)."""
-    if request.param == "c":
-        try:
-            load_library()
-        except CompilerNotFoundError as error:
-            pytest.skip(f"no C compiler: {error}")
-    if request.param == "avr" and (missing := avr_firmware.missing_toolchain()) is not None:
-        pytest.skip(f"the AVR image on simavr needs {missing}")
-    return str(request.param)
 
 
 def _bench(firmware_kind: str, baud: int = 9600, steps: int = 3) -> VirtualBench:

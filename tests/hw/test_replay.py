@@ -19,7 +19,6 @@ from biped.errors import ValidationError
 from biped.hw.clock import SYSTEM_CLOCK
 from biped.hw.emulator import Board
 from biped.hw.transport import SerialTransport, open_serial
-from biped.robots.planar6 import avr_firmware
 from biped.robots.planar6.attacks import (
     REPLAYS,
     STOP_CAUSES,
@@ -28,7 +27,6 @@ from biped.robots.planar6.attacks import (
     replay,
     stop_excursion,
 )
-from biped.robots.planar6.c_firmware import CompilerNotFoundError, load_library
 from biped.robots.planar6.emulator import Planar6Emulator
 from biped.robots.planar6.latency import count_rad
 from biped.robots.planar6.params import shipped_parameters as planar6_parameters
@@ -40,20 +38,6 @@ from biped.robots.planar6.protocol import (
     UpFrame,
     up_parser,
 )
-
-
-@pytest.fixture(params=["python", "c", "avr"])
-def firmware_kind(request: pytest.FixtureRequest) -> str:
-    """Each replay on every board program (C where a compiler is installed, the AVR image
-    where avr-gcc and libsimavr are)."""
-    if request.param == "c":
-        try:
-            load_library()
-        except CompilerNotFoundError as error:
-            pytest.skip(f"no C compiler: {error}")
-    if request.param == "avr" and (missing := avr_firmware.missing_toolchain()) is not None:
-        pytest.skip(f"the AVR image on simavr needs {missing}")
-    return str(request.param)
 
 
 @pytest.mark.slow
